@@ -1,0 +1,232 @@
+"""Forward and inverse kinematics of the load: centre-of-mass position and yaw about z.
+
+A path point is the load's centre of mass (x, y, z) in the base frame and, optionally, its
+yaw: the angle of the load link's x axis about the base z axis. IK is solved in the
+independent coordinates (couplings applied), to a residual below 1e-9 m and 1e-9 rad, inside
+the joint limits, on the branch the task asks for; an unreachable point raises
+:class:`UnreachableError` saying why, never a silent least-squares answer.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from hydrotraj.errors import InputError
+from hydrotraj.machine import Machine
+from hydrotraj.model import LoadedModel
+
+TOLERANCE = 1e-9
+"""IK residual bound, in m for position and rad for yaw."""
+
+
+class UnreachableError(ValueError):
+    """A path point the machine cannot reach; the message says why."""
+
+    def __init__(self, point: str, reason: str) -> None:
+        self.point = point
+        self.reason = reason
+        super().__init__(f"path point {point} is unreachable: {reason}")
+
+
+def wrap_angle(angle: np.ndarray | float) -> np.ndarray | float:
+    """Map angles (rad) to [-π, π)."""
+    return (np.asarray(angle) + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def load_pose(loaded: LoadedModel, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Load centre-of-mass position (N, 3) in m and yaw (N,) in rad at (N, nq) configurations."""
+    q = np.atleast_2d(q)
+    data = loaded.model.createData()
+    position = np.empty((len(q), 3))
+    yaw = np.empty(len(q))
+    for i, qi in enumerate(q):
+        pin.forwardKinematics(loaded.model, data, qi)
+        placement = pin.updateFramePlacement(loaded.model, data, loaded.load_frame)
+        position[i] = placement.translation
+        x_axis = placement.rotation[:, 0]
+        yaw[i] = math.atan2(x_axis[1], x_axis[0])
+    return position, yaw
+
+
+@dataclass(frozen=True)
+class Target:
+    """One IK target: load com position (3,) in m and yaw in rad (None: free)."""
+
+    name: str
+    position: np.ndarray
+    yaw: float | None
+
+
+class _Problem:
+    """Residual and Jacobian of one target in the independent coordinates."""
+
+    def __init__(self, machine: Machine, loaded: LoadedModel, target: Target) -> None:
+        self.machine = machine
+        self.loaded = loaded
+        self.data = loaded.model.createData()
+        self.target = target
+
+    def residual_and_jacobian(self, q_ind: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        model, data, frame = self.loaded.model, self.data, self.loaded.load_frame
+        coupling = self.machine.coupling
+        q = coupling.q0 + coupling.G @ q_ind
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacements(model, data)
+        placement = data.oMf[frame]
+        J = pin.getFrameJacobian(model, data, frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED) @ coupling.G
+        residual = [placement.translation - self.target.position]
+        rows = [J[:3]]
+        if self.target.yaw is not None:
+            x = placement.rotation[:, 0]
+            horizontal = x[0] ** 2 + x[1] ** 2
+            if horizontal < 1e-12:
+                raise UnreachableError(self.target.name, "the load's x axis is vertical, so its yaw is undefined")
+            yaw = math.atan2(x[1], x[0])
+            residual.append(np.array([wrap_angle(yaw - self.target.yaw)]))
+            # d(yaw)/dt for x' = ω × x, projected on the horizontal plane.
+            rows.append((J[5] - x[2] * (x[0] * J[3] + x[1] * J[4]) / horizontal)[None, :])
+        return np.concatenate(residual), np.vstack(rows)
+
+
+def _newton(problem: _Problem, seed: np.ndarray, iterations: int = 60) -> tuple[np.ndarray, float]:
+    """Damped Gauss-Newton (Levenberg-Marquardt) from ``seed``; returns (q_ind, |residual|∞)."""
+    q = seed.copy()
+    r, J = problem.residual_and_jacobian(q)
+    error = float(np.max(np.abs(r)))
+    damping = 1e-3
+    for _ in range(iterations):
+        if error < TOLERANCE:
+            break
+        JJt = J @ J.T
+        step = J.T @ np.linalg.solve(JJt + damping * np.eye(len(r)), r)
+        candidate = q - step
+        r_new, J_new = problem.residual_and_jacobian(candidate)
+        error_new = float(np.max(np.abs(r_new)))
+        if error_new < error:
+            q, r, J, error = candidate, r_new, J_new, error_new
+            damping = max(damping * 0.1, 1e-12)
+        else:
+            damping *= 10.0
+            if damping > 1e6:
+                break
+    return q, error
+
+
+def _into_limits(q: np.ndarray, limits: np.ndarray, revolute: np.ndarray) -> np.ndarray:
+    """Shift revolute angles by multiples of 2π into their limits where that is possible."""
+    q = q.copy()
+    for j in np.flatnonzero(revolute):
+        lo, hi = limits[j]
+        centre = 0.0 if not (math.isfinite(lo) and math.isfinite(hi)) else 0.5 * (lo + hi)
+        q[j] = centre + wrap_angle(q[j] - centre)
+        for shift in (0.0, 2 * math.pi, -2 * math.pi):
+            if lo - 1e-12 <= q[j] + shift <= hi + 1e-12:
+                q[j] += shift
+                break
+    return q
+
+
+def _seeds(limits: np.ndarray, branch_sign: np.ndarray, count: int) -> np.ndarray:
+    """(count, n) deterministic seeds spread over the limits, on the requested branch."""
+    lo = np.where(np.isfinite(limits[:, 0]), limits[:, 0], -math.pi)
+    hi = np.where(np.isfinite(limits[:, 1]), limits[:, 1], math.pi)
+    lo = np.where(branch_sign > 0, np.maximum(lo, 0.0), lo)
+    hi = np.where(branch_sign < 0, np.minimum(hi, 0.0), hi)
+    centre = 0.5 * (lo + hi)
+    rng = np.random.default_rng(20261212)
+    spread = lo + (hi - lo) * rng.random((count - 1, len(lo)))
+    return np.vstack([centre, spread])
+
+
+def _violation(machine: Machine, q_ind: np.ndarray, branch_sign: np.ndarray) -> str | None:
+    """Why a solved configuration is not acceptable (None if it is)."""
+    chain = machine.chain
+    q = machine.coupling.q0 + machine.coupling.G @ q_ind
+    for k, name in enumerate(chain.joint_names):
+        lo, hi = chain.limits[k]
+        if not lo - 1e-12 <= q[k] <= hi + 1e-12:
+            return f"joint '{name}' would need {_show(q[k], chain.joint_kinds[k])}, outside its limits [{_show(lo, chain.joint_kinds[k])}, {_show(hi, chain.joint_kinds[k])}]"
+    names = machine.independent_names
+    for j, sign in enumerate(branch_sign):
+        if sign and np.sign(q_ind[j]) not in (sign, 0):
+            side = "positive" if sign > 0 else "negative"
+            return f"only reachable with joint '{names[j]}' {'negative' if sign > 0 else 'positive'} ({math.degrees(q_ind[j]):.1f} deg), but the task asks for the {side} branch"
+    return None
+
+
+def _show(value: float, kind: str) -> str:
+    if not math.isfinite(value):
+        return f"{value}"
+    return f"{math.degrees(value):.2f} deg" if kind == "revolute" else f"{value:.4f} m"
+
+
+def solve_point(
+    machine: Machine,
+    loaded: LoadedModel,
+    target: Target,
+    branch_sign: np.ndarray,
+    previous: np.ndarray | None = None,
+    seeds: int = 24,
+) -> np.ndarray:
+    """IK for one target: (n_ind,) independent coordinates, or raise :class:`UnreachableError`.
+
+    Seeds are tried in order (the previous path point's solution first, so the path stays on one
+    branch); the first solution with residual < 1e-9 inside all limits and on the branch wins.
+    """
+    problem = _Problem(machine, loaded, target)
+    limits = machine.independent_limits
+    revolute = np.array([machine.chain.joint_kinds[k] == "revolute" for k in machine.coupling.independent])
+    candidates = _seeds(limits, branch_sign, seeds)
+    if previous is not None:
+        candidates = np.vstack([previous, candidates])
+    best_error, reasons = math.inf, []
+    for seed in candidates:
+        q, error = _newton(problem, seed)
+        best_error = min(best_error, error)
+        if error >= TOLERANCE:
+            continue
+        q = _into_limits(q, limits, revolute)
+        if previous is not None:
+            # An unlimited joint takes the turn nearest the previous point: no needless spin.
+            free = revolute & ~np.isfinite(limits).any(axis=1)
+            q[free] = previous[free] + wrap_angle(q[free] - previous[free])
+        reason = _violation(machine, q, branch_sign)
+        if reason is None:
+            return q
+        reasons.append(reason)
+    if reasons:
+        raise UnreachableError(target.name, reasons[0])
+    raise UnreachableError(
+        target.name,
+        f"out of reach: the closest the load's centre of mass gets is {best_error:.3g} (m or rad) from the target",
+    )
+
+
+def branch_signs(machine: Machine, branch: dict[str, str], source: str) -> np.ndarray:
+    """(n_ind,) +1, -1 or 0 per independent joint from the task's ``ik.branch``."""
+    names = machine.independent_names
+    signs = np.zeros(len(names))
+    for joint, side in branch.items():
+        if joint not in names:
+            raise InputError(source, f"ik.branch.{joint}", f"unknown or coupled joint '{joint}'; expected one of: {', '.join(names)}")
+        signs[names.index(joint)] = 1.0 if side == "positive" else -1.0
+    return signs
+
+
+def solve_path(
+    machine: Machine,
+    loaded: LoadedModel,
+    targets: list[Target],
+    branch_sign: np.ndarray,
+) -> np.ndarray:
+    """IK at every path point: (P, n_ind) independent joint waypoints."""
+    waypoints = []
+    previous = None
+    for target in targets:
+        previous = solve_point(machine, loaded, target, branch_sign, previous)
+        waypoints.append(previous)
+    return np.array(waypoints)

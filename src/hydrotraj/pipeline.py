@@ -1,0 +1,261 @@
+"""The whole check, stage after stage: IK -> trajectory -> dynamics -> hydraulics -> verdict.
+
+``prepare`` does the work that does not depend on the duration (model with load, IK at the
+path points) once; ``evaluate`` runs one duration. Both are thin over the stage modules.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import partial
+from pathlib import Path
+
+import numpy as np
+
+from hydrotraj import config
+from hydrotraj.config import TaskSpec
+from hydrotraj.dynamics import Dynamics, DynamicsResult, inverse_dynamics
+from hydrotraj.errors import InputError
+from hydrotraj.feasibility import (
+    ForceLimit,
+    LimitSeries,
+    PressureModel,
+    PumpLimit,
+    Verdict,
+    Violation,
+    judge,
+    shortest_scale,
+)
+from hydrotraj.hydraulics import (
+    ActuatorDemand,
+    Motor,
+    PumpDemand,
+    actuator_demand,
+    cylinder_pressure,
+    motor_pressure,
+    pump_demand,
+)
+from hydrotraj.kinematics import Target, UnreachableError, branch_signs, load_pose, solve_point
+from hydrotraj.machine import Machine, example_machine, load_machine
+from hydrotraj.model import LoadedModel, attach_load
+from hydrotraj.trajectory import Trajectory, plan
+
+
+@dataclass(frozen=True)
+class Case:
+    """A machine and a task, prepared: the loaded model and the IK waypoints (P, n_ind)."""
+
+    machine: Machine
+    task: TaskSpec
+    task_source: str
+    loaded: LoadedModel
+    dynamics: Dynamics
+    waypoints: np.ndarray
+
+    def knots(self, duration_s: float) -> np.ndarray:
+        """(P,) path-point instants (s) for a total duration."""
+        return self.task.timing.point_fractions() * duration_s
+
+
+def prepare(machine: Machine, task: TaskSpec, task_source: str = "<task>") -> Case:
+    """Attach the load and solve the IK at every path point; unreachable points are bad input."""
+    loaded = attach_load(machine.chain, task.load, machine.load_link)
+    signs = branch_signs(machine, task.ik.branch, task_source)
+    waypoints, previous = [], None
+    for i, point in enumerate(task.path):
+        target = Target(point.name, np.asarray(point.position, dtype=float), point.yaw)
+        try:
+            previous = solve_point(machine, loaded, target, signs, previous)
+        except UnreachableError as err:
+            raise InputError(task_source, f"path[{i}]", str(err)) from None
+        waypoints.append(previous)
+    return Case(machine, task, task_source, loaded, Dynamics(loaded), np.array(waypoints))
+
+
+def load_case(machine_path: str | Path | None, task_path: str | Path | None) -> Case:
+    """Read both files (None: the built-in example) and prepare the case."""
+    machine = example_machine() if machine_path is None else load_machine(machine_path)
+    if task_path is None:
+        source = "example task.yaml"
+        task = config.task_from_dict(config.parse_yaml(config.example_text("task.yaml"), source), source)
+    else:
+        source = str(task_path)
+        task = config.load_task_spec(task_path)
+    return prepare(machine, task, source)
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """Everything computed for one duration: series (N samples) and the verdict.
+
+    Attributes:
+        trajectory: independent coordinates t (N,), q/qd/qdd (N, n_ind).
+        q, qd, qdd: (N, nq) all joints, coupled ones filled in.
+        dynamics: torques, drives, wrenches.
+        actuators / pumps: demand series by name.
+        load_position: (N, 3) load centre of mass in the base frame (m).
+    """
+
+    case: Case
+    duration_s: float
+    trajectory: Trajectory
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    dynamics: DynamicsResult
+    actuators: dict[str, ActuatorDemand]
+    pumps: dict[str, PumpDemand]
+    verdict: Verdict
+
+    @property
+    def t(self) -> np.ndarray:
+        return self.trajectory.t
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """Time series by column name, SI units (see README for the naming)."""
+        return timeseries_columns(self)
+
+    def to_pandas(self):  # -> pandas.DataFrame (pandas is imported only here)
+        """The time series as a DataFrame, one row per sample."""
+        import pandas as pd
+
+        return pd.DataFrame(self.columns())
+
+
+def evaluate(
+    case: Case,
+    duration_s: float,
+    wrenches: bool = False,
+    shortest: bool = True,
+    t: np.ndarray | None = None,
+) -> RunResult:
+    """Run one duration.
+
+    Args:
+        wrenches: also compute the (N, nv, 6) joint reaction wrenches (costs ~4× the RNEA).
+        shortest: also find the shortest feasible duration under uniform time scaling.
+        t: (N,) sample instants overriding the task's sampling (e.g. to time-scale exactly).
+    """
+    machine, spec = case.machine, case.task.trajectory
+    traj = plan(case.waypoints, case.knots(duration_s), spec.profile, spec.sample_rate, spec.blend_fraction, t)
+    coupling = machine.coupling
+    q, qd, qdd = coupling.full(traj.q), coupling.full_rate(traj.qd), coupling.full_rate(traj.qdd)
+    dyn = inverse_dynamics(case.dynamics, coupling, q, qd, qdd, wrenches=wrenches)
+    actuators = {a.name: actuator_demand(a, traj.q, traj.qd, dyn.drive) for a in machine.actuators}
+    pumps = {p.name: pump_demand(p, actuators) for p in machine.pumps}
+    series = limit_series(machine, q, actuators, pumps)
+    violations, margins = judge(duration_s, traj.t, series)
+    violations = _with_poses(case, q, violations)
+    shortest_s, reason = None, ""
+    if any(v.limit in ("stroke", "joint_limit") for v in violations):
+        reason = "the path leaves a cylinder stroke or a joint limit, at any speed"
+    elif shortest:
+        k, reason = shortest_scale(*_scaling_limits(machine, dyn, actuators))
+        shortest_s = None if math.isinf(k) else k * duration_s
+    verdict = Verdict(duration_s, tuple(violations), tuple(margins), shortest_s, reason)
+    return RunResult(case, duration_s, traj, q, qd, qdd, dyn, actuators, pumps, verdict)
+
+
+def limit_series(
+    machine: Machine, q: np.ndarray, actuators: dict[str, ActuatorDemand], pumps: dict[str, PumpDemand]
+) -> list[LimitSeries]:
+    """Every utilisation ratio (N,) that the verdict checks."""
+    series = []
+    for d in actuators.values():
+        series.append(LimitSeries("actuator_pressure", d.name, d.joint, d.ratio))
+        if d.stroke_ratio is not None:
+            series.append(LimitSeries("stroke", d.name, d.joint, d.stroke_ratio))
+    for p in pumps.values():
+        series.append(LimitSeries("pump_flow", p.name, None, p.flow_ratio))
+        series.append(LimitSeries("pump_pressure", p.name, None, p.pressure_ratio))
+        if not np.all(np.isnan(p.power_ratio)):
+            series.append(LimitSeries("pump_power", p.name, None, np.nan_to_num(p.power_ratio, nan=0.0)))
+    chain = machine.chain
+    for k, name in enumerate(chain.joint_names):
+        lo, hi = chain.limits[k]
+        if math.isfinite(lo) and math.isfinite(hi):
+            series.append(LimitSeries("joint_limit", name, name, np.abs(q[:, k] - 0.5 * (lo + hi)) / (0.5 * (hi - lo))))
+    return series
+
+
+def _with_poses(case: Case, q: np.ndarray, violations: list[Violation]) -> list[Violation]:
+    if not violations:
+        return violations
+    samples = [v.sample for v in violations]
+    positions, _ = load_pose(case.loaded, q[samples])
+    names = case.machine.chain.joint_names
+    return [
+        Violation(
+            v.limit, v.component, v.joint, v.spans, v.worst_ratio, v.t_worst, v.sample,
+            q_worst=dict(zip(names, map(float, q[v.sample]), strict=True)),
+            load_position=tuple(map(float, p)),
+        )  # fmt: skip
+        for v, p in zip(violations, positions, strict=True)
+    ]
+
+
+def _scaling_limits(
+    machine: Machine, dyn: DynamicsResult, actuators: dict[str, ActuatorDemand]
+) -> tuple[list[ForceLimit], list[PumpLimit]]:
+    """Static/dynamic splits of every drive, for the shortest duration under time scaling."""
+    forces, models = [], {}
+    for act in machine.actuators:
+        d = actuators[act.name]
+        static, dynamic = dyn.drive_static[:, act.column], dyn.drive[:, act.column] - dyn.drive_static[:, act.column]
+        forces.append(ForceLimit(act.name, static, dynamic, d.drive_min, d.drive_max))
+        if isinstance(act, Motor):
+            to_pressure = partial(motor_pressure, act)
+        else:
+            to_pressure = partial(_pressure_from_drive, act.size, d.lever)
+        models[act.name] = PressureModel(static, dynamic, to_pressure)
+    pumps = [
+        PumpLimit(
+            component=p.name,
+            flow=np.sum([actuators[a].flow for a in p.feeds], axis=0),
+            max_flow=p.max_flow_m3s,
+            relief_pa=p.p_relief_pa,
+            max_power=p.max_power_w,
+            eta_total=p.eta_total,
+            margin_pa=p.load_sensing_margin_pa,
+            actuators=tuple(models[a] for a in p.feeds),
+        )
+        for p in machine.pumps
+    ]
+    return forces, pumps
+
+
+def _pressure_from_drive(size, lever: np.ndarray, drive: np.ndarray) -> np.ndarray:
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return cylinder_pressure(size, drive / lever)
+
+
+def timeseries_columns(run: RunResult) -> dict[str, np.ndarray]:
+    """Columns of ``timeseries.csv``: t, q/qd/qdd/tau/tau_static per joint, drives, wrenches,
+    per actuator length/lever/force/pressure/flow/ratio, per pump flow/pressure/power (SI)."""
+    machine = run.case.machine
+    names = machine.chain.joint_names
+    cols: dict[str, np.ndarray] = {"t": run.t}
+    for prefix, values in (("q", run.q), ("qd", run.qd), ("qdd", run.qdd), ("tau", run.dynamics.tau), ("tau_static", run.dynamics.tau_static)):
+        for k, name in enumerate(names):
+            cols[f"{prefix}.{name}"] = values[:, k]
+    for prefix, values in (("drive", run.dynamics.drive), ("drive_static", run.dynamics.drive_static)):
+        for j, name in enumerate(machine.independent_names):
+            cols[f"{prefix}.{name}"] = values[:, j]
+    if run.dynamics.wrenches is not None:
+        for k, name in enumerate(names):
+            for c, part in enumerate(("fx", "fy", "fz", "mx", "my", "mz")):
+                cols[f"wrench.{name}.{part}"] = run.dynamics.wrenches[:, k, c]
+    for a in run.actuators.values():
+        for part in ("length", "lever", "force"):
+            value = getattr(a, part)
+            if value is not None:
+                cols[f"{part}.{a.name}"] = value
+        cols[f"pressure.{a.name}"] = a.pressure
+        cols[f"flow.{a.name}"] = a.flow
+        cols[f"ratio.{a.name}"] = a.ratio
+    for p in run.pumps.values():
+        cols[f"flow.{p.name}"] = p.flow
+        cols[f"pressure.{p.name}"] = p.pressure
+        cols[f"power.{p.name}"] = p.power
+    return cols

@@ -1,0 +1,166 @@
+"""Joint trajectories through the path-point waypoints, at rest at the start and the end.
+
+Profiles (all return positions, rates and accelerations at the sample instants):
+
+- ``cubic-via`` (the study's method): one cubic per segment and joint, velocities at the via
+  points chosen so the acceleration is continuous there: a clamped cubic spline in time with
+  zero end velocities. For one via point this is the closed form
+  qd_M = 3[(q_M − q_S) t2² + (q_E − q_M) t1²] / (2 t1 t2 (t1 + t2)).
+- ``quintic``: one quintic per segment matching position, velocity and acceleration at both
+  ends; via velocities and accelerations from the clamped spline, zero at the ends.
+- ``trapezoidal``: linear segments with parabolic blends, passing through every path point.
+  Blends of duration f·Δ (f = ``blend_fraction``) are centred on the via points and start/end
+  the motion; the segment speeds solve a tridiagonal system so the path points are hit.
+
+Shapes: t (N,), waypoints (P, n), q/qd/qdd (N, n).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.interpolate import BPoly, CubicSpline
+from scipy.linalg import solve_banded
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """Sampled joint motion.
+
+    Attributes:
+        t: (N,) sample instants in s, including every path-point instant.
+        q, qd, qdd: (N, n) positions (rad or m), rates and accelerations.
+        knots: (P,) path-point instants in s.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    knots: np.ndarray
+
+
+def sample_times(knots: np.ndarray, sample_rate_hz: float) -> np.ndarray:
+    """(N,) instants at no less than ``sample_rate_hz`` in every segment, knots included."""
+    pieces = []
+    for start, end in zip(knots[:-1], knots[1:], strict=True):
+        count = max(int(np.ceil((end - start) * sample_rate_hz - 1e-9)), 1)
+        pieces.append(np.linspace(start, end, count + 1)[:-1])
+    pieces.append(knots[-1:])
+    return np.concatenate(pieces)
+
+
+def _clamped_spline(knots: np.ndarray, waypoints: np.ndarray) -> CubicSpline:
+    return CubicSpline(knots, waypoints, axis=0, bc_type="clamped")
+
+
+def cubic_via(knots: np.ndarray, waypoints: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Clamped cubic spline: (q, qd, qdd), each (N, n)."""
+    spline = _clamped_spline(knots, waypoints)
+    return spline(t), spline(t, 1), spline(t, 2)
+
+
+def quintic(knots: np.ndarray, waypoints: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Piecewise quintic through the waypoints with the spline's via rates and accelerations."""
+    spline = _clamped_spline(knots, waypoints)
+    velocity, acceleration = spline(knots, 1), spline(knots, 2)
+    velocity[[0, -1]] = 0.0
+    acceleration[[0, -1]] = 0.0
+    derivatives = np.stack([waypoints, velocity, acceleration], axis=1)  # (P, 3, n)
+    poly = BPoly.from_derivatives(knots, derivatives)
+    return poly(t), poly.derivative(1)(t), poly.derivative(2)(t)
+
+
+def _blend_durations(knots: np.ndarray, fraction: float) -> np.ndarray:
+    """(P,) blend durations: one-sided at the ends, centred at the via points."""
+    span = np.diff(knots)
+    blends = np.empty(len(knots))
+    blends[0], blends[-1] = fraction * span[0], fraction * span[-1]
+    blends[1:-1] = fraction * np.minimum(span[:-1], span[1:])
+    return blends
+
+
+def _segment_speeds(knots: np.ndarray, waypoints: np.ndarray, blends: np.ndarray) -> np.ndarray:
+    """(P-1, n) cruise speeds so that the blended profile passes through every waypoint.
+
+    Displacement over segment j (knot j to j+1), with b the blend durations:
+    left part  v0·b0/2 (j = 0) or b_j (v_{j-1} + 3 v_j)/8,
+    cruise     v_j (Δ_j − left width − right width),
+    right part v_j·b_end/2 (last) or b_{j+1} (3 v_j + v_{j+1})/8.
+    """
+    span = np.diff(knots)
+    m = len(span)
+    lower, diag, upper = np.zeros(m), np.zeros(m), np.zeros(m)
+    for j in range(m):
+        first, last = j == 0, j == m - 1
+        left_width = blends[0] if first else blends[j] / 2
+        right_width = blends[-1] if last else blends[j + 1] / 2
+        diag[j] = span[j] - left_width - right_width
+        diag[j] += blends[0] / 2 if first else 3 * blends[j] / 8
+        diag[j] += blends[-1] / 2 if last else 3 * blends[j + 1] / 8
+        if not first:
+            lower[j] = blends[j] / 8
+        if not last:
+            upper[j] = blends[j + 1] / 8
+    banded = np.vstack([np.r_[0.0, upper[:-1]], diag, np.r_[lower[1:], 0.0]])
+    return solve_banded((1, 1), banded, np.diff(waypoints, axis=0))
+
+
+def trapezoidal(
+    knots: np.ndarray, waypoints: np.ndarray, t: np.ndarray, blend_fraction: float = 1.0 / 3.0
+) -> tuple[np.ndarray, ...]:
+    """Linear segments with parabolic blends through every waypoint: (q, qd, qdd), (N, n)."""
+    blends = _blend_durations(knots, blend_fraction)
+    speeds = _segment_speeds(knots, waypoints, blends)
+    n = waypoints.shape[1]
+    # The velocity is piecewise linear; its corners are the blend ends.
+    corner_t = [knots[0], knots[0] + blends[0]]
+    corner_v = [np.zeros(n), speeds[0]]
+    for k in range(1, len(knots) - 1):
+        corner_t += [knots[k] - blends[k] / 2, knots[k] + blends[k] / 2]
+        corner_v += [speeds[k - 1], speeds[k]]
+    corner_t += [knots[-1] - blends[-1], knots[-1]]
+    corner_v += [speeds[-1], np.zeros(n)]
+    corner_t, corner_v = np.array(corner_t), np.array(corner_v)
+    slope = np.diff(corner_v, axis=0) / np.diff(corner_t)[:, None]
+    corner_q = waypoints[0] + np.vstack(
+        [np.zeros(n), np.cumsum(0.5 * (corner_v[1:] + corner_v[:-1]) * np.diff(corner_t)[:, None], axis=0)]
+    )
+    piece = np.clip(np.searchsorted(corner_t, t, side="right") - 1, 0, len(slope) - 1)
+    dt = (t - corner_t[piece])[:, None]
+    qdd = slope[piece]
+    qd = corner_v[piece] + qdd * dt
+    q = corner_q[piece] + corner_v[piece] * dt + 0.5 * qdd * dt**2
+    return q, qd, qdd
+
+
+PROFILES = ("cubic-via", "quintic", "trapezoidal")
+
+
+def plan(
+    waypoints: np.ndarray,
+    knots: np.ndarray,
+    profile: str = "cubic-via",
+    sample_rate_hz: float = 200.0,
+    blend_fraction: float = 1.0 / 3.0,
+    t: np.ndarray | None = None,
+) -> Trajectory:
+    """Trajectory through (P, n) ``waypoints`` at (P,) instants ``knots`` (s).
+
+    ``t`` overrides the sampling (N,) when given, e.g. to evaluate a time-scaled copy on
+    exactly corresponding instants.
+    """
+    waypoints = np.asarray(waypoints, dtype=float)
+    knots = np.asarray(knots, dtype=float)
+    if t is None:
+        t = sample_times(knots, sample_rate_hz)
+    if profile == "cubic-via":
+        q, qd, qdd = cubic_via(knots, waypoints, t)
+    elif profile == "quintic":
+        q, qd, qdd = quintic(knots, waypoints, t)
+    elif profile == "trapezoidal":
+        q, qd, qdd = trapezoidal(knots, waypoints, t, blend_fraction)
+    else:
+        raise ValueError(f"unknown profile {profile!r}; expected one of {PROFILES}")
+    return Trajectory(t=t, q=q, qd=qd, qdd=qdd, knots=knots)
