@@ -9,6 +9,7 @@ found and what was expected.
 from __future__ import annotations
 
 import difflib
+import itertools
 from functools import partial
 from importlib import resources
 from pathlib import Path
@@ -22,7 +23,6 @@ from pydantic import (
     ConfigDict,
     Field,
     ValidationError,
-    field_validator,
     model_validator,
 )
 
@@ -59,6 +59,7 @@ Acceleration = Annotated[float, _quantity("acceleration")]
 Efficiency = Annotated[float, _quantity("dimensionless"), Field(gt=0, le=1)]
 PositiveNumber = Annotated[float, _quantity("dimensionless"), Field(gt=0)]
 Number = Annotated[float, _quantity("dimensionless")]
+Fraction = Annotated[float, _quantity("dimensionless"), Field(ge=0, le=1)]
 Name = Annotated[str, Field(min_length=1, pattern=r"^[A-Za-z_][A-Za-z0-9_\-]*$")]
 
 Vector3 = tuple[Length, Length, Length]
@@ -133,6 +134,11 @@ class MassSpec(Strict):
     def _one_inertia(self) -> MassSpec:
         if (self.box is None) == (self.inertia is None):
             raise ValueError("give exactly one of 'box: [a, b, c]' or 'inertia: {ixx: ...}'")
+        check_inertia(self.inertia_matrix())
+        if not all(abs(c) < 1e6 for c in self.com):
+            raise ValueError(
+                f"centre of mass {list(self.com)} m is implausibly far from its link frame"
+            )
         return self
 
     def inertia_matrix(self) -> np.ndarray:
@@ -174,7 +180,9 @@ class DHJointSpec(Strict):
         if self.limits is not None:
             lo, hi = (_si(kind, v) for v in self.limits)
             if not lo < hi:
-                raise ValueError(f"limits must be [lower, upper] with lower < upper, found {lo}, {hi}")
+                raise ValueError(
+                    f"limits must be [lower, upper] with lower < upper, found {lo}, {hi}"
+                )
             limits = (lo, hi)
         object.__setattr__(self, "offset", offset)
         object.__setattr__(self, "limits", limits)
@@ -258,9 +266,7 @@ class MotorSpec(Strict):
     relief_pressure: Pressure | None = None
 
 
-ActuatorSpec = Annotated[
-    CylinderSpec | TableCylinderSpec | MotorSpec, Field(discriminator="type")
-]
+ActuatorSpec = Annotated[CylinderSpec | TableCylinderSpec | MotorSpec, Field(discriminator="type")]
 
 
 class PumpSpec(Strict):
@@ -334,9 +340,9 @@ class PathPointSpec(Strict):
 class TimingSpec(Strict):
     """Either absolute ``times`` (one duration) or ``fractions`` of each of ``durations``."""
 
-    times: list[Time] | None = None
-    fractions: list[Annotated[float, _quantity("dimensionless"), Field(ge=0, le=1)]] | None = None
-    durations: list[Duration] | None = None
+    times: Annotated[list[Time], Field(min_length=2)] | None = None
+    fractions: Annotated[list[Fraction], Field(min_length=2)] | None = None
+    durations: Annotated[list[Duration], Field(min_length=1)] | None = None
 
     @model_validator(mode="after")
     def _consistent(self) -> TimingSpec:
@@ -370,7 +376,7 @@ class TimingSpec(Strict):
 
 
 def _check_increasing(values: list[float], what: str) -> None:
-    if any(b <= a for a, b in zip(values, values[1:], strict=False)):
+    if any(b <= a for a, b in itertools.pairwise(values)):
         raise ValueError(f"{what} must be strictly increasing, found {values}")
 
 
@@ -394,15 +400,18 @@ class TaskSpec(Strict):
     trajectory: TrajectorySpec = TrajectorySpec()
     ik: IKSpec = IKSpec()
 
-    @model_validator(mode="after")
-    def _timing_matches_path(self) -> TaskSpec:
-        n = len(self.timing.point_fractions())
-        if n != len(self.path):
-            raise ValueError(f"timing gives {n} instants for {len(self.path)} path points")
-        names = [p.name for p in self.path]
-        if len(set(names)) != len(names):
-            raise ValueError(f"path point names must be unique, found {names}")
-        return self
+
+def _check_task(task: TaskSpec, source: str) -> TaskSpec:
+    """Checks across sections, reported at the field they concern."""
+    n = len(task.timing.point_fractions())
+    if n != len(task.path):
+        field = "timing.times" if task.timing.times is not None else "timing.fractions"
+        raise InputError(source, field, f"gives {n} instants for {len(task.path)} path points")
+    names = [p.name for p in task.path]
+    for i, name in enumerate(names):
+        if name in names[:i]:
+            raise InputError(source, f"path[{i}].name", f"path point name '{name}' is used twice")
+    return task
 
 
 # --- reading files -------------------------------------------------------------------------
@@ -453,14 +462,16 @@ _LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 def parse_yaml(text: str, source: str) -> dict[str, Any]:
     """Parse YAML text that must hold a mapping; errors name the line and column."""
     try:
-        data = yaml.load(text, Loader=_LOADER)  # noqa: S506 - a safe loader
+        data = yaml.load(text, Loader=_LOADER)
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         problem = getattr(err, "problem", None) or str(err)
         raise InputError(source, where, f"not valid YAML ({problem})") from None
     if not isinstance(data, dict):
-        raise InputError(source, "", f"expected a YAML mapping at the top, found {type(data).__name__}")
+        raise InputError(
+            source, "", f"expected a YAML mapping at the top, found {type(data).__name__}"
+        )
     return data
 
 
@@ -487,7 +498,7 @@ def machine_from_dict(data: dict[str, Any], source: str = "<machine>") -> Machin
 
 
 def task_from_dict(data: dict[str, Any], source: str = "<task>") -> TaskSpec:
-    return _validate(TaskSpec, data, source)
+    return _check_task(_validate(TaskSpec, data, source), source)
 
 
 def load_machine_spec(path: str | Path) -> MachineSpec:
@@ -506,4 +517,3 @@ EXAMPLE = "loader_crane"
 def example_text(name: str) -> str:
     """Text of the built-in example's ``machine.yaml`` or ``task.yaml``."""
     return resources.files("hydrotraj").joinpath(f"examples/{EXAMPLE}/{name}").read_text("utf-8")
-

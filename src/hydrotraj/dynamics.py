@@ -55,11 +55,15 @@ def _with_wrench_joints(model: pin.Model) -> tuple[pin.Model, np.ndarray]:
     parent = 0
     index = []
     for jid in range(1, model.njoints):
-        parent = companion.addJoint(parent, model.joints[jid], model.jointPlacements[jid], model.names[jid])
+        parent = companion.addJoint(
+            parent, model.joints[jid], model.jointPlacements[jid], model.names[jid]
+        )
         index.append(companion.joints[parent].idx_q)
         for axis in _VIRTUAL_JOINTS:
             joint_model = getattr(pin, f"JointModel{axis}")()
-            parent = companion.addJoint(parent, joint_model, pin.SE3.Identity(), f"{model.names[jid]}_{axis}")
+            parent = companion.addJoint(
+                parent, joint_model, pin.SE3.Identity(), f"{model.names[jid]}_{axis}"
+            )
         companion.appendBodyToJoint(parent, model.inertias[jid], pin.SE3.Identity())
     return companion, np.array(index)
 
@@ -88,10 +92,14 @@ class Dynamics:
     def rnea(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
         """(N, nv) RNEA torques at (N, nq) q and (N, nv) qd, qdd."""
         out = np.empty((len(q), self.loaded.model.nv))
-        pin.rneaInParallel(self.threads, self._pool, _columns(q), _columns(qd), _columns(qdd), out.T)
+        pin.rneaInParallel(
+            self.threads, self._pool, _columns(q), _columns(qd), _columns(qdd), out.T
+        )
         return out
 
-    def rnea_with_wrenches(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def rnea_with_wrenches(
+        self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
         """(N, nv) RNEA torques and (N, nv, 6) joint wrenches, from one batched call."""
         n, nv_all = len(q), self._wrench_model.nv
         index = self._index

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 RATIO_TOLERANCE = 1e-9
-"""A ratio counts as above 1 only beyond 1 + this: round-off at an exactly met limit is no violation."""
+"""A ratio counts as above 1 only beyond 1 + this: round-off at a limit met exactly is fine."""
 
 LIMITS = ("actuator_pressure", "pump_flow", "pump_pressure", "pump_power", "stroke", "joint_limit")
 """Kinds of limit, as they appear in verdicts."""
@@ -153,7 +153,10 @@ def spans_above_one(t: np.ndarray, ratio: np.ndarray) -> tuple[tuple[float, floa
     if above[-1]:
         ends.append(len(t) - 1)
     return tuple(
-        (_crossing(t, ratio, s - 1, s) if s > 0 else float(t[0]), _crossing(t, ratio, e, e + 1) if e < len(t) - 1 else float(t[-1]))
+        (
+            _crossing(t, ratio, s - 1, s) if s > 0 else float(t[0]),
+            _crossing(t, ratio, e, e + 1) if e < len(t) - 1 else float(t[-1]),
+        )
         for s, e in zip(starts, ends, strict=True)
     )
 
@@ -166,7 +169,9 @@ def _crossing(t: np.ndarray, ratio: np.ndarray, i: int, j: int) -> float:
     return float(t[i] + (1.0 - ri) / (rj - ri) * (t[j] - t[i]))
 
 
-def judge(duration_s: float, t: np.ndarray, series: list[LimitSeries]) -> tuple[list[Violation], list[Margin]]:
+def judge(
+    duration_s: float, t: np.ndarray, series: list[LimitSeries]
+) -> tuple[list[Violation], list[Margin]]:
     """Violations (worst first, without pose details) and margins of every limit series."""
     violations, margins = [], []
     for s in series:
@@ -176,7 +181,15 @@ def judge(duration_s: float, t: np.ndarray, series: list[LimitSeries]) -> tuple[
         spans = spans_above_one(t, ratio)
         if spans:
             violations.append(
-                Violation(s.limit, s.component, s.joint, spans, float(ratio[worst]), float(t[worst]), worst)
+                Violation(
+                    s.limit,
+                    s.component,
+                    s.joint,
+                    spans,
+                    float(ratio[worst]),
+                    float(t[worst]),
+                    worst,
+                )
             )
     violations.sort(key=lambda v: -v.worst_ratio)
     margins.sort(key=lambda m: -m.worst_ratio)

@@ -38,12 +38,16 @@ class CylinderSize:
     @property
     def push_capacity_n(self) -> float:
         """Largest extending force at relief pressure, after mechanical losses."""
-        return (self.p_relief_pa * self.piston_area_m2 - self.p_return_pa * self.annulus_area_m2) * self.eta_m
+        return (
+            self.p_relief_pa * self.piston_area_m2 - self.p_return_pa * self.annulus_area_m2
+        ) * self.eta_m
 
     @property
     def pull_capacity_n(self) -> float:
         """Largest retracting force (magnitude) at relief pressure, after mechanical losses."""
-        return (self.p_relief_pa * self.annulus_area_m2 - self.p_return_pa * self.piston_area_m2) * self.eta_m
+        return (
+            self.p_relief_pa * self.annulus_area_m2 - self.p_return_pa * self.piston_area_m2
+        ) * self.eta_m
 
 
 @dataclass(frozen=True)
@@ -132,6 +136,11 @@ class Motor:
 Actuator = PointCylinder | TableCylinder | Motor
 
 
+def relief_pressure_pa(act: Actuator) -> float:
+    """The relief pressure that bounds an actuator's loaded side (Pa)."""
+    return act.p_relief_pa if isinstance(act, Motor) else act.size.p_relief_pa
+
+
 @dataclass(frozen=True)
 class Pump:
     """A pump and the actuators it feeds (names). ``max_power_w`` is inf when not limited."""
@@ -185,7 +194,9 @@ def motor_pressure(motor: Motor, drive: np.ndarray) -> np.ndarray:
     return np.abs(np.asarray(drive)) / motor.torque_per_pa
 
 
-def cylinder_demand(cyl: Cylinder, q_joint: np.ndarray, qd_joint: np.ndarray, drive: np.ndarray) -> ActuatorDemand:
+def cylinder_demand(
+    cyl: Cylinder, q_joint: np.ndarray, qd_joint: np.ndarray, drive: np.ndarray
+) -> ActuatorDemand:
     """Cylinder force, pressure and flow from the joint's position, rate and drive force (N,)."""
     s = cyl.size
     length, lever = cyl.geometry(q_joint)
@@ -214,7 +225,13 @@ def cylinder_demand(cyl: Cylinder, q_joint: np.ndarray, qd_joint: np.ndarray, dr
 def motor_demand(motor: Motor, qd_joint: np.ndarray, drive: np.ndarray) -> ActuatorDemand:
     """Motor pressure difference and flow from the joint rate and drive torque (N,)."""
     pressure = motor_pressure(motor, drive)
-    flow = np.abs(np.asarray(qd_joint)) * motor.gear_ratio * motor.displacement_m3 / (2.0 * math.pi) / motor.eta_v
+    flow = (
+        np.abs(np.asarray(qd_joint))
+        * motor.gear_ratio
+        * motor.displacement_m3
+        / (2.0 * math.pi)
+        / motor.eta_v
+    )
     capacity = np.full(pressure.shape, motor.p_relief_pa * motor.torque_per_pa)
     return ActuatorDemand(
         name=motor.name,
@@ -227,7 +244,9 @@ def motor_demand(motor: Motor, qd_joint: np.ndarray, drive: np.ndarray) -> Actua
     )
 
 
-def actuator_demand(act: Actuator, q_ind: np.ndarray, qd_ind: np.ndarray, drive: np.ndarray) -> ActuatorDemand:
+def actuator_demand(
+    act: Actuator, q_ind: np.ndarray, qd_ind: np.ndarray, drive: np.ndarray
+) -> ActuatorDemand:
     """Demand of one actuator from (N, n_ind) independent positions, rates and drive forces."""
     j = act.column
     if isinstance(act, Motor):

@@ -77,14 +77,19 @@ class _Problem:
         pin.computeJointJacobians(model, data, q)
         pin.updateFramePlacements(model, data)
         placement = data.oMf[frame]
-        J = pin.getFrameJacobian(model, data, frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED) @ coupling.G
+        J = (
+            pin.getFrameJacobian(model, data, frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+            @ coupling.G
+        )
         residual = [placement.translation - self.target.position]
         rows = [J[:3]]
         if self.target.yaw is not None:
             x = placement.rotation[:, 0]
             horizontal = x[0] ** 2 + x[1] ** 2
             if horizontal < 1e-12:
-                raise UnreachableError(self.target.name, "the load's x axis is vertical, so its yaw is undefined")
+                raise UnreachableError(
+                    self.target.name, "the load's x axis is vertical, so its yaw is undefined"
+                )
             yaw = math.atan2(x[1], x[0])
             residual.append(np.array([wrap_angle(yaw - self.target.yaw)]))
             # d(yaw)/dt for x' = ω × x, projected on the horizontal plane.
@@ -149,12 +154,20 @@ def _violation(machine: Machine, q_ind: np.ndarray, branch_sign: np.ndarray) -> 
     for k, name in enumerate(chain.joint_names):
         lo, hi = chain.limits[k]
         if not lo - 1e-12 <= q[k] <= hi + 1e-12:
-            return f"joint '{name}' would need {_show(q[k], chain.joint_kinds[k])}, outside its limits [{_show(lo, chain.joint_kinds[k])}, {_show(hi, chain.joint_kinds[k])}]"
+            kind = chain.joint_kinds[k]
+            return (
+                f"joint '{name}' would need {_show(q[k], kind)}, "
+                f"outside its limits [{_show(lo, kind)}, {_show(hi, kind)}]"
+            )
     names = machine.independent_names
     for j, sign in enumerate(branch_sign):
         if sign and np.sign(q_ind[j]) not in (sign, 0):
-            side = "positive" if sign > 0 else "negative"
-            return f"only reachable with joint '{names[j]}' {'negative' if sign > 0 else 'positive'} ({math.degrees(q_ind[j]):.1f} deg), but the task asks for the {side} branch"
+            asked, found = ("positive", "negative") if sign > 0 else ("negative", "positive")
+            return (
+                f"only reachable with joint '{names[j]}' {found} "
+                f"({math.degrees(q_ind[j]):.1f} deg), "
+                f"but the task asks for the {asked} branch (ik.branch)"
+            )
     return None
 
 
@@ -179,7 +192,9 @@ def solve_point(
     """
     problem = _Problem(machine, loaded, target)
     limits = machine.independent_limits
-    revolute = np.array([machine.chain.joint_kinds[k] == "revolute" for k in machine.coupling.independent])
+    revolute = np.array(
+        [machine.chain.joint_kinds[k] == "revolute" for k in machine.coupling.independent]
+    )
     candidates = _seeds(limits, branch_sign, seeds)
     if previous is not None:
         candidates = np.vstack([previous, candidates])
@@ -202,7 +217,8 @@ def solve_point(
         raise UnreachableError(target.name, reasons[0])
     raise UnreachableError(
         target.name,
-        f"out of reach: the closest the load's centre of mass gets is {best_error:.3g} (m or rad) from the target",
+        f"out of reach: the closest the solver got leaves {best_error:.3g} m (or rad of yaw) "
+        "between the load's centre of mass and the target",
     )
 
 
@@ -212,7 +228,11 @@ def branch_signs(machine: Machine, branch: dict[str, str], source: str) -> np.nd
     signs = np.zeros(len(names))
     for joint, side in branch.items():
         if joint not in names:
-            raise InputError(source, f"ik.branch.{joint}", f"unknown or coupled joint '{joint}'; expected one of: {', '.join(names)}")
+            raise InputError(
+                source,
+                f"ik.branch.{joint}",
+                f"unknown or coupled joint '{joint}'; expected one of: {', '.join(names)}",
+            )
         signs[names.index(joint)] = 1.0 if side == "positive" else -1.0
     return signs
 

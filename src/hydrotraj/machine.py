@@ -6,6 +6,7 @@ the file and the field, since pydantic alone cannot see across sections of the f
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -13,11 +14,18 @@ from pathlib import Path
 import numpy as np
 
 from hydrotraj import config
-from hydrotraj.config import CylinderBase, CylinderSpec, MachineSpec, MotorSpec, PumpSpec, TableCylinderSpec
+from hydrotraj.config import (
+    CylinderBase,
+    CylinderSpec,
+    MachineSpec,
+    MotorSpec,
+    PumpSpec,
+    TableCylinderSpec,
+)
 from hydrotraj.errors import InputError
 from hydrotraj.hydraulics import Actuator, CylinderSize, Motor, PointCylinder, Pump, TableCylinder
-from hydrotraj.units import to_si
 from hydrotraj.model import Chain, Coupling, build_coupling, chain_from_dh, chain_from_urdf
+from hydrotraj.units import to_si
 
 
 @dataclass(frozen=True)
@@ -61,7 +69,13 @@ def build_machine(spec: MachineSpec, source: str, base_dir: Path | None = None) 
     """Resolve a validated spec into a :class:`Machine`; ``base_dir`` anchors a URDF path."""
     gravity = spec.gravity_vector()
     if spec.dh is not None:
-        chain, couplings = chain_from_dh(spec.dh, gravity), list(spec.couplings)
+        try:
+            chain = chain_from_dh(spec.dh, gravity)
+        except (RuntimeError, ValueError) as err:  # Pinocchio's own checks of what it is given
+            raise InputError(
+                source, "dh", f"the model cannot be built from this table ({err})"
+            ) from None
+        couplings = list(spec.couplings)
         _check_unique_names(spec, source)
     else:
         assert spec.urdf is not None
@@ -109,9 +123,17 @@ def _check_unique_names(spec: MachineSpec, source: str) -> None:
     for i, row in enumerate(rows):
         for j, other in enumerate(rows[:i]):
             if row.name == other.name or row.name == other.body.name:
-                raise InputError(source, f"dh.joints[{i}].name", f"name '{row.name}' is already used in dh.joints[{j}]")
+                raise InputError(
+                    source,
+                    f"dh.joints[{i}].name",
+                    f"name '{row.name}' is already used in dh.joints[{j}]",
+                )
             if row.body.name in (other.name, other.body.name):
-                raise InputError(source, f"dh.joints[{i}].body.name", f"name '{row.body.name}' is already used in dh.joints[{j}]")
+                raise InputError(
+                    source,
+                    f"dh.joints[{i}].body.name",
+                    f"name '{row.body.name}' is already used in dh.joints[{j}]",
+                )
 
 
 def _unknown_link(name: str, chain: Chain) -> str:
@@ -128,15 +150,25 @@ def _relief_by_actuator(spec: MachineSpec, source: str) -> dict[str, float]:
         for k, fed in enumerate(pump.feeds):
             if fed not in names:
                 raise InputError(
-                    source, f"pumps[{i}].feeds[{k}]", f"unknown actuator '{fed}'; expected one of: {', '.join(names)}"
+                    source,
+                    f"pumps[{i}].feeds[{k}]",
+                    f"unknown actuator '{fed}'; expected one of: {', '.join(names)}",
                 )
             if fed in pump_of:
-                raise InputError(source, f"pumps[{i}].feeds[{k}]", f"'{fed}' is already fed by pump '{pump_of[fed]}'")
+                raise InputError(
+                    source,
+                    f"pumps[{i}].feeds[{k}]",
+                    f"'{fed}' is already fed by pump '{pump_of[fed]}'",
+                )
             pump_of[fed] = pump.name
     relief = {}
     for i, act in enumerate(spec.actuators):
         if act.name not in pump_of:
-            raise InputError(source, f"actuators[{i}]", f"actuator '{act.name}' is fed by no pump; list it in a pump's 'feeds'")
+            raise InputError(
+                source,
+                f"actuators[{i}]",
+                f"actuator '{act.name}' is fed by no pump; list it in a pump's 'feeds'",
+            )
         pump = next(p for p in spec.pumps if p.name == pump_of[act.name])
         relief[act.name] = act.relief_pressure or pump.relief_pressure
     return relief
@@ -144,10 +176,18 @@ def _relief_by_actuator(spec: MachineSpec, source: str) -> dict[str, float]:
 
 def _driven_column(joint: str, chain: Chain, coupling: Coupling, source: str, where: str) -> int:
     if joint not in chain.joint_names:
-        raise InputError(source, f"{where}.joint", f"unknown joint '{joint}'; expected one of: {', '.join(chain.joint_names)}")
+        raise InputError(
+            source,
+            f"{where}.joint",
+            f"unknown joint '{joint}'; expected one of: {', '.join(chain.joint_names)}",
+        )
     k = chain.index(joint)
     if k not in coupling.independent:
-        raise InputError(source, f"{where}.joint", f"joint '{joint}' is coupled (passive); an actuator must drive an independent joint")
+        raise InputError(
+            source,
+            f"{where}.joint",
+            f"joint '{joint}' is coupled (passive); an actuator must drive an independent joint",
+        )
     return coupling.independent.index(k)
 
 
@@ -164,7 +204,9 @@ def _cylinder_size(spec: CylinderBase, relief: float) -> CylinderSize:
     )
 
 
-def _actuator(spec, chain: Chain, coupling: Coupling, relief: float, source: str, where: str) -> Actuator:
+def _actuator(
+    spec, chain: Chain, coupling: Coupling, relief: float, source: str, where: str
+) -> Actuator:
     column = _driven_column(spec.joint, chain, coupling, source, where)
     if isinstance(spec, MotorSpec):
         return Motor(
@@ -179,14 +221,20 @@ def _actuator(spec, chain: Chain, coupling: Coupling, relief: float, source: str
         )
     size = _cylinder_size(spec, relief)
     if size.pull_capacity_n <= 0:
-        raise InputError(source, f"{where}.return_pressure", "return pressure leaves the cylinder no pulling force")
+        raise InputError(
+            source,
+            f"{where}.return_pressure",
+            "return pressure leaves the cylinder no pulling force",
+        )
     if isinstance(spec, TableCylinderSpec):
         return _table_cylinder(spec, chain, column, size, source, where)
     assert isinstance(spec, CylinderSpec)
     return _point_cylinder(spec, chain, column, size, source, where)
 
 
-def _point_cylinder(spec: CylinderSpec, chain: Chain, column: int, size: CylinderSize, source: str, where: str) -> PointCylinder:
+def _point_cylinder(
+    spec: CylinderSpec, chain: Chain, column: int, size: CylinderSize, source: str, where: str
+) -> PointCylinder:
     k = chain.index(spec.joint)
     joint_id = k + 1
     parent = chain.model.parents[joint_id] - 1
@@ -200,8 +248,8 @@ def _point_cylinder(spec: CylinderSpec, chain: Chain, column: int, size: Cylinde
             raise InputError(
                 source,
                 f"{where}.{field}.link",
-                f"'{end.link}' does not move with the {body} of joint '{spec.joint}'; a two-point cylinder "
-                "spans one joint (use type: cylinder_table for linkages)",
+                f"'{end.link}' does not move with the {body} of joint '{spec.joint}'; "
+                "a two-point cylinder spans one joint (use type: cylinder_table for linkages)",
             )
         ends[field] = frame.placement.act(np.asarray(end.point, dtype=float))
     base_in_joint = chain.model.jointPlacements[joint_id].actInv(ends["base_end"])
@@ -217,7 +265,9 @@ def _point_cylinder(spec: CylinderSpec, chain: Chain, column: int, size: Cylinde
     )
 
 
-def _table_cylinder(spec: TableCylinderSpec, chain: Chain, column: int, size: CylinderSize, source: str, where: str) -> TableCylinder:
+def _table_cylinder(
+    spec: TableCylinderSpec, chain: Chain, column: int, size: CylinderSize, source: str, where: str
+) -> TableCylinder:
     k = chain.index(spec.joint)
     kind = "angle" if chain.joint_kinds[k] == "revolute" else "length"
     angle = []
@@ -227,8 +277,10 @@ def _table_cylinder(spec: TableCylinderSpec, chain: Chain, column: int, size: Cy
         except ValueError as err:
             raise InputError(source, f"{where}.table.angle[{i}]", str(err)) from None
     if len(angle) != len(spec.table.length):
-        raise InputError(source, f"{where}.table", "'angle' and 'length' must have the same number of entries")
-    if any(b <= a for a, b in zip(angle, angle[1:], strict=False)):
+        raise InputError(
+            source, f"{where}.table", "'angle' and 'length' must have the same number of entries"
+        )
+    if any(b <= a for a, b in itertools.pairwise(angle)):
         raise InputError(source, f"{where}.table.angle", "must be strictly increasing")
     return TableCylinder(
         name=spec.name,

@@ -131,7 +131,9 @@ _AXIS_OF = {"RX": (1, 0, 0), "RY": (0, 1, 0), "RZ": (0, 0, 1)}
 _PRISMATIC_AXIS_OF = {"PX": (1, 0, 0), "PY": (0, 1, 0), "PZ": (0, 0, 1)}
 
 
-def _joint_kind_and_axis(joint_model: pin.JointModel, name: str, source: str) -> tuple[str, np.ndarray]:
+def _joint_kind_and_axis(
+    joint_model: pin.JointModel, name: str, source: str
+) -> tuple[str, np.ndarray]:
     short = joint_model.shortname().removeprefix("JointModel")
     if short in _AXIS_OF:
         return "revolute", np.array(_AXIS_OF[short], dtype=float)
@@ -141,7 +143,11 @@ def _joint_kind_and_axis(joint_model: pin.JointModel, name: str, source: str) ->
         return "revolute", np.asarray(joint_model.axis, dtype=float)
     if short == "PrismaticUnaligned":
         return "prismatic", np.asarray(joint_model.axis, dtype=float)
-    raise InputError(source, "", f"joint '{name}' is a {short} joint; only revolute and prismatic joints are supported")
+    raise InputError(
+        source,
+        "",
+        f"joint '{name}' is a {short} joint; only revolute and prismatic joints are supported",
+    )
 
 
 def _urdf_xml_with_bounded_continuous(root: ET.Element) -> str:
@@ -173,20 +179,28 @@ def _urdf_mimic_couplings(root: ET.Element) -> list[CouplingSpec]:
     return couplings
 
 
-def chain_from_urdf(path: Path, gravity: np.ndarray, source: str) -> tuple[Chain, list[CouplingSpec]]:
+def chain_from_urdf(
+    path: Path, gravity: np.ndarray, source: str
+) -> tuple[Chain, list[CouplingSpec]]:
     """Build the chain from a URDF file; its ``<mimic>`` tags are returned as couplings."""
     try:
         root = ET.fromstring(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise InputError(source, "urdf.file", f"URDF file not found: {path}") from None
     except (ET.ParseError, OSError, UnicodeDecodeError) as err:
-        raise InputError(source, "urdf.file", f"{path} is not a readable URDF file ({err})") from None
+        raise InputError(
+            source, "urdf.file", f"{path} is not a readable URDF file ({err})"
+        ) from None
     try:
         model = pin.buildModelFromXML(_urdf_xml_with_bounded_continuous(root))
     except Exception as err:  # Pinocchio raises plain RuntimeError/ValueError for bad URDF
-        raise InputError(source, "urdf.file", f"{path} could not be built into a model ({err})") from None
+        raise InputError(
+            source, "urdf.file", f"{path} could not be built into a model ({err})"
+        ) from None
     if model.nq != model.nv or model.njoints < 2:
-        raise InputError(source, "urdf.file", f"{path} must describe a serial chain of revolute/prismatic joints")
+        raise InputError(
+            source, "urdf.file", f"{path} must describe a serial chain of revolute/prismatic joints"
+        )
     model.gravity = pin.Motion(np.asarray(gravity, dtype=float), np.zeros(3))
     names = tuple(model.names[1:])
     kinds, axes = [], []
@@ -203,7 +217,11 @@ def chain_from_urdf(path: Path, gravity: np.ndarray, source: str) -> tuple[Chain
     for frame in model.frames:
         if frame.type in (pin.FrameType.BODY, pin.FrameType.JOINT):
             links.setdefault(frame.name, LinkFrame(frame.parentJoint - 1, pin.SE3(frame.placement)))
-            if frame.type == pin.FrameType.BODY and frame.parentJoint == model.njoints - 1 and not last_body:
+            if (
+                frame.type == pin.FrameType.BODY
+                and frame.parentJoint == model.njoints - 1
+                and not last_body
+            ):
                 last_body = frame.name
     chain = Chain(
         model=model,

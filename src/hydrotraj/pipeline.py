@@ -6,6 +6,7 @@ path points) once; ``evaluate`` runs one duration. Both are thin over the stage 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from functools import partial
@@ -78,7 +79,9 @@ def load_case(machine_path: str | Path | None, task_path: str | Path | None) -> 
     machine = example_machine() if machine_path is None else load_machine(machine_path)
     if task_path is None:
         source = "example task.yaml"
-        task = config.task_from_dict(config.parse_yaml(config.example_text("task.yaml"), source), source)
+        task = config.task_from_dict(
+            config.parse_yaml(config.example_text("task.yaml"), source), source
+        )
     else:
         source = str(task_path)
         task = config.load_task_spec(task_path)
@@ -138,7 +141,14 @@ def evaluate(
         t: (N,) sample instants overriding the task's sampling (e.g. to time-scale exactly).
     """
     machine, spec = case.machine, case.task.trajectory
-    traj = plan(case.waypoints, case.knots(duration_s), spec.profile, spec.sample_rate, spec.blend_fraction, t)
+    traj = plan(
+        case.waypoints,
+        case.knots(duration_s),
+        spec.profile,
+        spec.sample_rate,
+        spec.blend_fraction,
+        t,
+    )
     coupling = machine.coupling
     q, qd, qdd = coupling.full(traj.q), coupling.full_rate(traj.qd), coupling.full_rate(traj.qdd)
     dyn = inverse_dynamics(case.dynamics, coupling, q, qd, qdd, wrenches=wrenches)
@@ -158,7 +168,10 @@ def evaluate(
 
 
 def limit_series(
-    machine: Machine, q: np.ndarray, actuators: dict[str, ActuatorDemand], pumps: dict[str, PumpDemand]
+    machine: Machine,
+    q: np.ndarray,
+    actuators: dict[str, ActuatorDemand],
+    pumps: dict[str, PumpDemand],
 ) -> list[LimitSeries]:
     """Every utilisation ratio (N,) that the verdict checks."""
     series = []
@@ -170,12 +183,18 @@ def limit_series(
         series.append(LimitSeries("pump_flow", p.name, None, p.flow_ratio))
         series.append(LimitSeries("pump_pressure", p.name, None, p.pressure_ratio))
         if not np.all(np.isnan(p.power_ratio)):
-            series.append(LimitSeries("pump_power", p.name, None, np.nan_to_num(p.power_ratio, nan=0.0)))
+            series.append(
+                LimitSeries("pump_power", p.name, None, np.nan_to_num(p.power_ratio, nan=0.0))
+            )
     chain = machine.chain
     for k, name in enumerate(chain.joint_names):
         lo, hi = chain.limits[k]
         if math.isfinite(lo) and math.isfinite(hi):
-            series.append(LimitSeries("joint_limit", name, name, np.abs(q[:, k] - 0.5 * (lo + hi)) / (0.5 * (hi - lo))))
+            series.append(
+                LimitSeries(
+                    "joint_limit", name, name, np.abs(q[:, k] - 0.5 * (lo + hi)) / (0.5 * (hi - lo))
+                )
+            )
     return series
 
 
@@ -186,11 +205,11 @@ def _with_poses(case: Case, q: np.ndarray, violations: list[Violation]) -> list[
     positions, _ = load_pose(case.loaded, q[samples])
     names = case.machine.chain.joint_names
     return [
-        Violation(
-            v.limit, v.component, v.joint, v.spans, v.worst_ratio, v.t_worst, v.sample,
+        dataclasses.replace(
+            v,
             q_worst=dict(zip(names, map(float, q[v.sample]), strict=True)),
             load_position=tuple(map(float, p)),
-        )  # fmt: skip
+        )
         for v, p in zip(violations, positions, strict=True)
     ]
 
@@ -202,7 +221,10 @@ def _scaling_limits(
     forces, models = [], {}
     for act in machine.actuators:
         d = actuators[act.name]
-        static, dynamic = dyn.drive_static[:, act.column], dyn.drive[:, act.column] - dyn.drive_static[:, act.column]
+        static, dynamic = (
+            dyn.drive_static[:, act.column],
+            dyn.drive[:, act.column] - dyn.drive_static[:, act.column],
+        )
         forces.append(ForceLimit(act.name, static, dynamic, d.drive_min, d.drive_max))
         if isinstance(act, Motor):
             to_pressure = partial(motor_pressure, act)
@@ -236,10 +258,19 @@ def timeseries_columns(run: RunResult) -> dict[str, np.ndarray]:
     machine = run.case.machine
     names = machine.chain.joint_names
     cols: dict[str, np.ndarray] = {"t": run.t}
-    for prefix, values in (("q", run.q), ("qd", run.qd), ("qdd", run.qdd), ("tau", run.dynamics.tau), ("tau_static", run.dynamics.tau_static)):
+    for prefix, values in (
+        ("q", run.q),
+        ("qd", run.qd),
+        ("qdd", run.qdd),
+        ("tau", run.dynamics.tau),
+        ("tau_static", run.dynamics.tau_static),
+    ):
         for k, name in enumerate(names):
             cols[f"{prefix}.{name}"] = values[:, k]
-    for prefix, values in (("drive", run.dynamics.drive), ("drive_static", run.dynamics.drive_static)):
+    for prefix, values in (
+        ("drive", run.dynamics.drive),
+        ("drive_static", run.dynamics.drive_static),
+    ):
         for j, name in enumerate(machine.independent_names):
             cols[f"{prefix}.{name}"] = values[:, j]
     if run.dynamics.wrenches is not None:

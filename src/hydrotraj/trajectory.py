@@ -17,6 +17,7 @@ Shapes: t (N,), waypoints (P, n), q/qd/qdd (N, n).
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 
 import numpy as np
@@ -44,7 +45,7 @@ class Trajectory:
 def sample_times(knots: np.ndarray, sample_rate_hz: float) -> np.ndarray:
     """(N,) instants at no less than ``sample_rate_hz`` in every segment, knots included."""
     pieces = []
-    for start, end in zip(knots[:-1], knots[1:], strict=True):
+    for start, end in itertools.pairwise(knots):
         count = max(int(np.ceil((end - start) * sample_rate_hz - 1e-9)), 1)
         pieces.append(np.linspace(start, end, count + 1)[:-1])
     pieces.append(knots[-1:])
@@ -125,7 +126,10 @@ def trapezoidal(
     corner_t, corner_v = np.array(corner_t), np.array(corner_v)
     slope = np.diff(corner_v, axis=0) / np.diff(corner_t)[:, None]
     corner_q = waypoints[0] + np.vstack(
-        [np.zeros(n), np.cumsum(0.5 * (corner_v[1:] + corner_v[:-1]) * np.diff(corner_t)[:, None], axis=0)]
+        [
+            np.zeros(n),
+            np.cumsum(0.5 * (corner_v[1:] + corner_v[:-1]) * np.diff(corner_t)[:, None], axis=0),
+        ]
     )
     piece = np.clip(np.searchsorted(corner_t, t, side="right") - 1, 0, len(slope) - 1)
     dt = (t - corner_t[piece])[:, None]

@@ -1,0 +1,357 @@
+"""Figures of one run, as PNG files: demand against capacity, actuator by actuator and pump by pump.
+
+- Per actuator (the study's Figure 2): the demanded drive force of its joint (kN·m, or kN for a
+  prismatic joint), its static (gravity) part and the actuator's capacity band
+  [drive_min, drive_max] at relief pressure, against time (s) and against the joint angle (deg,
+  or m for a prismatic joint).
+- Per pump (the study's Figure 3): the demanded flow (L/min) against the maximum flow, the
+  pressure (bar) against the relief pressure, the input power (kW) against the maximum power.
+
+Time spans where the limit shown is exceeded are shaded light red and the worst instant is
+marked. Drawn with matplotlib's Agg canvas on stand-alone :class:`~matplotlib.figure.Figure`
+objects: no pyplot state, so nothing stays open after a figure is saved.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from hydrotraj.units import DISPLAY
+
+if TYPE_CHECKING:
+    from hydrotraj.hydraulics import Actuator, Pump
+    from hydrotraj.pipeline import RunResult
+
+FIGSIZE_IN = (8.0, 4.5)
+"""Figure size (width, height) in inches."""
+DPI = 110
+"""Resolution of the PNG files (dots per inch)."""
+
+VIOLATION_COLOR = "#f28b82"
+DEMAND_COLOR = "#1f5fa8"
+STATIC_COLOR = "#2e8b57"
+LIMIT_COLOR = "#c62828"
+BAND_COLOR = "#d9d9d9"
+OK_COLOR = "#1b5e20"
+
+
+@dataclass(frozen=True)
+class LimitStatus:
+    """How one (limit, component) fares over the run.
+
+    Attributes:
+        spans: [(t_start, t_end)] in s where demand exceeds capacity (empty if never).
+        worst_ratio: largest demand / capacity; t_worst: when it happens (s).
+    """
+
+    spans: tuple[tuple[float, float], ...]
+    worst_ratio: float
+    t_worst: float
+
+    @property
+    def exceeded(self) -> bool:
+        return bool(self.spans)
+
+
+def limit_status(run: RunResult, limit: str, component: str) -> LimitStatus | None:
+    """The verdict's spans and worst point for one limit of one component; None if unchecked."""
+    verdict = run.verdict
+    margin = next(
+        (m for m in verdict.margins if (m.limit, m.component) == (limit, component)), None
+    )
+    if margin is None:
+        return None
+    violation = next(
+        (v for v in verdict.violations if (v.limit, v.component) == (limit, component)), None
+    )
+    spans = violation.spans if violation is not None else ()
+    return LimitStatus(spans, margin.worst_ratio, margin.t_worst)
+
+
+def render_figures(run: RunResult, out_dir: Path) -> list[tuple[str, str]]:
+    """Write every figure of ``run`` as PNG into ``out_dir``; return [(title, file name)].
+
+    Two figures per actuator (drive vs time, drive vs joint angle), three per pump (flow,
+    pressure, power), in the machine's order.
+    """
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    machine = run.case.machine
+    written: list[tuple[str, str]] = []
+    for act in machine.actuators:
+        written.append(drive_vs_time(run, act, out_dir))
+        written.append(drive_vs_angle(run, act, out_dir))
+    for pump in machine.pumps:
+        written.append(pump_flow(run, pump, out_dir))
+        written.append(pump_pressure(run, pump, out_dir))
+        written.append(pump_power(run, pump, out_dir))
+    return written
+
+
+# --- actuators -----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class _DriveSeries:
+    """One actuator's drive series in display units (N,), with the units' names."""
+
+    drive: np.ndarray
+    static: np.ndarray
+    low: np.ndarray
+    high: np.ndarray
+    position: np.ndarray
+    force_label: str
+    position_label: str
+
+
+def _drive_series(run: RunResult, act: Actuator) -> _DriveSeries:
+    """Demand, static part and capacity of ``act`` in kN·m (kN) against its joint in deg (m)."""
+    chain = run.case.machine.chain
+    prismatic = chain.joint_kinds[chain.index(act.joint)] == "prismatic"
+    force_unit, force_k = DISPLAY["force" if prismatic else "torque"]
+    pos_unit, pos_k = DISPLAY["length" if prismatic else "angle"]
+    demand = run.actuators[act.name]
+    kind = "force" if prismatic else "torque"
+    return _DriveSeries(
+        drive=run.dynamics.drive[:, act.column] * force_k,
+        static=run.dynamics.drive_static[:, act.column] * force_k,
+        low=demand.drive_min * force_k,
+        high=demand.drive_max * force_k,
+        position=run.trajectory.q[:, act.column] * pos_k,
+        force_label=f"{act.joint} drive {kind} ({force_unit})",
+        position_label=f"{act.joint} {'position' if prismatic else 'angle'} ({pos_unit})",
+    )
+
+
+def drive_vs_time(run: RunResult, act: Actuator, out_dir: Path) -> tuple[str, str]:
+    """Figure 2 (a): drive demand, static part and capacity band (kN·m or kN) vs time (s)."""
+    s = _drive_series(run, act)
+    status = limit_status(run, "actuator_pressure", act.name)
+    fig, ax = _new_axes()
+    t = run.t
+    _capacity_band(ax, t, s.low, s.high)
+    ax.plot(t, s.static, color=STATIC_COLOR, lw=1.4, ls="-.", label="static part (gravity)")
+    ax.plot(t, s.drive, color=DEMAND_COLOR, lw=2.0, label="demanded drive")
+    ax.set_xlim(t[0], t[-1])
+    _path_point_lines(ax, run)
+    if status is not None:
+        _shade_spans(ax, status.spans)
+        _mark_worst(ax, status, status.t_worst, float(np.interp(status.t_worst, t, s.drive)))
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel(s.force_label)
+    title = _title(f"{act.name} ({act.joint}): drive vs time", run.duration_s, status)
+    return _save(fig, ax, title, status, out_dir / _file_name(run, act.name, "drive_time"))
+
+
+def drive_vs_angle(run: RunResult, act: Actuator, out_dir: Path) -> tuple[str, str]:
+    """Figure 2 (b): drive demand, static part and capacity band vs the joint angle (deg)."""
+    s = _drive_series(run, act)
+    status = limit_status(run, "actuator_pressure", act.name)
+    fig, ax = _new_axes()
+    order = np.argsort(s.position, kind="stable")
+    _capacity_band(ax, s.position[order], s.low[order], s.high[order])
+    ax.plot(
+        s.position, s.static, color=STATIC_COLOR, lw=1.4, ls="-.", label="static part (gravity)"
+    )
+    ax.plot(s.position, s.drive, color=DEMAND_COLOR, lw=2.0, label="demanded drive")
+    if status is not None:
+        inside = _in_spans(run.t, status.spans)
+        if inside.any():
+            over = np.where(inside, s.drive, np.nan)
+            ax.plot(s.position, over, color=LIMIT_COLOR, lw=3.0, label="exceeded")
+        i = _sample_at(run.t, status.t_worst)
+        _mark_worst(ax, status, float(s.position[i]), float(s.drive[i]))
+    _path_point_markers(ax, run, s.position, s.drive)
+    ax.set_xlabel(s.position_label)
+    ax.set_ylabel(s.force_label)
+    title = _title(f"{act.name} ({act.joint}): drive vs angle", run.duration_s, status)
+    return _save(fig, ax, title, status, out_dir / _file_name(run, act.name, "drive_angle"))
+
+
+def _capacity_band(ax: Axes, x: np.ndarray, low: np.ndarray, high: np.ndarray) -> None:
+    """Grey band between the pulling and pushing capacities, edges dashed."""
+    ax.fill_between(x, low, high, color=BAND_COLOR, alpha=0.6, lw=0, label="capacity band")
+    ax.plot(x, high, color="0.35", lw=1.0, ls="--", label="capacity at relief")
+    ax.plot(x, low, color="0.35", lw=1.0, ls="--")
+
+
+# --- pumps ---------------------------------------------------------------------------------
+
+
+def pump_flow(run: RunResult, pump: Pump, out_dir: Path) -> tuple[str, str]:
+    """Figure 3: the pump's demanded flow (L/min), its actuators' shares and its maximum flow."""
+    unit, k = DISPLAY["flow"]
+    status = limit_status(run, "pump_flow", pump.name)
+    fig, ax = _new_axes()
+    t = run.t
+    if len(pump.feeds) > 1:  # the shares of the actuators, when there is more than one
+        for name in pump.feeds:
+            ax.plot(t, run.actuators[name].flow * k, lw=1.0, alpha=0.85, label=name)
+    total = run.pumps[pump.name].flow * k
+    ax.plot(t, total, color=DEMAND_COLOR, lw=2.2, label="demanded flow (sum)")
+    ax.axhline(pump.max_flow_m3s * k, color=LIMIT_COLOR, ls="--", lw=1.4, label="max flow")
+    return _finish_pump(run, fig, ax, status, total, f"flow ({unit})", pump.name, "flow", out_dir)
+
+
+def pump_pressure(run: RunResult, pump: Pump, out_dir: Path) -> tuple[str, str]:
+    """The pump's pressure (bar): what its most loaded actuator needs, against the relief."""
+    unit, k = DISPLAY["pressure"]
+    status = limit_status(run, "pump_pressure", pump.name)
+    fig, ax = _new_axes()
+    pressure = _finite(run.pumps[pump.name].pressure) * k
+    ax.plot(run.t, pressure, color=DEMAND_COLOR, lw=2.0, label="demanded pressure")
+    ax.axhline(pump.p_relief_pa * k, color=LIMIT_COLOR, ls="--", lw=1.4, label="relief pressure")
+    label = f"pressure ({unit})"
+    return _finish_pump(run, fig, ax, status, pressure, label, pump.name, "pressure", out_dir)
+
+
+def pump_power(run: RunResult, pump: Pump, out_dir: Path) -> tuple[str, str]:
+    """The pump's input (shaft) power p·Q/η (kW) against the prime mover's maximum power."""
+    unit, k = DISPLAY["power"]
+    status = limit_status(run, "pump_power", pump.name)
+    fig, ax = _new_axes()
+    power = _finite(run.pumps[pump.name].power) * k
+    ax.plot(run.t, power, color=DEMAND_COLOR, lw=2.0, label="input power")
+    if math.isfinite(pump.max_power_w):
+        ax.axhline(pump.max_power_w * k, color=LIMIT_COLOR, ls="--", lw=1.4, label="max power")
+    label = f"input power ({unit})"
+    return _finish_pump(run, fig, ax, status, power, label, pump.name, "power", out_dir)
+
+
+def _finish_pump(
+    run: RunResult,
+    fig: Figure,
+    ax: Axes,
+    status: LimitStatus | None,
+    y: np.ndarray,
+    ylabel: str,
+    pump: str,
+    what: str,
+    out_dir: Path,
+) -> tuple[str, str]:
+    """Shading, worst point, labels and title shared by the pump figures; saves the PNG."""
+    t = run.t
+    ax.set_xlim(t[0], t[-1])
+    ax.set_ylim(bottom=0.0)
+    _path_point_lines(ax, run)
+    if status is not None:
+        _shade_spans(ax, status.spans)
+        _mark_worst(ax, status, status.t_worst, float(np.interp(status.t_worst, t, y)))
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel(ylabel)
+    title = _title(f"{pump}: {what} vs time", run.duration_s, status)
+    return _save(fig, ax, title, status, out_dir / _file_name(run, pump, what))
+
+
+# --- shared pieces -------------------------------------------------------------------------
+
+
+def _new_axes() -> tuple[Figure, Axes]:
+    fig = Figure(figsize=FIGSIZE_IN, dpi=DPI, layout="constrained")
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot()
+    ax.grid(True, color="0.88", lw=0.8)
+    ax.set_axisbelow(True)
+    return fig, ax
+
+
+def _save(
+    fig: Figure, ax: Axes, title: str, status: LimitStatus | None, path: Path
+) -> tuple[str, str]:
+    """Title (red when exceeded), legend outside on the right, PNG file; returns (title, name)."""
+    color = LIMIT_COLOR if status is not None and status.exceeded else OK_COLOR
+    ax.set_title(title, color=color, fontsize=11, loc="left")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8.5, framealpha=0.95)
+    fig.savefig(path, dpi=DPI)
+    fig.clear()
+    return title, path.name
+
+
+def _title(subject: str, duration_s: float, status: LimitStatus | None) -> str:
+    """``"<component>: <what>, T = 6 s: EXCEEDED (worst 108 %)"``, or OK, or not limited."""
+    head = f"{subject}, T = {duration_s:g} s"
+    if status is None:
+        return f"{head}: no limit"
+    verdict = "EXCEEDED" if status.exceeded else "OK"
+    return f"{head}: {verdict} (worst {_percent(status.worst_ratio)} of capacity)"
+
+
+def _percent(ratio: float) -> str:
+    return f"{ratio * 100:.0f} %" if math.isfinite(ratio) else "∞"
+
+
+def _shade_spans(ax: Axes, spans: tuple[tuple[float, float], ...]) -> None:
+    """Light red vertical bands over the time spans (s) where the limit is exceeded."""
+    for i, (t0, t1) in enumerate(spans):
+        label = "limit exceeded" if i == 0 else None
+        ax.axvspan(t0, t1, color=VIOLATION_COLOR, alpha=0.35, lw=0, label=label)
+
+
+def _mark_worst(ax: Axes, status: LimitStatus, x: float, y: float) -> None:
+    """Open circle at the worst point, annotated with its utilisation and instant."""
+    color = LIMIT_COLOR if status.exceeded else OK_COLOR
+    ax.plot([x], [y], ls="none", marker="o", ms=9, mfc="none", mec=color, mew=2.0, label="worst")
+    text = f"worst {_percent(status.worst_ratio)}\nat t = {status.t_worst:.2f} s"
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    right = (x - x0) > 0.7 * (x1 - x0)
+    low = (y - y0) < 0.25 * (y1 - y0)
+    ax.annotate(
+        text,
+        (x, y),
+        xytext=(-12 if right else 12, 14 if low else -14),
+        textcoords="offset points",
+        fontsize=8.5,
+        color=color,
+        ha="right" if right else "left",
+        va="bottom" if low else "top",
+        bbox={"boxstyle": "round,pad=0.2", "fc": "white", "ec": color, "alpha": 0.85},
+    )
+
+
+def _path_point_lines(ax: Axes, run: RunResult) -> None:
+    """Dotted vertical lines at the interior path-point instants, named at the top."""
+    names = [p.name for p in run.case.task.path]
+    for name, tk in zip(names[1:-1], run.trajectory.knots[1:-1], strict=True):
+        ax.axvline(tk, color="0.5", lw=0.9, ls=":")
+        ax.text(tk, 0.98, f" {name}", transform=ax.get_xaxis_transform(), va="top", fontsize=8.5)
+
+
+def _path_point_markers(ax: Axes, run: RunResult, x: np.ndarray, y: np.ndarray) -> None:
+    """Black dots where the joint passes the path points (S, M, E...), named."""
+    names = [p.name for p in run.case.task.path]
+    for name, tk in zip(names, run.trajectory.knots, strict=True):
+        i = _sample_at(run.t, float(tk))
+        ax.plot([x[i]], [y[i]], ls="none", marker="o", ms=4.5, color="black")
+        ax.annotate(name, (x[i], y[i]), xytext=(4, 5), textcoords="offset points", fontsize=9)
+
+
+def _in_spans(t: np.ndarray, spans: tuple[tuple[float, float], ...]) -> np.ndarray:
+    """(N,) bool: the samples inside any span."""
+    inside = np.zeros(t.shape, dtype=bool)
+    for t0, t1 in spans:
+        inside |= (t >= t0) & (t <= t1)
+    return inside
+
+
+def _sample_at(t: np.ndarray, instant: float) -> int:
+    return int(np.argmin(np.abs(t - instant)))
+
+
+def _finite(values: np.ndarray) -> np.ndarray:
+    """Infinite values (undefined pressure at a dead-centre lever) become gaps in the curve."""
+    return np.where(np.isfinite(values), values, np.nan)
+
+
+def _file_name(run: RunResult, component: str, what: str) -> str:
+    """``T6s_lift_cylinder_drive_time.png``: safe for any component name."""
+    slug = re.sub(r"[^A-Za-z0-9_-]+", "_", component).strip("_") or "component"
+    return f"T{run.duration_s:g}s_{slug}_{what}.png"

@@ -1,0 +1,140 @@
+"""Machine-readable outputs: the JSON verdict document, timeseries.csv, and the --out folder.
+
+Writing is all-or-nothing per entry: everything is built in a hidden sibling folder first and
+then moved into place, so an error midway leaves what was already there untouched and no half
+written file behind.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import shutil
+import tempfile
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+import numpy as np
+
+from hydrotraj.pipeline import RunResult
+
+
+def run_folder_name(duration_s: float) -> str:
+    """Folder of one duration: ``6s``, ``10s``, ``8.23s``."""
+    return f"{duration_s:g}s"
+
+
+def run_document(run: RunResult) -> dict:
+    """The JSON description of one run (verdict plus what was run)."""
+    doc = run.verdict.to_dict()
+    task = run.case.task
+    doc.update(
+        {
+            "machine": run.case.machine.name,
+            "task": task.name,
+            "profile": task.trajectory.profile,
+            "samples": len(run.t),
+            "path_points": {
+                p.name: {
+                    "t": float(t),
+                    "q": dict(zip(run.case.machine.independent_names, map(float, q), strict=True)),
+                }
+                for p, t, q in zip(task.path, run.trajectory.knots, run.case.waypoints, strict=True)
+            },
+        }
+    )
+    return doc
+
+
+def verdicts_document(runs: list[RunResult]) -> dict:
+    """``{"runs": [...]}`` as printed by ``--json``."""
+    return {"runs": [run_document(r) for r in runs]}
+
+
+def to_json(document: dict) -> str:
+    return json.dumps(document, indent=2, allow_nan=False, default=_json_default)
+
+
+def _json_default(value: object) -> object:
+    if isinstance(value, np.generic):
+        return value.item()
+    raise TypeError(f"not JSON serialisable: {type(value).__name__}")
+
+
+def write_timeseries_csv(run: RunResult, path: Path) -> None:
+    """One row per sample, SI units; columns as :func:`hydrotraj.pipeline.timeseries_columns`."""
+    columns = run.columns()
+    matrix = np.column_stack(list(columns.values()))
+    with path.open("w", newline="", encoding="utf-8") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(columns.keys())
+        writer.writerows(matrix.tolist())
+
+
+@contextmanager
+def staged_folder(target: Path) -> Iterator[Path]:
+    """Yield a hidden staging folder; on success move each entry into ``target``.
+
+    An existing entry of the same name is replaced only once its replacement is complete;
+    other files in ``target`` are left alone. On an exception nothing in ``target`` changes.
+    """
+    target.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=".hydrotraj-", dir=target))
+    try:
+        yield staging
+        for entry in sorted(staging.iterdir()):
+            _replace(entry, target / entry.name)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+
+
+def _replace(new: Path, old: Path) -> None:
+    if old.is_dir() and not old.is_symlink():
+        backup = old.with_name(f".{old.name}.old-{os.getpid()}")
+        old.rename(backup)
+        new.rename(old)
+        shutil.rmtree(backup, ignore_errors=True)
+    else:
+        os.replace(new, old)
+
+
+FigureRenderer = Callable[[RunResult, Path], list[tuple[str, str]]]
+HtmlRenderer = Callable[[list[RunResult], dict[float, list[tuple[str, Path]]]], str]
+
+
+def write_outputs(
+    runs: list[RunResult],
+    out_dir: Path,
+    render_figures: FigureRenderer | None = None,
+    render_html: HtmlRenderer | None = None,
+    progress: Callable[[str], None] = lambda message: None,
+) -> list[Path]:
+    """Write each run's folder (timeseries.csv, verdict.json, figures) and report.html.
+
+    Returns the paths written, as they are after the move into ``out_dir``.
+    """
+    written = []
+    with staged_folder(out_dir) as staging:
+        figures: dict[float, list[tuple[str, Path]]] = {}
+        for run in runs:
+            name = run_folder_name(run.duration_s)
+            folder = staging / name
+            folder.mkdir()
+            progress(f"{name}: time series and verdict")
+            write_timeseries_csv(run, folder / "timeseries.csv")
+            (folder / "verdict.json").write_text(
+                to_json(run_document(run)) + "\n", encoding="utf-8"
+            )
+            if render_figures is not None:
+                progress(f"{name}: figures")
+                figures[run.duration_s] = [
+                    (title, folder / file) for title, file in render_figures(run, folder)
+                ]
+            written.append(out_dir / name)
+        if render_html is not None:
+            progress("report.html")
+            (staging / "report.html").write_text(render_html(runs, figures), encoding="utf-8")
+            written.append(out_dir / "report.html")
+    return written

@@ -1,0 +1,289 @@
+"""One self-contained HTML page for one or more runs: verdicts, violations, margins, figures.
+
+The page needs nothing but itself: CSS inline, figures embedded as base64 ``data:`` URIs, no
+scripts, no fonts or styles from elsewhere. Every piece of text from the inputs is escaped.
+Units shown: s, %, deg (m for prismatic joints), m for the load position.
+"""
+
+from __future__ import annotations
+
+import base64
+import math
+from collections.abc import Collection, Iterable, Sequence
+from html import escape
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from hydrotraj.units import DISPLAY
+
+if TYPE_CHECKING:
+    from hydrotraj.feasibility import Margin, Verdict, Violation
+    from hydrotraj.pipeline import RunResult
+
+MIME_TYPES = {
+    ".png": "image/png",
+    ".svg": "image/svg+xml",
+    ".jpg": "image/jpeg",
+    ".jpeg": "image/jpeg",
+}
+
+CSS = """
+:root { --bad: #b71c1c; --bad-bg: #fdecea; --good: #1b5e20; --good-bg: #e8f5e9;
+        --warn-bg: #fff8e1; --line: #d0d7de; --muted: #57606a; }
+* { box-sizing: border-box; }
+body { font-family: system-ui, -apple-system, "Segoe UI", Roboto, "DejaVu Sans", sans-serif;
+       margin: 0 auto; max-width: 1100px; padding: 1.5rem 2rem 4rem; color: #1f2328;
+       line-height: 1.45; }
+h1 { font-size: 1.6rem; margin-bottom: 0.2rem; }
+h2 { font-size: 1.35rem; border-bottom: 2px solid var(--line); padding-bottom: 0.3rem;
+     margin-top: 2.5rem; }
+h3 { font-size: 1.1rem; margin-top: 1.6rem; }
+.sub { color: var(--muted); margin-top: 0; }
+nav a { margin-right: 1rem; }
+.verdict { display: inline-block; font-size: 2rem; font-weight: 700; letter-spacing: 0.04em;
+           padding: 0.35rem 1.2rem; border-radius: 6px; margin: 0.4rem 0 0.6rem; }
+.verdict.feasible { color: var(--good); background: var(--good-bg); border: 2px solid var(--good); }
+.verdict.infeasible { color: var(--bad); background: var(--bad-bg); border: 2px solid var(--bad); }
+table { border-collapse: collapse; width: 100%; font-size: 0.92rem; margin: 0.5rem 0 1rem; }
+th, td { border: 1px solid var(--line); padding: 0.3rem 0.5rem; text-align: left;
+         vertical-align: top; }
+th { background: #f6f8fa; }
+td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
+tr.over td { background: var(--bad-bg); }
+tr.near td { background: var(--warn-bg); }
+.bar { position: relative; width: 10rem; height: 0.8rem; background: #eef1f4;
+       border-radius: 3px; overflow: hidden; }
+.bar span { position: absolute; left: 0; top: 0; bottom: 0; background: #4a7fc1; }
+tr.over .bar span { background: var(--bad); }
+.bar i { position: absolute; left: 66.667%; top: 0; bottom: 0; width: 2px; background: #333; }
+figure { margin: 1.2rem 0; }
+figcaption { font-weight: 600; margin-bottom: 0.3rem; }
+img.figure { max-width: 100%; height: auto; border: 1px solid var(--line); }
+.note { color: var(--muted); font-size: 0.9rem; }
+"""
+
+BAR_FULL_SCALE = 1.5
+"""Utilisation at the right end of a margin bar (the 100 % tick sits at 2/3)."""
+NEAR_LIMIT = 0.9
+"""Utilisation from which a margin row is highlighted as close to its limit."""
+
+
+def render_html(runs: list[RunResult], figures: dict[float, list[tuple[str, Path]]]) -> str:
+    """The report page for ``runs``; ``figures`` maps a duration (s) to [(title, PNG path)]."""
+    title = _page_title(runs)
+    parts = [
+        "<!DOCTYPE html>",
+        '<html lang="en"><head><meta charset="utf-8">',
+        f"<title>{escape(title)}</title>",
+        f"<style>{CSS}</style></head><body>",
+        f"<h1>{escape(title)}</h1>",
+        _intro(runs),
+        _summary_table(runs),
+    ]
+    parts += [_run_section(run, _figures_for(figures, run.duration_s)) for run in runs]
+    parts.append("</body></html>")
+    return "\n".join(parts)
+
+
+def _page_title(runs: Sequence[RunResult]) -> str:
+    if not runs:
+        return "hydrotraj report"
+    case = runs[0].case
+    return f"hydrotraj report: {case.machine.name}, task {case.task.name}"
+
+
+def _intro(runs: Sequence[RunResult]) -> str:
+    if not runs:
+        return '<p class="sub">No run to report.</p>'
+    case = runs[0].case
+    path = " → ".join(p.name for p in case.task.path)
+    links = " ".join(
+        f'<a href="#run-{_key(r.duration_s)}">T = {r.duration_s:g} s</a>' for r in runs
+    )
+    return (
+        f'<p class="sub">Machine: {escape(case.machine.source)}. Task: {escape(case.task_source)}, '
+        f"path {escape(path)}.</p><nav>{links}</nav>"
+    )
+
+
+def _summary_table(runs: Sequence[RunResult]) -> str:
+    rows = [
+        _row(
+            [f"{r.duration_s:g} s", _verdict_text(r.verdict), _shortest_text(r.verdict)],
+            css="" if r.verdict.feasible else "over",
+        )
+        for r in runs
+    ]
+    return _table(["duration", "verdict", "shortest feasible duration"], rows)
+
+
+def _run_section(run: RunResult, figures: Sequence[tuple[str, Path]]) -> str:
+    """Verdict, shortest duration, violations, margins and figures of one run."""
+    v = run.verdict
+    key = _key(run.duration_s)
+    css = "feasible" if v.feasible else "infeasible"
+    kinds = dict(
+        zip(run.case.machine.chain.joint_names, run.case.machine.chain.joint_kinds, strict=True)
+    )
+    return "\n".join(
+        [
+            f'<section id="run-{key}"><h2>Duration T = {run.duration_s:g} s</h2>',
+            f'<div class="verdict {css}" id="verdict-{key}">{_verdict_text(v)}</div>',
+            f"<p><strong>Shortest feasible duration</strong> (uniform time scaling of this path): "
+            f"{escape(_shortest_text(v))}</p>",
+            "<h3>Violations</h3>",
+            _violations_table(v.violations, kinds),
+            "<h3>Margins</h3>",
+            _margins_table(v.margins),
+            "<h3>Figures</h3>",
+            _figures_html(figures),
+            "</section>",
+        ]
+    )
+
+
+def _verdict_text(verdict: Verdict) -> str:
+    return "FEASIBLE" if verdict.feasible else "NOT FEASIBLE"
+
+
+def _shortest_text(verdict: Verdict) -> str:
+    """``"8.23 s, set by main_pump flow"``, or why there is none."""
+    reason = verdict.shortest_reason
+    if verdict.shortest_duration_s is None:
+        return f"none: {reason}" if reason else "not computed"
+    return f"{verdict.shortest_duration_s:.2f} s, set by {reason}"
+
+
+def _violations_table(violations: Sequence[Violation], kinds: dict[str, str]) -> str:
+    if not violations:
+        return "<p>No limit is exceeded.</p>"
+    head = [
+        "limit",
+        "component",
+        "joint",
+        "time spans (s)",
+        "worst ratio",
+        "t worst (s)",
+        "joints at worst (deg; m if prismatic)",
+        "load position at worst (m)",
+    ]
+    rows = [
+        _row(
+            [
+                v.limit,
+                v.component,
+                v.joint or "—",
+                ", ".join(f"{t0:.2f}–{t1:.2f}" for t0, t1 in v.spans),
+                _percent(v.worst_ratio),
+                f"{v.t_worst:.3f}",
+                _joints_text(v.q_worst, kinds),
+                _vector_text(v.load_position),
+            ],
+            css="over",
+            numeric={4, 5},
+        )
+        for v in violations
+    ]
+    note = f'<p class="note">{len(violations)} limit(s) exceeded, worst first.</p>'
+    return note + _table(head, rows)
+
+
+def _margins_table(margins: Sequence[Margin]) -> str:
+    if not margins:
+        return "<p>No limit checked.</p>"
+    rows = [
+        _row(
+            [m.limit, m.component, m.joint or "—", _percent(m.worst_ratio), f"{m.t_worst:.3f}"],
+            css=_ratio_css(m.worst_ratio),
+            numeric={3, 4},
+            extra=_bar(m.worst_ratio),
+        )
+        for m in margins
+    ]
+    head = ["limit", "component", "joint", "worst ratio", "t worst (s)", "utilisation (| = 100 %)"]
+    return _table(head, rows)
+
+
+def _figures_html(figures: Sequence[tuple[str, Path]]) -> str:
+    if not figures:
+        return "<p>No figures.</p>"
+    return "\n".join(
+        f'<figure><figcaption>{escape(title)}</figcaption><img class="figure" '
+        f'alt="{escape(title)}" src="{_data_uri(Path(path))}"></figure>'
+        for title, path in figures
+    )
+
+
+def _data_uri(path: Path) -> str:
+    """The file as a ``data:`` URI (base64), MIME type from its suffix."""
+    mime = MIME_TYPES.get(path.suffix.lower(), "application/octet-stream")
+    return f"data:{mime};base64,{base64.b64encode(path.read_bytes()).decode('ascii')}"
+
+
+def _figures_for(
+    figures: dict[float, list[tuple[str, Path]]], duration_s: float
+) -> list[tuple[str, Path]]:
+    """The figures of a duration; keys are matched with a relative tolerance of 1e-9."""
+    for key, items in figures.items():
+        if math.isclose(key, duration_s, rel_tol=1e-9):
+            return items
+    return []
+
+
+# --- small formatting helpers ----------------------------------------------------------------
+
+
+def _key(duration_s: float) -> str:
+    """``6s``, ``10s``, ``7.5s``: the suffix of the ids of a run's elements."""
+    return f"{duration_s:g}s"
+
+
+def _percent(ratio: float) -> str:
+    return f"{ratio * 100:.1f} %" if math.isfinite(ratio) else "∞"
+
+
+def _ratio_css(ratio: float) -> str:
+    if not math.isfinite(ratio) or ratio > 1.0:
+        return "over"
+    return "near" if ratio >= NEAR_LIMIT else ""
+
+
+def _joints_text(q: dict[str, float], kinds: dict[str, str]) -> str:
+    """``slew −10.2°, boom 42.1°``; prismatic joints in m."""
+    _, deg = DISPLAY["angle"]
+    return ", ".join(
+        f"{name} {value:.3f} m" if kinds.get(name) == "prismatic" else f"{name} {value * deg:.1f}°"
+        for name, value in q.items()
+    )
+
+
+def _vector_text(v: Iterable[float]) -> str:
+    values = list(v)
+    if not all(math.isfinite(x) for x in values):
+        return ""
+    return "(" + ", ".join(f"{x:.2f}" for x in values) + ")"
+
+
+def _bar(ratio: float) -> str:
+    """A small horizontal bar: utilisation on a 0–150 % scale, a tick at 100 %."""
+    fraction = 1.0 if not math.isfinite(ratio) else min(max(ratio, 0.0) / BAR_FULL_SCALE, 1.0)
+    return f'<div class="bar"><span style="width:{fraction * 100:.1f}%"></span><i></i></div>'
+
+
+def _row(
+    cells: Sequence[str], css: str = "", numeric: Collection[int] = (), extra: str = ""
+) -> str:
+    """A table row of escaped text cells, optionally followed by one raw HTML cell."""
+    tds = [
+        f'<td class="num">{escape(c)}</td>' if i in numeric else f"<td>{escape(c)}</td>"
+        for i, c in enumerate(cells)
+    ]
+    if extra:
+        tds.append(f"<td>{extra}</td>")
+    cls = f' class="{css}"' if css else ""
+    return f"<tr{cls}>{''.join(tds)}</tr>"
+
+
+def _table(head: Sequence[str], rows: Sequence[str]) -> str:
+    ths = "".join(f"<th>{escape(h)}</th>" for h in head)
+    return f"<table><thead><tr>{ths}</tr></thead><tbody>{''.join(rows)}</tbody></table>"

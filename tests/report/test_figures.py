@@ -1,0 +1,78 @@
+"""The report figures of the example crane: one PNG per expected figure, each a real image."""
+
+from __future__ import annotations
+
+import struct
+from pathlib import Path
+
+import pytest
+
+from hydrotraj import pipeline
+from hydrotraj.pipeline import RunResult
+from hydrotraj.report.figures import render_figures
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+MIN_PNG_BYTES = 10_000
+"""A real plot at 8 x 4.5 in and 110 dpi is tens of kB; an empty canvas is a few kB."""
+EXPECTED_SIZE_PX = (880, 495)
+"""8 x 4.5 in at 110 dpi."""
+
+
+@pytest.fixture(scope="module")
+def runs() -> dict[float, RunResult]:
+    """The built-in example at 6 s (infeasible) and 10 s (feasible)."""
+    case = pipeline.load_case(None, None)
+    return {duration: pipeline.evaluate(case, duration) for duration in (6.0, 10.0)}
+
+
+def _png_size(data: bytes) -> tuple[int, int]:
+    """(width, height) in pixels from the IHDR chunk."""
+    assert data[12:16] == b"IHDR"
+    return struct.unpack(">II", data[16:24])
+
+
+def _expected_names(run: RunResult) -> set[str]:
+    machine = run.case.machine
+    prefix = f"T{run.duration_s:g}s"
+    names = set()
+    for act in machine.actuators:
+        names |= {f"{prefix}_{act.name}_drive_time.png", f"{prefix}_{act.name}_drive_angle.png"}
+    for pump in machine.pumps:
+        names |= {f"{prefix}_{pump.name}_{what}.png" for what in ("flow", "pressure", "power")}
+    return names
+
+
+@pytest.mark.parametrize("duration", [6.0, 10.0])
+def test_every_figure_is_a_png(runs: dict[float, RunResult], tmp_path: Path, duration: float):
+    run = runs[duration]
+    written = render_figures(run, tmp_path)
+    machine = run.case.machine
+    assert len(written) == 2 * len(machine.actuators) + 3 * len(machine.pumps)
+    assert {name for _, name in written} == _expected_names(run)
+    assert {p.name for p in tmp_path.iterdir()} == _expected_names(run)
+    for title, name in written:
+        data = (tmp_path / name).read_bytes()
+        assert data.startswith(PNG_MAGIC), name
+        assert len(data) > MIN_PNG_BYTES, name
+        assert _png_size(data) == EXPECTED_SIZE_PX, name
+        assert f"T = {duration:g} s" in title
+
+
+def test_titles_say_exceeded_where_the_verdict_does(runs: dict[float, RunResult], tmp_path: Path):
+    titles = dict((name, title) for title, name in render_figures(runs[6.0], tmp_path))
+    assert "EXCEEDED" in titles["T6s_lift_cylinder_drive_time.png"]
+    assert "EXCEEDED" in titles["T6s_main_pump_flow.png"]
+    assert "EXCEEDED" in titles["T6s_main_pump_power.png"]
+    assert "OK" in titles["T6s_jib_cylinder_drive_time.png"]
+    assert "OK" in titles["T6s_slew_pump_flow.png"]
+    feasible = render_figures(runs[10.0], tmp_path / "10s")
+    assert all("EXCEEDED" not in title for title, _ in feasible)
+
+
+def test_no_figure_stays_open(runs: dict[float, RunResult], tmp_path: Path):
+    """The module draws on stand-alone figures: pyplot holds none of them afterwards."""
+    import matplotlib.pyplot as plt
+
+    before = set(plt.get_fignums())
+    render_figures(runs[6.0], tmp_path)
+    assert set(plt.get_fignums()) == before

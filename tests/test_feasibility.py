@@ -1,0 +1,113 @@
+"""The verdict machinery: spans, closed-form time-scale bounds, the shortest feasible duration."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from hydrotraj import pipeline
+from hydrotraj.feasibility import (
+    ForceLimit,
+    LimitSeries,
+    force_scale_bound,
+    judge,
+    spans_above_one,
+)
+
+
+def test_spans_interpolate_the_crossings() -> None:
+    t = np.array([0.0, 1.0, 2.0, 3.0, 4.0, 5.0])
+    ratio = np.array([0.5, 1.5, 1.5, 0.5, 0.9, 1.1])
+    # 0.5 -> 1.5 crosses 1 half-way; 1.5 -> 0.5 likewise; 0.9 -> 1.1 half-way, open at the end.
+    assert spans_above_one(t, ratio) == ((0.5, 2.5), (4.5, 5.0))
+
+
+def test_span_starting_at_the_first_sample() -> None:
+    t = np.linspace(0.0, 1.0, 5)
+    assert spans_above_one(t, np.array([2.0, 1.0, 0.0, 0.0, 0.0])) == ((0.0, 0.25),)
+    assert spans_above_one(t, np.ones(5)) == ()
+
+
+def test_judge_orders_worst_first_and_keeps_every_margin() -> None:
+    t = np.linspace(0.0, 2.0, 3)
+    series = [
+        LimitSeries("pump_flow", "p", None, np.array([0.2, 1.2, 0.2])),
+        LimitSeries("actuator_pressure", "c", "j", np.array([1.5, 0.1, 0.1])),
+        LimitSeries("stroke", "c", "j", np.array([0.3, 0.4, 0.5])),
+    ]
+    violations, margins = judge(2.0, t, series)
+    assert [(v.limit, v.worst_ratio, v.t_worst) for v in violations] == [
+        ("actuator_pressure", 1.5, 0.0),
+        ("pump_flow", 1.2, 1.0),
+    ]
+    assert [m.worst_ratio for m in margins] == [1.5, 1.2, 0.5]
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    static=st.floats(-0.9, 0.9),
+    dynamic=st.floats(-50, 50).filter(lambda d: abs(d) > 1e-3),
+)
+def test_force_scale_bound_is_the_exact_limit(static: float, dynamic: float) -> None:
+    """At the returned k the force touches a limit of ±1; just faster it exceeds it."""
+    limit = ForceLimit(
+        "x", np.array([static]), np.array([dynamic]), np.array([-1.0]), np.array([1.0])
+    )
+    k, reason = force_scale_bound(limit)
+    assert reason == ""
+    force_at = static + dynamic / k**2
+    assert abs(force_at) == pytest.approx(1.0, rel=1e-12)
+    faster = static + dynamic / (0.999 * k) ** 2
+    assert abs(faster) > 1.0
+
+
+def test_force_scale_bound_reports_static_overload() -> None:
+    limit = ForceLimit("cyl", np.array([0.5, 1.2]), np.zeros(2), -np.ones(2), np.ones(2))
+    k, reason = force_scale_bound(limit)
+    assert math.isinf(k) and "statically" in reason
+
+
+@pytest.fixture(scope="module")
+def case() -> pipeline.Case:
+    return pipeline.load_case(None, None)
+
+
+def test_shortest_duration_is_exactly_feasible(case: pipeline.Case) -> None:
+    """Uniform scaling is exact: at T_min (same path samples) the worst ratio is 1."""
+    reference = pipeline.evaluate(case, 6.0)
+    t_min = reference.verdict.shortest_duration_s
+    assert t_min is not None and 6.0 < t_min < 10.0
+    k = t_min / 6.0
+    at_min = pipeline.evaluate(case, t_min, t=reference.t * k)
+    assert at_min.verdict.feasible
+    assert max(m.worst_ratio for m in at_min.verdict.margins) == pytest.approx(1.0, abs=1e-9)
+    faster = pipeline.evaluate(case, 0.99 * t_min, t=reference.t * 0.99 * k)
+    assert not faster.verdict.feasible
+
+
+def test_shortest_duration_does_not_depend_on_the_reference(case: pipeline.Case) -> None:
+    from_six = pipeline.evaluate(case, 6.0).verdict.shortest_duration_s
+    from_ten = pipeline.evaluate(case, 10.0).verdict.shortest_duration_s
+    assert from_six == pytest.approx(from_ten, rel=1e-5)
+
+
+def test_flow_bound_matches_the_flow_scaling(case: pipeline.Case) -> None:
+    """Flows scale as 1/k: the flow-limited duration is T · max Q / Q_max, by hand."""
+    run = pipeline.evaluate(case, 6.0)
+    pump = next(p for p in case.machine.pumps if p.name == "main_pump")
+    by_hand = 6.0 * float(np.max(run.pumps["main_pump"].flow)) / pump.max_flow_m3s
+    assert run.verdict.shortest_reason == "main_pump flow"
+    assert run.verdict.shortest_duration_s == pytest.approx(by_hand, rel=1e-12)
+
+
+def test_violation_pose_is_the_pose_at_the_worst_instant(case: pipeline.Case) -> None:
+    run = pipeline.evaluate(case, 6.0)
+    lift = next(v for v in run.verdict.violations if v.component == "lift_cylinder")
+    assert lift.t_worst == 0.0
+    start = case.task.path[0].position
+    assert lift.load_position == pytest.approx(start, abs=1e-9)
+    assert lift.q_worst["boom"] == pytest.approx(case.waypoints[0][1], abs=1e-12)
