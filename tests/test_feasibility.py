@@ -111,3 +111,37 @@ def test_violation_pose_is_the_pose_at_the_worst_instant(case: pipeline.Case) ->
     start = case.task.path[0].position
     assert lift.load_position == pytest.approx(start, abs=1e-9)
     assert lift.q_worst["boom"] == pytest.approx(case.waypoints[0][1], abs=1e-12)
+
+
+def _case_with(pump_changes: dict) -> pipeline.Case:
+    from hydrotraj import config
+    from hydrotraj.machine import build_machine
+
+    data = config.parse_yaml(config.example_text("machine.yaml"), "m")
+    data["pumps"][0].update(pump_changes)
+    machine = build_machine(config.machine_from_dict(data, "m"), "m")
+    task = config.task_from_dict(config.parse_yaml(config.example_text("task.yaml"), "t"), "t")
+    return pipeline.prepare(machine, task)
+
+
+@pytest.mark.parametrize(
+    ("changes", "limit"),
+    [
+        ({"max_power": "25 kW", "max_flow": "400 L/min"}, "pump_power"),
+        ({"load_sensing_margin": "20 bar", "max_flow": "400 L/min"}, "pump_pressure"),
+    ],
+)
+def test_shortest_duration_set_by_pump_power_or_pressure(changes: dict, limit: str) -> None:
+    """When pump power (or pressure) sets it, the limit is just met at the shortest duration."""
+    case = _case_with(changes)
+    reference = pipeline.evaluate(case, 10.0)
+    t_min = reference.verdict.shortest_duration_s
+    assert t_min is not None
+    assert "main_pump" in reference.verdict.shortest_reason
+    k = t_min / 10.0
+    at_min = pipeline.evaluate(case, t_min, t=reference.t * k)
+    assert at_min.verdict.feasible
+    worst = {m.limit: m.worst_ratio for m in at_min.verdict.margins if m.component == "main_pump"}
+    assert worst[limit] == pytest.approx(1.0, abs=1e-6)
+    faster = pipeline.evaluate(case, 0.999 * t_min, t=reference.t * 0.999 * k)
+    assert not faster.verdict.feasible

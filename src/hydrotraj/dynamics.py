@@ -14,7 +14,8 @@ frame, and their generalized forces are exactly the spatial force the joint tran
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import pinocchio as pin
@@ -70,24 +71,26 @@ def _with_wrench_joints(model: pin.Model) -> tuple[pin.Model, np.ndarray]:
 
 @dataclass(frozen=True)
 class Dynamics:
-    """A loaded model prepared for batched RNEA (model pools are built once and reused)."""
+    """A loaded model prepared for batched RNEA; model pools are built once and reused.
+
+    The companion model for joint wrenches is built on first use only.
+    """
 
     loaded: LoadedModel
     threads: int = 1
-    _pool: pin.ModelPool = field(init=False, repr=False)
-    _wrench_model: pin.Model = field(init=False, repr=False)
-    _wrench_pool: pin.ModelPool = field(init=False, repr=False)
-    _index: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        model = self.loaded.model
-        if model.nq != model.nv:
+        if self.loaded.model.nq != self.loaded.model.nv:
             raise ValueError("hydrotraj supports one-DOF joints only (nq == nv)")
-        companion, index = _with_wrench_joints(model)
-        object.__setattr__(self, "_pool", pin.ModelPool(model, self.threads))
-        object.__setattr__(self, "_wrench_model", companion)
-        object.__setattr__(self, "_wrench_pool", pin.ModelPool(companion, self.threads))
-        object.__setattr__(self, "_index", index)
+
+    @cached_property
+    def _pool(self) -> pin.ModelPool:
+        return pin.ModelPool(self.loaded.model, self.threads)
+
+    @cached_property
+    def _wrench_parts(self) -> tuple[pin.Model, np.ndarray, pin.ModelPool]:
+        companion, index = _with_wrench_joints(self.loaded.model)
+        return companion, index, pin.ModelPool(companion, self.threads)
 
     def rnea(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
         """(N, nv) RNEA torques at (N, nq) q and (N, nv) qd, qdd."""
@@ -101,12 +104,12 @@ class Dynamics:
         self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:
         """(N, nv) RNEA torques and (N, nv, 6) joint wrenches, from one batched call."""
-        n, nv_all = len(q), self._wrench_model.nv
-        index = self._index
+        companion, index, pool = self._wrench_parts
+        n, nv_all = len(q), companion.nv
         qw, vw, aw = np.zeros((n, nv_all)), np.zeros((n, nv_all)), np.zeros((n, nv_all))
         qw[:, index], vw[:, index], aw[:, index] = q, qd, qdd
         out = np.empty((n, nv_all))
-        pin.rneaInParallel(self.threads, self._wrench_pool, qw.T, vw.T, aw.T, out.T)
+        pin.rneaInParallel(self.threads, pool, qw.T, vw.T, aw.T, out.T)
         return out[:, index], out[:, index[:, None] + np.arange(1, 7)[None, :]]
 
 

@@ -14,6 +14,7 @@ bracketed on a grid in k and refined by bisection.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -216,15 +217,26 @@ class ForceLimit:
 
 @dataclass(frozen=True)
 class PressureModel:
-    """An actuator's pressure as a function of its drive force: static + dynamic/k² (N,)."""
+    """An actuator's pressure at time-scale factor k, per sample (N,).
+
+    Its drive is static + dynamic/k²; ``to_pressure`` maps ``drive · scale`` (a rod force for a
+    cylinder, scale = 1/lever; a torque for a motor, scale = 1) to the loaded-side pressure.
+    """
 
     static: np.ndarray
     dynamic: np.ndarray
+    scale: np.ndarray
     to_pressure: Callable[[np.ndarray], np.ndarray]
 
-    def pressure(self, u: float) -> np.ndarray:
-        """(N,) pressure (Pa) at u = 1/k²."""
-        return self.to_pressure(self.static + self.dynamic * u)
+    def pressure(self, u: float | np.ndarray) -> np.ndarray:
+        """Pressure (Pa) at u = 1/k²: (N,) for a scalar u, (K, N) for u of shape (K, 1)."""
+        with np.errstate(invalid="ignore"):
+            return self.to_pressure((self.static + self.dynamic * u) * self.scale)
+
+    def subset(self, mask: np.ndarray) -> PressureModel:
+        return PressureModel(
+            self.static[mask], self.dynamic[mask], self.scale[mask], self.to_pressure
+        )
 
 
 @dataclass(frozen=True)
@@ -239,6 +251,12 @@ class PumpLimit:
     eta_total: float
     margin_pa: float
     actuators: tuple[PressureModel, ...]
+
+    def subset(self, mask: np.ndarray) -> PumpLimit:
+        """The same pump restricted to the samples in ``mask``."""
+        return dataclasses.replace(
+            self, flow=self.flow[mask], actuators=tuple(a.subset(mask) for a in self.actuators)
+        )
 
 
 def force_scale_bound(limit: ForceLimit) -> tuple[float, str]:
@@ -268,6 +286,22 @@ def _pump_ok(limit: PumpLimit, k: np.ndarray) -> np.ndarray:
     )
 
 
+def _may_fail_beyond(limit: PumpLimit, k_start: float) -> np.ndarray:
+    """(N,) samples where pump pressure or power might exceed its limit for some k ≥ k_start.
+
+    A drive force is linear in u = 1/k², and each pressure is a function of the force whose
+    maximum over an interval lies at an end; so for u in [0, u_start] a sample's pressure is at
+    most its larger end value, and its power at most that times flow / k_start.
+    """
+    u_start = 1.0 / k_start**2
+    highest = np.max(
+        [np.maximum(a.pressure(u_start), a.pressure(0.0)) for a in limit.actuators], axis=0
+    )
+    pressure = highest + limit.margin_pa
+    power = pressure * limit.flow / k_start / limit.eta_total
+    return (pressure > limit.relief_pa) | (power > limit.max_power)
+
+
 def pump_scale_bound(limit: PumpLimit, k_start: float, points: int = 48, rounds: int = 5) -> float:
     """Smallest k ≥ k_start beyond which the pump's pressure and input power stay in limits.
 
@@ -276,6 +310,10 @@ def pump_scale_bound(limit: PumpLimit, k_start: float, points: int = 48, rounds:
     answer is the feasible end of the bracket. inf if no k up to 1e9 works.
     """
     k_start = max(k_start, 1e-6)
+    suspect = _may_fail_beyond(limit, k_start)
+    if not suspect.any():
+        return k_start
+    limit = limit.subset(suspect)
     k_hi = max(k_start, 1.0)
     while not _pump_ok(limit, [k_hi])[0]:
         k_hi *= 2.0

@@ -73,18 +73,19 @@ class PointCylinder:
     def geometry(self, q_joint: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Length L (N,) in m and lever arm r = dL/dq (N,) in m/rad (or m/m) at (N,) positions."""
         q = np.asarray(q_joint, dtype=float)[:, None]
-        b, u = self.rod_point, self.axis
+        b, u, a = self.rod_point, self.axis, self.base_point
         if self.prismatic:
-            moved = b + u * q
-            d_moved = np.broadcast_to(u, moved.shape)
+            span = (b - a) + u * q
+            d_span = np.broadcast_to(u, span.shape)
         else:
-            # Rodrigues: B turned about u by q; its derivative is u × B(q).
-            cross = np.cross(u, b)
-            moved = b * np.cos(q) + cross * np.sin(q) + u * np.dot(u, b) * (1.0 - np.cos(q))
-            d_moved = np.cross(u, moved)
-        span = moved - self.base_point
-        length = np.linalg.norm(span, axis=1)
-        lever = np.einsum("ij,ij->i", span, d_moved) / length
+            # Rodrigues: B(q) = b cos q + (u × b) sin q + u (u·b)(1 − cos q), and
+            # dB/dq = u × B(q) = (u × b) cos q + (u (u·b) − b) sin q.
+            c, w = np.cross(u, b), u * np.dot(u, b)
+            cos, sin = np.cos(q), np.sin(q)
+            span = (w - a) + (b - w) * cos + c * sin
+            d_span = c * cos + (w - b) * sin
+        length = np.sqrt(np.sum(span * span, axis=1))
+        lever = np.sum(span * d_span, axis=1) / length
         return length, lever
 
 

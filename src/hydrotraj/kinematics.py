@@ -147,15 +147,17 @@ def _seeds(limits: np.ndarray, branch_sign: np.ndarray, count: int) -> np.ndarra
     return np.vstack([centre, spread])
 
 
-def _violation(machine: Machine, q_ind: np.ndarray, branch_sign: np.ndarray) -> str | None:
-    """Why a solved configuration is not acceptable (None if it is)."""
+def _violation(
+    machine: Machine, q_ind: np.ndarray, branch_sign: np.ndarray
+) -> tuple[str, str] | None:
+    """Why a solved configuration is not acceptable: ("limit" | "branch", text), or None."""
     chain = machine.chain
     q = machine.coupling.q0 + machine.coupling.G @ q_ind
     for k, name in enumerate(chain.joint_names):
         lo, hi = chain.limits[k]
         if not lo - 1e-12 <= q[k] <= hi + 1e-12:
             kind = chain.joint_kinds[k]
-            return (
+            return "limit", (
                 f"joint '{name}' would need {_show(q[k], kind)}, "
                 f"outside its limits [{_show(lo, kind)}, {_show(hi, kind)}]"
             )
@@ -163,7 +165,7 @@ def _violation(machine: Machine, q_ind: np.ndarray, branch_sign: np.ndarray) -> 
     for j, sign in enumerate(branch_sign):
         if sign and np.sign(q_ind[j]) not in (sign, 0):
             asked, found = ("positive", "negative") if sign > 0 else ("negative", "positive")
-            return (
+            return "branch", (
                 f"only reachable with joint '{names[j]}' {found} "
                 f"({math.degrees(q_ind[j]):.1f} deg), "
                 f"but the task asks for the {asked} branch (ik.branch)"
@@ -214,7 +216,9 @@ def solve_point(
             return q
         reasons.append(reason)
     if reasons:
-        raise UnreachableError(target.name, reasons[0])
+        # A solution inside every limit but on the other branch is the more useful news.
+        _, text = min(reasons, key=lambda reason: reason[0] != "branch")
+        raise UnreachableError(target.name, text)
     raise UnreachableError(
         target.name,
         f"out of reach: the closest the solver got leaves {best_error:.3g} m (or rad of yaw) "

@@ -227,10 +227,12 @@ def _scaling_limits(
         )
         forces.append(ForceLimit(act.name, static, dynamic, d.drive_min, d.drive_max))
         if isinstance(act, Motor):
-            to_pressure = partial(motor_pressure, act)
+            scale, to_pressure = np.ones_like(static), partial(motor_pressure, act)
         else:
-            to_pressure = partial(_pressure_from_drive, act.size, d.lever)
-        models[act.name] = PressureModel(static, dynamic, to_pressure)
+            with np.errstate(divide="ignore"):
+                scale = 1.0 / d.lever
+            to_pressure = partial(cylinder_pressure, act.size)
+        models[act.name] = PressureModel(static, dynamic, scale, to_pressure)
     pumps = [
         PumpLimit(
             component=p.name,
@@ -245,11 +247,6 @@ def _scaling_limits(
         for p in machine.pumps
     ]
     return forces, pumps
-
-
-def _pressure_from_drive(size, lever: np.ndarray, drive: np.ndarray) -> np.ndarray:
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return cylinder_pressure(size, drive / lever)
 
 
 def timeseries_columns(run: RunResult) -> dict[str, np.ndarray]:

@@ -124,7 +124,11 @@ def trapezoidal(
     corner_t += [knots[-1] - blends[-1], knots[-1]]
     corner_v += [speeds[-1], np.zeros(n)]
     corner_t, corner_v = np.array(corner_t), np.array(corner_v)
-    slope = np.diff(corner_v, axis=0) / np.diff(corner_t)[:, None]
+    width = np.diff(corner_t)[:, None]
+    # With the largest blend fraction a cruise piece has zero width; it carries no slope.
+    slope = np.divide(
+        np.diff(corner_v, axis=0), width, out=np.zeros((len(width), n)), where=width > 0
+    )
     corner_q = waypoints[0] + np.vstack(
         [
             np.zeros(n),

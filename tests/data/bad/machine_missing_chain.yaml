@@ -1,0 +1,28 @@
+name: base machine
+gravity: 9.81 m/s^2
+couplings:
+  - joint: level
+    masters: {boom: -1}
+actuators:
+  - name: lift
+    type: cylinder
+    joint: boom
+    base_end: {link: slew, point: [0.3 m, 0 m, -0.8 m]}
+    rod_end: {link: arm, point: [0.5 m, -0.2 m, 0 m]}
+    bore: 100 mm
+    rod: 60 mm
+    closed_length: 0.8 m
+    stroke: 0.5 m
+    eta_m: 0.95
+  - name: slew_motor
+    type: motor
+    joint: slew
+    displacement: 80 cm3/rev
+    gear_ratio: 40
+    eta_v: 0.95
+pumps:
+  - name: pump
+    max_flow: 100 L/min
+    relief_pressure: 230 bar
+    max_power: 30 kW
+    feeds: [lift, slew_motor]

@@ -1,0 +1,2 @@
+- name: base machine
+- gravity: 9.81 m/s^2

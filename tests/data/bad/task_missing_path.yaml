@@ -1,0 +1,8 @@
+name: base task
+load: {name: crate, mass: 500 kg, com: [0 m, 0 m, 0.5 m], box: [1 m, 1 m, 1 m]}
+timing:
+  fractions: [0, 0.5, 1]
+  durations: [5 s, 8 s]
+trajectory:
+  profile: cubic-via
+  sample_rate: 100 Hz
