@@ -11,7 +11,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import CubicSpline
+
+from hydrotraj.splines import table_spline
 
 
 @dataclass(frozen=True)
@@ -95,7 +96,8 @@ class TableCylinder:
 
     Attributes:
         angle: (M,) joint variable, strictly increasing (rad or m).
-        length: (M,) cylinder length there (m); a C² cubic spline interpolates it.
+        length: (M,) cylinder length there (m); a C² cubic spline interpolates it, with end
+            slopes from the parabolas through the three end rows.
     """
 
     name: str
@@ -107,9 +109,9 @@ class TableCylinder:
 
     def geometry(self, q_joint: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Length L (N,) in m and lever arm r = dL/dq (N,) at (N,) joint positions."""
-        spline = CubicSpline(self.angle, self.length)
+        spline = table_spline(self.angle, self.length)
         q = np.asarray(q_joint, dtype=float)
-        return spline(q), spline(q, 1)
+        return spline(q, 0)[:, 0], spline(q, 1)[:, 0]
 
 
 Cylinder = PointCylinder | TableCylinder

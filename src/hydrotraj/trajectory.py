@@ -21,8 +21,8 @@ import itertools
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import BPoly, CubicSpline
-from scipy.linalg import solve_banded
+
+from hydrotraj.splines import clamped_spline, hermite_quintic
 
 
 @dataclass(frozen=True)
@@ -52,25 +52,20 @@ def sample_times(knots: np.ndarray, sample_rate_hz: float) -> np.ndarray:
     return np.concatenate(pieces)
 
 
-def _clamped_spline(knots: np.ndarray, waypoints: np.ndarray) -> CubicSpline:
-    return CubicSpline(knots, waypoints, axis=0, bc_type="clamped")
-
-
 def cubic_via(knots: np.ndarray, waypoints: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, ...]:
-    """Clamped cubic spline: (q, qd, qdd), each (N, n)."""
-    spline = _clamped_spline(knots, waypoints)
+    """Clamped cubic spline at rest at both ends: (q, qd, qdd), each (N, n)."""
+    spline = clamped_spline(knots, waypoints)
     return spline(t), spline(t, 1), spline(t, 2)
 
 
 def quintic(knots: np.ndarray, waypoints: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, ...]:
     """Piecewise quintic through the waypoints with the spline's via rates and accelerations."""
-    spline = _clamped_spline(knots, waypoints)
+    spline = clamped_spline(knots, waypoints)
     velocity, acceleration = spline(knots, 1), spline(knots, 2)
     velocity[[0, -1]] = 0.0
     acceleration[[0, -1]] = 0.0
-    derivatives = np.stack([waypoints, velocity, acceleration], axis=1)  # (P, 3, n)
-    poly = BPoly.from_derivatives(knots, derivatives)
-    return poly(t), poly.derivative(1)(t), poly.derivative(2)(t)
+    poly = hermite_quintic(knots, waypoints, velocity, acceleration)
+    return poly(t), poly(t, 1), poly(t, 2)
 
 
 def _blend_durations(knots: np.ndarray, fraction: float) -> np.ndarray:
@@ -92,20 +87,19 @@ def _segment_speeds(knots: np.ndarray, waypoints: np.ndarray, blends: np.ndarray
     """
     span = np.diff(knots)
     m = len(span)
-    lower, diag, upper = np.zeros(m), np.zeros(m), np.zeros(m)
+    matrix = np.zeros((m, m))
     for j in range(m):
         first, last = j == 0, j == m - 1
         left_width = blends[0] if first else blends[j] / 2
         right_width = blends[-1] if last else blends[j + 1] / 2
-        diag[j] = span[j] - left_width - right_width
-        diag[j] += blends[0] / 2 if first else 3 * blends[j] / 8
-        diag[j] += blends[-1] / 2 if last else 3 * blends[j + 1] / 8
+        matrix[j, j] = span[j] - left_width - right_width
+        matrix[j, j] += blends[0] / 2 if first else 3 * blends[j] / 8
+        matrix[j, j] += blends[-1] / 2 if last else 3 * blends[j + 1] / 8
         if not first:
-            lower[j] = blends[j] / 8
+            matrix[j, j - 1] = blends[j] / 8
         if not last:
-            upper[j] = blends[j + 1] / 8
-    banded = np.vstack([np.r_[0.0, upper[:-1]], diag, np.r_[lower[1:], 0.0]])
-    return solve_banded((1, 1), banded, np.diff(waypoints, axis=0))
+            matrix[j, j + 1] = blends[j + 1] / 8
+    return np.linalg.solve(matrix, np.diff(waypoints, axis=0))
 
 
 def trapezoidal(
