@@ -168,6 +168,14 @@ def test_bad_values_exit_2_naming_file_and_field(
 def test_bad_duration_option_is_a_clean_error() -> None:
     _assert_clean_error(run("demo", "--duration", "six seconds"), ["--duration"])
     _assert_clean_error(run("demo", "--duration", "-3 s"), ["--duration", "positive"])
+    _assert_clean_error(run("demo", "--profile", "cubic"), ["--profile", "quintic"])
+
+
+def test_profile_option_changes_the_trajectory() -> None:
+    result = run("demo", "--duration", "10 s", "--profile", "quintic", "--json")
+    assert result.returncode == 0, result.stderr
+    (doc,) = json.loads(result.stdout)["runs"]
+    assert doc["profile"] == "quintic" and doc["duration_s"] == 10.0
 
 
 def test_missing_file_is_a_clean_error(tmp_path: Path) -> None:

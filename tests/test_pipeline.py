@@ -51,13 +51,8 @@ def test_to_pandas_has_one_row_per_sample_and_si_columns(dh_case: pipeline.Case)
 
 @pytest.mark.parametrize("profile", ["cubic-via", "quintic", "trapezoidal"])
 def test_every_profile_runs_and_passes_through_the_path_points(profile: str) -> None:
-    from dataclasses import replace
-
-    case = pipeline.load_case(None, None)
-    task = case.task.model_copy(
-        update={"trajectory": case.task.trajectory.model_copy(update={"profile": profile})}
-    )
-    case = replace(case, task=task)
+    case = pipeline.with_profile(pipeline.load_case(None, None), profile)
+    assert case.task.trajectory.profile == profile
     run = pipeline.evaluate(case, 10.0)
     knots = np.searchsorted(run.t, run.trajectory.knots)
     np.testing.assert_allclose(run.trajectory.q[knots], case.waypoints, atol=1e-12)

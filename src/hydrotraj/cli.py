@@ -38,6 +38,13 @@ OutOption = Annotated[
 JsonOption = Annotated[
     bool, typer.Option("--json", help="Print one JSON document with the verdicts on stdout.")
 ]
+ProfileOption = Annotated[
+    str | None,
+    typer.Option(
+        "--profile",
+        help="Trajectory profile: cubic-via, quintic or trapezoidal. Default: the task's.",
+    ),
+]
 FiguresOption = Annotated[
     bool, typer.Option("--figures/--no-figures", help="With --out: draw the figures.")
 ]
@@ -73,6 +80,16 @@ def _parse_durations(values: list[str] | None) -> list[float] | None:
     return durations
 
 
+def _check_profile(profile: str | None) -> None:
+    from hydrotraj.trajectory import PROFILES
+
+    if profile is not None and profile not in PROFILES:
+        expected = ", ".join(PROFILES)
+        raise InputError(
+            "command line", "--profile", f"expected one of {expected}, found {profile!r}"
+        )
+
+
 def _run(
     machine: Path | None,
     task: Path | None,
@@ -80,12 +97,16 @@ def _run(
     out: Path | None,
     as_json: bool,
     figures: bool,
+    profile: str | None = None,
 ) -> None:
     try:
         seconds = _parse_durations(durations)
+        _check_profile(profile)
         from hydrotraj import pipeline
 
         case = pipeline.load_case(machine, task)
+        if profile is not None:
+            case = pipeline.with_profile(case, profile)
         seconds = seconds or case.task.timing.total_durations()
         runs = [pipeline.evaluate(case, s, wrenches=out is not None) for s in seconds]
     except InputError as err:
@@ -143,9 +164,10 @@ def check(
     out: OutOption = None,
     json: JsonOption = False,
     figures: FiguresOption = True,
+    profile: ProfileOption = None,
 ) -> None:
     """Check a machine against a task: feasible or not, where, why, and the shortest duration."""
-    _run(machine, task, duration, out, json, figures)
+    _run(machine, task, duration, out, json, figures, profile)
 
 
 @app.command()
@@ -154,9 +176,10 @@ def demo(
     out: OutOption = None,
     json: JsonOption = False,
     figures: FiguresOption = True,
+    profile: ProfileOption = None,
 ) -> None:
     """Run the built-in example crane at 6 s and 10 s (the study's two cases)."""
-    _run(None, None, duration, out, json, figures)
+    _run(None, None, duration, out, json, figures, profile)
 
 
 @app.command()

@@ -74,6 +74,12 @@ def prepare(machine: Machine, task: TaskSpec, task_source: str = "<task>") -> Ca
     return Case(machine, task, task_source, loaded, Dynamics(loaded), np.array(waypoints))
 
 
+def with_profile(case: Case, profile: str) -> Case:
+    """The same case with another trajectory profile (the IK waypoints do not change)."""
+    trajectory = case.task.trajectory.model_copy(update={"profile": profile})
+    return dataclasses.replace(case, task=case.task.model_copy(update={"trajectory": trajectory}))
+
+
 def load_case(machine_path: str | Path | None, task_path: str | Path | None) -> Case:
     """Read both files (None: the built-in example) and prepare the case."""
     machine = example_machine() if machine_path is None else load_machine(machine_path)
