@@ -214,3 +214,30 @@ def test_light_commands_do_not_import_heavy_libraries() -> None:
         [sys.executable, "-c", code], capture_output=True, text=True, check=True
     )
     assert result.stdout.strip() == "[]"
+
+
+@pytest.mark.parametrize(
+    ("args", "expected"),
+    [
+        (["--duration", "1e-300 s"], ["timing", "1 ms"]),
+        (["--duration", "1e6 s"], ["trajectory.sample_rate", "samples"]),
+    ],
+)
+def test_degenerate_or_huge_durations_are_clean_errors(
+    args: list[str], expected: list[str]
+) -> None:
+    _assert_clean_error(run("demo", "--json", *args), expected)
+
+
+def test_repeated_duration_runs_once(tmp_path: Path) -> None:
+    result = run("demo", "-d", "6 s", "-d", "6s", "-d", "6.0000001 s", "--json")
+    assert result.returncode == 0, result.stderr
+    assert [r["duration_s"] for r in json.loads(result.stdout)["runs"]] == [6.0, 6.0000001]
+
+
+def test_a_key_given_twice_is_refused(tmp_path: Path) -> None:
+    _edit_example(
+        tmp_path, "machine.yaml", "    bore: 100 mm\n", "    bore: 100 mm\n    bore: 90 mm\n"
+    )
+    result = run("check", str(tmp_path / "machine.yaml"), str(tmp_path / "task.yaml"))
+    _assert_clean_error(result, ["machine.yaml", "line", "'bore' is given twice"])

@@ -263,3 +263,29 @@ def test_empty_timing_lists_are_input_errors(timing: dict[str, Any]) -> None:
     with pytest.raises(InputError) as caught:
         config.task_from_dict(data, "task.yaml")
     assert caught.value.field.startswith("timing")
+
+
+def _telescope(offset: str) -> dict:
+    body = {"mass": 10.0, "box": [0.1, 0.1, 0.1]}
+    return {
+        "dh": {
+            "convention": "modified",
+            "joints": [
+                {"name": "boom", "alpha": "90 deg", "body": {"name": "b1", **body}},
+                {"name": "tele", "type": "prismatic", "body": {"name": "b2", **body}},
+                {"name": "tele2", "type": "prismatic", "body": {"name": "b3", **body}},
+            ],
+        },
+        "couplings": [{"joint": "tele2", "offset": offset, "masters": {"tele": 1.0}}],
+    }
+
+
+def test_coupling_offset_takes_the_unit_of_the_coupled_joint() -> None:
+    from hydrotraj.machine import build_machine
+
+    spec = config.machine_from_dict(_telescope("100 mm"), "tele.yaml")
+    machine = build_machine(spec, "tele.yaml")
+    assert machine.coupling.q0[2] == pytest.approx(0.1)
+    with pytest.raises(InputError) as caught:
+        build_machine(config.machine_from_dict(_telescope("10 deg"), "tele.yaml"), "tele.yaml")
+    assert caught.value.field == "couplings[0].offset"

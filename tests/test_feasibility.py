@@ -145,3 +145,37 @@ def test_shortest_duration_set_by_pump_power_or_pressure(changes: dict, limit: s
     assert worst[limit] == pytest.approx(1.0, abs=1e-6)
     faster = pipeline.evaluate(case, 0.999 * t_min, t=reference.t * 0.999 * k)
     assert not faster.verdict.feasible
+
+
+def test_table_cylinder_outside_its_table_is_a_geometric_violation() -> None:
+    """A length table that covers 40–50° of a boom moving 13–83° is no license to extrapolate."""
+    from hydrotraj import config
+    from hydrotraj.machine import build_machine
+
+    data = config.parse_yaml(config.example_text("machine.yaml"), "m")
+    lift = data["actuators"][0]
+    for key in ("base_end", "rod_end"):
+        del lift[key]
+    lift.update(
+        type="cylinder_table",
+        closed_length="0.9 m",
+        stroke="1.0 m",
+        table={"angle": ["40 deg", "43 deg", "46 deg", "50 deg"], "length": [1.2, 1.3, 1.4, 1.5]},
+    )
+    machine = build_machine(config.machine_from_dict(data, "m"), "m")
+    task = config.task_from_dict(config.parse_yaml(config.example_text("task.yaml"), "t"), "t")
+    run = pipeline.evaluate(pipeline.prepare(machine, task), 10.0)
+    assert not run.verdict.feasible
+    table = next(v for v in run.verdict.violations if v.limit == "table_range")
+    assert table.component == "lift_cylinder"
+    assert table.spans[0][0] == 0.0  # the boom starts at 13°, below the table
+    assert run.verdict.shortest_duration_s is None
+
+
+def test_trapezoidal_shortest_duration_holds_when_checked_afresh() -> None:
+    """Sampled on both sides of its acceleration jumps, a plain re-check agrees."""
+    case = pipeline.with_profile(pipeline.load_case(None, None), "trapezoidal")
+    t_min = pipeline.evaluate(case, 6.0).verdict.shortest_duration_s
+    assert t_min is not None
+    assert pipeline.evaluate(case, t_min * (1 + 1e-4)).verdict.feasible
+    assert not pipeline.evaluate(case, t_min * (1 - 1e-3)).verdict.feasible

@@ -192,3 +192,37 @@ def test_point_only_reachable_on_the_other_branch_names_the_branch(
     message = str(caught.value)
     assert "'jib'" in message
     assert "branch" in message
+
+
+def test_whole_turns_are_not_taken_where_a_coupling_factor_is_fractional() -> None:
+    """j2 = 0.5 j1: turning j1 by 2π turns j2 by π, so j1 = 3.5 rad must stay 3.5 rad."""
+    import numpy as np
+
+    from hydrotraj import config
+    from hydrotraj.kinematics import Target, load_pose, solve_point
+    from hydrotraj.machine import build_machine
+    from hydrotraj.model import attach_load
+
+    body = {"mass": 10.0, "box": [0.1, 0.1, 0.1]}
+    spec = config.machine_from_dict(
+        {
+            "dh": {
+                "convention": "modified",
+                "joints": [
+                    {"name": "j1", "body": {"name": "b1", **body}},
+                    {"name": "j2", "a": 1.0, "body": {"name": "b2", **body}},
+                ],
+            },
+            "couplings": [{"joint": "j2", "masters": {"j1": 0.5}}],
+        },
+        "frac.yaml",
+    )
+    machine = build_machine(spec, "frac.yaml")
+    load = config.LoadSpec(mass=1.0, com=(0.8, 0.0, 0.0), box=(0.1, 0.1, 0.1))
+    loaded = attach_load(machine.chain, load, machine.load_link)
+    q = machine.coupling.full(np.array([[3.5]]))
+    position, _ = load_pose(loaded, q)
+    target = Target("P", position[0], None)
+    solution = solve_point(machine, loaded, target, np.zeros(1))
+    reached, _ = load_pose(loaded, machine.coupling.full(solution[None, :]))
+    assert np.max(np.abs(reached[0] - position[0])) < 1e-9

@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-from hydrotraj.trajectory import PROFILES, plan, sample_times
+from hydrotraj.trajectory import MIN_SAMPLES_PER_SEGMENT, PROFILES, plan, sample_times
 
 EPS = 1e-7
 
@@ -199,15 +201,32 @@ def test_sample_times_include_knots_at_the_requested_rate(
     assert t[-1] == knots[-1]
     assert np.all(np.diff(t) > 0)
     assert np.max(np.diff(t)) <= 1.0 / rate * (1 + 1e-9)
+    # However low the rate, every segment has at least MIN_SAMPLES_PER_SEGMENT intervals.
+    for start, end in itertools.pairwise(knots):
+        inside = np.count_nonzero((t >= start) & (t < end))
+        assert inside >= MIN_SAMPLES_PER_SEGMENT
+
+
+def test_trapezoidal_samples_both_sides_of_every_acceleration_jump() -> None:
+    waypoints = np.array([[0.0], [1.0], [0.5]])
+    knots = np.array([0.0, 1.0, 2.0])
+    traj = plan(waypoints, knots, "trapezoidal", sample_rate_hz=10, blend_fraction=0.25)
+    # Blends of 0.25 s at the ends and 0.25 s centred on the via point.
+    for corner in (0.25, 0.875, 1.125, 1.75):
+        (at,) = np.flatnonzero(np.isclose(traj.t, corner, atol=1e-12, rtol=0)).reshape(1, -1)
+        assert len(at) == 2, corner
+        left, right = traj.qdd[at, 0]
+        assert left != right
+        assert traj.q[at[0], 0] == pytest.approx(traj.q[at[1], 0], abs=1e-12)
 
 
 @pytest.mark.parametrize("profile", PROFILES)
 def test_shapes_are_two_dimensional(profile: str) -> None:
     waypoints = np.array([[0.0], [1.0], [0.5]])
     knots = np.array([0.0, 1.0, 2.0])
-    traj = plan(waypoints, knots, profile, sample_rate_hz=10)
+    traj = plan(waypoints, knots, profile, sample_rate_hz=100)
     n_samples = len(traj.t)
-    assert n_samples == 21
+    assert n_samples == 201 + (8 if profile == "trapezoidal" else 0)
     for array in (traj.q, traj.qd, traj.qdd):
         assert array.shape == (n_samples, 1)
     single = plan(waypoints, knots, profile, t=np.array([0.5]))

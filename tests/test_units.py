@@ -84,3 +84,13 @@ def test_non_finite_rejected(value: object) -> None:
 def test_non_numbers_rejected(value: object) -> None:
     with pytest.raises(UnitError):
         to_si(value, "length")
+
+
+@pytest.mark.parametrize(
+    ("text", "rev_per_s"),
+    [("2000 rpm", 2000 / 60), ("2000 rev/min", 2000 / 60), ("30 Hz", 30.0), ("30", 30.0)],
+)
+def test_shaft_speeds_are_turns_per_second(text: str, rev_per_s: float) -> None:
+    # pint's radian is dimensionless: a careless conversion would give 2π times too much.
+    assert to_si(text, "turn_rate") == pytest.approx(rev_per_s, rel=1e-12)
+    assert to_si("100 rad/s", "turn_rate") == pytest.approx(100 / (2 * math.pi), rel=1e-12)

@@ -76,7 +76,8 @@ def _parse_durations(values: list[str] | None) -> list[float] | None:
             raise InputError(
                 "command line", "--duration", f"expected a positive duration, found {value!r}"
             )
-        durations.append(seconds)
+        if seconds not in durations:
+            durations.append(seconds)
     return durations
 
 

@@ -203,7 +203,8 @@ class CouplingSpec(Strict):
     """A passive joint that follows others: q[joint] = offset + Σ k · q[master]."""
 
     joint: Name
-    offset: Angle = 0.0
+    offset: Any = 0.0
+    """In the coupled joint's variable: an angle, or a length for a prismatic joint."""
     masters: dict[Name, Number] = Field(min_length=1)
 
 
@@ -225,6 +226,8 @@ class CylinderBase(Strict):
     eta_v: Efficiency = 1.0
     relief_pressure: Pressure | None = None
     return_pressure: NonNegativePressure = 0.0
+    count: Annotated[int, Field(ge=1, le=16, strict=True)] = 1
+    """Identical cylinders in parallel on this joint (twin lift cylinders: 2)."""
 
     @model_validator(mode="after")
     def _rod_in_bore(self) -> CylinderBase:
@@ -275,7 +278,8 @@ class PumpSpec(Strict):
     name: Name
     max_flow: Flow | None = None
     displacement: Displacement | None = None
-    speed: Annotated[float, _quantity("frequency"), Field(gt=0)] | None = None
+    speed: Annotated[float, _quantity("turn_rate"), Field(gt=0)] | None = None
+    """Shaft speed, rev/s (``2000 rpm``)."""
     eta_v: Efficiency = 1.0
     relief_pressure: Pressure
     max_power: Power | None = None
@@ -456,17 +460,35 @@ def _input_error(source: str, err: ValidationError) -> InputError:
     return InputError(source, field, problem)
 
 
-_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+class _UniqueKeyLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # type: ignore[misc]
+    """The safe loader (libyaml's when present) that refuses a key given twice in a mapping."""
+
+
+def _mapping_without_repeats(loader: yaml.SafeLoader, node: yaml.MappingNode) -> dict:
+    seen = set()
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=True)
+        if key in seen:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"the key {key!r} is given twice", key_node.start_mark
+            )
+        seen.add(key)
+    return loader.construct_mapping(node, deep=True)
+
+
+_UniqueKeyLoader.add_constructor(
+    yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _mapping_without_repeats
+)
 
 
 def parse_yaml(text: str, source: str) -> dict[str, Any]:
     """Parse YAML text that must hold a mapping; errors name the line and column."""
     try:
-        data = yaml.load(text, Loader=_LOADER)
+        data = yaml.load(text, Loader=_UniqueKeyLoader)
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = getattr(err, "problem", None) or str(err)
+        problem = " ".join(str(getattr(err, "problem", None) or err).split())
         raise InputError(source, where, f"not valid YAML ({problem})") from None
     if not isinstance(data, dict):
         raise InputError(

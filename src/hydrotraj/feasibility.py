@@ -24,8 +24,14 @@ import numpy as np
 RATIO_TOLERANCE = 1e-9
 """A ratio counts as above 1 only beyond 1 + this: round-off at a limit met exactly is fine."""
 
-LIMITS = ("actuator_pressure", "pump_flow", "pump_pressure", "pump_power", "stroke", "joint_limit")
+LIMITS = (
+    "actuator_pressure", "pump_flow", "pump_pressure", "pump_power",
+    "stroke", "table_range", "joint_limit",
+)  # fmt: skip
 """Kinds of limit, as they appear in verdicts."""
+
+GEOMETRIC_LIMITS = ("stroke", "table_range", "joint_limit")
+"""Limits of the path itself: no duration changes them."""
 
 
 @dataclass(frozen=True)
@@ -265,6 +271,10 @@ def force_scale_bound(limit: ForceLimit) -> tuple[float, str]:
     Returns (k, "") or (inf, reason) when even a standstill along the path overloads.
     """
     s, d, lo, hi = limit.static, limit.dynamic, limit.low, limit.high
+    undefined = ~(np.isfinite(s) & np.isfinite(d) & np.isfinite(lo) & np.isfinite(hi))
+    if np.any(undefined):
+        i = int(np.argmax(undefined))
+        return math.inf, f"{limit.component} has no defined force (lever arm vanishes, sample {i})"
     if np.any(s > hi) or np.any(s < lo):
         i = int(np.argmax(np.maximum(s - hi, lo - s)))
         return math.inf, f"{limit.component} cannot hold the load statically (sample {i})"
@@ -302,7 +312,7 @@ def _may_fail_beyond(limit: PumpLimit, k_start: float) -> np.ndarray:
     return (pressure > limit.relief_pa) | (power > limit.max_power)
 
 
-def pump_scale_bound(limit: PumpLimit, k_start: float, points: int = 48, rounds: int = 5) -> float:
+def pump_scale_bound(limit: PumpLimit, k_start: float, points: int = 256, rounds: int = 5) -> float:
     """Smallest k ≥ k_start beyond which the pump's pressure and input power stay in limits.
 
     Pressure × flow need not be monotone in k, so the last failing k is bracketed on a

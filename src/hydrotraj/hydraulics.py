@@ -17,7 +17,11 @@ from hydrotraj.splines import table_spline
 
 @dataclass(frozen=True)
 class CylinderSize:
-    """Bore, rod, stroke and efficiencies shared by every kind of cylinder (SI units)."""
+    """Bore, rod, stroke and efficiencies shared by every kind of cylinder (SI units).
+
+    ``count`` identical cylinders work in parallel (twin lift cylinders): they share the
+    drive force, see the same pressure, and draw ``count`` times the flow of one.
+    """
 
     bore_m: float
     rod_m: float
@@ -27,6 +31,7 @@ class CylinderSize:
     eta_v: float
     p_relief_pa: float
     p_return_pa: float
+    count: int = 1
 
     @property
     def piston_area_m2(self) -> float:
@@ -113,6 +118,11 @@ class TableCylinder:
         q = np.asarray(q_joint, dtype=float)
         return spline(q, 0)[:, 0], spline(q, 1)[:, 0]
 
+    def range_ratio(self, q_joint: np.ndarray) -> np.ndarray:
+        """(N,) |q − table middle| / half its span: above 1 the table is extrapolated."""
+        lo, hi = self.angle[0], self.angle[-1]
+        return np.abs(np.asarray(q_joint, dtype=float) - 0.5 * (lo + hi)) / (0.5 * (hi - lo))
+
 
 Cylinder = PointCylinder | TableCylinder
 
@@ -165,7 +175,9 @@ class ActuatorDemand:
         pressure: loaded-side pressure (Pa). flow: supply flow (m³/s).
         ratio: pressure / relief pressure. drive_min, drive_max: the generalized force the
         actuator can deliver at each pose (N·m or N), for plots and capacity checks.
-        length, lever, force, stroke_ratio: cylinders only (m, m/rad, N, |L - mid| / half stroke).
+        length, lever, force, stroke_ratio: cylinders only (m, m/rad, N per cylinder,
+            |L - mid| / half stroke). table_ratio: table cylinders only, see
+            :meth:`TableCylinder.range_ratio`.
     """
 
     name: str
@@ -179,6 +191,7 @@ class ActuatorDemand:
     lever: np.ndarray | None = None
     force: np.ndarray | None = None
     stroke_ratio: np.ndarray | None = None
+    table_ratio: np.ndarray | None = None
 
 
 def cylinder_pressure(size: CylinderSize, force: np.ndarray) -> np.ndarray:
@@ -200,15 +213,20 @@ def motor_pressure(motor: Motor, drive: np.ndarray) -> np.ndarray:
 def cylinder_demand(
     cyl: Cylinder, q_joint: np.ndarray, qd_joint: np.ndarray, drive: np.ndarray
 ) -> ActuatorDemand:
-    """Cylinder force, pressure and flow from the joint's position, rate and drive force (N,)."""
+    """Cylinder force, pressure and flow from the joint's position, rate and drive force (N,).
+
+    ``force`` is the rod force of one cylinder; ``flow`` is that of all ``count`` cylinders.
+    """
     s = cyl.size
     length, lever = cyl.geometry(q_joint)
     with np.errstate(divide="ignore", invalid="ignore"):
-        force = np.asarray(drive) / lever
+        force = np.asarray(drive) / (lever * s.count)
     speed = lever * np.asarray(qd_joint)
     pressure = cylinder_pressure(s, force)
-    flow = np.where(speed >= 0, s.piston_area_m2 * speed, s.annulus_area_m2 * -speed) / s.eta_v
-    push_drive, pull_drive = s.push_capacity_n * lever, -s.pull_capacity_n * lever
+    one = np.where(speed >= 0, s.piston_area_m2 * speed, s.annulus_area_m2 * -speed) / s.eta_v
+    flow = s.count * one
+    push_drive = s.count * s.push_capacity_n * lever
+    pull_drive = -s.count * s.pull_capacity_n * lever
     half = s.stroke_m / 2.0
     return ActuatorDemand(
         name=cyl.name,
@@ -222,6 +240,7 @@ def cylinder_demand(
         lever=lever,
         force=force,
         stroke_ratio=np.abs(length - (s.closed_length_m + half)) / half,
+        table_ratio=cyl.range_ratio(q_joint) if isinstance(cyl, TableCylinder) else None,
     )
 
 

@@ -122,7 +122,7 @@ def _newton(problem: _Problem, seed: np.ndarray, iterations: int = 60) -> tuple[
 
 
 def _into_limits(q: np.ndarray, limits: np.ndarray, revolute: np.ndarray) -> np.ndarray:
-    """Shift revolute angles by multiples of 2π into their limits where that is possible."""
+    """Shift the ``revolute`` (turnable) angles by whole turns into their limits where possible."""
     q = q.copy()
     for j in np.flatnonzero(revolute):
         lo, hi = limits[j]
@@ -133,6 +133,21 @@ def _into_limits(q: np.ndarray, limits: np.ndarray, revolute: np.ndarray) -> np.
                 q[j] += shift
                 break
     return q
+
+
+def _turnable(machine: Machine) -> np.ndarray:
+    """(n_ind,) independent joints whose angle may move by whole turns without moving the load.
+
+    A turn of an independent revolute joint turns each coupled joint by k turns (k its factor
+    in G): the pose stays the same only if every such k is a whole number.
+    """
+    chain, coupling = machine.chain, machine.coupling
+    revolute_rows = np.array([kind == "revolute" for kind in chain.joint_kinds])
+    G = coupling.G
+    whole = np.all(np.isclose(G[revolute_rows], np.round(G[revolute_rows])), axis=0)
+    no_slide = np.all(G[~revolute_rows] == 0, axis=0)
+    independent_revolute = revolute_rows[list(coupling.independent)]
+    return independent_revolute & whole & no_slide
 
 
 def _seeds(limits: np.ndarray, branch_sign: np.ndarray, count: int) -> np.ndarray:
@@ -194,9 +209,7 @@ def solve_point(
     """
     problem = _Problem(machine, loaded, target)
     limits = machine.independent_limits
-    revolute = np.array(
-        [machine.chain.joint_kinds[k] == "revolute" for k in machine.coupling.independent]
-    )
+    revolute = _turnable(machine)
     candidates = _seeds(limits, branch_sign, seeds)
     if previous is not None:
         candidates = np.vstack([previous, candidates])

@@ -91,6 +91,7 @@ def build_machine(spec: MachineSpec, source: str, base_dir: Path | None = None) 
         _actuator(a, chain, coupling, relief[a.name], source, f"actuators[{i}]")
         for i, a in enumerate(spec.actuators)
     )
+    _check_one_drive_per_joint(actuators, chain, coupling, source)
     pumps = tuple(_pump(p) for p in spec.pumps)
     return Machine(
         name=spec.name,
@@ -134,6 +135,37 @@ def _check_unique_names(spec: MachineSpec, source: str) -> None:
                     f"dh.joints[{i}].body.name",
                     f"name '{row.body.name}' is already used in dh.joints[{j}]",
                 )
+
+
+def _check_one_drive_per_joint(
+    actuators: tuple[Actuator, ...], chain: Chain, coupling: Coupling, source: str
+) -> None:
+    """Each independent joint is driven by exactly one actuator (none at all: kinematics only).
+
+    A joint nobody drives would never be checked, and two separate actuators on one joint
+    would each be charged the whole drive force.
+    """
+    if not actuators:
+        return
+    driver: dict[str, str] = {}
+    for i, act in enumerate(actuators):
+        if act.joint in driver:
+            raise InputError(
+                source,
+                f"actuators[{i}].joint",
+                f"joint '{act.joint}' is already driven by '{driver[act.joint]}'; "
+                "for identical cylinders in parallel give one cylinder with 'count: 2'",
+            )
+        driver[act.joint] = act.name
+    for k in coupling.independent:
+        name = chain.joint_names[k]
+        if name not in driver:
+            raise InputError(
+                source,
+                "actuators",
+                f"no actuator drives joint '{name}'; every independent joint needs one "
+                "(a passive joint that follows others is a coupling)",
+            )
 
 
 def _unknown_link(name: str, chain: Chain) -> str:
@@ -201,6 +233,7 @@ def _cylinder_size(spec: CylinderBase, relief: float) -> CylinderSize:
         eta_v=spec.eta_v,
         p_relief_pa=relief,
         p_return_pa=spec.return_pressure,
+        count=spec.count,
     )
 
 

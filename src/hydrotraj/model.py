@@ -21,6 +21,7 @@ import pinocchio as pin
 
 from hydrotraj.config import CouplingSpec, DHSpec, LoadSpec, MassSpec
 from hydrotraj.errors import InputError
+from hydrotraj.units import UnitError, to_si
 
 UNLIMITED = 1e9
 """Limits at or beyond this magnitude (rad or m) count as none."""
@@ -279,7 +280,11 @@ def build_coupling(chain: Chain, couplings: list[CouplingSpec], source: str) -> 
         G[k, col] = 1.0
     for name, (i, c) in dependent.items():
         row = chain.index(name)
-        q0[row] = c.offset
+        kind = "angle" if chain.joint_kinds[row] == "revolute" else "length"
+        try:
+            q0[row] = to_si(c.offset, kind)
+        except UnitError as err:
+            raise InputError(source, f"couplings[{i}].offset", str(err)) from None
         for master, factor in c.masters.items():
             if master not in column_of:
                 problem = (

@@ -19,6 +19,7 @@ from hydrotraj.config import TaskSpec
 from hydrotraj.dynamics import Dynamics, DynamicsResult, inverse_dynamics
 from hydrotraj.errors import InputError
 from hydrotraj.feasibility import (
+    GEOMETRIC_LIMITS,
     ForceLimit,
     LimitSeries,
     PressureModel,
@@ -40,7 +41,7 @@ from hydrotraj.hydraulics import (
 from hydrotraj.kinematics import Target, UnreachableError, branch_signs, load_pose, solve_point
 from hydrotraj.machine import Machine, example_machine, load_machine
 from hydrotraj.model import LoadedModel, attach_load
-from hydrotraj.trajectory import Trajectory, plan
+from hydrotraj.trajectory import Trajectory, plan, segment_sample_counts
 
 
 @dataclass(frozen=True)
@@ -61,6 +62,13 @@ class Case:
 
 def prepare(machine: Machine, task: TaskSpec, task_source: str = "<task>") -> Case:
     """Attach the load and solve the IK at every path point; unreachable points are bad input."""
+    if not machine.actuators or not machine.pumps:
+        raise InputError(
+            machine.source,
+            "actuators" if not machine.actuators else "pumps",
+            "a feasibility check needs the machine's hydraulics: an actuator for every "
+            "independent joint and the pumps that feed them",
+        )
     loaded = attach_load(machine.chain, task.load, machine.load_link)
     signs = branch_signs(machine, task.ik.branch, task_source)
     waypoints, previous = [], None
@@ -145,11 +153,17 @@ def evaluate(
         wrenches: also compute the (N, nv, 6) joint reaction wrenches (costs ~4× the RNEA).
         shortest: also find the shortest feasible duration under uniform time scaling.
         t: (N,) sample instants overriding the task's sampling (e.g. to time-scale exactly).
+
+    Raises:
+        InputError: a duration whose segments are shorter than 1 ms, or that needs more than
+            :data:`MAX_SAMPLES` samples at the task's rate.
     """
     machine, spec = case.machine, case.task.trajectory
+    knots = case.knots(duration_s)
+    check_sampling(case, duration_s, knots, t)
     traj = plan(
         case.waypoints,
-        case.knots(duration_s),
+        knots,
         spec.profile,
         spec.sample_rate,
         spec.blend_fraction,
@@ -164,13 +178,41 @@ def evaluate(
     violations, margins = judge(duration_s, traj.t, series)
     violations = _with_poses(case, q, violations)
     shortest_s, reason = None, ""
-    if any(v.limit in ("stroke", "joint_limit") for v in violations):
-        reason = "the path leaves a cylinder stroke or a joint limit, at any speed"
+    if any(v.limit in GEOMETRIC_LIMITS for v in violations):
+        reason = "the path leaves a cylinder stroke, a length table or a joint limit, at any speed"
     elif shortest:
         k, reason = shortest_scale(*_scaling_limits(machine, dyn, actuators))
         shortest_s = None if math.isinf(k) else k * duration_s
     verdict = Verdict(duration_s, tuple(violations), tuple(margins), shortest_s, reason)
     return RunResult(case, duration_s, traj, q, qd, qdd, dyn, actuators, pumps, verdict)
+
+
+MAX_SAMPLES = 500_000
+"""Samples one run may have: 100 000 take ~210 MB (340 MB with joint wrenches)."""
+
+MIN_SEGMENT_S = 1e-3
+
+
+def check_sampling(case: Case, duration_s: float, knots: np.ndarray, t: np.ndarray | None) -> None:
+    """Refuse durations that are degenerate or would not fit in memory, naming the fields."""
+    source = case.task_source
+    shortest = float(np.min(np.diff(knots))) if np.all(np.isfinite(knots)) else math.nan
+    if not shortest >= MIN_SEGMENT_S:
+        raise InputError(
+            source,
+            "timing",
+            f"a total duration of {duration_s:g} s leaves a segment of {shortest:.3g} s; "
+            f"each segment needs at least {MIN_SEGMENT_S * 1e3:g} ms",
+        )
+    rate = case.task.trajectory.sample_rate
+    count = len(t) if t is not None else float(np.sum(segment_sample_counts(knots, rate))) + 1
+    if count > MAX_SAMPLES:
+        raise InputError(
+            source,
+            "trajectory.sample_rate",
+            f"{duration_s:g} s at {rate:g} Hz gives {count:.3g} samples; at most "
+            f"{MAX_SAMPLES:,} are supported (lower the sample rate or the duration)",
+        )
 
 
 def limit_series(
@@ -185,6 +227,8 @@ def limit_series(
         series.append(LimitSeries("actuator_pressure", d.name, d.joint, d.ratio))
         if d.stroke_ratio is not None:
             series.append(LimitSeries("stroke", d.name, d.joint, d.stroke_ratio))
+        if d.table_ratio is not None:
+            series.append(LimitSeries("table_range", d.name, d.joint, d.table_ratio))
     for p in pumps.values():
         series.append(LimitSeries("pump_flow", p.name, None, p.flow_ratio))
         series.append(LimitSeries("pump_pressure", p.name, None, p.pressure_ratio))
@@ -236,7 +280,7 @@ def _scaling_limits(
             scale, to_pressure = np.ones_like(static), partial(motor_pressure, act)
         else:
             with np.errstate(divide="ignore"):
-                scale = 1.0 / d.lever
+                scale = 1.0 / (d.lever * act.size.count)
             to_pressure = partial(cylinder_pressure, act.size)
         models[act.name] = PressureModel(static, dynamic, scale, to_pressure)
     pumps = [

@@ -30,7 +30,9 @@ class Trajectory:
     """Sampled joint motion.
 
     Attributes:
-        t: (N,) sample instants in s, including every path-point instant.
+        t: (N,) sample instants in s, non-decreasing, including every path-point instant; an
+            instant where the acceleration jumps (trapezoidal blends) appears twice, for its
+            left and right limits.
         q, qd, qdd: (N, n) positions (rad or m), rates and accelerations.
         knots: (P,) path-point instants in s.
     """
@@ -42,11 +44,23 @@ class Trajectory:
     knots: np.ndarray
 
 
+MIN_SAMPLES_PER_SEGMENT = 50
+"""However low the rate, each segment gets this many intervals: peaks between samples are
+then within ~0.05 % for the smooth profiles."""
+
+
+def segment_sample_counts(knots: np.ndarray, sample_rate_hz: float) -> np.ndarray:
+    """(P − 1,) sampling intervals per segment: the rate, but no fewer than the minimum."""
+    spans = np.diff(np.asarray(knots, dtype=float))
+    counts = np.ceil(spans * sample_rate_hz - 1e-9)
+    return np.maximum(counts, MIN_SAMPLES_PER_SEGMENT)
+
+
 def sample_times(knots: np.ndarray, sample_rate_hz: float) -> np.ndarray:
     """(N,) instants at no less than ``sample_rate_hz`` in every segment, knots included."""
     pieces = []
-    for start, end in itertools.pairwise(knots):
-        count = max(int(np.ceil((end - start) * sample_rate_hz - 1e-9)), 1)
+    counts = segment_sample_counts(knots, sample_rate_hz).astype(int)
+    for (start, end), count in zip(itertools.pairwise(knots), counts, strict=True):
         pieces.append(np.linspace(start, end, count + 1)[:-1])
     pieces.append(knots[-1:])
     return np.concatenate(pieces)
@@ -102,6 +116,21 @@ def _segment_speeds(knots: np.ndarray, waypoints: np.ndarray, blends: np.ndarray
     return np.linalg.solve(matrix, np.diff(waypoints, axis=0))
 
 
+def trapezoidal_corners(knots: np.ndarray, blend_fraction: float = 1.0 / 3.0) -> np.ndarray:
+    """(2P,) instants where the trapezoidal profile's acceleration jumps (blend ends)."""
+    blends = _blend_durations(knots, blend_fraction)
+    inner = np.column_stack([knots[1:-1] - blends[1:-1] / 2, knots[1:-1] + blends[1:-1] / 2])
+    return np.concatenate(
+        [[knots[0], knots[0] + blends[0]], inner.ravel(), [knots[-1] - blends[-1], knots[-1]]]
+    )
+
+
+def with_jumps(t: np.ndarray, jumps: np.ndarray) -> np.ndarray:
+    """Samples ``t`` plus each interior jump instant twice (its left and right limits)."""
+    inner = jumps[(jumps > t[0]) & (jumps < t[-1])]
+    return np.sort(np.concatenate([np.union1d(t, inner), inner]))
+
+
 def trapezoidal(
     knots: np.ndarray, waypoints: np.ndarray, t: np.ndarray, blend_fraction: float = 1.0 / 3.0
 ) -> tuple[np.ndarray, ...]:
@@ -109,15 +138,10 @@ def trapezoidal(
     blends = _blend_durations(knots, blend_fraction)
     speeds = _segment_speeds(knots, waypoints, blends)
     n = waypoints.shape[1]
-    # The velocity is piecewise linear; its corners are the blend ends.
-    corner_t = [knots[0], knots[0] + blends[0]]
-    corner_v = [np.zeros(n), speeds[0]]
-    for k in range(1, len(knots) - 1):
-        corner_t += [knots[k] - blends[k] / 2, knots[k] + blends[k] / 2]
-        corner_v += [speeds[k - 1], speeds[k]]
-    corner_t += [knots[-1] - blends[-1], knots[-1]]
-    corner_v += [speeds[-1], np.zeros(n)]
-    corner_t, corner_v = np.array(corner_t), np.array(corner_v)
+    corner_t = trapezoidal_corners(knots, blend_fraction)
+    zero = np.zeros((1, n))
+    # The velocity is piecewise linear: 0, v0, v0, v1, v1, ..., v_last, v_last, 0 at the corners.
+    corner_v = np.vstack([zero, np.repeat(speeds, 2, axis=0), zero])
     width = np.diff(corner_t)[:, None]
     # With the largest blend fraction a cruise piece has zero width; it carries no slope.
     slope = np.divide(
@@ -129,7 +153,15 @@ def trapezoidal(
             np.cumsum(0.5 * (corner_v[1:] + corner_v[:-1]) * np.diff(corner_t)[:, None], axis=0),
         ]
     )
-    piece = np.clip(np.searchsorted(corner_t, t, side="right") - 1, 0, len(slope) - 1)
+    # Instants within round-off of a corner are that corner (a scaled copy of the samples
+    # must land on the same side); an instant given twice is the corner's left limit first.
+    near = np.clip(np.searchsorted(corner_t, t), 0, len(corner_t) - 1)
+    near = np.where(np.abs(corner_t[near - 1] - t) < np.abs(corner_t[near] - t), near - 1, near)
+    snapped = np.abs(corner_t[near] - t) <= 1e-9 * max(1.0, float(knots[-1] - knots[0]))
+    t = np.where(snapped, corner_t[near], t)
+    left_limit = np.r_[t[1:] == t[:-1], False]
+    piece = np.searchsorted(corner_t, t, side="right") - 1 - left_limit
+    piece = np.clip(piece, 0, len(slope) - 1)
     dt = (t - corner_t[piece])[:, None]
     qdd = slope[piece]
     qd = corner_v[piece] + qdd * dt
@@ -157,6 +189,9 @@ def plan(
     knots = np.asarray(knots, dtype=float)
     if t is None:
         t = sample_times(knots, sample_rate_hz)
+        if profile == "trapezoidal":
+            # Sampled on both sides of every jump, the peaks are caught whatever the rate.
+            t = with_jumps(t, trapezoidal_corners(knots, blend_fraction))
     if profile == "cubic-via":
         q, qd, qdd = cubic_via(knots, waypoints, t)
     elif profile == "quintic":

@@ -28,6 +28,7 @@ KINDS: dict[str, tuple[str, str]] = {
 }
 
 ANGLE_UNITS = {"radian", "degree", "turn", "revolution", "arcminute", "arcsecond"}
+TURN_RATE_UNITS = {"revolutions_per_minute", "revolutions_per_second"}
 
 # Display units for reports: SI value * factor = displayed value.
 DISPLAY: dict[str, tuple[str, float]] = {
@@ -56,6 +57,7 @@ def _registry() -> pint.UnitRegistry:
 
 
 _EXPONENT = re.compile(r"(?<=[A-Za-zµ])([23])(?![\d.])")
+_REV = re.compile(r"\brev\b")
 _PER_REV = re.compile(r"\s*/\s*(rev|revolution|turn)\s*$")
 _PER_RAD = re.compile(r"\s*/\s*(rad|radian)\s*$")
 _RATIO = re.compile(r"^\s*([0-9.eE+-]+)\s*:\s*([0-9.eE+-]+)\s*$")
@@ -64,7 +66,7 @@ _RATIO = re.compile(r"^\s*([0-9.eE+-]+)\s*:\s*([0-9.eE+-]+)\s*$")
 def _normalise(text: str) -> str:
     """Accept the spellings engineers write: ``cm3``, ``cm³``, ``kN·m``, ``m²``."""
     text = text.replace("³", "**3").replace("²", "**2").replace("·", "*")
-    return _EXPONENT.sub(r"**\1", text)
+    return _REV.sub("revolution", _EXPONENT.sub(r"**\1", text))
 
 
 def _as_finite(value: float, shown: Any) -> float:
@@ -84,8 +86,9 @@ def to_si(value: Any, kind: str) -> float:
     """Convert a YAML scalar to an SI float of the given kind.
 
     ``kind`` is one of :data:`KINDS`, ``"angle"`` (result in rad), ``"displacement"``
-    (volume per revolution, result in m³/rev) or ``"dimensionless"``.
-    Bare numbers are SI already (rad for angles, m³/rev for displacements).
+    (volume per revolution, result in m³/rev), ``"turn_rate"`` (a shaft speed, result in
+    rev/s) or ``"dimensionless"``. Bare numbers are SI already (rad for angles, m³/rev for
+    displacements, rev/s for shaft speeds).
     """
     if isinstance(value, bool):
         raise UnitError(f"expected a number, found {value!r}")
@@ -95,6 +98,8 @@ def to_si(value: Any, kind: str) -> float:
         raise UnitError(f"expected a number or a quantity string, found {value!r}")
     if kind == "displacement":
         return _parse_displacement(value)
+    if kind == "turn_rate":
+        return _parse_turn_rate(value)
     if kind == "dimensionless":
         return _parse_dimensionless(value)
     if kind == "angle":
@@ -137,3 +142,15 @@ def _parse_displacement(text: str) -> float:
     stripped = _PER_RAD.sub("", _PER_REV.sub("", text))
     volume = to_si(stripped, "volume")
     return volume * 2.0 * math.pi if per_rad else volume
+
+
+def _parse_turn_rate(text: str) -> float:
+    # pint's radian is dimensionless, so '2000 rpm' in base units would be rad/s (2π too
+    # much for a pump). Angle units are converted to turns; a bare 1/time (Hz) means rev/s.
+    q = _parse_quantity(text, "2000 rpm")
+    names = {name for name, _ in q.unit_items()}
+    if names & (ANGLE_UNITS | TURN_RATE_UNITS):
+        if not q.check("1/[time]"):
+            raise UnitError(f"expected a shaft speed such as '2000 rpm', found {text!r}")
+        return _as_finite(float(q.to("revolution/second").magnitude), text)
+    return to_si(text, "frequency")

@@ -354,4 +354,4 @@ def _finite(values: np.ndarray) -> np.ndarray:
 def _file_name(run: RunResult, component: str, what: str) -> str:
     """``T6s_lift_cylinder_drive_time.png``: safe for any component name."""
     slug = re.sub(r"[^A-Za-z0-9_-]+", "_", component).strip("_") or "component"
-    return f"T{run.duration_s:g}s_{slug}_{what}.png"
+    return f"T{run.duration_s:.10g}s_{slug}_{what}.png"

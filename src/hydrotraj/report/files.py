@@ -23,7 +23,7 @@ from hydrotraj.pipeline import RunResult
 
 def run_folder_name(duration_s: float) -> str:
     """Folder of one duration: ``6s``, ``10s``, ``8.23s``."""
-    return f"{duration_s:g}s"
+    return f"{duration_s:.10g}s"
 
 
 def run_document(run: RunResult) -> dict:

@@ -235,7 +235,7 @@ def _figures_for(
 
 def _key(duration_s: float) -> str:
     """``6s``, ``10s``, ``7.5s``: the suffix of the ids of a run's elements."""
-    return f"{duration_s:g}s"
+    return f"{duration_s:.10g}s"
 
 
 def _percent(ratio: float) -> str:

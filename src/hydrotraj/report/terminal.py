@@ -22,6 +22,7 @@ LIMIT_TITLES = {
     "pump_pressure": "pump pressure",
     "pump_power": "pump power",
     "stroke": "stroke",
+    "table_range": "length table",
     "joint_limit": "joint limit",
 }
 
@@ -58,6 +59,12 @@ def demand_and_capacity(
         length = run.actuators[component].length
         lo, hi = size.closed_length_m, size.closed_length_m + size.stroke_m
         return f"{length[sample]:.3f} m", f"{lo:.3f}–{hi:.3f} m"
+    if limit == "table_range":
+        act = machine.actuator(component)
+        kind = machine.chain.joint_kinds[machine.chain.index(act.joint)]
+        q = run.trajectory.q[sample, act.column]
+        lo, hi = joint_value(kind, act.angle[0]), joint_value(kind, act.angle[-1])
+        return joint_value(kind, q), f"table {lo}…{hi}"
     if limit == "joint_limit":
         k = machine.chain.index(component)
         kind = machine.chain.joint_kinds[k]
