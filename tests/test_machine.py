@@ -76,3 +76,12 @@ def test_pump_speed_in_rpm_gives_displacement_times_turns(example_data: dict) ->
     machine = _build(data)
     # 62.5 cm³ × 2000 / min × 0.95 = 118.75 L/min.
     assert machine.pumps[0].max_flow_m3s * 6e4 == pytest.approx(118.75, rel=1e-12)
+
+
+def test_a_motor_on_a_sliding_joint_is_refused(example_data: dict) -> None:
+    data = copy.deepcopy(example_data)
+    data["dh"]["joints"][4]["type"] = "prismatic"
+    with pytest.raises(InputError) as caught:
+        _build(data)
+    assert caught.value.field == "actuators[3].joint"
+    assert "slides" in caught.value.problem

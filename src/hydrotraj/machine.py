@@ -242,6 +242,12 @@ def _actuator(
 ) -> Actuator:
     column = _driven_column(spec.joint, chain, coupling, source, where)
     if isinstance(spec, MotorSpec):
+        if chain.joint_kinds[chain.index(spec.joint)] != "revolute":
+            raise InputError(
+                source,
+                f"{where}.joint",
+                f"a motor turns; joint '{spec.joint}' slides (use a cylinder)",
+            )
         return Motor(
             name=spec.name,
             joint=spec.joint,
