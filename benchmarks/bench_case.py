@@ -125,7 +125,8 @@ def main() -> None:
 
     table = Table(
         title=f"One check of the example per duration (median of {args.repeats}; "
-        "check = prepare + evaluate; no figures, wrenches=False)",
+        "check = prepare + evaluate: IK, trajectory, dynamics, hydraulics, verdict; no figures, "
+        "wrenches=False; '+ shortest' adds the shortest feasible duration and its re-check)",
         title_justify="left",
     )
     for col, justify in (
@@ -136,6 +137,7 @@ def main() -> None:
         ("evaluate ms", "right"),
         ("check ms", "right"),
         ("IQR", "right"),
+        ("check + shortest ms", "right"),
         ("check µs/sample", "right"),
         ("evaluate µs/sample", "right"),
         ("verdict", "left"),
@@ -152,8 +154,13 @@ def main() -> None:
             stats = measure_interleaved(
                 {
                     "prepare": lambda: pipeline.prepare(machine, task),
-                    "evaluate": lambda d=duration, t=t: pipeline.evaluate(case, d, t=t),
+                    "evaluate": lambda d=duration, t=t: pipeline.evaluate(
+                        case, d, t=t, shortest=False
+                    ),
                     "check": lambda d=duration, t=t: pipeline.evaluate(
+                        pipeline.prepare(machine, task), d, t=t, shortest=False
+                    ),
+                    "check_shortest": lambda d=duration, t=t: pipeline.evaluate(
                         pipeline.prepare(machine, task), d, t=t
                     ),
                 },
@@ -176,6 +183,7 @@ def main() -> None:
                 f"{stats['evaluate'].median * 1e3:.2f}",
                 f"{check * 1e3:.2f}",
                 fmt_spread(stats["check"]),
+                f"{stats['check_shortest'].median * 1e3:.2f}",
                 f"{check / n * 1e6:.2f}",
                 f"{stats['evaluate'].median / n * 1e6:.2f}",
                 ("feasible" if v.feasible else f"{len(v.violations)} violation(s)") + shortest,
@@ -187,7 +195,8 @@ def main() -> None:
                         f"{check * 1e3:.2f} ms",
                         f"< {GOAL_MS:g} ms",
                         check * 1e3 < GOAL_MS,
-                        f"evaluate alone {stats['evaluate'].median * 1e3:.2f} ms",
+                        f"evaluate alone {stats['evaluate'].median * 1e3:.2f} ms; with the "
+                        f"shortest duration {stats['check_shortest'].median * 1e3:.2f} ms",
                     )
                 )
     console.print(table)

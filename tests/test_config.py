@@ -289,3 +289,21 @@ def test_coupling_offset_takes_the_unit_of_the_coupled_joint() -> None:
     with pytest.raises(InputError) as caught:
         build_machine(config.machine_from_dict(_telescope("10 deg"), "tele.yaml"), "tele.yaml")
     assert caught.value.field == "couplings[0].offset"
+
+
+def test_yaml_merge_keys_still_work_and_may_be_overridden() -> None:
+    text = "base: &m {bore: 100 mm, rod: 60 mm}\nother:\n  <<: *m\n  rod: 50 mm\n"
+    assert config.parse_yaml(text, "m.yaml")["other"] == {"bore": "100 mm", "rod": "50 mm"}
+
+
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        ("a: 1\nb: 2\na: 3\n", "'a' is given twice"),
+        ("body: {name: c, [0.5 m, 0.5 m, 2.0 m]}\n", "where a key was expected"),
+    ],
+)
+def test_repeated_or_unhashable_keys_are_input_errors(text: str, expected: str) -> None:
+    with pytest.raises(InputError) as caught:
+        config.parse_yaml(text, "m.yaml")
+    assert expected in caught.value.problem and "line" in caught.value.field

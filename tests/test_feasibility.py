@@ -55,7 +55,7 @@ def test_judge_orders_worst_first_and_keeps_every_margin() -> None:
 def test_force_scale_bound_is_the_exact_limit(static: float, dynamic: float) -> None:
     """At the returned k the force touches a limit of ±1; just faster it exceeds it."""
     limit = ForceLimit(
-        "x", np.array([static]), np.array([dynamic]), np.array([-1.0]), np.array([1.0])
+        "x", np.array([static]), np.array([dynamic]), np.array([-1.0]), np.array([1.0]), np.zeros(1)
     )
     k, reason = force_scale_bound(limit)
     assert reason == ""
@@ -66,9 +66,10 @@ def test_force_scale_bound_is_the_exact_limit(static: float, dynamic: float) -> 
 
 
 def test_force_scale_bound_reports_static_overload() -> None:
-    limit = ForceLimit("cyl", np.array([0.5, 1.2]), np.zeros(2), -np.ones(2), np.ones(2))
+    t = np.array([0.0, 0.7])
+    limit = ForceLimit("cyl", np.array([0.5, 1.2]), np.zeros(2), -np.ones(2), np.ones(2), t)
     k, reason = force_scale_bound(limit)
-    assert math.isinf(k) and "statically" in reason
+    assert math.isinf(k) and "even at rest (t = 0.70 s)" in reason
 
 
 @pytest.fixture(scope="module")
@@ -79,9 +80,9 @@ def case() -> pipeline.Case:
 def test_shortest_duration_is_exactly_feasible(case: pipeline.Case) -> None:
     """Uniform scaling is exact: at T_min (same path samples) the worst ratio is 1."""
     reference = pipeline.evaluate(case, 6.0)
-    t_min = reference.verdict.shortest_duration_s
-    assert t_min is not None and 6.0 < t_min < 10.0
-    k = t_min / 6.0
+    k, _ = pipeline.scale_bound(reference)
+    t_min = k * 6.0
+    assert 6.0 < t_min < 10.0
     at_min = pipeline.evaluate(case, t_min, t=reference.t * k)
     assert at_min.verdict.feasible
     assert max(m.worst_ratio for m in at_min.verdict.margins) == pytest.approx(1.0, abs=1e-9)
@@ -135,10 +136,9 @@ def test_shortest_duration_set_by_pump_power_or_pressure(changes: dict, limit: s
     """When pump power (or pressure) sets it, the limit is just met at the shortest duration."""
     case = _case_with(changes)
     reference = pipeline.evaluate(case, 10.0)
-    t_min = reference.verdict.shortest_duration_s
-    assert t_min is not None
-    assert "main_pump" in reference.verdict.shortest_reason
-    k = t_min / 10.0
+    k, reason = pipeline.scale_bound(reference)
+    t_min = k * 10.0
+    assert reason == f"main_pump {limit.removeprefix('pump_')}"
     at_min = pipeline.evaluate(case, t_min, t=reference.t * k)
     assert at_min.verdict.feasible
     worst = {m.limit: m.worst_ratio for m in at_min.verdict.margins if m.component == "main_pump"}
@@ -172,10 +172,12 @@ def test_table_cylinder_outside_its_table_is_a_geometric_violation() -> None:
     assert run.verdict.shortest_duration_s is None
 
 
-def test_trapezoidal_shortest_duration_holds_when_checked_afresh() -> None:
-    """Sampled on both sides of its acceleration jumps, a plain re-check agrees."""
-    case = pipeline.with_profile(pipeline.load_case(None, None), "trapezoidal")
+@pytest.mark.parametrize("profile", ["cubic-via", "quintic", "trapezoidal"])
+@pytest.mark.parametrize("changes", [{}, {"max_power": "25 kW", "max_flow": "400 L/min"}])
+def test_reported_shortest_duration_passes_a_plain_check(profile: str, changes: dict) -> None:
+    """The duration a user would type: a fresh check at it, sampled anew, is feasible."""
+    case = pipeline.with_profile(_case_with(changes), profile)
     t_min = pipeline.evaluate(case, 6.0).verdict.shortest_duration_s
     assert t_min is not None
-    assert pipeline.evaluate(case, t_min * (1 + 1e-4)).verdict.feasible
+    assert pipeline.evaluate(case, t_min).verdict.feasible
     assert not pipeline.evaluate(case, t_min * (1 - 1e-3)).verdict.feasible

@@ -85,3 +85,27 @@ def test_a_motor_on_a_sliding_joint_is_refused(example_data: dict) -> None:
         _build(data)
     assert caught.value.field == "actuators[3].joint"
     assert "slides" in caught.value.problem
+
+
+def test_twin_motors_halve_the_pressure_and_double_the_flow(example_data: dict, task) -> None:
+    twin = copy.deepcopy(example_data)
+    twin["actuators"][2]["count"] = 2
+    one = pipeline.evaluate(pipeline.prepare(_build(example_data), task), 10.0)
+    two = pipeline.evaluate(pipeline.prepare(_build(twin), task), 10.0)
+    a, b = one.actuators["slew_motor"], two.actuators["slew_motor"]
+    np.testing.assert_allclose(b.pressure, a.pressure / 2, rtol=1e-12)
+    np.testing.assert_allclose(b.flow, 2 * a.flow, rtol=1e-12)
+
+
+def test_component_names_are_distinct(example_data: dict) -> None:
+    data = copy.deepcopy(example_data)
+    data["pumps"][1]["name"] = "main_pump"
+    with pytest.raises(InputError) as caught:
+        _build(data)
+    assert caught.value.field == "pumps[1].name"
+    data = copy.deepcopy(example_data)
+    data["actuators"][2]["name"] = "slew"
+    data["pumps"][1]["feeds"] = ["slew"]
+    with pytest.raises(InputError) as caught:
+        _build(data)
+    assert caught.value.field == "actuators[2].name" and "joint" in caught.value.problem

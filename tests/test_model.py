@@ -393,3 +393,31 @@ def test_load_with_offset_com_and_inertia(example_machine: Machine) -> None:
     com = pin.updateFramePlacement(loaded.model, data, loaded.load_frame).translation
     # Rotator frame at (6.8, 0, 1.4) with x along base x and z down.
     assert com == pytest.approx([7.0, 0.0, 0.9], abs=1e-12)
+
+
+def test_urdf_joint_about_a_negative_axis(tmp_path) -> None:
+    """A boom turning about -y (Pinocchio's unaligned revolute joint) is read with its axis."""
+    import numpy as np
+
+    from hydrotraj.model import chain_from_urdf
+
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text(
+        """<robot name="arm">
+  <link name="base"/>
+  <link name="boom"><inertial><origin xyz="1 0 0"/><mass value="100"/>
+    <inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="lift" type="revolute"><parent link="base"/><child link="boom"/>
+    <axis xyz="0 -1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>"""
+    )
+    chain, couplings = chain_from_urdf(urdf, np.array([0.0, 0.0, -9.81]), "arm.yaml")
+    assert couplings == []
+    assert chain.joint_kinds == ("revolute",)
+    np.testing.assert_allclose(chain.axes[0], [0.0, -1.0, 0.0])
+    # Turning about -y by +q lifts a point on +x: gravity torque about the joint is +m g l cos q.
+    import pinocchio as pin
+
+    data = chain.model.createData()
+    tau = pin.computeGeneralizedGravity(chain.model, data, np.array([0.3]))
+    assert tau[0] == pytest.approx(100 * 9.81 * 1.0 * np.cos(0.3), rel=1e-12)

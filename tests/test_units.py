@@ -94,3 +94,7 @@ def test_shaft_speeds_are_turns_per_second(text: str, rev_per_s: float) -> None:
     # pint's radian is dimensionless: a careless conversion would give 2π times too much.
     assert to_si(text, "turn_rate") == pytest.approx(rev_per_s, rel=1e-12)
     assert to_si("100 rad/s", "turn_rate") == pytest.approx(100 / (2 * math.pi), rel=1e-12)
+
+
+def test_prefixed_shaft_speed_units() -> None:
+    assert to_si("2 krpm", "turn_rate") == pytest.approx(2000 / 60, rel=1e-12)

@@ -76,7 +76,8 @@ def _parse_durations(values: list[str] | None) -> list[float] | None:
             raise InputError(
                 "command line", "--duration", f"expected a positive duration, found {value!r}"
             )
-        if seconds not in durations:
+        # Durations that would share a run folder (10 significant digits) are one run.
+        if all(f"{seconds:.10g}" != f"{d:.10g}" for d in durations):
             durations.append(seconds)
     return durations
 
@@ -89,6 +90,23 @@ def _check_profile(profile: str | None) -> None:
         raise InputError(
             "command line", "--profile", f"expected one of {expected}, found {profile!r}"
         )
+
+
+def _evaluate_all(pipeline, case, seconds: list[float] | None, wrenches: bool) -> list:
+    """Run every duration: the command line's if given (errors then name --duration)."""
+    if seconds is None:
+        return [
+            pipeline.evaluate(case, s, wrenches=wrenches)
+            for s in case.task.timing.total_durations()
+        ]
+    runs = []
+    for s in seconds:
+        try:
+            runs.append(pipeline.evaluate(case, s, wrenches=wrenches))
+        except InputError as err:
+            problem = f"{err.problem} (with {err.field} of {err.source})"
+            raise InputError("command line", "--duration", problem) from None
+    return runs
 
 
 def _run(
@@ -108,8 +126,7 @@ def _run(
         case = pipeline.load_case(machine, task)
         if profile is not None:
             case = pipeline.with_profile(case, profile)
-        seconds = seconds or case.task.timing.total_durations()
-        runs = [pipeline.evaluate(case, s, wrenches=out is not None) for s in seconds]
+        runs = _evaluate_all(pipeline, case, seconds, wrenches=out is not None)
     except InputError as err:
         raise _fail(err) from None
     if out is not None:

@@ -267,6 +267,8 @@ class MotorSpec(Strict):
     eta_m: Efficiency = 1.0
     eta_v: Efficiency = 1.0
     relief_pressure: Pressure | None = None
+    count: Annotated[int, Field(ge=1, le=16, strict=True)] = 1
+    """Identical motors on the same gear (twin slew motors: 2)."""
 
 
 ActuatorSpec = Annotated[CylinderSpec | TableCylinderSpec | MotorSpec, Field(discriminator="type")]
@@ -278,8 +280,8 @@ class PumpSpec(Strict):
     name: Name
     max_flow: Flow | None = None
     displacement: Displacement | None = None
-    speed: Annotated[float, _quantity("turn_rate"), Field(gt=0)] | None = None
-    """Shaft speed, rev/s (``2000 rpm``)."""
+    speed: Annotated[float, _quantity("turn_rate"), Field(gt=0, le=200)] | None = None
+    """Shaft speed, rev/s (``2000 rpm``); above 200 rev/s (12 000 rpm) is taken for a slip."""
     eta_v: Efficiency = 1.0
     relief_pressure: Pressure
     max_power: Power | None = None
@@ -439,8 +441,11 @@ def _describe(error: dict[str, Any]) -> tuple[str, str]:
         return field, "required field is missing"
     if kind == "extra_forbidden":
         name = str(loc[-1]) if loc else "?"
-        close = difflib.get_close_matches(name, _KNOWN_FIELDS, n=1)
-        hint = f"; did you mean '{close[0]}'?" if close else ""
+        close = difflib.get_close_matches(name, [f for f in _KNOWN_FIELDS if f != name], n=1)
+        if name in _KNOWN_FIELDS:
+            hint = " here"
+        else:
+            hint = f"; did you mean '{close[0]}'?" if close else ""
         return field, f"unknown field '{name}'{hint}"
     message = error["msg"].removeprefix("Value error, ").removeprefix("Assertion failed, ")
     if kind in {"value_error", "assertion_error"}:
@@ -464,11 +469,24 @@ class _UniqueKeyLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # type: 
     """The safe loader (libyaml's when present) that refuses a key given twice in a mapping."""
 
 
+_MERGE_TAG = "tag:yaml.org,2002:merge"
+
+
 def _mapping_without_repeats(loader: yaml.SafeLoader, node: yaml.MappingNode) -> dict:
+    # Merge keys (`<<: *anchor`) are left to construct_mapping, which flattens them and lets
+    # the mapping's own keys override merged ones, as YAML intends.
     seen = set()
     for key_node, _ in node.value:
+        if key_node.tag == _MERGE_TAG:
+            continue
         key = loader.construct_object(key_node, deep=True)
-        if key in seen:
+        try:
+            repeated = key in seen
+        except TypeError:
+            raise yaml.constructor.ConstructorError(
+                None, None, "found a list or mapping where a key was expected", key_node.start_mark
+            ) from None
+        if repeated:
             raise yaml.constructor.ConstructorError(
                 None, None, f"the key {key!r} is given twice", key_node.start_mark
             )

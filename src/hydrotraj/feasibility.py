@@ -169,11 +169,16 @@ def spans_above_one(t: np.ndarray, ratio: np.ndarray) -> tuple[tuple[float, floa
 
 
 def _crossing(t: np.ndarray, ratio: np.ndarray, i: int, j: int) -> float:
-    """Instant between samples i and j where the ratio passes 1."""
+    """Instant between samples i and j where the ratio passes 1 (a sample's own instant when
+    within round-off of it)."""
     ri, rj = ratio[i], ratio[j]
     if not (math.isfinite(ri) and math.isfinite(rj)) or ri == rj:
         return float(t[j] if ri <= 1 else t[i])
-    return float(t[i] + (1.0 - ri) / (rj - ri) * (t[j] - t[i]))
+    crossing = float(t[i] + (1.0 - ri) / (rj - ri) * (t[j] - t[i]))
+    for end in (t[i], t[j]):
+        if abs(crossing - end) <= 1e-9 * max(1.0, abs(float(t[-1]))):
+            return float(end)
+    return crossing
 
 
 def judge(
@@ -219,6 +224,8 @@ class ForceLimit:
     dynamic: np.ndarray
     low: np.ndarray
     high: np.ndarray
+    t: np.ndarray
+    """(N,) sample instants (s), for messages."""
 
 
 @dataclass(frozen=True)
@@ -274,26 +281,47 @@ def force_scale_bound(limit: ForceLimit) -> tuple[float, str]:
     undefined = ~(np.isfinite(s) & np.isfinite(d) & np.isfinite(lo) & np.isfinite(hi))
     if np.any(undefined):
         i = int(np.argmax(undefined))
-        return math.inf, f"{limit.component} has no defined force (lever arm vanishes, sample {i})"
+        return math.inf, (
+            f"{limit.component} has no defined force at t = {limit.t[i]:.2f} s (lever arm vanishes)"
+        )
     if np.any(s > hi) or np.any(s < lo):
         i = int(np.argmax(np.maximum(s - hi, lo - s)))
-        return math.inf, f"{limit.component} cannot hold the load statically (sample {i})"
+        return (
+            math.inf,
+            f"{limit.component} cannot hold the load even at rest (t = {limit.t[i]:.2f} s)",
+        )
     with np.errstate(divide="ignore", invalid="ignore"):
         u_max = np.where(d > 0, (hi - s) / d, np.where(d < 0, (lo - s) / d, np.inf))
     u_star = float(np.min(u_max))
     return (0.0 if math.isinf(u_star) else 1.0 / math.sqrt(u_star)), ""
 
 
-def _pump_ok(limit: PumpLimit, k: np.ndarray) -> np.ndarray:
-    """(K,) whether pump pressure and input power stay within limits at K scale factors k."""
+def _pump_within(limit: PumpLimit, k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(K,) pressure within relief, (K,) input power within maximum, at K scale factors k."""
     k = np.asarray(k, dtype=float)
     u = (1.0 / (k * k))[:, None]
     pressure = np.max([a.pressure(u) for a in limit.actuators], axis=0) + limit.margin_pa  # (K, N)
     power = pressure * limit.flow[None, :] / k[:, None] / limit.eta_total
     tolerance = 1 + 1e-12
-    return np.all(pressure <= limit.relief_pa * tolerance, axis=1) & np.all(
-        power <= limit.max_power * tolerance, axis=1
+    return (
+        np.all(pressure <= limit.relief_pa * tolerance, axis=1),
+        np.all(power <= limit.max_power * tolerance, axis=1),
     )
+
+
+def _pump_ok(limit: PumpLimit, k: np.ndarray) -> np.ndarray:
+    """(K,) whether pump pressure and input power stay within limits at K scale factors k."""
+    pressure_ok, power_ok = _pump_within(limit, k)
+    return pressure_ok & power_ok
+
+
+def _pump_binding(limit: PumpLimit, k: float) -> str:
+    """What fails just below k: 'pressure', 'power' or both."""
+    pressure_ok, power_ok = _pump_within(limit, [k * (1 - 1e-6)])
+    failing = [
+        name for name, ok in (("pressure", pressure_ok[0]), ("power", power_ok[0])) if not ok
+    ]
+    return " and ".join(failing) or "pressure or power"
 
 
 def _may_fail_beyond(limit: PumpLimit, k_start: float) -> np.ndarray:
@@ -361,7 +389,7 @@ def shortest_scale(forces: list[ForceLimit], pumps: list[PumpLimit]) -> tuple[fl
     for pump in pumps:
         bound = pump_scale_bound(pump, k)
         if math.isinf(bound):
-            return math.inf, f"{pump.component} pressure or power"
+            return math.inf, f"{pump.component} pressure or power at any speed"
         if bound > k * (1 + 1e-9):
-            k, reason = bound, f"{pump.component} pressure or power"
+            k, reason = bound, f"{pump.component} {_pump_binding(pump, bound)}"
     return k, reason

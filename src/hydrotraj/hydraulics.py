@@ -129,7 +129,11 @@ Cylinder = PointCylinder | TableCylinder
 
 @dataclass(frozen=True)
 class Motor:
-    """A hydraulic motor with gear: ``displacement_m3`` per motor revolution, ratio i."""
+    """A hydraulic motor with gear: ``displacement_m3`` per motor revolution, ratio i.
+
+    ``count`` identical motors drive the same gear ring (twin slew motors): they share the
+    torque at one pressure and draw ``count`` times the flow of one.
+    """
 
     name: str
     joint: str
@@ -139,11 +143,12 @@ class Motor:
     eta_m: float
     eta_v: float
     p_relief_pa: float
+    count: int = 1
 
     @property
     def torque_per_pa(self) -> float:
-        """Joint torque per pascal of pressure difference (N·m/Pa), after mechanical losses."""
-        return self.displacement_m3 / (2.0 * math.pi) * self.gear_ratio * self.eta_m
+        """Joint torque per pascal of pressure difference (N·m/Pa), all motors, after losses."""
+        return self.count * self.displacement_m3 / (2.0 * math.pi) * self.gear_ratio * self.eta_m
 
 
 Actuator = PointCylinder | TableCylinder | Motor
@@ -248,7 +253,8 @@ def motor_demand(motor: Motor, qd_joint: np.ndarray, drive: np.ndarray) -> Actua
     """Motor pressure difference and flow from the joint rate and drive torque (N,)."""
     pressure = motor_pressure(motor, drive)
     flow = (
-        np.abs(np.asarray(qd_joint))
+        motor.count
+        * np.abs(np.asarray(qd_joint))
         * motor.gear_ratio
         * motor.displacement_m3
         / (2.0 * math.pi)

@@ -76,16 +76,20 @@ def build_machine(spec: MachineSpec, source: str, base_dir: Path | None = None) 
                 source, "dh", f"the model cannot be built from this table ({err})"
             ) from None
         couplings = list(spec.couplings)
+        fields = [f"couplings[{i}]" for i in range(len(couplings))]
         _check_unique_names(spec, source)
     else:
         assert spec.urdf is not None
         urdf_path = (base_dir or Path(".")) / spec.urdf.file
         chain, mimic = chain_from_urdf(urdf_path, gravity, source)
         couplings = mimic + list(spec.couplings)
-    coupling = build_coupling(chain, couplings, source)
+        fields = [f"urdf.file (<mimic> of joint '{c.joint}')" for c in mimic]
+        fields += [f"couplings[{i}]" for i in range(len(spec.couplings))]
+    coupling = build_coupling(chain, couplings, source, fields)
     load_link = spec.load_link or chain.default_load_link
     if load_link not in chain.links:
         raise InputError(source, "load_link", _unknown_link(load_link, chain))
+    _check_component_names(spec, chain, source)
     relief = _relief_by_actuator(spec, source)
     actuators = tuple(
         _actuator(a, chain, coupling, relief[a.name], source, f"actuators[{i}]")
@@ -172,11 +176,24 @@ def _unknown_link(name: str, chain: Chain) -> str:
     return f"unknown link '{name}'; expected one of: {', '.join(chain.links)}"
 
 
+def _check_component_names(spec: MachineSpec, chain: Chain, source: str) -> None:
+    """Joints, actuators and pumps are the components a verdict names: one name, one thing."""
+    used = {name: "a joint" for name in chain.joint_names}
+    for section, items in (("actuators", spec.actuators), ("pumps", spec.pumps)):
+        for i, item in enumerate(items):
+            if item.name in used:
+                raise InputError(
+                    source,
+                    f"{section}[{i}].name",
+                    f"'{item.name}' is already the name of {used[item.name]}; "
+                    "joints, actuators and pumps need distinct names",
+                )
+            used[item.name] = f"{'an actuator' if section == 'actuators' else 'a pump'}"
+
+
 def _relief_by_actuator(spec: MachineSpec, source: str) -> dict[str, float]:
     """Each actuator's relief pressure: its own, else its pump's. Every actuator needs one pump."""
     names = [a.name for a in spec.actuators]
-    if len(set(names)) != len(names):
-        raise InputError(source, "actuators", f"actuator names must be unique, found {names}")
     pump_of: dict[str, str] = {}
     for i, pump in enumerate(spec.pumps):
         for k, fed in enumerate(pump.feeds):
@@ -257,6 +274,7 @@ def _actuator(
             eta_m=spec.eta_m,
             eta_v=spec.eta_v,
             p_relief_pa=relief,
+            count=spec.count,
         )
     size = _cylinder_size(spec, relief)
     if size.pull_capacity_n <= 0:

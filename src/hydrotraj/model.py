@@ -140,10 +140,12 @@ def _joint_kind_and_axis(
         return "revolute", np.array(_AXIS_OF[short], dtype=float)
     if short in _PRISMATIC_AXIS_OF:
         return "prismatic", np.array(_PRISMATIC_AXIS_OF[short], dtype=float)
-    if short == "RevoluteUnaligned":
-        return "revolute", np.asarray(joint_model.axis, dtype=float)
-    if short == "PrismaticUnaligned":
-        return "prismatic", np.asarray(joint_model.axis, dtype=float)
+    if short in ("RevoluteUnaligned", "PrismaticUnaligned"):
+        # The generic JointModel hides the axis; the concrete joint model has it.
+        axis = np.asarray(joint_model.extract().axis, dtype=float)
+        return ("revolute" if short.startswith("Revolute") else "prismatic"), axis / np.linalg.norm(
+            axis
+        )
     raise InputError(
         source,
         "",
@@ -263,14 +265,20 @@ class Coupling:
         return np.asarray(tau) @ self.G
 
 
-def build_coupling(chain: Chain, couplings: list[CouplingSpec], source: str) -> Coupling:
-    """Reduced coordinates from the coupling list; masters must be independent joints."""
+def build_coupling(
+    chain: Chain, couplings: list[CouplingSpec], source: str, fields: list[str] | None = None
+) -> Coupling:
+    """Reduced coordinates from the coupling list; masters must be independent joints.
+
+    ``fields`` names where each coupling came from, for errors (default ``couplings[i]``).
+    """
+    fields = fields or [f"couplings[{i}]" for i in range(len(couplings))]
     dependent = {}
     for i, c in enumerate(couplings):
         if c.joint not in chain.joint_names:
-            raise InputError(source, f"couplings[{i}].joint", _unknown(c.joint, chain.joint_names))
+            raise InputError(source, f"{fields[i]}.joint", _unknown(c.joint, chain.joint_names))
         if c.joint in dependent:
-            raise InputError(source, f"couplings[{i}].joint", f"joint '{c.joint}' is coupled twice")
+            raise InputError(source, f"{fields[i]}.joint", f"joint '{c.joint}' is coupled twice")
         dependent[c.joint] = (i, c)
     independent = tuple(k for k, name in enumerate(chain.joint_names) if name not in dependent)
     column_of = {chain.joint_names[k]: col for col, k in enumerate(independent)}
@@ -284,7 +292,7 @@ def build_coupling(chain: Chain, couplings: list[CouplingSpec], source: str) -> 
         try:
             q0[row] = to_si(c.offset, kind)
         except UnitError as err:
-            raise InputError(source, f"couplings[{i}].offset", str(err)) from None
+            raise InputError(source, f"{fields[i]}.offset", str(err)) from None
         for master, factor in c.masters.items():
             if master not in column_of:
                 problem = (
@@ -292,7 +300,7 @@ def build_coupling(chain: Chain, couplings: list[CouplingSpec], source: str) -> 
                     if master in dependent
                     else _unknown(master, chain.joint_names)
                 )
-                raise InputError(source, f"couplings[{i}].masters.{master}", problem)
+                raise InputError(source, f"{fields[i]}.masters.{master}", problem)
             G[row, column_of[master]] += factor
     return Coupling(G=G, q0=q0, independent=independent)
 

@@ -41,7 +41,12 @@ from hydrotraj.hydraulics import (
 from hydrotraj.kinematics import Target, UnreachableError, branch_signs, load_pose, solve_point
 from hydrotraj.machine import Machine, example_machine, load_machine
 from hydrotraj.model import LoadedModel, attach_load
-from hydrotraj.trajectory import Trajectory, plan, segment_sample_counts
+from hydrotraj.trajectory import (
+    MIN_SAMPLES_PER_SEGMENT,
+    Trajectory,
+    plan,
+    segment_sample_counts,
+)
 
 
 @dataclass(frozen=True)
@@ -181,14 +186,43 @@ def evaluate(
     if any(v.limit in GEOMETRIC_LIMITS for v in violations):
         reason = "the path leaves a cylinder stroke, a length table or a joint limit, at any speed"
     elif shortest:
-        k, reason = shortest_scale(*_scaling_limits(machine, dyn, actuators))
-        shortest_s = None if math.isinf(k) else k * duration_s
+        k, reason = shortest_scale(*_scaling_limits(machine, traj.t, dyn, actuators))
+        if not math.isinf(k):
+            shortest_s, reason = confirmed_shortest(case, k * duration_s, reason)
     verdict = Verdict(duration_s, tuple(violations), tuple(margins), shortest_s, reason)
     return RunResult(case, duration_s, traj, q, qd, qdd, dyn, actuators, pumps, verdict)
 
 
-MAX_SAMPLES = 500_000
-"""Samples one run may have: 100 000 take ~210 MB (340 MB with joint wrenches)."""
+def scale_bound(run: RunResult) -> tuple[float, str]:
+    """Smallest time-scale factor k for which this run's samples, stretched by k, are feasible.
+
+    Exact on these samples (uniform time scaling). A fresh check at k·T samples the path at
+    other instants, which :func:`confirmed_shortest` accounts for.
+    """
+    return shortest_scale(*_scaling_limits(run.case.machine, run.t, run.dynamics, run.actuators))
+
+
+def confirmed_shortest(case: Case, duration_s: float, reason: str) -> tuple[float | None, str]:
+    """Stretch ``duration_s`` until a plain check at the task's sampling confirms it feasible.
+
+    Between samples a peak can rise a little above what the samples showed (~1e-4 for the
+    smooth profiles), so the duration a user would type is re-checked, and stretched by the
+    worst ratio found, until it passes.
+    """
+    for _ in range(8):
+        try:
+            run = evaluate(case, duration_s, shortest=False)
+        except InputError:
+            return duration_s, f"{reason} (not re-checked: too many samples)"
+        if run.verdict.feasible:
+            return duration_s, reason
+        worst = max(v.worst_ratio for v in run.verdict.violations)
+        duration_s *= min(max(worst, 1 + 1e-6), 1.01)
+    return None, f"{reason}; no stretched duration passed a re-check"
+
+
+MAX_SAMPLES = 200_000
+"""Samples one run may have: 100 000 take ~210 MB (340 MB with joint wrenches, for --out)."""
 
 MIN_SEGMENT_S = 1e-3
 
@@ -205,13 +239,16 @@ def check_sampling(case: Case, duration_s: float, knots: np.ndarray, t: np.ndarr
             f"each segment needs at least {MIN_SEGMENT_S * 1e3:g} ms",
         )
     rate = case.task.trajectory.sample_rate
-    count = len(t) if t is not None else float(np.sum(segment_sample_counts(knots, rate))) + 1
+    counts = segment_sample_counts(knots, rate)
+    count = len(t) if t is not None else float(np.sum(counts)) + 1
     if count > MAX_SAMPLES:
+        at_minimum = t is None and np.all(counts <= MIN_SAMPLES_PER_SEGMENT)
+        hint = "shorten the duration" if at_minimum else "lower the sample rate or the duration"
         raise InputError(
             source,
             "trajectory.sample_rate",
-            f"{duration_s:g} s at {rate:g} Hz gives {count:.3g} samples; at most "
-            f"{MAX_SAMPLES:,} are supported (lower the sample rate or the duration)",
+            f"{duration_s:g} s at {rate:g} Hz gives {count:,.0f} samples; at most "
+            f"{MAX_SAMPLES:,} are supported ({hint})",
         )
 
 
@@ -265,7 +302,7 @@ def _with_poses(case: Case, q: np.ndarray, violations: list[Violation]) -> list[
 
 
 def _scaling_limits(
-    machine: Machine, dyn: DynamicsResult, actuators: dict[str, ActuatorDemand]
+    machine: Machine, t: np.ndarray, dyn: DynamicsResult, actuators: dict[str, ActuatorDemand]
 ) -> tuple[list[ForceLimit], list[PumpLimit]]:
     """Static/dynamic splits of every drive, for the shortest duration under time scaling."""
     forces, models = [], {}
@@ -275,7 +312,7 @@ def _scaling_limits(
             dyn.drive_static[:, act.column],
             dyn.drive[:, act.column] - dyn.drive_static[:, act.column],
         )
-        forces.append(ForceLimit(act.name, static, dynamic, d.drive_min, d.drive_max))
+        forces.append(ForceLimit(act.name, static, dynamic, d.drive_min, d.drive_max, t))
         if isinstance(act, Motor):
             scale, to_pressure = np.ones_like(static), partial(motor_pressure, act)
         else:

@@ -148,7 +148,7 @@ def _parse_turn_rate(text: str) -> float:
     # pint's radian is dimensionless, so '2000 rpm' in base units would be rad/s (2π too
     # much for a pump). Angle units are converted to turns; a bare 1/time (Hz) means rev/s.
     q = _parse_quantity(text, "2000 rpm")
-    names = {name for name, _ in q.unit_items()}
+    names = {base for name, _ in q.unit_items() for _, base, _ in _registry().parse_unit_name(name)}
     if names & (ANGLE_UNITS | TURN_RATE_UNITS):
         if not q.check("1/[time]"):
             raise UnitError(f"expected a shaft speed such as '2000 rpm', found {text!r}")

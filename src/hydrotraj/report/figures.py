@@ -111,6 +111,7 @@ class _DriveSeries:
     position: np.ndarray
     force_label: str
     position_label: str
+    position_word: str
 
 
 def _drive_series(run: RunResult, act: Actuator) -> _DriveSeries:
@@ -129,7 +130,19 @@ def _drive_series(run: RunResult, act: Actuator) -> _DriveSeries:
         position=run.trajectory.q[:, act.column] * pos_k,
         force_label=f"{act.joint} drive {kind} ({force_unit})",
         position_label=f"{act.joint} {'position' if prismatic else 'angle'} ({pos_unit})",
+        position_word="position" if prismatic else "angle",
     )
+
+
+def _geometry_note(run: RunResult, act: Actuator) -> str:
+    """Stroke or length-table violations of the actuator, which a drive plot does not show."""
+    notes = [
+        f"{'stroke' if v.limit == 'stroke' else 'length table'} EXCEEDED "
+        f"({_percent(v.worst_ratio)})"
+        for v in run.verdict.violations
+        if v.component == act.name and v.limit in ("stroke", "table_range")
+    ]
+    return f"; {', '.join(notes)}" if notes else ""
 
 
 def drive_vs_time(run: RunResult, act: Actuator, out_dir: Path) -> tuple[str, str]:
@@ -149,6 +162,7 @@ def drive_vs_time(run: RunResult, act: Actuator, out_dir: Path) -> tuple[str, st
     ax.set_xlabel("time (s)")
     ax.set_ylabel(s.force_label)
     title = _title(f"{act.name} ({act.joint}): drive vs time", run.duration_s, status)
+    title += _geometry_note(run, act)
     return _save(fig, ax, title, status, out_dir / _file_name(run, act.name, "drive_time"))
 
 
@@ -173,7 +187,8 @@ def drive_vs_angle(run: RunResult, act: Actuator, out_dir: Path) -> tuple[str, s
     _path_point_markers(ax, run, s.position, s.drive)
     ax.set_xlabel(s.position_label)
     ax.set_ylabel(s.force_label)
-    title = _title(f"{act.name} ({act.joint}): drive vs angle", run.duration_s, status)
+    subject = f"{act.name} ({act.joint}): drive vs {s.position_word}"
+    title = _title(subject, run.duration_s, status) + _geometry_note(run, act)
     return _save(fig, ax, title, status, out_dir / _file_name(run, act.name, "drive_angle"))
 
 
@@ -208,7 +223,10 @@ def pump_pressure(run: RunResult, pump: Pump, out_dir: Path) -> tuple[str, str]:
     status = limit_status(run, "pump_pressure", pump.name)
     fig, ax = _new_axes()
     pressure = _finite(run.pumps[pump.name].pressure) * k
-    ax.plot(run.t, pressure, color=DEMAND_COLOR, lw=2.0, label="demanded pressure")
+    what = "demanded pressure"
+    if pump.load_sensing_margin_pa > 0:
+        what += f" (incl. {pump.load_sensing_margin_pa * k:g} {unit} load-sensing margin)"
+    ax.plot(run.t, pressure, color=DEMAND_COLOR, lw=2.0, label=what)
     ax.axhline(pump.p_relief_pa * k, color=LIMIT_COLOR, ls="--", lw=1.4, label="relief pressure")
     label = f"pressure ({unit})"
     return _finish_pump(run, fig, ax, status, pressure, label, pump.name, "pressure", out_dir)

@@ -66,11 +66,13 @@ def _json_default(value: object) -> object:
 def write_timeseries_csv(run: RunResult, path: Path) -> None:
     """One row per sample, SI units; columns as :func:`hydrotraj.pipeline.timeseries_columns`."""
     columns = run.columns()
-    matrix = np.column_stack(list(columns.values()))
     with path.open("w", newline="", encoding="utf-8") as handle:
-        writer = csv.writer(handle)
-        writer.writerow(columns.keys())
-        writer.writerows(matrix.tolist())
+        csv.writer(handle).writerow(columns.keys())
+        # In blocks of rows, so a long run never holds its whole table as Python floats.
+        values = list(columns.values())
+        for start in range(0, len(run.t), 10_000):
+            block = np.column_stack([v[start : start + 10_000] for v in values])
+            np.savetxt(handle, block, delimiter=",", fmt="%.17g")
 
 
 @contextmanager

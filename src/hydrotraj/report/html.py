@@ -14,10 +14,11 @@ from html import escape
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from hydrotraj.report.common import LIMIT_TITLES, demand_and_capacity, shortest_display
 from hydrotraj.units import DISPLAY
 
 if TYPE_CHECKING:
-    from hydrotraj.feasibility import Margin, Verdict, Violation
+    from hydrotraj.feasibility import Verdict
     from hydrotraj.pipeline import RunResult
 
 MIME_TYPES = {
@@ -132,9 +133,9 @@ def _run_section(run: RunResult, figures: Sequence[tuple[str, Path]]) -> str:
             f"<p><strong>Shortest feasible duration</strong> (uniform time scaling of this path): "
             f"{escape(_shortest_text(v))}</p>",
             "<h3>Violations</h3>",
-            _violations_table(v.violations, kinds),
+            _violations_table(run, kinds),
             "<h3>Margins</h3>",
-            _margins_table(v.margins),
+            _margins_table(run),
             "<h3>Figures</h3>",
             _figures_html(figures),
             "</section>",
@@ -151,10 +152,11 @@ def _shortest_text(verdict: Verdict) -> str:
     reason = verdict.shortest_reason
     if verdict.shortest_duration_s is None:
         return f"none: {reason}" if reason else "not computed"
-    return f"{verdict.shortest_duration_s:.2f} s, set by {reason}"
+    return f"{shortest_display(verdict.shortest_duration_s)}, set by {reason}"
 
 
-def _violations_table(violations: Sequence[Violation], kinds: dict[str, str]) -> str:
+def _violations_table(run: RunResult, kinds: dict[str, str]) -> str:
+    violations = run.verdict.violations
     if not violations:
         return "<p>No limit is exceeded.</p>"
     head = [
@@ -163,6 +165,8 @@ def _violations_table(violations: Sequence[Violation], kinds: dict[str, str]) ->
         "joint",
         "time spans (s)",
         "worst ratio",
+        "demand",
+        "capacity",
         "t worst (s)",
         "joints at worst (deg; m if prismatic)",
         "load position at worst (m)",
@@ -170,17 +174,18 @@ def _violations_table(violations: Sequence[Violation], kinds: dict[str, str]) ->
     rows = [
         _row(
             [
-                v.limit,
+                LIMIT_TITLES[v.limit],
                 v.component,
                 v.joint or "—",
                 ", ".join(f"{t0:.2f}–{t1:.2f}" for t0, t1 in v.spans),
                 _percent(v.worst_ratio),
+                *demand_and_capacity(run, v.limit, v.component, v.t_worst, v.worst_ratio),
                 f"{v.t_worst:.3f}",
                 _joints_text(v.q_worst, kinds),
                 _vector_text(v.load_position),
             ],
             css="over",
-            numeric={4, 5},
+            numeric={4, 5, 6, 7},
         )
         for v in violations
     ]
@@ -188,19 +193,30 @@ def _violations_table(violations: Sequence[Violation], kinds: dict[str, str]) ->
     return note + _table(head, rows)
 
 
-def _margins_table(margins: Sequence[Margin]) -> str:
+def _margins_table(run: RunResult) -> str:
+    margins = run.verdict.margins
     if not margins:
         return "<p>No limit checked.</p>"
     rows = [
         _row(
-            [m.limit, m.component, m.joint or "—", _percent(m.worst_ratio), f"{m.t_worst:.3f}"],
+            [
+                LIMIT_TITLES[m.limit],
+                m.component,
+                m.joint or "—",
+                _percent(m.worst_ratio),
+                *demand_and_capacity(run, m.limit, m.component, m.t_worst, m.worst_ratio),
+                f"{m.t_worst:.3f}",
+            ],
             css=_ratio_css(m.worst_ratio),
-            numeric={3, 4},
+            numeric={3, 4, 5, 6},
             extra=_bar(m.worst_ratio),
         )
         for m in margins
     ]
-    head = ["limit", "component", "joint", "worst ratio", "t worst (s)", "utilisation (| = 100 %)"]
+    head = [
+        "limit", "component", "joint", "worst ratio", "demand", "capacity", "t worst (s)",
+        "utilisation (| = 100 %)",
+    ]  # fmt: skip
     return _table(head, rows)
 
 
