@@ -9,7 +9,9 @@ the joint limits, on the branch the task asks for; an unreachable point raises
 
 from __future__ import annotations
 
+import itertools
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -65,36 +67,35 @@ class _Problem:
     """Residual and Jacobian of one target in the independent coordinates."""
 
     def __init__(self, machine: Machine, loaded: LoadedModel, target: Target) -> None:
-        self.machine = machine
-        self.loaded = loaded
+        self.model, self.frame = loaded.model, loaded.load_frame
         self.data = loaded.model.createData()
+        self.G, self.q0 = machine.coupling.G, machine.coupling.q0
         self.target = target
+        self.size = 3 if target.yaw is None else 4
 
     def residual_and_jacobian(self, q_ind: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        model, data, frame = self.loaded.model, self.data, self.loaded.load_frame
-        coupling = self.machine.coupling
-        q = coupling.q0 + coupling.G @ q_ind
-        pin.computeJointJacobians(model, data, q)
-        pin.updateFramePlacements(model, data)
-        placement = data.oMf[frame]
-        J = (
-            pin.getFrameJacobian(model, data, frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
-            @ coupling.G
-        )
-        residual = [placement.translation - self.target.position]
-        rows = [J[:3]]
+        """Residual (m,) in m (and rad) and its Jacobian (m, n_ind); m = 3, or 4 with yaw."""
+        q = self.q0 + self.G @ q_ind
+        frame_jacobian = pin.computeFrameJacobian(
+            self.model, self.data, q, self.frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        )  # also places the frame: data.oMf[frame]
+        J6 = frame_jacobian @ self.G
+        placement = self.data.oMf[self.frame]
+        residual = np.empty(self.size)
+        J = np.empty((self.size, J6.shape[1]))
+        residual[:3] = placement.translation - self.target.position
+        J[:3] = J6[:3]
         if self.target.yaw is not None:
-            x = placement.rotation[:, 0]
-            horizontal = x[0] ** 2 + x[1] ** 2
+            x0, x1, x2 = placement.rotation[:, 0]
+            horizontal = x0 * x0 + x1 * x1
             if horizontal < 1e-12:
                 raise UnreachableError(
                     self.target.name, "the load's x axis is vertical, so its yaw is undefined"
                 )
-            yaw = math.atan2(x[1], x[0])
-            residual.append(np.array([wrap_angle(yaw - self.target.yaw)]))
+            residual[3] = wrap_angle(math.atan2(x1, x0) - self.target.yaw)
             # d(yaw)/dt for x' = ω × x, projected on the horizontal plane.
-            rows.append((J[5] - x[2] * (x[0] * J[3] + x[1] * J[4]) / horizontal)[None, :])
-        return np.concatenate(residual), np.vstack(rows)
+            J[3] = J6[5] - x2 * (x0 * J6[3] + x1 * J6[4]) / horizontal
+        return residual, J
 
 
 def _newton(problem: _Problem, seed: np.ndarray, iterations: int = 60) -> tuple[np.ndarray, float]:
@@ -103,11 +104,11 @@ def _newton(problem: _Problem, seed: np.ndarray, iterations: int = 60) -> tuple[
     r, J = problem.residual_and_jacobian(q)
     error = float(np.max(np.abs(r)))
     damping = 1e-3
+    identity = np.eye(len(r))
     for _ in range(iterations):
         if error < TOLERANCE:
             break
-        JJt = J @ J.T
-        step = J.T @ np.linalg.solve(JJt + damping * np.eye(len(r)), r)
+        step = J.T @ np.linalg.solve(J @ J.T + damping * identity, r)
         candidate = q - step
         r_new, J_new = problem.residual_and_jacobian(candidate)
         error_new = float(np.max(np.abs(r_new)))
@@ -150,16 +151,17 @@ def _turnable(machine: Machine) -> np.ndarray:
     return independent_revolute & whole & no_slide
 
 
-def _seeds(limits: np.ndarray, branch_sign: np.ndarray, count: int) -> np.ndarray:
-    """(count, n) deterministic seeds spread over the limits, on the requested branch."""
+def _seeds(limits: np.ndarray, branch_sign: np.ndarray, count: int) -> Iterator[np.ndarray]:
+    """``count`` deterministic (n,) seeds over the limits, on the requested branch, made as
+    they are needed: the middle of the ranges first, then a fixed pseudo-random spread."""
     lo = np.where(np.isfinite(limits[:, 0]), limits[:, 0], -math.pi)
     hi = np.where(np.isfinite(limits[:, 1]), limits[:, 1], math.pi)
     lo = np.where(branch_sign > 0, np.maximum(lo, 0.0), lo)
     hi = np.where(branch_sign < 0, np.minimum(hi, 0.0), hi)
-    centre = 0.5 * (lo + hi)
+    yield 0.5 * (lo + hi)
     rng = np.random.default_rng(20261212)
-    spread = lo + (hi - lo) * rng.random((count - 1, len(lo)))
-    return np.vstack([centre, spread])
+    for _ in range(count - 1):
+        yield lo + (hi - lo) * rng.random(len(lo))
 
 
 def _violation(
@@ -212,7 +214,7 @@ def solve_point(
     revolute = _turnable(machine)
     candidates = _seeds(limits, branch_sign, seeds)
     if previous is not None:
-        candidates = np.vstack([previous, candidates])
+        candidates = itertools.chain([previous], candidates)
     best_error, reasons = math.inf, []
     for seed in candidates:
         q, error = _newton(problem, seed)
