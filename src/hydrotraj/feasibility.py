@@ -24,19 +24,17 @@ import numpy as np
 RATIO_TOLERANCE = 1e-9
 """A ratio counts as above 1 only beyond 1 + this: round-off at a limit met exactly is fine."""
 
-LIMITS = (
-    "actuator_pressure", "pump_flow", "pump_pressure", "pump_power",
-    "stroke", "table_range", "joint_limit",
-)  # fmt: skip
-"""Kinds of limit, as they appear in verdicts."""
-
 GEOMETRIC_LIMITS = ("stroke", "table_range", "joint_limit")
 """Limits of the path itself: no duration changes them."""
 
 
 @dataclass(frozen=True)
 class LimitSeries:
-    """One limit of one component over time: ratio (N,) = demand / capacity."""
+    """One limit of one component over time: ratio (N,) = demand / capacity.
+
+    ``limit`` is one of "actuator_pressure", "pump_flow", "pump_pressure", "pump_power",
+    "stroke", "table_range" and "joint_limit".
+    """
 
     limit: str
     component: str

@@ -38,7 +38,7 @@ from hydrotraj.hydraulics import (
     motor_pressure,
     pump_demand,
 )
-from hydrotraj.kinematics import Target, UnreachableError, branch_signs, load_pose, solve_point
+from hydrotraj.kinematics import Target, UnreachableError, branch_signs, load_pose, solve_path
 from hydrotraj.machine import Machine, example_machine, load_machine
 from hydrotraj.model import LoadedModel, attach_load
 from hydrotraj.trajectory import (
@@ -76,15 +76,13 @@ def prepare(machine: Machine, task: TaskSpec, task_source: str = "<task>") -> Ca
         )
     loaded = attach_load(machine.chain, task.load, machine.load_link)
     signs = branch_signs(machine, task.ik.branch, task_source)
-    waypoints, previous = [], None
-    for i, point in enumerate(task.path):
-        target = Target(point.name, np.asarray(point.position, dtype=float), point.yaw)
-        try:
-            previous = solve_point(machine, loaded, target, signs, previous)
-        except UnreachableError as err:
-            raise InputError(task_source, f"path[{i}]", str(err)) from None
-        waypoints.append(previous)
-    return Case(machine, task, task_source, loaded, Dynamics(loaded), np.array(waypoints))
+    targets = [Target(p.name, np.asarray(p.position, dtype=float), p.yaw) for p in task.path]
+    try:
+        waypoints = solve_path(machine, loaded, targets, signs)
+    except UnreachableError as err:
+        index = [p.name for p in task.path].index(err.point)
+        raise InputError(task_source, f"path[{index}]", str(err)) from None
+    return Case(machine, task, task_source, loaded, Dynamics(loaded), waypoints)
 
 
 def with_profile(case: Case, profile: str) -> Case:
