@@ -307,3 +307,12 @@ def test_repeated_or_unhashable_keys_are_input_errors(text: str, expected: str) 
     with pytest.raises(InputError) as caught:
         config.parse_yaml(text, "m.yaml")
     assert expected in caught.value.problem and "line" in caught.value.field
+
+
+def test_a_missing_quantity_says_what_it_should_hold() -> None:
+    data = config.parse_yaml(config.example_text("machine.yaml"), "m.yaml")
+    del data["pumps"][0]["relief_pressure"]
+    with pytest.raises(InputError) as caught:
+        config.machine_from_dict(data, "m.yaml")
+    assert caught.value.field == "pumps[0].relief_pressure"
+    assert "expected a pressure such as '230 bar'" in caught.value.problem

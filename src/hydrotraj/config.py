@@ -27,7 +27,7 @@ from pydantic import (
 )
 
 from hydrotraj.errors import InputError, format_location
-from hydrotraj.units import UnitError, to_si
+from hydrotraj.units import KINDS, UnitError, to_si
 
 
 def _si(kind: str, value: Any) -> float:
@@ -431,6 +431,37 @@ _KNOWN_FIELDS = sorted({name for schema in _SCHEMAS for name in schema.model_fie
 _TAGS = {"cylinder", "cylinder_table", "motor"}
 
 
+_EXAMPLES = {
+    **{kind: example for kind, (_, example) in KINDS.items()},
+    "angle": "45 deg",
+    "displacement": "80 cm3/rev",
+    "turn_rate": "2000 rpm",
+    "dimensionless": "0.95",
+}
+
+
+def _quantity_kind(schema: type[BaseModel], name: str) -> str | None:
+    field = schema.model_fields.get(name)
+    for meta in field.metadata if field is not None else ():
+        func = getattr(meta, "func", None)
+        if isinstance(func, partial) and func.func is _si:
+            return func.args[0]
+    return None
+
+
+def _expected(name: str) -> str:
+    """What a field holds, for 'missing' errors: "a length such as '100 mm'" (or "")."""
+    kinds = {_quantity_kind(schema, name) for schema in _SCHEMAS if name in schema.model_fields}
+    kinds.discard(None)  # optional fields keep their kind inside a union
+    if len(kinds) == 1:
+        kind = kinds.pop()
+        article = "an" if kind[0] in "aeiou" else "a"
+        return f"{article} {kind.replace('_', ' ')} such as '{_EXAMPLES[kind]}'"
+    if name == "name":
+        return "a name such as 'boom'"
+    return ""
+
+
 def _describe(error: dict[str, Any]) -> tuple[str, str]:
     loc = [p for i, p in enumerate(error["loc"]) if not (i > 0 and p in _TAGS)]
     loc = [p for p in loc if not (isinstance(p, str) and "function-" in p)]
@@ -438,7 +469,8 @@ def _describe(error: dict[str, Any]) -> tuple[str, str]:
     kind = error["type"]
     found = error.get("input")
     if kind == "missing":
-        return field, "required field is missing"
+        expected = _expected(str(loc[-1])) if loc else ""
+        return field, "required field is missing" + (f"; expected {expected}" if expected else "")
     if kind == "extra_forbidden":
         name = str(loc[-1]) if loc else "?"
         close = difflib.get_close_matches(name, [f for f in _KNOWN_FIELDS if f != name], n=1)
