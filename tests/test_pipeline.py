@@ -57,3 +57,72 @@ def test_every_profile_runs_and_passes_through_the_path_points(profile: str) -> 
     knots = np.searchsorted(run.t, run.trajectory.knots)
     np.testing.assert_allclose(run.trajectory.q[knots], case.waypoints, atol=1e-12)
     assert run.verdict.duration_s == 10.0
+
+
+def _numeric_leaves(node, path=()):
+    """Paths to every number (bare or with a unit) in a YAML tree."""
+    if isinstance(node, dict):
+        for key, value in node.items():
+            yield from _numeric_leaves(value, (*path, key))
+    elif isinstance(node, list):
+        for i, value in enumerate(node):
+            yield from _numeric_leaves(value, (*path, i))
+    elif _is_number(node):
+        yield path
+
+
+def _is_number(node) -> bool:
+    if isinstance(node, bool):
+        return False
+    if isinstance(node, int | float):
+        return True
+    return isinstance(node, str) and node.split(" ")[0].lstrip("-").replace(".", "", 1).isdigit()
+
+
+def _scaled(value, factor: float):
+    if isinstance(value, str):
+        number, _, unit = value.partition(" ")
+        return f"{float(number) * factor!r} {unit}".strip()
+    return value * factor
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_perturbed_examples_give_a_verdict_or_a_clean_error(seed: int) -> None:
+    """Whatever numbers the files hold, the whole check ends in a verdict or an InputError."""
+    import copy
+
+    from hypothesis import HealthCheck, given, settings
+    from hypothesis import strategies as st
+
+    from hydrotraj import config
+    from hydrotraj.errors import InputError
+    from hydrotraj.machine import build_machine
+
+    machine_data = config.parse_yaml(config.example_text("machine.yaml"), "m.yaml")
+    task_data = config.parse_yaml(config.example_text("task.yaml"), "t.yaml")
+    leaves = [("m", p) for p in _numeric_leaves(machine_data)]
+    leaves += [("t", p) for p in _numeric_leaves(task_data)]
+
+    @settings(max_examples=40, deadline=None, suppress_health_check=list(HealthCheck))
+    @given(
+        picks=st.lists(st.sampled_from(leaves), min_size=1, max_size=3),
+        factor=st.sampled_from([0.0, -1.0, 1e-3, 0.5, 1.7, 10.0, 1e3]),
+    )
+    def check(picks, factor) -> None:
+        data = {"m": copy.deepcopy(machine_data), "t": copy.deepcopy(task_data)}
+        for which, path in picks:
+            node = data[which]
+            for key in path[:-1]:
+                node = node[key]
+            node[path[-1]] = _scaled(node[path[-1]], factor)
+        try:
+            machine = build_machine(config.machine_from_dict(data["m"], "m.yaml"), "m.yaml")
+            task = config.task_from_dict(data["t"], "t.yaml")
+            case = pipeline.prepare(machine, task, "t.yaml")
+            run = pipeline.evaluate(case, task.timing.total_durations()[0])
+        except InputError:
+            return
+        assert isinstance(run.verdict.feasible, bool)
+        run.verdict.to_dict()
+
+    check()
