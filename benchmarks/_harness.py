@@ -210,3 +210,12 @@ def print_machine(title: str) -> None:
     for key, value in machine_rows():
         table.add_row(key, value)
     console.print(table)
+
+
+def titled_table(title: str, first: str, *numeric: str) -> Table:
+    """A left-titled table: one text column, then right-justified numeric columns."""
+    table = Table(title=title, title_justify="left")
+    table.add_column(first)
+    for name in numeric:
+        table.add_column(name, justify="right")
+    return table

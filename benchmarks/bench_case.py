@@ -35,6 +35,7 @@ from _harness import (
     measure_interleaved,
     parse_args,
     print_machine,
+    titled_table,
     write_goals,
 )
 from rich.table import Table
@@ -208,14 +209,13 @@ def main() -> None:
     for duration in durations:
         t = np.linspace(0.0, duration, N_GOAL)
         spent, total = breakdown(machine, task, duration, t, args.repeats * 4)
-        split = Table(
-            title=f"Where a check goes: {duration:g} s, N = {N_GOAL:,} "
+        split = titled_table(
+            f"Where a check goes: {duration:g} s, N = {N_GOAL:,} "
             f"(medians of {args.repeats * 4}, stage functions wrapped with timers)",
-            title_justify="left",
+            "stage",
+            "ms / case",
+            "share",
         )
-        split.add_column("stage")
-        split.add_column("ms / case", justify="right")
-        split.add_column("share", justify="right")
         for name, label in STAGES.items():
             if name in spent:
                 split.add_row(label, f"{spent[name] * 1e3:.3f}", f"{spent[name] / total:.0%}")

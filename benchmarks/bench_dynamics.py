@@ -41,9 +41,9 @@ from _harness import (
     measure_interleaved,
     parse_args,
     print_machine,
+    titled_table,
     write_goals,
 )
-from rich.table import Table
 
 from hydrotraj import config, pipeline
 from hydrotraj.dynamics import Dynamics, inverse_dynamics
@@ -261,13 +261,12 @@ def main() -> None:
                 ref_tau[head],
             )
         )
-    check_table = Table(
-        title=f"Same torques? {max(SIZES)} samples of the {duration:g} s example, "
+    check_table = titled_table(
+        f"Same torques? {max(SIZES)} samples of the {duration:g} s example, "
         f"max |Δ| / max |reference|, tolerance {TOLERANCE:g}",
-        title_justify="left",
+        "comparison",
+        "relative difference",
     )
-    check_table.add_column("comparison")
-    check_table.add_column("relative difference", justify="right")
     check_table.add_column("ok")
     all_agree = True
     for name, value, reference in checks:
@@ -309,17 +308,16 @@ def main() -> None:
             )
 
     for n in SIZES:
-        table = Table(
-            title=f"Inverse dynamics over N = {n:,} samples ({duration:g} s example, "
+        table = titled_table(
+            f"Inverse dynamics over N = {n:,} samples ({duration:g} s example, "
             f"1 thread unless said, median of {args.repeats}, round-robin)",
-            title_justify="left",
+            "implementation",
+            "median",
+            "IQR",
+            "µs / sample",
+            "÷ stage",
+            "÷ wrenches=True",
         )
-        table.add_column("implementation")
-        table.add_column("median", justify="right")
-        table.add_column("IQR", justify="right")
-        table.add_column("µs / sample", justify="right")
-        table.add_column("÷ stage", justify="right")
-        table.add_column("÷ wrenches=True", justify="right")
         stage, stage_w = stats[n][STAGE].median, stats[n][STAGE_W].median
         for name, s in stats[n].items():
             table.add_row(
