@@ -1,20 +1,24 @@
-"""Whole case: one ``check`` evaluation of the example per duration, no figures.
+"""Whole case: one ``check`` of the example per duration, no figures.
 
-A check of one duration is ``pipeline.prepare`` (load attached, IK at the path points,
-dynamics pools built) followed by ``pipeline.evaluate`` (trajectory, dynamics, hydraulics,
-verdict, shortest duration; wrenches=False as ``check --json`` does). Reading and validating
-the YAML files is timed apart (``config``), as is evaluate alone (what a sweep over durations
-of one case pays). For each of the task's durations, at the task's own sampling and at
-N = 1 000 samples (explicit instants ``np.linspace(0, T, 1000)``).
+A check of one duration of a case read once: a fresh plant scratch (the load attached to a copy
+of the model, its pools, the IK at the path points: ``prepare``), then ``api.check(case, T,
+shortest=False)`` (trajectory, dynamics, hydraulics, verdict; wrenches=False as ``check
+--json`` does); ``+ shortest`` adds the shortest feasible duration and its confirming
+re-check. Reading and validating the YAML files is timed apart, as is the check alone with the
+IK cached (what a sweep over durations of one case pays). For each of the task's durations, at
+the task's own sampling and at N = 1 000 samples (explicit instants ``np.linspace(0, T,
+1000)``).
 
-Then a stage breakdown of evaluate (N = 1 000): the pipeline module's stage functions are
-wrapped with timers for a separate pass (the headline figures are unwrapped).
+Then a stage breakdown (N = 1 000): the stage functions are wrapped with timers where they are
+called from, for a separate pass (the headline figures are unwrapped).
 
 Run: ``.venv/bin/python benchmarks/bench_case.py [--repeats 15] [--json out.json]``.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import importlib
 import statistics
 import sys
 import time
@@ -40,42 +44,58 @@ from _harness import (
 )
 from rich.table import Table
 
-from hydrotraj import config, pipeline
-from hydrotraj.machine import example_machine
+from hydrotraj import api
+from hydrotraj.files import build
+from hydrotraj.motion.timelaw import UniformTimeLaw
 
 N_GOAL = 1_000
 GOAL_MS = 5.0
 
-# Stage functions as pipeline.py calls them (names looked up in the pipeline module).
+# (module, function as that module calls it) -> stage
 STAGES = {
-    "attach_load": "prepare: attach load",
-    "branch_signs": "prepare: IK branch signs",
-    "solve_point": "prepare: IK at the path points",
-    "Dynamics": "prepare: Dynamics(loaded)",
-    "plan": "trajectory",
-    "inverse_dynamics": "dynamics",
-    "actuator_demand": "hydraulics: actuators",
-    "pump_demand": "hydraulics: pumps",
-    "limit_series": "verdict: limit series",
-    "judge": "verdict: judge",
-    "_with_poses": "verdict: poses of violations",
-    "_scaling_limits": "shortest: limits",
-    "shortest_scale": "shortest: scale factor",
+    ("hydrotraj.plant.plant", "attach_load"): "prepare: the load attached to a model copy",
+    ("hydrotraj.motion.path", "solve_path"): "prepare: IK at the path points",
+    ("hydrotraj.case", "sample"): "trajectory",
+    ("hydrotraj.physics.state", "inverse_dynamics"): "dynamics (2 batched RNEA passes)",
+    ("hydrotraj.physics.state", "actuator_models"): "hydraulics: actuator models",
+    ("hydrotraj.physics.state", "pump_demand"): "hydraulics: pumps",
+    ("hydrotraj.evaluation", "collect_limits"): "limits: ratio series",
+    ("hydrotraj.evaluation", "judge"): "verdict: judge",
+    ("hydrotraj.evaluation", "_with_poses"): "verdict: poses of violations",
 }
 
 
 def load_spec():
     """The example machine and task, read and validated (what ``load_case`` does first)."""
-    machine = example_machine()
-    source = "example task.yaml"
-    task = config.task_from_dict(
-        config.parse_yaml(config.example_text("task.yaml"), source), source
-    )
-    return machine, task
+    return build.example_machine_spec(), build.example_task_spec()
+
+
+def prepare(case: api.Case) -> api.Case:
+    """The case with an empty scratch, its IK solved: the load attached to a fresh copy of the
+    model, the IK at the path points (the Pinocchio chain is built once, as a study does)."""
+    fresh = dataclasses.replace(case, plant=dataclasses.replace(case.plant))
+    fresh.path()
+    return fresh
+
+
+def evaluated(case: api.Case, duration: float, t: np.ndarray | None) -> api.Result:
+    """The task's profile over ``duration`` (at ``t``, or the task's sampling), evaluated."""
+    return api.evaluate(case.plant, case.params, case.trajectory(duration, t=t))
+
+
+def checked(case: api.Case, duration: float, t: np.ndarray | None) -> api.Result:
+    """``api.check`` (with the shortest duration and its re-check), also at explicit instants."""
+    if t is None:
+        return api.check(case, duration)
+    result = evaluated(case, duration, t)
+    law = UniformTimeLaw(duration)
+    rate = case.task.sample_rate_hz
+    found = api.shortest_duration(case.plant, case.params, case.path(), law, rate, result.limits)
+    return result.with_verdict(result.verdict.with_shortest(found.duration_s, found.reason))
 
 
 def breakdown(
-    machine, task, duration: float, t: np.ndarray, repeats: int
+    case: api.Case, duration: float, t: np.ndarray, repeats: int
 ) -> tuple[dict[str, float], float]:
     """Median seconds per check spent in each stage function, and the median total per check.
 
@@ -96,37 +116,39 @@ def breakdown(
 
         return wrapper
 
-    for name in STAGES:
-        if hasattr(pipeline, name):
-            originals[name] = getattr(pipeline, name)
-            setattr(pipeline, name, timed(name, originals[name]))
+    for key in STAGES:
+        module = importlib.import_module(key[0])
+        originals[key] = (module, getattr(module, key[1]))
+        setattr(module, key[1], timed(key, originals[key][1]))
     try:
         for i in range(repeats + 3):
             spent.clear()
             start = time.perf_counter()
-            pipeline.evaluate(pipeline.prepare(machine, task), duration, t=t)
+            evaluated(prepare(case), duration, t)
             if i >= 3:  # warm-up runs first
                 totals.append(time.perf_counter() - start)
-                for name in originals:
-                    per_run[name].append(spent.get(name, 0.0))
+                for key in originals:
+                    per_run[key].append(spent.get(key, 0.0))
     finally:
-        for name, fn in originals.items():
-            setattr(pipeline, name, fn)
-    return {name: statistics.median(v) for name, v in per_run.items()}, statistics.median(totals)
+        for key, (module, fn) in originals.items():
+            setattr(module, key[1], fn)
+    return {key: statistics.median(v) for key, v in per_run.items()}, statistics.median(totals)
 
 
 def main() -> None:
     args = parse_args(__doc__.splitlines()[0])
     print_machine("Machine")
     config_stats = measure(load_spec, repeats=args.repeats, warmup=2)
+    plant_stats = measure(lambda: build.case_from_specs(*load_spec()), args.repeats, warmup=2)
     machine, task = load_spec()
-    case = pipeline.prepare(machine, task)
-    durations = case.task.timing.total_durations()
-    rate = case.task.trajectory.sample_rate
+    case = prepare(build.case_from_specs(machine, task))
+    durations = case.task.durations_s
+    rate = case.task.sample_rate_hz
 
     table = Table(
         title=f"One check of the example per duration (median of {args.repeats}; "
-        "check = prepare + evaluate: IK, trajectory, dynamics, hydraulics, verdict; no figures, "
+        "check = prepare + evaluate: plant, IK, trajectory, dynamics, hydraulics, verdict; "
+        "no figures, "
         "wrenches=False; '+ shortest' adds the shortest feasible duration and its re-check)",
         title_justify="left",
     )
@@ -146,29 +168,24 @@ def main() -> None:
         table.add_column(col, justify=justify)
     goals = []
     for duration in durations:
-        default_n = len(pipeline.evaluate(case, duration).t)
+        default_n = len(case.trajectory(duration).t)
         for label, t in (
             (f"task's {rate:g} Hz", None),
             ("linspace", np.linspace(0.0, duration, N_GOAL)),
         ):
             n = default_n if t is None else len(t)
+
             stats = measure_interleaved(
                 {
-                    "prepare": lambda: pipeline.prepare(machine, task),
-                    "evaluate": lambda d=duration, t=t: pipeline.evaluate(
-                        case, d, t=t, shortest=False
-                    ),
-                    "check": lambda d=duration, t=t: pipeline.evaluate(
-                        pipeline.prepare(machine, task), d, t=t, shortest=False
-                    ),
-                    "check_shortest": lambda d=duration, t=t: pipeline.evaluate(
-                        pipeline.prepare(machine, task), d, t=t
-                    ),
+                    "prepare": lambda: prepare(case),
+                    "evaluate": lambda d=duration, t=t: evaluated(case, d, t),
+                    "check": lambda d=duration, t=t: evaluated(prepare(case), d, t),
+                    "check_shortest": lambda d=duration, t=t: checked(prepare(case), d, t),
                 },
                 repeats=args.repeats,
                 warmup=3,
             )
-            run = pipeline.evaluate(case, duration, t=t)
+            run = checked(case, duration, t)
             v = run.verdict
             shortest = (
                 f", shortest {v.shortest_duration_s:.2f} s"
@@ -202,13 +219,14 @@ def main() -> None:
                 )
     console.print(table)
     console.print(
-        f"Reading + validating the two YAML files and building the machine (config): "
-        f"{config_stats.median * 1e3:.2f} ms median, not part of the figures above."
+        f"Reading and validating the two YAML files (specs): "
+        f"{config_stats.median * 1e3:.2f} ms median; building the plant from them: "
+        f"{plant_stats.median * 1e3:.2f} ms; neither is part of the figures above."
     )
 
     for duration in durations:
         t = np.linspace(0.0, duration, N_GOAL)
-        spent, total = breakdown(machine, task, duration, t, args.repeats * 4)
+        spent, total = breakdown(case, duration, t, args.repeats * 4)
         split = titled_table(
             f"Where a check goes: {duration:g} s, N = {N_GOAL:,} "
             f"(medians of {args.repeats * 4}, stage functions wrapped with timers)",
@@ -216,9 +234,9 @@ def main() -> None:
             "ms / case",
             "share",
         )
-        for name, label in STAGES.items():
-            if name in spent:
-                split.add_row(label, f"{spent[name] * 1e3:.3f}", f"{spent[name] / total:.0%}")
+        for key, label in STAGES.items():
+            if spent.get(key):
+                split.add_row(label, f"{spent[key] * 1e3:.3f}", f"{spent[key] / total:.0%}")
         rest = total - sum(spent.values())
         split.add_row(
             "glue (rest of prepare/evaluate; total − Σ medians)",

@@ -1,9 +1,11 @@
 """Cold start: the CLI as whole processes, the package's import time, and who imports what.
 
 - Whole processes (median of several runs after one warm-up, files in the OS cache):
-  ``python -c pass`` (the interpreter's floor), ``python -c "import hydrotraj"``,
-  ``hydrotraj --help``, ``hydrotraj check machine.yaml task.yaml --json`` on the example
-  (written by ``hydrotraj example --write``) and ``hydrotraj demo --json``.
+  ``python -c pass`` (the interpreter's floor), ``python -c "import numpy, pinocchio,
+  yaml"`` (the floor of anything that reads YAML and runs Pinocchio: the goal's reference),
+  ``python -c "import hydrotraj"``, ``hydrotraj --help``, ``hydrotraj check machine.yaml
+  task.yaml --json`` on the example (written by ``hydrotraj example --write``) and
+  ``hydrotraj demo --json``.
 - Where ``check --json`` spends its time, in process: imports, load_case (YAML, validation,
   model, IK), evaluate (both durations), JSON.
 - The import time of ``hydrotraj`` (in process, perf_counter around the import) and the
@@ -41,7 +43,9 @@ from _harness import (
 from rich.table import Table
 
 PYTHON = sys.executable
-CHECK_GOAL_S = 1.0
+CHECK_GOAL = 1.5
+"""check --json within this factor of the reference floor."""
+REFERENCE = 'python -c "import numpy, pinocchio, yaml"'
 CHECK = "hydrotraj check machine.yaml task.yaml --json"
 DEMO = "hydrotraj demo --json"
 CACHED, UNCACHED = "cached", "not written"
@@ -66,8 +70,9 @@ HEAVY = (
     "pint",
     "pydantic",
 )
-CONFIG = {"pint", "pydantic"}  # reading and validating YAML files (pint loads bare scipy)
-PIPELINE = CONFIG | {"pinocchio"} | {m for m in HEAVY if m.startswith("scipy.")}
+CLI = {"pydantic"}  # typer itself imports pydantic
+CONFIG = {"pydantic"}  # reading and validating YAML files; pint only for rare unit names
+PIPELINE = CONFIG | {"pinocchio"}
 
 MODULES_CHILD = """
 import json, sys
@@ -91,7 +96,7 @@ start = time.perf_counter()
 importlib.import_module(sys.argv[1])
 print(time.perf_counter() - start)
 """
-IMPORTS = ("hydrotraj", "hydrotraj.cli", "hydrotraj.pipeline")
+IMPORTS = ("hydrotraj", "hydrotraj.cli", "hydrotraj.api")
 
 PHASES_CHILD = """
 import json, sys, time
@@ -99,14 +104,16 @@ machine, task = sys.argv[1], sys.argv[2]
 marks = [("start", time.perf_counter())]
 import hydrotraj.cli
 marks.append(("import hydrotraj.cli (typer, ...)", time.perf_counter()))
-from hydrotraj import pipeline
-marks.append(("import hydrotraj.pipeline (the analysis stack)", time.perf_counter()))
-case = pipeline.load_case(machine, task)
-marks.append(("load_case: YAML, validation, model, IK", time.perf_counter()))
-runs = [pipeline.evaluate(case, s) for s in case.task.timing.total_durations()]
-marks.append((f"evaluate x{len(runs)} (trajectory ... verdict)", time.perf_counter()))
+from hydrotraj import api
+marks.append(("import hydrotraj.api (the analysis stack)", time.perf_counter()))
+case = api.load_case(machine, task)
+marks.append(("load_case: YAML, validation, plant", time.perf_counter()))
+case.path()
+marks.append(("IK at the path points", time.perf_counter()))
+runs = [api.check(case, s) for s in case.task.durations_s]
+marks.append((f"check x{len(runs)} (trajectory ... verdict, shortest)", time.perf_counter()))
 from hydrotraj.report.files import to_json, verdicts_document
-text = to_json(verdicts_document(runs))
+text = to_json(verdicts_document(case, runs))
 marks.append(("JSON document (import + render)", time.perf_counter()))
 print(json.dumps([(name, t - marks[i][1]) for i, (name, t) in enumerate(marks[1:])]))
 """
@@ -204,8 +211,9 @@ def main() -> None:
         modes = {CACHED: cached, UNCACHED: uncached}
         commands = {
             "python -c pass": [PYTHON, "-c", "pass"],
+            REFERENCE: [PYTHON, "-c", "import numpy, pinocchio, yaml"],
             'python -c "import hydrotraj"': [PYTHON, "-c", "import hydrotraj"],
-            'python -c "import hydrotraj.pipeline"': [PYTHON, "-c", "import hydrotraj.pipeline"],
+            'python -c "import hydrotraj.api"': [PYTHON, "-c", "import hydrotraj.api"],
             "hydrotraj --help": [exe, "--help"],
             CHECK: [exe, "check", machine, task, "--json"],
             DEMO: [exe, "demo", "--json"],
@@ -248,15 +256,17 @@ def main() -> None:
             return statistics.median(results[(name, mode)][0])
 
         floor = median_of("python -c pass")
+        reference = median_of(REFERENCE)
         check_s, demo_s = median_of(CHECK), median_of(DEMO)
         goals.append(
             Goal(
-                "hydrotraj check --json (example), whole process",
-                f"{check_s * 1e3:.0f} ms",
-                f"< {CHECK_GOAL_S * 1e3:.0f} ms",
-                check_s < CHECK_GOAL_S,
-                f"bytecode cached; {median_of(CHECK, UNCACHED) * 1e3:.0f} ms with "
-                f"PYTHONDONTWRITEBYTECODE=1",
+                f"hydrotraj check --json (example), whole process, vs {REFERENCE}",
+                f"{check_s / reference:.2f}×",
+                f"≤ {CHECK_GOAL:g}×",
+                check_s <= CHECK_GOAL * reference,
+                f"{check_s * 1e3:.0f} ms vs {reference * 1e3:.0f} ms, bytecode cached; "
+                f"{median_of(CHECK, UNCACHED) * 1e3:.0f} ms vs "
+                f"{median_of(REFERENCE, UNCACHED) * 1e3:.0f} ms with PYTHONDONTWRITEBYTECODE=1",
             )
         )
         goals.append(
@@ -343,7 +353,7 @@ def main() -> None:
         out_dir = work / "out"
         cases = {
             "import hydrotraj": (["<import>"], PIPELINE),
-            "hydrotraj --help": (["--help"], set()),
+            "hydrotraj --help": (["--help"], CLI),
             "hydrotraj example --write": (["example", "--write", str(work / "ex2")], CONFIG),
             "hydrotraj check … --json": (["check", machine, task, "--json"], PIPELINE),
             "hydrotraj demo --json": (["demo", "--json"], PIPELINE),

@@ -45,9 +45,9 @@ from _harness import (
     write_goals,
 )
 
-from hydrotraj import config, pipeline
-from hydrotraj.dynamics import Dynamics, inverse_dynamics
-from hydrotraj.trajectory import plan
+from hydrotraj.api import Case, load_case
+from hydrotraj.files import build
+from hydrotraj.physics.dynamics import inverse_dynamics
 
 SIZES = (1_000, 10_000)
 TOLERANCE = 1e-9
@@ -66,12 +66,10 @@ RTB_PY = "RTB DHRobot.rne_python (pure Python, tau only)"
 # Samples
 
 
-def samples(case: pipeline.Case, duration: float, n: int) -> tuple[np.ndarray, ...]:
+def samples(case: Case, duration: float, n: int) -> tuple[np.ndarray, ...]:
     """(N, nq) q, qd, qdd of the example trajectory at N evenly spaced instants."""
-    spec = case.task.trajectory
-    t = np.linspace(0.0, duration, n)
-    traj = plan(case.waypoints, case.knots(duration), spec.profile, t=t)
-    coupling = case.machine.coupling
+    traj = case.trajectory(duration, t=np.linspace(0.0, duration, n))
+    coupling = case.plant.coupling
     return coupling.full(traj.q), coupling.full_rate(traj.qd), coupling.full_rate(traj.qdd)
 
 
@@ -95,7 +93,7 @@ def _about(com_to: np.ndarray, mass: float, inertia: np.ndarray, com: np.ndarray
     return inertia + mass * (d @ d * np.eye(3) - np.outer(d, d))
 
 
-def rtb_robot(case: pipeline.Case):
+def rtb_robot(case: Case):
     """The example crane as an RTB modified-DH robot, the load folded into the last link.
 
     Built from the machine file's DH table and bodies (not from the Pinocchio model), so the
@@ -105,14 +103,11 @@ def rtb_robot(case: pipeline.Case):
     """
     import roboticstoolbox as rtb
 
-    source = "example machine.yaml"
-    spec = config.machine_from_dict(
-        config.parse_yaml(config.example_text("machine.yaml"), source), source
-    )
+    spec = build.example_machine_spec()
     assert spec.dh is not None and spec.dh.convention == "modified"
     rows = spec.dh.joints
-    load = case.task.load
-    assert case.machine.load_link == rows[-1].body.name, "the load must sit on the last link"
+    load = build.example_task_spec().load
+    assert case.plant.load_link == rows[-1].body.name, "the load must sit on the last link"
     links = []
     for k, row in enumerate(rows):
         assert row.type == "revolute"
@@ -218,11 +213,11 @@ def rel_error(a: np.ndarray, b: np.ndarray) -> float:
 def main() -> None:
     args = parse_args(__doc__.splitlines()[0])
     print_machine("Machine")
-    case = pipeline.load_case(None, None)
-    duration = case.task.timing.total_durations()[0]
-    coupling, model = case.machine.coupling, case.loaded.model
+    case = load_case(None, None)
+    duration = case.task.durations_s[0]
+    plant, load = case.plant, case.params.load
+    coupling, model = plant.coupling, plant.loaded_model(load).model
     loops = pinocchio_loops(model, coupling)
-    two_threads = Dynamics(case.loaded, threads=2)  # information: the machine has 2 cores
     raw = rnea_in_parallel(model)
     try:
         robot = rtb_robot(case)
@@ -238,8 +233,8 @@ def main() -> None:
 
     # ---- the same torques first
     q, qd, qdd = samples(case, duration, max(SIZES))
-    ht = inverse_dynamics(case.dynamics, coupling, q, qd, qdd, wrenches=True)
-    ht_plain = inverse_dynamics(case.dynamics, coupling, q, qd, qdd, wrenches=False)
+    ht = inverse_dynamics(plant, load, q, qd, qdd, wrenches=True)
+    ht_plain = inverse_dynamics(plant, load, q, qd, qdd, wrenches=False)
     ref_tau, ref_static, _, _, ref_wrench = loops["wrenches"](q, qd, qdd)
     checks = [
         ("hydrotraj tau (wrenches=False) vs pinocchio.rnea loop", ht_plain.tau, ref_tau),
@@ -284,13 +279,14 @@ def main() -> None:
         q, qd, qdd = samples(case, duration, n)
         candidates: dict[str, Callable[[], object]] = {
             STAGE: lambda q=q, qd=qd, qdd=qdd: inverse_dynamics(
-                case.dynamics, coupling, q, qd, qdd, wrenches=False
+                plant, load, q, qd, qdd, wrenches=False
             ),
             STAGE_W: lambda q=q, qd=qd, qdd=qdd: inverse_dynamics(
-                case.dynamics, coupling, q, qd, qdd, wrenches=True
+                plant, load, q, qd, qdd, wrenches=True
             ),
+            # Information: the machine has 2 cores.
             STAGE_2T: lambda q=q, qd=qd, qdd=qdd: inverse_dynamics(
-                two_threads, coupling, q, qd, qdd, wrenches=False
+                plant, load, q, qd, qdd, wrenches=False, threads=2
             ),
             PIN_RAW: lambda q=q, qd=qd, qdd=qdd: raw(q, qd, qdd),
             PIN_LOOP: lambda q=q, qd=qd, qdd=qdd: loops["tau"](q, qd, qdd),

@@ -1,8 +1,9 @@
 """Memory: one evaluation of a 100 000-sample trajectory of the example, peak resident memory.
 
 Each measurement runs in a fresh subprocess (so earlier work leaves no high-water mark):
-imports and ``load_case`` first (the baseline), then ``pipeline.evaluate(case, T, t=t)``
-with ``t = np.linspace(0, T, N)`` on the task's first duration. Reported:
+imports and ``load_case`` first (the baseline), then the task's profile sampled at
+``t = np.linspace(0, T, N)`` on the task's first duration and evaluated
+(``evaluate(plant, params, case.trajectory(T, t=t))``). Reported:
 
 - peak RSS of the whole process (``resource.getrusage(RUSAGE_SELF).ru_maxrss``), the goal's
   figure, and the RSS after the imports and ``load_case`` (the baseline it starts from),
@@ -54,10 +55,10 @@ def child(n: int, wrenches: bool, trace: bool) -> dict:
 
     import numpy as np
 
-    from hydrotraj import pipeline
+    from hydrotraj import api
 
-    case = pipeline.load_case(None, None)
-    duration = case.task.timing.total_durations()[0]
+    case = api.load_case(None, None)
+    duration = case.task.durations_s[0]
     t = np.linspace(0.0, duration, n)
     gc.collect()
     baseline_rss = _rss_mb()
@@ -65,7 +66,8 @@ def child(n: int, wrenches: bool, trace: bool) -> dict:
     if trace:
         tracemalloc.start()
     start = time.perf_counter()
-    run = pipeline.evaluate(case, duration, wrenches=wrenches, t=t)
+    trajectory = case.trajectory(duration, t=t)
+    run = api.evaluate(case.plant, case.params, trajectory, wrenches=wrenches)
     elapsed = time.perf_counter() - start
     result = {
         "n": n,

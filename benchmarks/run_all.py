@@ -1,7 +1,8 @@
 """Run every benchmark, each in its own fresh process, then print all goals in one table.
 
-Run: ``.venv/bin/python benchmarks/run_all.py`` (about 2 minutes on the 2-core machine;
-``--quick`` for fewer repeats). The order is dynamics, whole case, cold start, memory.
+Run: ``.venv/bin/python benchmarks/run_all.py`` (about 1 minute on the 2-core machine;
+``--quick`` for fewer repeats). The order is dynamics, whole case, evaluation core, cold
+start, memory.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ HERE = Path(__file__).resolve().parent
 SCRIPTS = (
     ("bench_dynamics.py", 15, 5),
     ("bench_case.py", 15, 5),
+    ("bench_core.py", 15, 5),
     ("bench_cold_start.py", 7, 3),
     ("bench_memory.py", 1, 1),
 )

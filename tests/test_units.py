@@ -98,3 +98,88 @@ def test_shaft_speeds_are_turns_per_second(text: str, rev_per_s: float) -> None:
 
 def test_prefixed_shaft_speed_units() -> None:
     assert to_si("2 krpm", "turn_rate") == pytest.approx(2000 / 60, rel=1e-12)
+
+
+# --- the parser: a number and a unit, nothing else --------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("text", "kind", "expected"),
+    [
+        ("3000 psi", "pressure", 3000 * 6894.757293168361),
+        ("20 gal/min", "flow", 20 * 3.785411784e-3 / 60),
+        ("4 in", "length", 4 * 0.0254),
+        ("100 hp", "power", 100 * 745.6998715822702),
+        ("2.5 kN", "force", 2500.0),
+        ("250 kPa", "pressure", 2.5e5),
+        ("3 kg·m²", "inertia", 3.0),
+        ("3 kg*m^2", "inertia", 3.0),
+        ("9.81 m s^-2", "acceleration", 9.81),
+        ("1.5e3 L/min", "flow", 1.5 / 60),
+        ("-.5 m", "length", -0.5),
+        ("30 °", "angle", math.pi / 6),
+        ("0.5 turn", "angle", math.pi),
+    ],
+)
+def test_more_units_convert_to_si(text: str, kind: str, expected: float) -> None:
+    """Names outside hydrotraj's own table (psi, gal, in, hp) come from pint."""
+    assert to_si(text, kind) == pytest.approx(expected, rel=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("text", "kind", "words"),
+    [
+        ("9**9**9 s", "time", ["number and a unit"]),
+        ("10**400 s", "time", ["number and a unit"]),
+        ("2*3 m", "length", ["unit"]),
+        ("(1 + 2) m", "length", ["number and a unit"]),
+        ("7,5 s", "time", ["comma", "'7.5 s'"]),
+        ("2,5 t", "mass", ["comma", "'2.5 t'"]),
+        ("1,000,000 Pa", "pressure", ["comma", "thousands"]),
+        ("bar", "pressure", ["number and a unit"]),
+        ("40:1:2", "dimensionless", ["number and a unit"]),
+        ("1 m/s/s", "acceleration", ["more than one '/'"]),
+        ("5 zorks", "length", ["unknown unit 'zorks'"]),
+        ("5 cd", "length", ["not one of length, mass and time"]),
+        ("5 grad", "angle", ["angle"]),
+        ("1e308 kbar", "pressure", ["finite"]),
+    ],
+)
+def test_what_is_not_a_number_and_a_unit_is_refused(text: str, kind: str, words: list[str]) -> None:
+    with pytest.raises(UnitError) as caught:
+        to_si(text, kind)
+    for word in words:
+        assert word in str(caught.value), str(caught.value)
+
+
+def test_a_huge_value_is_quoted_short() -> None:
+    with pytest.raises(UnitError) as caught:
+        to_si("1" * 100_000 + " zz", "length")
+    assert len(str(caught.value)) < 200
+
+
+def test_every_table_unit_agrees_with_pint() -> None:
+    """hydrotraj's own unit table, checked unit by unit against pint (radians as the angle)."""
+    import pint
+
+    from hydrotraj.units import PREFIXED, PREFIXES, UNITS, parse_quantity
+
+    registry = pint.UnitRegistry()
+    aliases = {"°": "degree", "%": "percent", "rev": "revolution", "rps": "revolution / second"}
+    names = list(UNITS) + [p + n for n in PREFIXED for p in PREFIXES if p != "u"]
+    for name in names:
+        factor, dims = parse_quantity(f"1 {name}")
+        pint_name = aliases.get(name, name.replace("µ", "micro").replace("L", "liter"))
+        if name == "t" or (name.endswith("t") and name[:-1] in PREFIXES):
+            pint_name = pint_name[:-1] + "tonne"
+        base = registry.Quantity(1.0, pint_name).to_base_units()
+        magnitude = float(base.magnitude)
+        angle = sum(
+            e for u, e in base.unit_items() if u in ("radian", "revolution", "turn", "degree")
+        )
+        assert dims[3] == angle, name
+        assert factor == pytest.approx(magnitude, rel=1e-12), name
+        expected = tuple(
+            int(base.dimensionality.get(k, 0)) for k in ("[length]", "[mass]", "[time]")
+        )
+        assert dims[:3] == expected, name

@@ -1,11 +1,14 @@
 """hydrotraj: can this hydraulic manipulator carry this load along this path in this time?
 
-The Python API is thin over the pipeline stages (see docs/architecture.md)::
+The Python API is thin over the evaluation core (see docs/architecture.md)::
 
-    from hydrotraj import load_case, evaluate
-    case = load_case("machine.yaml", "task.yaml")   # None, None: the built-in example
-    run = evaluate(case, 6.0)
+    from hydrotraj import load_case, check, evaluate
+    case = load_case("machine.yaml", "task.yaml")      # None, None: the built-in example
+    run = check(case, 6.0)                             # the task's profile over 6 s
     run.verdict.feasible, run.verdict.violations, run.to_pandas()
+
+    heavier = case.params.replace("load.mass", "1600 kg")
+    run = evaluate(case.plant, heavier, case.trajectory(10.0))   # the pure core
 
 The names below are imported on first use, so that ``hydrotraj --help`` and other light
 commands do not pay for Pinocchio, matplotlib or pandas.
@@ -19,12 +22,20 @@ from typing import Any
 __version__ = "0.1.0"
 
 _API = {
-    "Case": "hydrotraj.pipeline",
-    "RunResult": "hydrotraj.pipeline",
-    "evaluate": "hydrotraj.pipeline",
-    "load_case": "hydrotraj.pipeline",
-    "prepare": "hydrotraj.pipeline",
+    "Case": "hydrotraj.case",
     "InputError": "hydrotraj.errors",
+    "JointPath": "hydrotraj.motion.path",
+    "ParameterError": "hydrotraj.plant.params",
+    "Params": "hydrotraj.plant.params",
+    "Plant": "hydrotraj.plant.plant",
+    "Result": "hydrotraj.result",
+    "Trajectory": "hydrotraj.motion.trajectory",
+    "UniformTimeLaw": "hydrotraj.motion.timelaw",
+    "check": "hydrotraj.api",
+    "evaluate": "hydrotraj.evaluation",
+    "load_case": "hydrotraj.files.build",
+    "sample": "hydrotraj.motion.trajectory",
+    "shortest_duration": "hydrotraj.shortest",
 }
 __all__ = sorted(_API)
 

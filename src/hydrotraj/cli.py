@@ -83,7 +83,7 @@ def _parse_durations(values: list[str] | None) -> list[float] | None:
 
 
 def _check_profile(profile: str | None) -> None:
-    from hydrotraj.trajectory import PROFILES
+    from hydrotraj.motion.task import PROFILES
 
     if profile is not None and profile not in PROFILES:
         expected = ", ".join(PROFILES)
@@ -92,17 +92,14 @@ def _check_profile(profile: str | None) -> None:
         )
 
 
-def _evaluate_all(pipeline, case, seconds: list[float] | None, wrenches: bool) -> list:
-    """Run every duration: the command line's if given (errors then name --duration)."""
+def _check_all(api, case, seconds: list[float] | None, wrenches: bool) -> list:
+    """Check every duration: the command line's if given (errors then name --duration)."""
     if seconds is None:
-        return [
-            pipeline.evaluate(case, s, wrenches=wrenches)
-            for s in case.task.timing.total_durations()
-        ]
+        return [api.check(case, s, wrenches=wrenches) for s in case.task.durations_s]
     runs = []
     for s in seconds:
         try:
-            runs.append(pipeline.evaluate(case, s, wrenches=wrenches))
+            runs.append(api.check(case, s, wrenches=wrenches))
         except InputError as err:
             problem = f"{err.problem} (with {err.field} of {err.source})"
             raise InputError("command line", "--duration", problem) from None
@@ -121,20 +118,20 @@ def _run(
     try:
         seconds = _parse_durations(durations)
         _check_profile(profile)
-        from hydrotraj import pipeline
+        from hydrotraj import api
 
-        case = pipeline.load_case(machine, task)
+        case = api.load_case(machine, task)
         if profile is not None:
-            case = pipeline.with_profile(case, profile)
-        runs = _evaluate_all(pipeline, case, seconds, wrenches=out is not None)
+            case = case.with_profile(profile)
+        runs = _check_all(api, case, seconds, wrenches=out is not None)
     except InputError as err:
         raise _fail(err) from None
     if out is not None:
-        _write(runs, out, figures, quiet=as_json)
-    _show(runs, as_json)
+        _write(case, runs, out, figures, quiet=as_json)
+    _show(case, runs, as_json)
 
 
-def _write(runs, out: Path, figures: bool, quiet: bool) -> None:
+def _write(case, runs, out: Path, figures: bool, quiet: bool) -> None:
     from hydrotraj.report import files
 
     console = _stderr()
@@ -149,7 +146,7 @@ def _write(runs, out: Path, figures: bool, quiet: bool) -> None:
             console.print(f"[dim]writing {message}[/]")
 
     try:
-        files.write_outputs(runs, out, render_figures, render_html, progress)
+        files.write_outputs(case, runs, out, render_figures, render_html, progress)
     except OSError as err:
         raise _fail(
             InputError(str(out), "--out", f"cannot write there ({err.strerror or err})")
@@ -159,11 +156,11 @@ def _write(runs, out: Path, figures: bool, quiet: bool) -> None:
         console.print(f"wrote [bold]{out}[/] ({folders}, report.html)")
 
 
-def _show(runs, as_json: bool) -> None:
+def _show(case, runs, as_json: bool) -> None:
     if as_json:
         from hydrotraj.report.files import to_json, verdicts_document
 
-        sys.stdout.write(to_json(verdicts_document(runs)) + "\n")
+        sys.stdout.write(to_json(verdicts_document(case, runs)) + "\n")
         return
     from rich.console import Console
 
@@ -171,7 +168,7 @@ def _show(runs, as_json: bool) -> None:
 
     console = Console()
     for run in runs:
-        console.print(run_view(run))
+        console.print(run_view(case, run))
 
 
 @app.command()
@@ -208,7 +205,7 @@ def example(
     force: Annotated[bool, typer.Option("--force", help="Overwrite existing files.")] = False,
 ) -> None:
     """Write the built-in example's machine.yaml and task.yaml to start from."""
-    from hydrotraj.config import example_text
+    from hydrotraj.files.examples import example_text
 
     targets = [write / "machine.yaml", write / "task.yaml"]
     existing = [str(p) for p in targets if p.exists()]

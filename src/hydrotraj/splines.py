@@ -29,14 +29,23 @@ class PiecewisePolynomial:
 
     def __call__(self, t: np.ndarray, nu: int = 0) -> np.ndarray:
         """(N, n) values of the ``nu``-th derivative at (N,) instants."""
+        return self.derivatives(t, (nu,))[0]
+
+    def derivatives(self, t: np.ndarray, orders: tuple[int, ...] = (0, 1, 2)) -> list[np.ndarray]:
+        """(N, n) values of each derivative in ``orders`` at (N,) instants, from one lookup of
+        the segments and their coefficients."""
         t = np.asarray(t, dtype=float)
         segment = np.clip(np.searchsorted(self.knots, t, side="right") - 1, 0, len(self.coeffs) - 1)
         s = (t - self.knots[segment])[:, None]
+        coeffs = self.coeffs[segment]  # (N, degree + 1, n)
         degree = self.coeffs.shape[1] - 1
-        result = np.zeros((len(t), self.coeffs.shape[2]))
-        for j in range(degree, nu - 1, -1):  # Horner on the differentiated polynomial
-            result = result * s + self.coeffs[segment, j] * (factorial(j) / factorial(j - nu))
-        return result
+        out = []
+        for nu in orders:
+            result = np.zeros((len(t), self.coeffs.shape[2]))
+            for j in range(degree, nu - 1, -1):  # Horner on the differentiated polynomial
+                result = result * s + coeffs[:, j] * (factorial(j) / factorial(j - nu))
+            out.append(result)
+        return out
 
 
 def hermite_cubic(knots: np.ndarray, values: np.ndarray, slopes: np.ndarray) -> PiecewisePolynomial:

@@ -1,7 +1,17 @@
-"""Unit parsing at the edge: strings such as ``"230 bar"`` become SI floats, once, at load time.
+"""Units at the edge: strings such as ``"230 bar"`` become SI floats, once, at load time.
 
-Bare numbers are taken as SI. Everything inside hydrotraj is SI (m, kg, s, rad, N, Pa, m³/s, W);
-the report converts back to the units engineers read (see :data:`DISPLAY`).
+A quantity is a number (optionally with an exponent) and a unit: ``"125 L/min"``,
+``"80 cm3/rev"``, ``"9.81 m/s^2"``, ``"12 kg m2"``, ``"40:1"``, ``"95 %"``. Nothing else is
+evaluated: no arithmetic (``"9**9**9 s"`` is refused, it would never finish), no decimal comma
+(``"7,5 s"`` is refused with a hint, it would read as 75 s), no unit without a number.
+
+Unit names come from the table below, which carries the angle as its own dimension: a radian
+is not "dimensionless" here, so ``cm3/rev`` and ``rpm`` cannot pick up a silent 2π. Names the
+table does not know (``psi``, ``gal``, ``hp``, ``in``) are looked up in pint, and the tests
+check every entry of the table against pint.
+
+Bare numbers (YAML numbers, not strings) are taken as SI. Reports convert back to the units
+engineers read (:data:`DISPLAY`).
 """
 
 from __future__ import annotations
@@ -11,24 +21,39 @@ import re
 from functools import cache
 from typing import Any
 
-import pint
+# Dimensions: exponents of (length, mass, time, angle).
+Dims = tuple[int, int, int, int]
+LENGTH, MASS, TIME, ANGLE = (1, 0, 0, 0), (0, 1, 0, 0), (0, 0, 1, 0), (0, 0, 0, 1)
+NONE: Dims = (0, 0, 0, 0)
 
-# What each physical kind is, as a pint dimensionality, with an example shown in errors.
-KINDS: dict[str, tuple[str, str]] = {
-    "length": ("[length]", "1.2 m"),
-    "mass": ("[mass]", "800 kg"),
-    "time": ("[time]", "6 s"),
-    "frequency": ("1/[time]", "200 Hz"),
-    "pressure": ("[mass]/[length]/[time]**2", "230 bar"),
-    "flow": ("[length]**3/[time]", "125 L/min"),
-    "power": ("[mass]*[length]**2/[time]**3", "45 kW"),
-    "inertia": ("[mass]*[length]**2", "12 kg m2"),
-    "acceleration": ("[length]/[time]**2", "9.81 m/s^2"),
-    "volume": ("[length]**3", "80 cm3/rev"),
+# What each physical kind is, with an example shown in errors.
+KINDS: dict[str, tuple[Dims, str]] = {
+    "length": (LENGTH, "1.2 m"),
+    "mass": (MASS, "800 kg"),
+    "time": (TIME, "6 s"),
+    "frequency": ((0, 0, -1, 0), "200 Hz"),
+    "pressure": ((-1, 1, -2, 0), "230 bar"),
+    "flow": ((3, 0, -1, 0), "125 L/min"),
+    "power": ((2, 1, -3, 0), "45 kW"),
+    "force": ((1, 1, -2, 0), "20 kN"),
+    "inertia": ((2, 1, 0, 0), "12 kg m2"),
+    "acceleration": ((1, 0, -2, 0), "9.81 m/s^2"),
+    "volume": ((3, 0, 0, 0), "80 cm3"),
 }
 
-ANGLE_UNITS = {"radian", "degree", "turn", "revolution", "arcminute", "arcsecond"}
-TURN_RATE_UNITS = {"revolutions_per_minute", "revolutions_per_second"}
+EXAMPLES: dict[str, str] = {
+    **{kind: example for kind, (_, example) in KINDS.items()},
+    "angle": "45 deg",
+    "displacement": "80 cm3/rev",
+    "turn_rate": "2000 rpm",
+    "dimensionless": "0.95",
+}
+
+_NOUNS = {
+    "dimensionless": "plain number",
+    "turn_rate": "shaft speed",
+    "displacement": "displacement per revolution",
+}
 
 # Display units for reports: SI value * factor = displayed value.
 DISPLAY: dict[str, tuple[str, float]] = {
@@ -42,44 +67,169 @@ DISPLAY: dict[str, tuple[str, float]] = {
     "time": ("s", 1.0),
 }
 
+TURN = 2.0 * math.pi
+
+# name -> (SI factor, dimensions); angles in radians. Prefixed forms come from PREFIXED.
+UNITS: dict[str, tuple[float, Dims]] = {
+    "m": (1.0, LENGTH),
+    "g": (1e-3, MASS),
+    "t": (1e3, MASS),
+    "s": (1.0, TIME),
+    "min": (60.0, TIME),
+    "h": (3600.0, TIME),
+    "Hz": (1.0, (0, 0, -1, 0)),
+    "N": (1.0, (1, 1, -2, 0)),
+    "Pa": (1.0, (-1, 1, -2, 0)),
+    "bar": (1e5, (-1, 1, -2, 0)),
+    "W": (1.0, (2, 1, -3, 0)),
+    "J": (1.0, (2, 1, -2, 0)),
+    "L": (1e-3, (3, 0, 0, 0)),
+    "l": (1e-3, (3, 0, 0, 0)),
+    "rad": (1.0, ANGLE),
+    "deg": (math.pi / 180.0, ANGLE),
+    "°": (math.pi / 180.0, ANGLE),
+    "degree": (math.pi / 180.0, ANGLE),
+    "degrees": (math.pi / 180.0, ANGLE),
+    "arcmin": (math.pi / 10800.0, ANGLE),
+    "arcsec": (math.pi / 648000.0, ANGLE),
+    "rev": (TURN, ANGLE),
+    "revolution": (TURN, ANGLE),
+    "turn": (TURN, ANGLE),
+    "rpm": (TURN / 60.0, (0, 0, -1, 1)),
+    "rps": (TURN, (0, 0, -1, 1)),
+    "%": (0.01, NONE),
+    "percent": (0.01, NONE),
+}
+PREFIXES = {"µ": 1e-6, "u": 1e-6, "m": 1e-3, "c": 1e-2, "d": 1e-1, "k": 1e3, "M": 1e6, "G": 1e9}
+PREFIXED = ("m", "g", "s", "N", "Pa", "bar", "W", "J", "L", "l", "Hz", "rad", "rpm", "t")
+"""Units that take an SI prefix (mm, kN, MPa, kW, mL, krpm, mrad, kt)."""
+
 
 class UnitError(ValueError):
     """A value that is not a number or quantity of the expected kind."""
 
 
+def kind_example(kind: str) -> str:
+    """What a value of ``kind`` looks like, for messages: "a length such as '1.2 m'"."""
+    noun = _NOUNS.get(kind, kind.replace("_", " "))
+    article = "an" if noun[0] in "aeiou" else "a"
+    return f"{article} {noun} such as '{EXAMPLES[kind]}'"
+
+
+def shown(value: Any, limit: int = 40) -> str:
+    """A short quoted form of any value for a message: never the whole of a huge one."""
+    if isinstance(value, str):
+        text = repr(value if len(value) <= limit else value[:limit])
+        return text if len(value) <= limit else f"{text[:-1]}…' ({len(value):,} characters)"
+    if isinstance(value, bool | int | float | type(None)):
+        text = repr(value)
+        return text if len(text) <= limit else text[:limit] + "…"
+    return f"a {type(value).__name__}"
+
+
+_NUMBER = r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
+_QUANTITY = re.compile(
+    rf"^\s*(?P<number>{_NUMBER}|[+-]?(?:nan|inf|infinity))\s*(?P<unit>.*?)\s*$", re.I
+)
+_RATIO = re.compile(rf"^\s*({_NUMBER})\s*:\s*({_NUMBER})\s*$")
+_TERM = re.compile(r"^(?P<name>[A-Za-zµ°%]+?)(?:\^|\*\*)?(?P<power>-?\d|[²³])?$")
+_SUPERSCRIPT = {"²": 2, "³": 3}
+
+
+def _unit_name(name: str, text: str) -> tuple[float, Dims]:
+    """Factor and dimensions of one unit name: the table, a prefixed table unit, or pint."""
+    if name in UNITS:
+        return UNITS[name]
+    if len(name) > 1 and name[0] in PREFIXES and name[1:] in PREFIXED:
+        factor, dims = UNITS[name[1:]]
+        return PREFIXES[name[0]] * factor, dims
+    return _pint_unit(name, text)
+
+
 @cache
-def _registry() -> pint.UnitRegistry:
-    # pint can cache its parsed definitions on disk: 0.15 s -> 0.02 s at every start.
+def _pint_registry() -> Any:
+    import pint  # only for unit names the table does not know
+
+    # pint can cache its parsed definitions on disk: 0.15 s -> 0.02 s.
     try:
         return pint.UnitRegistry(cache_folder=":auto:")
     except OSError:  # no writable cache folder: parse the definitions every time
         return pint.UnitRegistry()
 
 
-_EXPONENT = re.compile(r"(?<=[A-Za-zµ])([23])(?![\d.])")
-_REV = re.compile(r"\brev\b")
-_PER_REV = re.compile(r"\s*/\s*(rev|revolution|turn)\s*$")
-_PER_RAD = re.compile(r"\s*/\s*(rad|radian)\s*$")
-_RATIO = re.compile(r"^\s*([0-9.eE+-]+)\s*:\s*([0-9.eE+-]+)\s*$")
-
-
-def _normalise(text: str) -> str:
-    """Accept the spellings engineers write: ``cm3``, ``cm³``, ``kN·m``, ``m²``."""
-    text = text.replace("³", "**3").replace("²", "**2").replace("·", "*")
-    return _REV.sub("revolution", _EXPONENT.sub(r"**\1", text))
-
-
-def _as_finite(value: float, shown: Any) -> float:
-    if not math.isfinite(value):
-        raise UnitError(f"expected a finite number, found {shown!r}")
-    return float(value)
-
-
-def _parse_quantity(text: str, example: str) -> pint.Quantity:
+def _pint_unit(name: str, text: str) -> tuple[float, Dims]:
+    registry = _pint_registry()
     try:
-        return _registry().Quantity(_normalise(text))
-    except Exception as err:  # pint raises many kinds; all mean "not a quantity"
-        raise UnitError(f"expected a quantity such as '{example}', found {text!r}") from err
+        unit = registry.parse_units(name)
+    except Exception:  # pint raises several kinds; all mean "no such unit"
+        raise UnitError(f"unknown unit '{name}' in {shown(text)}") from None
+    base = registry.Quantity(1.0, unit).to_base_units()
+    dimensionality = base.dimensionality
+    if any(key not in ("[length]", "[mass]", "[time]") for key in dimensionality):
+        raise UnitError(f"unit '{name}' in {shown(text)} is not one of length, mass and time")
+    if any(base_name in ("radian", "revolution", "turn") for base_name in str(base.units).split()):
+        raise UnitError(f"unit '{name}' in {shown(text)} hides an angle; use rad, deg or rev")
+    dims = (*(int(dimensionality.get(k, 0)) for k in ("[length]", "[mass]", "[time]")), 0)
+    return float(base.magnitude), dims  # type: ignore[return-value]
+
+
+def _parse_unit(unit: str, text: str) -> tuple[float, Dims]:
+    """Factor to SI and dimensions of a unit expression: terms joined by spaces, '*' or '·',
+    with at most one '/' (everything after it divides)."""
+    factor, dims = 1.0, [0, 0, 0, 0]
+    if unit.count("/") > 1:
+        raise UnitError(f"{shown(text)} has more than one '/' in its unit; write e.g. 'm/s^2'")
+    for side, part in enumerate(unit.split("/")):
+        terms = [t for t in re.split(r"[\s*·]+", part.replace("**", "^")) if t]
+        if not terms:
+            raise UnitError(f"expected a unit on both sides of '/' in {shown(text)}")
+        for term in terms:
+            match = _TERM.match(term)
+            if match is None:
+                raise UnitError(f"cannot read the unit {shown(term)} in {shown(text)}")
+            power_text = match.group("power") or "1"
+            power = _SUPERSCRIPT.get(power_text) or int(power_text)
+            name_factor, name_dims = _unit_name(match.group("name"), text)
+            sign = -1 if side else 1
+            factor *= name_factor ** (power * sign)
+            for i in range(4):
+                dims[i] += name_dims[i] * power * sign
+    return factor, tuple(dims)  # type: ignore[return-value]
+
+
+def parse_quantity(text: str, example: str = "1.2 m") -> tuple[float, Dims]:
+    """``"125 L/min"`` -> (SI magnitude, dimensions); angles in rad. Refuses anything else."""
+    if "," in text:
+        hint = text.replace(",", ".", 1) if text.count(",") == 1 else None
+        raise UnitError(
+            f"found a comma in {shown(text)}; use a decimal point"
+            + (f": {shown(hint)}" if hint else " and no thousands separator")
+        )
+    match = _QUANTITY.match(text)
+    if match is None:
+        raise UnitError(f"expected a number and a unit such as '{example}', found {shown(text)}")
+    try:
+        number = float(match.group("number"))
+    except OverflowError:  # pragma: no cover - float() returns inf rather than raising
+        number = math.inf
+    if not math.isfinite(number):
+        raise UnitError(f"expected a finite number, found {shown(text)}")
+    unit = match.group("unit")
+    if not unit:
+        return number, NONE
+    if not re.match(r"[A-Za-zµ°%]", unit):  # an operator or a second number: no arithmetic
+        raise UnitError(f"expected a number and a unit such as '{example}', found {shown(text)}")
+    factor, dims = _parse_unit(unit, text)
+    value = number * factor
+    if not math.isfinite(value):
+        raise UnitError(f"expected a finite number, found {shown(text)}")
+    return value, dims
+
+
+def _as_finite(value: float, original: Any) -> float:
+    if not math.isfinite(value):
+        raise UnitError(f"expected a finite number, found {shown(original)}")
+    return float(value)
 
 
 def to_si(value: Any, kind: str) -> float:
@@ -93,64 +243,51 @@ def to_si(value: Any, kind: str) -> float:
     if isinstance(value, bool):
         raise UnitError(f"expected a number, found {value!r}")
     if isinstance(value, int | float):
-        return _as_finite(float(value), value)
+        try:
+            return _as_finite(float(value), value)
+        except OverflowError:
+            raise UnitError(f"expected a finite number, found {shown(value)}") from None
     if not isinstance(value, str):
-        raise UnitError(f"expected a number or a quantity string, found {value!r}")
-    if kind == "displacement":
-        return _parse_displacement(value)
-    if kind == "turn_rate":
-        return _parse_turn_rate(value)
+        raise UnitError(f"expected a number or a quantity string, found {shown(value)}")
     if kind == "dimensionless":
-        return _parse_dimensionless(value)
-    if kind == "angle":
-        return _parse_angle(value)
-    dim, example = KINDS[kind]
-    q = _parse_quantity(value, example)
-    if q.unitless:
-        return _as_finite(float(q.magnitude), value)
-    if not q.check(dim):
-        raise UnitError(f"expected a {kind} such as '{example}', found {value!r}")
-    return _as_finite(float(q.to_base_units().magnitude), value)
+        ratio = _RATIO.match(value)
+        if ratio:
+            num, den = float(ratio.group(1)), float(ratio.group(2))
+            if den == 0:
+                raise UnitError(f"expected a ratio such as '40:1', found {shown(value)}")
+            return _as_finite(num / den, value)
+    magnitude, dims = parse_quantity(value, EXAMPLES[kind])
+    if kind == "displacement":
+        # A volume per revolution; a bare volume is taken per revolution.
+        if dims == (3, 0, 0, -1):
+            return magnitude * TURN
+        expected = [(3, 0, 0, 0)]
+    elif kind == "turn_rate":
+        # A shaft speed in rev/s; a bare 1/time (Hz) means rev/s.
+        if dims == (0, 0, -1, 1):
+            return magnitude / TURN
+        expected = [(0, 0, -1, 0), NONE]
+    elif kind == "angle":
+        expected = [ANGLE, NONE]
+    elif kind == "dimensionless":
+        expected = [NONE]
+    else:
+        expected = [KINDS[kind][0], NONE]
+    if dims not in expected:
+        raise UnitError(f"expected {kind_example(kind)}, found {shown(value)}")
+    return magnitude
 
 
-def _parse_angle(text: str) -> float:
-    q = _parse_quantity(text, "45 deg")
-    names = {name for name, _ in q.unit_items()}
-    if not q.unitless and not names <= ANGLE_UNITS:
-        raise UnitError(f"expected an angle such as '45 deg', found {text!r}")
-    return _as_finite(float(q.to("radian").magnitude), text)
+def display(kind: str, value_si: float) -> str:
+    """``"230.0 bar"``: an SI value in the display unit of its kind (:data:`DISPLAY`)."""
+    unit, factor = DISPLAY[kind]
+    if not math.isfinite(value_si):
+        return "unbounded" if value_si > 0 else "undefined"
+    return f"{value_si * factor:,.1f} {unit}"
 
 
-def _parse_dimensionless(text: str) -> float:
-    ratio = _RATIO.match(text)
-    if ratio:
-        num, den = float(ratio.group(1)), float(ratio.group(2))
-        if den == 0:
-            raise UnitError(f"expected a ratio such as '40:1', found {text!r}")
-        return _as_finite(num / den, text)
-    q = _parse_quantity(text, "0.95")
-    names = {name for name, _ in q.unit_items()}
-    if not (q.unitless or names <= {"percent"}):
-        raise UnitError(f"expected a plain number such as '0.95' or '95 %', found {text!r}")
-    return _as_finite(float(q.to("dimensionless").magnitude), text)
-
-
-def _parse_displacement(text: str) -> float:
-    # pint treats the radian as dimensionless, so 'cm3/rev' would silently pick up a 2π;
-    # the "per revolution" is stripped here and the rest must be a volume.
-    per_rad = _PER_RAD.search(text)
-    stripped = _PER_RAD.sub("", _PER_REV.sub("", text))
-    volume = to_si(stripped, "volume")
-    return volume * 2.0 * math.pi if per_rad else volume
-
-
-def _parse_turn_rate(text: str) -> float:
-    # pint's radian is dimensionless, so '2000 rpm' in base units would be rad/s (2π too
-    # much for a pump). Angle units are converted to turns; a bare 1/time (Hz) means rev/s.
-    q = _parse_quantity(text, "2000 rpm")
-    names = {base for name, _ in q.unit_items() for _, base, _ in _registry().parse_unit_name(name)}
-    if names & (ANGLE_UNITS | TURN_RATE_UNITS):
-        if not q.check("1/[time]"):
-            raise UnitError(f"expected a shaft speed such as '2000 rpm', found {text!r}")
-        return _as_finite(float(q.to("revolution/second").magnitude), text)
-    return to_si(text, "frequency")
+def joint_value(kind: str, value: float) -> str:
+    """A joint position as engineers read it: degrees for revolute, metres for prismatic."""
+    if not math.isfinite(value):
+        return "none"
+    return f"{math.degrees(value):.1f}°" if kind == "revolute" else f"{value:.3f} m"

@@ -7,9 +7,9 @@ from pathlib import Path
 
 import pytest
 
-from hydrotraj import pipeline
-from hydrotraj.pipeline import RunResult
+from hydrotraj import api
 from hydrotraj.report.figures import render_figures
+from hydrotraj.result import Result
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 MIN_PNG_BYTES = 10_000
@@ -19,10 +19,10 @@ EXPECTED_SIZE_PX = (880, 495)
 
 
 @pytest.fixture(scope="module")
-def runs() -> dict[float, RunResult]:
+def runs() -> dict[float, Result]:
     """The built-in example at 6 s (infeasible) and 10 s (feasible)."""
-    case = pipeline.load_case(None, None)
-    return {duration: pipeline.evaluate(case, duration) for duration in (6.0, 10.0)}
+    case = api.load_case(None, None)
+    return {duration: api.check(case, duration) for duration in (6.0, 10.0)}
 
 
 def _png_size(data: bytes) -> tuple[int, int]:
@@ -31,23 +31,23 @@ def _png_size(data: bytes) -> tuple[int, int]:
     return struct.unpack(">II", data[16:24])
 
 
-def _expected_names(run: RunResult) -> set[str]:
-    machine = run.case.machine
+def _expected_names(run: Result) -> set[str]:
+    layout = run.layout
     prefix = f"T{run.duration_s:g}s"
     names = set()
-    for act in machine.actuators:
+    for act in layout.actuators:
         names |= {f"{prefix}_{act.name}_drive_time.png", f"{prefix}_{act.name}_drive_angle.png"}
-    for pump in machine.pumps:
+    for pump in layout.pumps:
         names |= {f"{prefix}_{pump.name}_{what}.png" for what in ("flow", "pressure", "power")}
     return names
 
 
 @pytest.mark.parametrize("duration", [6.0, 10.0])
-def test_every_figure_is_a_png(runs: dict[float, RunResult], tmp_path: Path, duration: float):
+def test_every_figure_is_a_png(runs: dict[float, Result], tmp_path: Path, duration: float) -> None:
     run = runs[duration]
     written = render_figures(run, tmp_path)
-    machine = run.case.machine
-    assert len(written) == 2 * len(machine.actuators) + 3 * len(machine.pumps)
+    layout = run.layout
+    assert len(written) == 2 * len(layout.actuators) + 3 * len(layout.pumps)
     assert {name for _, name in written} == _expected_names(run)
     assert {p.name for p in tmp_path.iterdir()} == _expected_names(run)
     for title, name in written:
@@ -58,7 +58,9 @@ def test_every_figure_is_a_png(runs: dict[float, RunResult], tmp_path: Path, dur
         assert f"T = {duration:g} s" in title
 
 
-def test_titles_say_exceeded_where_the_verdict_does(runs: dict[float, RunResult], tmp_path: Path):
+def test_titles_say_exceeded_where_the_verdict_does(
+    runs: dict[float, Result], tmp_path: Path
+) -> None:
     titles = dict((name, title) for title, name in render_figures(runs[6.0], tmp_path))
     assert "EXCEEDED" in titles["T6s_lift_cylinder_drive_time.png"]
     assert "EXCEEDED" in titles["T6s_main_pump_flow.png"]
@@ -69,7 +71,7 @@ def test_titles_say_exceeded_where_the_verdict_does(runs: dict[float, RunResult]
     assert all("EXCEEDED" not in title for title, _ in feasible)
 
 
-def test_no_figure_stays_open(runs: dict[float, RunResult], tmp_path: Path):
+def test_no_figure_stays_open(runs: dict[float, Result], tmp_path: Path) -> None:
     """The module draws on stand-alone figures: pyplot holds none of them afterwards."""
     import matplotlib.pyplot as plt
 

@@ -12,10 +12,11 @@ from typing import NamedTuple
 
 import pytest
 
-from hydrotraj import pipeline
-from hydrotraj.pipeline import RunResult
+from hydrotraj import api
+from hydrotraj.case import Case
 from hydrotraj.report.figures import render_figures
 from hydrotraj.report.html import render_html
+from hydrotraj.result import Result
 
 CHROMIUM = Path("/usr/bin/chromium")
 CHROMIUM_ARGS = [
@@ -33,9 +34,10 @@ DURATIONS = (6.0, 10.0)
 class Report(NamedTuple):
     """The page written for the example, what went into it and how many PNGs were rendered."""
 
+    case: Case
     page: Path
     n_png: int
-    runs: list[RunResult]
+    runs: list[Result]
     figures: dict[float, list[tuple[str, Path]]]
 
 
@@ -52,18 +54,18 @@ def _require(condition: bool, reason: str) -> None:
 def report(tmp_path_factory: pytest.TempPathFactory) -> Report:
     """Figures and page for both durations, in a temporary directory."""
     root = tmp_path_factory.mktemp("report")
-    case = pipeline.load_case(None, None)
-    runs = [pipeline.evaluate(case, d) for d in DURATIONS]
+    case = api.load_case(None, None)
+    runs = [api.check(case, d) for d in DURATIONS]
     figures: dict[float, list[tuple[str, Path]]] = {}
     for run in runs:
         out = root / f"T{run.duration_s:g}s"
         figures[run.duration_s] = [(t, out / n) for t, n in render_figures(run, out)]
     page = root / "report.html"
-    page.write_text(render_html(runs, figures), encoding="utf-8")
-    return Report(page, len(list(root.glob("*/*.png"))), runs, figures)
+    page.write_text(render_html(case, runs, figures), encoding="utf-8")
+    return Report(case, page, len(list(root.glob("*/*.png"))), runs, figures)
 
 
-def test_report_in_browser(report: Report, tmp_path: Path):
+def test_report_in_browser(report: Report, tmp_path: Path) -> None:
     _require(CHROMIUM.exists(), f"{CHROMIUM} not found: install Debian's chromium")
     try:
         from playwright.sync_api import sync_playwright
@@ -106,12 +108,12 @@ def test_report_in_browser(report: Report, tmp_path: Path):
     assert shot.stat().st_size > 0
 
 
-def test_report_text_is_escaped(report: Report):
+def test_report_text_is_escaped(report: Report) -> None:
     """Titles reach the page escaped, in the caption and in the alt attribute."""
     runs = report.runs
     png = report.figures[runs[0].duration_s][0][1]
     title = 'flow <b>"Q"</b> & more'
-    text = render_html(runs[:1], {runs[0].duration_s: [(title, png)]})
+    text = render_html(report.case, runs[:1], {runs[0].duration_s: [(title, png)]})
     assert text.startswith("<!DOCTYPE html>")
     assert "<script" not in text and "<b>" not in text
     assert "flow &lt;b&gt;&quot;Q&quot;&lt;/b&gt; &amp; more" in text

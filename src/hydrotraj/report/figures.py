@@ -25,11 +25,13 @@ from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from hydrotraj.limits import ActuatorPressure, PumpFlow, PumpPower, PumpPressure
 from hydrotraj.units import DISPLAY
 
 if TYPE_CHECKING:
-    from hydrotraj.hydraulics import Actuator, Pump
-    from hydrotraj.pipeline import RunResult
+    from hydrotraj.plant.plant import ActuatorLayout as Actuator
+    from hydrotraj.plant.plant import PumpLayout as Pump
+    from hydrotraj.result import Result
 
 FIGSIZE_IN = (8.0, 4.5)
 """Figure size (width, height) in inches."""
@@ -62,7 +64,7 @@ class LimitStatus:
         return bool(self.spans)
 
 
-def limit_status(run: RunResult, limit: str, component: str) -> LimitStatus | None:
+def limit_status(run: Result, limit: str, component: str) -> LimitStatus | None:
     """The verdict's spans and worst point for one limit of one component; None if unchecked."""
     verdict = run.verdict
     margin = next(
@@ -77,7 +79,7 @@ def limit_status(run: RunResult, limit: str, component: str) -> LimitStatus | No
     return LimitStatus(spans, margin.worst_ratio, margin.t_worst)
 
 
-def render_figures(run: RunResult, out_dir: Path) -> list[tuple[str, str]]:
+def render_figures(run: Result, out_dir: Path) -> list[tuple[str, str]]:
     """Write every figure of ``run`` as PNG into ``out_dir``; return [(title, file name)].
 
     Two figures per actuator (drive vs time, drive vs joint angle), three per pump (flow,
@@ -85,12 +87,11 @@ def render_figures(run: RunResult, out_dir: Path) -> list[tuple[str, str]]:
     """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    machine = run.case.machine
     written: list[tuple[str, str]] = []
-    for act in machine.actuators:
+    for act in run.layout.actuators:
         written.append(drive_vs_time(run, act, out_dir))
         written.append(drive_vs_angle(run, act, out_dir))
-    for pump in machine.pumps:
+    for pump in run.layout.pumps:
         written.append(pump_flow(run, pump, out_dir))
         written.append(pump_pressure(run, pump, out_dir))
         written.append(pump_power(run, pump, out_dir))
@@ -114,10 +115,9 @@ class _DriveSeries:
     position_word: str
 
 
-def _drive_series(run: RunResult, act: Actuator) -> _DriveSeries:
+def _drive_series(run: Result, act: Actuator) -> _DriveSeries:
     """Demand, static part and capacity of ``act`` in kN·m (kN) against its joint in deg (m)."""
-    chain = run.case.machine.chain
-    prismatic = chain.joint_kinds[chain.index(act.joint)] == "prismatic"
+    prismatic = run.layout.joint_kind(act.joint) == "prismatic"
     force_unit, force_k = DISPLAY["force" if prismatic else "torque"]
     pos_unit, pos_k = DISPLAY["length" if prismatic else "angle"]
     demand = run.actuators[act.name]
@@ -134,21 +134,22 @@ def _drive_series(run: RunResult, act: Actuator) -> _DriveSeries:
     )
 
 
-def _geometry_note(run: RunResult, act: Actuator) -> str:
-    """Stroke or length-table violations of the actuator, which a drive plot does not show."""
+def _geometry_note(run: Result, act: Actuator) -> str:
+    """Geometric violations of the actuator (stroke, length table), which a drive plot does
+    not show."""
+    violated = {(v.limit, v.component): v for v in run.verdict.violations}
     notes = [
-        f"{'stroke' if v.limit == 'stroke' else 'length table'} EXCEEDED "
-        f"({_percent(v.worst_ratio)})"
-        for v in run.verdict.violations
-        if v.component == act.name and v.limit in ("stroke", "table_range")
+        f"{limit.title} EXCEEDED ({_percent(violated[limit.kind, act.name].worst_ratio)})"
+        for limit in run.limits
+        if limit.component == act.name and limit.geometric and (limit.kind, act.name) in violated
     ]
     return f"; {', '.join(notes)}" if notes else ""
 
 
-def drive_vs_time(run: RunResult, act: Actuator, out_dir: Path) -> tuple[str, str]:
+def drive_vs_time(run: Result, act: Actuator, out_dir: Path) -> tuple[str, str]:
     """Figure 2 (a): drive demand, static part and capacity band (kN·m or kN) vs time (s)."""
     s = _drive_series(run, act)
-    status = limit_status(run, "actuator_pressure", act.name)
+    status = limit_status(run, ActuatorPressure.kind, act.name)
     fig, ax = _new_axes()
     t = run.t
     _capacity_band(ax, t, s.low, s.high)
@@ -166,10 +167,10 @@ def drive_vs_time(run: RunResult, act: Actuator, out_dir: Path) -> tuple[str, st
     return _save(fig, ax, title, status, out_dir / _file_name(run, act.name, "drive_time"))
 
 
-def drive_vs_angle(run: RunResult, act: Actuator, out_dir: Path) -> tuple[str, str]:
+def drive_vs_angle(run: Result, act: Actuator, out_dir: Path) -> tuple[str, str]:
     """Figure 2 (b): drive demand, static part and capacity band vs the joint angle (deg)."""
     s = _drive_series(run, act)
-    status = limit_status(run, "actuator_pressure", act.name)
+    status = limit_status(run, ActuatorPressure.kind, act.name)
     fig, ax = _new_axes()
     order = np.argsort(s.position, kind="stable")
     _capacity_band(ax, s.position[order], s.low[order], s.high[order])
@@ -202,10 +203,10 @@ def _capacity_band(ax: Axes, x: np.ndarray, low: np.ndarray, high: np.ndarray) -
 # --- pumps ---------------------------------------------------------------------------------
 
 
-def pump_flow(run: RunResult, pump: Pump, out_dir: Path) -> tuple[str, str]:
+def pump_flow(run: Result, pump: Pump, out_dir: Path) -> tuple[str, str]:
     """Figure 3: the pump's demanded flow (L/min), its actuators' shares and its maximum flow."""
     unit, k = DISPLAY["flow"]
-    status = limit_status(run, "pump_flow", pump.name)
+    status = limit_status(run, PumpFlow.kind, pump.name)
     fig, ax = _new_axes()
     t = run.t
     if len(pump.feeds) > 1:  # the shares of the actuators, when there is more than one
@@ -213,40 +214,43 @@ def pump_flow(run: RunResult, pump: Pump, out_dir: Path) -> tuple[str, str]:
             ax.plot(t, run.actuators[name].flow * k, lw=1.0, alpha=0.85, label=name)
     total = run.pumps[pump.name].flow * k
     ax.plot(t, total, color=DEMAND_COLOR, lw=2.2, label="demanded flow (sum)")
-    ax.axhline(pump.max_flow_m3s * k, color=LIMIT_COLOR, ls="--", lw=1.4, label="max flow")
+    max_flow = run.params.pump(pump.name).capacity_flow_m3s
+    ax.axhline(max_flow * k, color=LIMIT_COLOR, ls="--", lw=1.4, label="max flow")
     return _finish_pump(run, fig, ax, status, total, f"flow ({unit})", pump.name, "flow", out_dir)
 
 
-def pump_pressure(run: RunResult, pump: Pump, out_dir: Path) -> tuple[str, str]:
+def pump_pressure(run: Result, pump: Pump, out_dir: Path) -> tuple[str, str]:
     """The pump's pressure (bar): what its most loaded actuator needs, against the relief."""
     unit, k = DISPLAY["pressure"]
-    status = limit_status(run, "pump_pressure", pump.name)
+    status = limit_status(run, PumpPressure.kind, pump.name)
     fig, ax = _new_axes()
+    params = run.params.pump(pump.name)
     pressure = _finite(run.pumps[pump.name].pressure) * k
     what = "demanded pressure"
-    if pump.load_sensing_margin_pa > 0:
-        what += f" (incl. {pump.load_sensing_margin_pa * k:g} {unit} load-sensing margin)"
+    if params.margin_pa > 0:
+        what += f" (incl. {params.margin_pa * k:g} {unit} load-sensing margin)"
     ax.plot(run.t, pressure, color=DEMAND_COLOR, lw=2.0, label=what)
-    ax.axhline(pump.p_relief_pa * k, color=LIMIT_COLOR, ls="--", lw=1.4, label="relief pressure")
+    ax.axhline(params.p_relief_pa * k, color=LIMIT_COLOR, ls="--", lw=1.4, label="relief pressure")
     label = f"pressure ({unit})"
     return _finish_pump(run, fig, ax, status, pressure, label, pump.name, "pressure", out_dir)
 
 
-def pump_power(run: RunResult, pump: Pump, out_dir: Path) -> tuple[str, str]:
+def pump_power(run: Result, pump: Pump, out_dir: Path) -> tuple[str, str]:
     """The pump's input (shaft) power p·Q/η (kW) against the prime mover's maximum power."""
     unit, k = DISPLAY["power"]
-    status = limit_status(run, "pump_power", pump.name)
+    status = limit_status(run, PumpPower.kind, pump.name)
     fig, ax = _new_axes()
     power = _finite(run.pumps[pump.name].power) * k
     ax.plot(run.t, power, color=DEMAND_COLOR, lw=2.0, label="input power")
-    if math.isfinite(pump.max_power_w):
-        ax.axhline(pump.max_power_w * k, color=LIMIT_COLOR, ls="--", lw=1.4, label="max power")
+    max_power = run.params.pump(pump.name).power_limit_w
+    if math.isfinite(max_power):
+        ax.axhline(max_power * k, color=LIMIT_COLOR, ls="--", lw=1.4, label="max power")
     label = f"input power ({unit})"
     return _finish_pump(run, fig, ax, status, power, label, pump.name, "power", out_dir)
 
 
 def _finish_pump(
-    run: RunResult,
+    run: Result,
     fig: Figure,
     ax: Axes,
     status: LimitStatus | None,
@@ -335,17 +339,17 @@ def _mark_worst(ax: Axes, status: LimitStatus, x: float, y: float) -> None:
     )
 
 
-def _path_point_lines(ax: Axes, run: RunResult) -> None:
+def _path_point_lines(ax: Axes, run: Result) -> None:
     """Dotted vertical lines at the interior path-point instants, named at the top."""
-    names = [p.name for p in run.case.task.path]
+    names = run.trajectory.point_names
     for name, tk in zip(names[1:-1], run.trajectory.knots[1:-1], strict=True):
         ax.axvline(tk, color="0.5", lw=0.9, ls=":")
         ax.text(tk, 0.98, f" {name}", transform=ax.get_xaxis_transform(), va="top", fontsize=8.5)
 
 
-def _path_point_markers(ax: Axes, run: RunResult, x: np.ndarray, y: np.ndarray) -> None:
+def _path_point_markers(ax: Axes, run: Result, x: np.ndarray, y: np.ndarray) -> None:
     """Black dots where the joint passes the path points (S, M, E...), named."""
-    names = [p.name for p in run.case.task.path]
+    names = run.trajectory.point_names
     for name, tk in zip(names, run.trajectory.knots, strict=True):
         i = _sample_at(run.t, float(tk))
         ax.plot([x[i]], [y[i]], ls="none", marker="o", ms=4.5, color="black")
@@ -369,7 +373,7 @@ def _finite(values: np.ndarray) -> np.ndarray:
     return np.where(np.isfinite(values), values, np.nan)
 
 
-def _file_name(run: RunResult, component: str, what: str) -> str:
+def _file_name(run: Result, component: str, what: str) -> str:
     """``T6s_lift_cylinder_drive_time.png``: safe for any component name."""
     slug = re.sub(r"[^A-Za-z0-9_-]+", "_", component).strip("_") or "component"
     return f"T{run.duration_s:.10g}s_{slug}_{what}.png"

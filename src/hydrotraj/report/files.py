@@ -18,7 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from hydrotraj.pipeline import RunResult
+from hydrotraj.case import Case
+from hydrotraj.result import Result
 
 
 def run_folder_name(duration_s: float) -> str:
@@ -26,31 +27,29 @@ def run_folder_name(duration_s: float) -> str:
     return f"{duration_s:.10g}s"
 
 
-def run_document(run: RunResult) -> dict:
+def run_document(case: Case, run: Result) -> dict:
     """The JSON description of one run (verdict plus what was run)."""
     doc = run.verdict.to_dict()
-    task = run.case.task
+    traj = run.trajectory
+    names = run.layout.independent_names
     doc.update(
         {
-            "machine": run.case.machine.name,
-            "task": task.name,
-            "profile": task.trajectory.profile,
+            "machine": run.layout.machine,
+            "task": case.task.name,
+            "profile": traj.label,
             "samples": len(run.t),
             "path_points": {
-                p.name: {
-                    "t": float(t),
-                    "q": dict(zip(run.case.machine.independent_names, map(float, q), strict=True)),
-                }
-                for p, t, q in zip(task.path, run.trajectory.knots, run.case.waypoints, strict=True)
+                name: {"t": float(t), "q": dict(zip(names, map(float, q), strict=True))}
+                for name, t, q in zip(traj.point_names, traj.knots, traj.waypoints, strict=True)
             },
         }
     )
     return doc
 
 
-def verdicts_document(runs: list[RunResult]) -> dict:
+def verdicts_document(case: Case, runs: list[Result]) -> dict:
     """``{"runs": [...]}`` as printed by ``--json``."""
-    return {"runs": [run_document(r) for r in runs]}
+    return {"runs": [run_document(case, r) for r in runs]}
 
 
 def to_json(document: dict) -> str:
@@ -63,8 +62,8 @@ def _json_default(value: object) -> object:
     raise TypeError(f"not JSON serialisable: {type(value).__name__}")
 
 
-def write_timeseries_csv(run: RunResult, path: Path) -> None:
-    """One row per sample, SI units; columns as :func:`hydrotraj.pipeline.timeseries_columns`."""
+def write_timeseries_csv(run: Result, path: Path) -> None:
+    """One row per sample, SI units; columns as :func:`hydrotraj.result.timeseries_columns`."""
     columns = run.columns()
     with path.open("w", newline="", encoding="utf-8") as handle:
         csv.writer(handle).writerow(columns.keys())
@@ -102,12 +101,13 @@ def _replace(new: Path, old: Path) -> None:
         os.replace(new, old)
 
 
-FigureRenderer = Callable[[RunResult, Path], list[tuple[str, str]]]
-HtmlRenderer = Callable[[list[RunResult], dict[float, list[tuple[str, Path]]]], str]
+FigureRenderer = Callable[[Result, Path], list[tuple[str, str]]]
+HtmlRenderer = Callable[[Case, list[Result], dict[float, list[tuple[str, Path]]]], str]
 
 
 def write_outputs(
-    runs: list[RunResult],
+    case: Case,
+    runs: list[Result],
     out_dir: Path,
     render_figures: FigureRenderer | None = None,
     render_html: HtmlRenderer | None = None,
@@ -127,7 +127,7 @@ def write_outputs(
             progress(f"{name}: time series and verdict")
             write_timeseries_csv(run, folder / "timeseries.csv")
             (folder / "verdict.json").write_text(
-                to_json(run_document(run)) + "\n", encoding="utf-8"
+                to_json(run_document(case, run)) + "\n", encoding="utf-8"
             )
             if render_figures is not None:
                 progress(f"{name}: figures")
@@ -137,6 +137,6 @@ def write_outputs(
             written.append(out_dir / name)
         if render_html is not None:
             progress("report.html")
-            (staging / "report.html").write_text(render_html(runs, figures), encoding="utf-8")
+            (staging / "report.html").write_text(render_html(case, runs, figures), encoding="utf-8")
             written.append(out_dir / "report.html")
     return written

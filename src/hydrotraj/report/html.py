@@ -14,12 +14,14 @@ from html import escape
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from hydrotraj.report.common import LIMIT_TITLES, demand_and_capacity, shortest_display
+from hydrotraj.limits import TITLES
+from hydrotraj.report.common import demand_and_capacity, shortest_display
 from hydrotraj.units import DISPLAY
 
 if TYPE_CHECKING:
-    from hydrotraj.feasibility import Verdict
-    from hydrotraj.pipeline import RunResult
+    from hydrotraj.case import Case
+    from hydrotraj.result import Result
+    from hydrotraj.verdict import Verdict
 
 MIME_TYPES = {
     ".png": "image/png",
@@ -69,16 +71,19 @@ NEAR_LIMIT = 0.9
 """Utilisation from which a margin row is highlighted as close to its limit."""
 
 
-def render_html(runs: list[RunResult], figures: dict[float, list[tuple[str, Path]]]) -> str:
-    """The report page for ``runs``; ``figures`` maps a duration (s) to [(title, PNG path)]."""
-    title = _page_title(runs)
+def render_html(
+    case: Case, runs: list[Result], figures: dict[float, list[tuple[str, Path]]]
+) -> str:
+    """The report page for ``runs`` of ``case``; ``figures`` maps a duration (s) to
+    [(title, PNG path)]."""
+    title = _page_title(case)
     parts = [
         "<!DOCTYPE html>",
         '<html lang="en"><head><meta charset="utf-8">',
         f"<title>{escape(title)}</title>",
         f"<style>{CSS}</style></head><body>",
         f"<h1>{escape(title)}</h1>",
-        _intro(runs),
+        _intro(case, runs),
         _summary_table(runs),
     ]
     parts += [_run_section(run, _figures_for(figures, run.duration_s)) for run in runs]
@@ -86,28 +91,24 @@ def render_html(runs: list[RunResult], figures: dict[float, list[tuple[str, Path
     return "\n".join(parts)
 
 
-def _page_title(runs: Sequence[RunResult]) -> str:
-    if not runs:
-        return "hydrotraj report"
-    case = runs[0].case
-    return f"hydrotraj report: {case.machine.name}, task {case.task.name}"
+def _page_title(case: Case) -> str:
+    return f"hydrotraj report: {case.plant.name}, task {case.task.name}"
 
 
-def _intro(runs: Sequence[RunResult]) -> str:
+def _intro(case: Case, runs: Sequence[Result]) -> str:
     if not runs:
         return '<p class="sub">No run to report.</p>'
-    case = runs[0].case
-    path = " → ".join(p.name for p in case.task.path)
+    path = " → ".join(t.name for t in case.task.targets)
     links = " ".join(
         f'<a href="#run-{_key(r.duration_s)}">T = {r.duration_s:g} s</a>' for r in runs
     )
     return (
-        f'<p class="sub">Machine: {escape(case.machine.source)}. Task: {escape(case.task_source)}, '
+        f'<p class="sub">Machine: {escape(case.machine_source)}. Task: {escape(case.task_source)}, '
         f"path {escape(path)}.</p><nav>{links}</nav>"
     )
 
 
-def _summary_table(runs: Sequence[RunResult]) -> str:
+def _summary_table(runs: Sequence[Result]) -> str:
     rows = [
         _row(
             [f"{r.duration_s:g} s", _verdict_text(r.verdict), _shortest_text(r.verdict)],
@@ -118,14 +119,12 @@ def _summary_table(runs: Sequence[RunResult]) -> str:
     return _table(["duration", "verdict", "shortest feasible duration"], rows)
 
 
-def _run_section(run: RunResult, figures: Sequence[tuple[str, Path]]) -> str:
+def _run_section(run: Result, figures: Sequence[tuple[str, Path]]) -> str:
     """Verdict, shortest duration, violations, margins and figures of one run."""
     v = run.verdict
     key = _key(run.duration_s)
     css = "feasible" if v.feasible else "infeasible"
-    kinds = dict(
-        zip(run.case.machine.chain.joint_names, run.case.machine.chain.joint_kinds, strict=True)
-    )
+    kinds = dict(zip(run.layout.joint_names, run.layout.joint_kinds, strict=True))
     return "\n".join(
         [
             f'<section id="run-{key}"><h2>Duration T = {run.duration_s:g} s</h2>',
@@ -155,7 +154,7 @@ def _shortest_text(verdict: Verdict) -> str:
     return f"{shortest_display(verdict.shortest_duration_s)}, set by {reason}"
 
 
-def _violations_table(run: RunResult, kinds: dict[str, str]) -> str:
+def _violations_table(run: Result, kinds: dict[str, str]) -> str:
     violations = run.verdict.violations
     if not violations:
         return "<p>No limit is exceeded.</p>"
@@ -174,12 +173,12 @@ def _violations_table(run: RunResult, kinds: dict[str, str]) -> str:
     rows = [
         _row(
             [
-                LIMIT_TITLES[v.limit],
+                TITLES[v.limit],
                 v.component,
                 v.joint or "—",
                 ", ".join(f"{t0:.2f}–{t1:.2f}" for t0, t1 in v.spans),
                 _percent(v.worst_ratio),
-                *demand_and_capacity(run, v.limit, v.component, v.t_worst, v.worst_ratio),
+                *demand_and_capacity(run, v.limit, v.component, v.sample),
                 f"{v.t_worst:.3f}",
                 _joints_text(v.q_worst, kinds),
                 _vector_text(v.load_position),
@@ -193,18 +192,18 @@ def _violations_table(run: RunResult, kinds: dict[str, str]) -> str:
     return note + _table(head, rows)
 
 
-def _margins_table(run: RunResult) -> str:
+def _margins_table(run: Result) -> str:
     margins = run.verdict.margins
     if not margins:
         return "<p>No limit checked.</p>"
     rows = [
         _row(
             [
-                LIMIT_TITLES[m.limit],
+                TITLES[m.limit],
                 m.component,
                 m.joint or "—",
                 _percent(m.worst_ratio),
-                *demand_and_capacity(run, m.limit, m.component, m.t_worst, m.worst_ratio),
+                *demand_and_capacity(run, m.limit, m.component, m.sample),
                 f"{m.t_worst:.3f}",
             ],
             css=_ratio_css(m.worst_ratio),

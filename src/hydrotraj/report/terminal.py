@@ -9,10 +9,13 @@ from rich.rule import Rule
 from rich.table import Table
 from rich.text import Text
 
-from hydrotraj.feasibility import Margin, Violation
-from hydrotraj.machine import Machine
-from hydrotraj.pipeline import RunResult
-from hydrotraj.report.common import LIMIT_TITLES, demand_and_capacity, joint_value, shortest_display
+from hydrotraj.case import Case
+from hydrotraj.limits import TITLES
+from hydrotraj.plant.plant import Layout
+from hydrotraj.report.common import demand_and_capacity, shortest_display
+from hydrotraj.result import Result
+from hydrotraj.units import joint_value
+from hydrotraj.verdict import Margin, Violation
 
 
 def _ratio_text(ratio: float) -> Text:
@@ -26,17 +29,16 @@ def _spans_text(v: Violation) -> str:
     return "\n".join(f"{a:.2f}–{b:.2f} s" for a, b in v.spans)
 
 
-def _where_text(machine: Machine, v: Violation) -> str:
+def _where_text(layout: Layout, v: Violation) -> str:
     """Where the worst instant is: the limited joint's position and the load's."""
     x, y, z = v.load_position
     text = f"load at ({x:.2f}, {y:.2f}, {z:.2f}) m"
     if v.joint is not None and v.joint in v.q_worst:
-        kind = machine.chain.joint_kinds[machine.chain.index(v.joint)]
-        text = f"{v.joint} {joint_value(kind, v.q_worst[v.joint])}, {text}"
+        text = f"{v.joint} {joint_value(layout.joint_kind(v.joint), v.q_worst[v.joint])}, {text}"
     return text
 
 
-def violations_table(run: RunResult) -> Table:
+def violations_table(run: Result) -> Table:
     """Every exceeded limit, worst first: what, when, by how much."""
     table = Table(title="Limits exceeded (worst first)", title_style="bold red")
     table.add_column("limit")
@@ -47,9 +49,9 @@ def violations_table(run: RunResult) -> Table:
     table.add_column("capacity", justify="right")
     table.add_column("at", justify="right")
     for v in run.verdict.violations:
-        demand, capacity = demand_and_capacity(run, v.limit, v.component, v.t_worst, v.worst_ratio)
+        demand, capacity = demand_and_capacity(run, v.limit, v.component, v.sample)
         table.add_row(
-            LIMIT_TITLES[v.limit],
+            TITLES[v.limit],
             v.component,
             _spans_text(v),
             _ratio_text(v.worst_ratio),
@@ -60,17 +62,16 @@ def violations_table(run: RunResult) -> Table:
     return table
 
 
-def worst_instants(run: RunResult) -> Text:
+def worst_instants(run: Result) -> Text:
     """One line per violation: where the machine and the load are at its worst instant."""
-    machine = run.case.machine
     lines = [
-        f"  {v.component} {LIMIT_TITLES[v.limit]} at {v.t_worst:.2f} s: {_where_text(machine, v)}"
+        f"  {v.component} {TITLES[v.limit]} at {v.t_worst:.2f} s: {_where_text(run.layout, v)}"
         for v in run.verdict.violations
     ]
     return Text("Worst instants:\n" + "\n".join(lines), style="dim")
 
 
-def margins_table(run: RunResult) -> Table:
+def margins_table(run: Result) -> Table:
     """Worst utilisation of every limit, worst first (100 % means at the limit)."""
     table = Table(title="Utilisation of every limit", title_style="bold")
     table.add_column("limit")
@@ -84,10 +85,10 @@ def margins_table(run: RunResult) -> Table:
     return table
 
 
-def _margin_cells(run: RunResult, m: Margin) -> tuple:
-    demand, capacity = demand_and_capacity(run, m.limit, m.component, m.t_worst, m.worst_ratio)
+def _margin_cells(run: Result, m: Margin) -> tuple:
+    demand, capacity = demand_and_capacity(run, m.limit, m.component, m.sample)
     return (
-        LIMIT_TITLES[m.limit],
+        TITLES[m.limit],
         m.component,
         _ratio_text(m.worst_ratio),
         demand,
@@ -96,29 +97,31 @@ def _margin_cells(run: RunResult, m: Margin) -> tuple:
     )
 
 
-def verdict_headline(run: RunResult) -> Text:
+def verdict_headline(run: Result) -> Text:
     """One line: duration and FEASIBLE / NOT FEASIBLE."""
     v = run.verdict
     word, style = ("FEASIBLE", "bold green") if v.feasible else ("NOT FEASIBLE", "bold red")
     return Text.assemble((f"{v.duration_s:g} s: ", "bold"), (word, style))
 
 
-def shortest_text(run: RunResult) -> Text:
+def shortest_text(run: Result) -> Text:
     """The shortest feasible duration under uniform time scaling, and what sets it."""
     v = run.verdict
     if v.shortest_duration_s is None:
-        reason = v.shortest_reason or "not computed"
-        return Text(f"No duration makes this path feasible: {reason}.", style="red")
+        if not v.shortest_reason:
+            return Text("Shortest feasible duration: not computed.", style="dim")
+        if v.feasible:
+            return Text(f"No shortest duration: {v.shortest_reason}.")
+        return Text(f"No duration makes this path feasible: {v.shortest_reason}.", style="red")
     return Text(
         f"Shortest feasible duration (this path and profile, uniformly time-scaled): "
         f"{shortest_display(v.shortest_duration_s)}, set by {v.shortest_reason}."
     )
 
 
-def run_view(run: RunResult) -> Group:
-    """The whole terminal view of one run."""
-    task = run.case.task
-    about = f"   {task.name} · {task.trajectory.profile} · {len(run.t)} samples"
+def run_view(case: Case, run: Result) -> Group:
+    """The whole terminal view of one run of a case."""
+    about = f"   {case.task.name} · {run.trajectory.label} · {len(run.t)} samples"
     parts = [Rule(Text.assemble(verdict_headline(run), (about, "dim")), align="left")]
     parts.append(shortest_text(run))
     if run.verdict.violations:

@@ -1,6 +1,6 @@
 # Expected error for each bad file: the YAML path of the field (InputError.field) and a
 # phrase the message must contain. Files named machine_* are machine files (loaded with
-# hydrotraj.machine.load_machine), task_* are task files (config.load_task_spec).
+# hydrotraj.files.build.load_plant), task_* are task files (files.build.load_task_spec).
 # Every file is ../base_machine.yaml or ../base_task.yaml (without its comment line) with
 # one mistake.
 machine_missing_chain.yaml: {field: "", contains: "'dh'"}

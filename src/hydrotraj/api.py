@@ -1,0 +1,96 @@
+"""The Python API: thin drivers over the one pure evaluation.
+
+- :func:`load_case` reads a machine and a task file (or the built-in example) into a
+  :class:`~hydrotraj.case.Case`: a plant, its parameters and a task.
+- :func:`evaluate` judges a plant at its parameters along any trajectory: the pure core.
+- :func:`check` is the task's question for one duration: the task's profile over that
+  duration, evaluated, with the shortest feasible duration under uniform time scaling.
+
+Stage errors (an unreachable path point, a duration that cannot be sampled, a parameter
+that breaks a rule) become an :class:`~hydrotraj.errors.InputError` naming the file and the
+field here, at the edge.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from contextlib import contextmanager
+from numbers import Real
+
+from hydrotraj.case import Case
+from hydrotraj.errors import DomainError, InputError
+from hydrotraj.evaluation import evaluate
+from hydrotraj.files.build import file_field, load_case
+from hydrotraj.motion.ik import UnreachableError
+from hydrotraj.motion.timelaw import UniformTimeLaw
+from hydrotraj.motion.trajectory import SamplingError, TrajectoryError, sample
+from hydrotraj.plant.params import ParameterError
+from hydrotraj.result import Result
+from hydrotraj.shortest import shortest_duration
+
+__all__ = ["Case", "Result", "check", "evaluate", "load_case"]
+
+
+@contextmanager
+def input_errors(case: Case) -> Iterator[None]:
+    """Turn a stage's error into an InputError naming the case's file and field."""
+    try:
+        yield
+    except ParameterError as err:
+        source, field = file_field(case.plant, err.field, case.machine_source, case.task_source)
+        raise InputError(source, field, err.problem) from None
+    except (UnreachableError, SamplingError) as err:
+        raise InputError.from_domain(case.task_source, err) from None
+    except TrajectoryError as err:
+        raise InputError.from_domain("trajectory", err) from None
+    except DomainError as err:  # e.g. ik.branch naming no independent joint
+        raise InputError.from_domain(case.task_source, err) from None
+
+
+def check_duration(duration_s: object, source: str = "duration_s") -> float:
+    """A total duration as a positive finite float, or an InputError saying what it is."""
+    if isinstance(duration_s, bool) or not isinstance(duration_s, Real):
+        raise InputError(
+            source, "", f"expected a duration in seconds (a real number), found {duration_s!r:.40}"
+        )
+    value = float(duration_s)
+    if not (math.isfinite(value) and value > 0):
+        raise InputError(source, "", f"expected a positive finite duration, found {value!r}")
+    return value
+
+
+def check(
+    case: Case, duration_s: float, *, wrenches: bool = False, shortest: bool = True
+) -> Result:
+    """The task over ``duration_s``: its profile, evaluated, and the shortest duration.
+
+    Args:
+        wrenches: also compute the (N, nv, 6) joint reaction wrenches (about 4× the cost).
+        shortest: also find the shortest feasible duration of this path and profile under
+            uniform time scaling, confirmed by a fresh check at the task's sampling.
+
+    Raises:
+        InputError: an unreachable path point, a duration that cannot be sampled, parameters
+            that break a rule; naming the file and the field.
+    """
+    duration_s = check_duration(duration_s)
+    missing = [name for name in ("actuators", "pumps") if not getattr(case.plant, name)]
+    if missing:
+        raise InputError(
+            case.machine_source,
+            missing[0],
+            "a feasibility check needs the machine's hydraulics: an actuator for every "
+            "independent joint and the pumps that feed them",
+        )
+    with input_errors(case):
+        path = case.path()
+        law = UniformTimeLaw(duration_s)
+        rate = case.task.sample_rate_hz
+        result = evaluate(case.plant, case.params, sample(path, law, rate), wrenches=wrenches)
+        if shortest:
+            found = shortest_duration(case.plant, case.params, path, law, rate, result.limits)
+            result = result.with_verdict(
+                result.verdict.with_shortest(found.duration_s, found.reason)
+            )
+    return result

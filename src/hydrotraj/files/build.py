@@ -1,0 +1,414 @@
+"""Validated specs -> the plant, its parameters and the task; files -> a :class:`Case`.
+
+Cross-references (joint and link names, who feeds whom) are checked here, with errors that
+name the file and the field, since pydantic alone cannot see across sections of a file. The
+stages below get plain objects and never see a file name.
+"""
+
+from __future__ import annotations
+
+import itertools
+from pathlib import Path
+
+import numpy as np
+
+from hydrotraj.case import Case
+from hydrotraj.errors import DomainError, InputError
+from hydrotraj.files import examples
+from hydrotraj.files.reading import parse_yaml, read_text
+from hydrotraj.files.schema import (
+    CylinderSpec,
+    MachineSpec,
+    MassSpec,
+    MotorSpec,
+    TableCylinderSpec,
+    TaskSpec,
+    machine_from_dict,
+    task_from_dict,
+)
+from hydrotraj.files.urdf import read_urdf
+from hydrotraj.motion.task import Target, Task
+from hydrotraj.plant.chain import Body, Chain, DHRow, chain_from_dh, chain_from_model
+from hydrotraj.plant.coupling import Coupling, CouplingRow, build_coupling
+from hydrotraj.plant.geometry import TableGeometry, point_geometry
+from hydrotraj.plant.params import ParameterError, Params
+from hydrotraj.plant.plant import ActuatorLayout, Plant, PumpLayout
+from hydrotraj.units import UnitError, to_si
+
+
+def build_plant(spec: MachineSpec, source: str, base_dir: Path | None = None) -> Plant:
+    """Resolve a validated machine spec into a :class:`Plant`; ``base_dir`` anchors a URDF."""
+    gravity = spec.gravity_vector()
+    if spec.dh is not None:
+        _check_unique_dh_names(spec, source)
+        try:
+            chain = chain_from_dh(_dh_rows(spec), spec.dh.convention, gravity)
+        except ValueError as err:  # Pinocchio's own checks of what it is given
+            raise InputError(
+                source, "dh", f"the model cannot be built from this table ({err})"
+            ) from None
+        rows = [
+            _coupling_row(c, chain, source, f"couplings[{i}]") for i, c in enumerate(spec.couplings)
+        ]
+        fields = [f"couplings[{i}]" for i in range(len(rows))]
+    else:
+        assert spec.urdf is not None
+        urdf_path = (base_dir or Path(".")) / spec.urdf.file
+        model, mimic = read_urdf(urdf_path, source)
+        try:
+            chain = chain_from_model(model, gravity)
+        except DomainError as err:
+            raise InputError(source, "urdf.file", f"{urdf_path} {err.problem}") from None
+        rows = mimic + [
+            _coupling_row(c, chain, source, f"couplings[{i}]") for i, c in enumerate(spec.couplings)
+        ]
+        fields = [f"urdf.file (<mimic> of joint '{c.joint}')" for c in mimic]
+        fields += [f"couplings[{i}]" for i in range(len(spec.couplings))]
+    coupling = _coupling(chain, rows, fields, source)
+    load_link = spec.load_link or chain.default_load_link
+    if load_link not in chain.links:
+        raise InputError(source, "load_link", _unknown_link(load_link, chain))
+    _check_component_names(spec, chain, source)
+    pumps = _pump_layouts(spec, source)
+    actuators = tuple(
+        _actuator(a, chain, coupling, source, f"actuators[{i}]")
+        for i, a in enumerate(spec.actuators)
+    )
+    _check_one_drive_per_joint(actuators, chain, coupling, source)
+    return Plant(
+        name=spec.name,
+        chain=chain,
+        coupling=coupling,
+        actuators=actuators,
+        pumps=pumps,
+        load_link=load_link,
+    )
+
+
+def build_params(spec: MachineSpec, task: TaskSpec) -> Params:
+    """The numbers of the machine's actuators and pumps and the task's load (SI)."""
+    return Params(
+        actuators=tuple(a.as_params() for a in spec.actuators),
+        pumps=tuple(p.as_params() for p in spec.pumps),
+        load=task.load.as_load(task.load.name),
+    )
+
+
+def build_task(spec: TaskSpec) -> Task:
+    """The task as plain values."""
+    return Task(
+        name=spec.name,
+        targets=tuple(
+            Target(p.name, tuple(float(c) for c in p.position), p.yaw) for p in spec.path
+        ),
+        fractions=tuple(float(f) for f in spec.timing.point_fractions()),
+        durations_s=tuple(spec.timing.total_durations()),
+        profile=spec.trajectory.profile,
+        sample_rate_hz=spec.trajectory.sample_rate,
+        blend_fraction=spec.trajectory.blend_fraction,
+        branch=tuple(spec.ik.branch.items()),
+    )
+
+
+def case_from_specs(
+    machine: MachineSpec,
+    task: TaskSpec,
+    machine_source: str = "<machine>",
+    task_source: str = "<task>",
+    base_dir: Path | None = None,
+) -> Case:
+    """A case from validated specs; its parameters are checked against the plant."""
+    plant = build_plant(machine, machine_source, base_dir)
+    params = build_params(machine, task)
+    try:
+        plant.check(params)
+    except ParameterError as err:
+        source, field = file_field(plant, err.field, machine_source, task_source)
+        raise InputError(source, field, err.problem) from None
+    return Case(plant, params, build_task(task), machine_source, task_source)
+
+
+def load_machine_spec(path: str | Path) -> MachineSpec:
+    path = Path(path)
+    return machine_from_dict(parse_yaml(read_text(path), str(path)), str(path))
+
+
+def load_task_spec(path: str | Path) -> TaskSpec:
+    path = Path(path)
+    return task_from_dict(parse_yaml(read_text(path), str(path)), str(path))
+
+
+def example_machine_spec() -> MachineSpec:
+    source = examples.MACHINE_SOURCE
+    return machine_from_dict(parse_yaml(examples.example_text("machine.yaml"), source), source)
+
+
+def example_task_spec() -> TaskSpec:
+    source = examples.TASK_SOURCE
+    return task_from_dict(parse_yaml(examples.example_text("task.yaml"), source), source)
+
+
+def load_plant(path: str | Path) -> Plant:
+    """Read, validate and build a machine file's plant."""
+    path = Path(path)
+    return build_plant(load_machine_spec(path), str(path), path.parent)
+
+
+def load_case(machine_path: str | Path | None, task_path: str | Path | None) -> Case:
+    """Read and validate both files (None: the built-in example's) into a case.
+
+    Raises:
+        InputError: naming the file and the field of anything wrong.
+    """
+    if machine_path is None:
+        machine, machine_source, base_dir = example_machine_spec(), examples.MACHINE_SOURCE, None
+    else:
+        machine_source, base_dir = str(machine_path), Path(machine_path).parent
+        machine = load_machine_spec(machine_path)
+    if task_path is None:
+        task, task_source = example_task_spec(), examples.TASK_SOURCE
+    else:
+        task, task_source = load_task_spec(task_path), str(task_path)
+    return case_from_specs(machine, task, machine_source, task_source, base_dir)
+
+
+def file_field(plant: Plant, path: str, machine_source: str, task_source: str) -> tuple[str, str]:
+    """Where a parameter path is written: (file, field), e.g. ``actuators[0].bore``."""
+    parts = path.split(".")
+    if parts[0] == "load":
+        return task_source, path
+    if parts[0] in ("actuators", "pumps") and len(parts) >= 2:
+        names = [c.name for c in (plant.actuators if parts[0] == "actuators" else plant.pumps)]
+        if parts[1] in names:
+            rest = ".".join(parts[2:])
+            field = f"{parts[0]}[{names.index(parts[1])}]"
+            return machine_source, f"{field}.{rest}" if rest else field
+    return machine_source, path
+
+
+# --- the chain --------------------------------------------------------------------------------
+
+
+def _body(spec: MassSpec, name: str) -> Body:
+    return Body(name, spec.mass, tuple(spec.com), spec.inertia_matrix())
+
+
+def _dh_rows(spec: MachineSpec) -> list[DHRow]:
+    assert spec.dh is not None
+    return [
+        DHRow(
+            name=row.name,
+            kind=row.type,
+            a=row.a,
+            alpha=row.alpha,
+            d=row.d,
+            theta=row.theta,
+            offset=row.offset,
+            limits=row.limits,
+            body=_body(row.body, row.body.name),
+        )
+        for row in spec.dh.joints
+    ]
+
+
+def _check_unique_dh_names(spec: MachineSpec, source: str) -> None:
+    """Joint and body names are link names for attachments, so they must not clash."""
+    assert spec.dh is not None
+    rows = spec.dh.joints
+    for i, row in enumerate(rows):
+        for j, other in enumerate(rows[:i]):
+            if row.name == other.name or row.name == other.body.name:
+                raise InputError(
+                    source,
+                    f"dh.joints[{i}].name",
+                    f"name '{row.name}' is already used in dh.joints[{j}]",
+                )
+            if row.body.name in (other.name, other.body.name):
+                raise InputError(
+                    source,
+                    f"dh.joints[{i}].body.name",
+                    f"name '{row.body.name}' is already used in dh.joints[{j}]",
+                )
+
+
+def _coupling_row(spec, chain: Chain, source: str, field: str) -> CouplingRow:
+    """A coupling of the file, its offset in the coupled joint's variable (rad or m)."""
+    kind = "angle"
+    if (
+        spec.joint in chain.joint_names
+        and chain.joint_kinds[chain.index(spec.joint)] == "prismatic"
+    ):
+        kind = "length"
+    try:
+        offset = to_si(spec.offset, kind)
+    except UnitError as err:
+        raise InputError(source, f"{field}.offset", str(err)) from None
+    return CouplingRow(joint=spec.joint, offset=offset, masters=dict(spec.masters))
+
+
+def _coupling(chain: Chain, rows: list[CouplingRow], fields: list[str], source: str) -> Coupling:
+    try:
+        return build_coupling(chain.joint_names, rows)
+    except DomainError as err:
+        index = int(err.field[1 : err.field.index("]")])
+        rest = err.field[err.field.index("]") + 2 :]
+        field = fields[index] if fields[index].startswith("urdf") else f"{fields[index]}.{rest}"
+        raise InputError(source, field, err.problem) from None
+
+
+def _unknown_link(name: str, chain: Chain) -> str:
+    return f"unknown link '{name}'; expected one of: {', '.join(chain.links)}"
+
+
+# --- actuators and pumps ----------------------------------------------------------------------
+
+
+def _check_component_names(spec: MachineSpec, chain: Chain, source: str) -> None:
+    """Joints, actuators and pumps are the components a verdict names: one name, one thing."""
+    used = {name: "a joint" for name in chain.joint_names}
+    for section, items in (("actuators", spec.actuators), ("pumps", spec.pumps)):
+        for i, item in enumerate(items):
+            if item.name in used:
+                raise InputError(
+                    source,
+                    f"{section}[{i}].name",
+                    f"'{item.name}' is already the name of {used[item.name]}; "
+                    "joints, actuators and pumps need distinct names",
+                )
+            used[item.name] = "an actuator" if section == "actuators" else "a pump"
+
+
+def _pump_layouts(spec: MachineSpec, source: str) -> tuple[PumpLayout, ...]:
+    """Which pump feeds which actuator. Every actuator needs exactly one pump."""
+    names = [a.name for a in spec.actuators]
+    pump_of: dict[str, str] = {}
+    for i, pump in enumerate(spec.pumps):
+        for k, fed in enumerate(pump.feeds):
+            if fed not in names:
+                raise InputError(
+                    source,
+                    f"pumps[{i}].feeds[{k}]",
+                    f"unknown actuator '{fed}'; expected one of: {', '.join(names)}",
+                )
+            if fed in pump_of:
+                raise InputError(
+                    source,
+                    f"pumps[{i}].feeds[{k}]",
+                    f"'{fed}' is already fed by pump '{pump_of[fed]}'",
+                )
+            pump_of[fed] = pump.name
+    for i, act in enumerate(spec.actuators):
+        if act.name not in pump_of:
+            raise InputError(
+                source,
+                f"actuators[{i}]",
+                f"actuator '{act.name}' is fed by no pump; list it in a pump's 'feeds'",
+            )
+    return tuple(PumpLayout(p.name, tuple(p.feeds)) for p in spec.pumps)
+
+
+def _check_one_drive_per_joint(
+    actuators: tuple[ActuatorLayout, ...], chain: Chain, coupling: Coupling, source: str
+) -> None:
+    """Each independent joint is driven by exactly one actuator (none at all: kinematics only).
+
+    A joint nobody drives would never be checked, and two separate actuators on one joint
+    would each be charged the whole drive force.
+    """
+    if not actuators:
+        return
+    driver: dict[str, str] = {}
+    for i, act in enumerate(actuators):
+        if act.joint in driver:
+            raise InputError(
+                source,
+                f"actuators[{i}].joint",
+                f"joint '{act.joint}' is already driven by '{driver[act.joint]}'; "
+                "for identical cylinders in parallel give one cylinder with 'count: 2'",
+            )
+        driver[act.joint] = act.name
+    for k in coupling.independent:
+        name = chain.joint_names[k]
+        if name not in driver:
+            raise InputError(
+                source,
+                "actuators",
+                f"no actuator drives joint '{name}'; every independent joint needs one "
+                "(a passive joint that follows others is a coupling)",
+            )
+
+
+def _driven_column(joint: str, chain: Chain, coupling: Coupling, source: str, where: str) -> int:
+    if joint not in chain.joint_names:
+        raise InputError(
+            source,
+            f"{where}.joint",
+            f"unknown joint '{joint}'; expected one of: {', '.join(chain.joint_names)}",
+        )
+    k = chain.index(joint)
+    if k not in coupling.independent:
+        raise InputError(
+            source,
+            f"{where}.joint",
+            f"joint '{joint}' is coupled (passive); an actuator must drive an independent joint",
+        )
+    return coupling.independent.index(k)
+
+
+def _actuator(spec, chain: Chain, coupling: Coupling, source: str, where: str) -> ActuatorLayout:
+    column = _driven_column(spec.joint, chain, coupling, source, where)
+    if isinstance(spec, MotorSpec):
+        if chain.joint_kinds[chain.index(spec.joint)] != "revolute":
+            raise InputError(
+                source,
+                f"{where}.joint",
+                f"a motor turns; joint '{spec.joint}' slides (use a cylinder)",
+            )
+        return ActuatorLayout(spec.name, "motor", spec.joint, column)
+    if isinstance(spec, TableCylinderSpec):
+        geometry = _table_geometry(spec, chain, source, where)
+        return ActuatorLayout(spec.name, "cylinder_table", spec.joint, column, geometry)
+    assert isinstance(spec, CylinderSpec)
+    return ActuatorLayout(
+        spec.name, "cylinder", spec.joint, column, _point_geometry(spec, chain, source, where)
+    )
+
+
+def _point_geometry(spec: CylinderSpec, chain: Chain, source: str, where: str):
+    k = chain.index(spec.joint)
+    parent = chain.parent_joint(k)
+    ends = {}
+    for field, end, expected in (("base_end", spec.base_end, parent), ("rod_end", spec.rod_end, k)):
+        if end.link not in chain.links:
+            raise InputError(source, f"{where}.{field}.link", _unknown_link(end.link, chain))
+        frame = chain.links[end.link]
+        if frame.joint != expected:
+            body = "parent body" if field == "base_end" else "child body"
+            raise InputError(
+                source,
+                f"{where}.{field}.link",
+                f"'{end.link}' does not move with the {body} of joint '{spec.joint}'; "
+                "a two-point cylinder spans one joint (use type: cylinder_table for linkages)",
+            )
+        ends[field] = frame.placement.act(np.asarray(end.point, dtype=float))
+    return point_geometry(chain, k, ends["base_end"], ends["rod_end"])
+
+
+def _table_geometry(
+    spec: TableCylinderSpec, chain: Chain, source: str, where: str
+) -> TableGeometry:
+    k = chain.index(spec.joint)
+    kind = "angle" if chain.joint_kinds[k] == "revolute" else "length"
+    angle = []
+    for i, value in enumerate(spec.table.angle):
+        try:
+            angle.append(to_si(value, kind))
+        except UnitError as err:
+            raise InputError(source, f"{where}.table.angle[{i}]", str(err)) from None
+    if len(angle) != len(spec.table.length):
+        raise InputError(
+            source, f"{where}.table", "'angle' and 'length' must have the same number of entries"
+        )
+    if any(b <= a for a, b in itertools.pairwise(angle)):
+        raise InputError(source, f"{where}.table.angle", "must be strictly increasing")
+    return TableGeometry(np.array(angle), np.array(spec.table.length, dtype=float))

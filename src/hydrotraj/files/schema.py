@@ -1,0 +1,523 @@
+"""The schema of machine and task files: parsed YAML -> validated, SI-valued specifications.
+
+Every quantity may carry a unit string (``"230 bar"``); bare numbers are SI. Every error is an
+:class:`~hydrotraj.errors.InputError` naming the file, the YAML path of the field, what was
+found and what was expected. The numbers a study varies (actuator, pump and load fields) take
+their kinds and bounds from the parameter catalogue of :mod:`hydrotraj.plant.params`, and
+their rules across fields from its parameter classes, so a file and
+:meth:`Params.replace <hydrotraj.plant.params.Params.replace>` accept exactly the same values.
+"""
+
+from __future__ import annotations
+
+import difflib
+import itertools
+import math
+from functools import partial
+from typing import Annotated, Any, Literal
+
+import numpy as np
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    ValidationError,
+    model_validator,
+)
+
+from hydrotraj.errors import InputError, format_location
+from hydrotraj.motion.task import PROFILES
+from hydrotraj.plant.params import (
+    CYLINDER_FIELDS,
+    LOAD_FIELDS,
+    MOTOR_FIELDS,
+    PUMP_FIELDS,
+    CylinderParams,
+    LoadParams,
+    MotorParams,
+    ParamField,
+    PumpParams,
+    check_inertia,
+    inertia_matrix,
+)
+from hydrotraj.units import UnitError, kind_example, to_si
+
+
+def _si(kind: str, value: Any) -> float:
+    try:
+        return to_si(value, kind)
+    except UnitError as err:
+        raise ValueError(str(err)) from None
+
+
+def _quantity(kind: str) -> Any:
+    return BeforeValidator(partial(_si, kind))
+
+
+Length = Annotated[float, _quantity("length")]
+PositiveLength = Annotated[float, _quantity("length"), Field(gt=0)]
+Angle = Annotated[float, _quantity("angle")]
+Duration = Annotated[float, _quantity("time"), Field(gt=0)]
+Time = Annotated[float, _quantity("time"), Field(ge=0)]
+Frequency = Annotated[float, _quantity("frequency"), Field(gt=0)]
+InertiaValue = Annotated[float, _quantity("inertia")]
+Acceleration = Annotated[float, _quantity("acceleration")]
+Number = Annotated[float, _quantity("dimensionless")]
+Fraction = Annotated[float, _quantity("dimensionless"), Field(ge=0, le=1)]
+Name = Annotated[str, Field(min_length=1, pattern=r"^[A-Za-z_][A-Za-z0-9_\-]*$")]
+
+
+def _param(spec: ParamField) -> Any:
+    """The annotated type of a catalogue field: its unit kind and bounds (None if optional)."""
+    bounds: dict[str, float] = {}
+    if math.isfinite(spec.low):
+        bounds["gt" if spec.low_open else "ge"] = spec.low
+    if math.isfinite(spec.high):
+        bounds["lt" if spec.high_open else "le"] = spec.high
+    if spec.kind == "count":
+        annotated: Any = Annotated[int, Field(strict=True, **bounds)]
+    else:
+        annotated = Annotated[float, _quantity(spec.kind), Field(**bounds)]
+    return annotated | None if spec.optional else annotated
+
+
+def _first_problem(problems: Any) -> None:
+    for _, problem in problems:
+        raise ValueError(problem)
+
+
+Vector3 = tuple[Length, Length, Length]
+Box = tuple[PositiveLength, PositiveLength, PositiveLength]
+
+
+class Strict(BaseModel):
+    """Unknown fields are errors: a misspelt field must not be silently ignored."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class InertiaSpec(Strict):
+    """Inertia tensor about the centre of mass, in the link frame's axes (kg·m²)."""
+
+    ixx: InertiaValue
+    iyy: InertiaValue
+    izz: InertiaValue
+    ixy: InertiaValue = 0.0
+    ixz: InertiaValue = 0.0
+    iyz: InertiaValue = 0.0
+
+    @model_validator(mode="after")
+    def _physical(self) -> InertiaSpec:
+        check_inertia(inertia_matrix(self.components()))
+        return self
+
+    def components(self) -> tuple[float, float, float, float, float, float]:
+        """(ixx, iyy, izz, ixy, ixz, iyz) in kg·m²."""
+        return (self.ixx, self.iyy, self.izz, self.ixy, self.ixz, self.iyz)
+
+
+class MassSpec(Strict):
+    """Mass, centre of mass and inertia (about the centre of mass) in a link's frame.
+
+    Bodies and the load obey the same rules (those of the load's parameters): exactly one of
+    ``box`` and ``inertia``, a physically possible inertia tensor, a plausible centre of mass.
+    """
+
+    mass: _param(LOAD_FIELDS["mass"])
+    com: Vector3 = (0.0, 0.0, 0.0)
+    box: Box | None = None
+    inertia: InertiaSpec | None = None
+
+    @model_validator(mode="after")
+    def _physical(self) -> MassSpec:
+        # An explicit inertia tensor was checked where it is written (InertiaSpec).
+        _first_problem((f, p) for f, p in self.as_load().problems() if f != "inertia")
+        return self
+
+    def as_load(self, name: str = "load") -> LoadParams:
+        """The same mass as load parameters (SI)."""
+        return LoadParams(
+            mass_kg=self.mass,
+            com_m=tuple(self.com),
+            box_m=None if self.box is None else tuple(self.box),
+            inertia_kgm2=None if self.inertia is None else self.inertia.components(),
+            name=name,
+        )
+
+    def inertia_matrix(self) -> np.ndarray:
+        """(3, 3) inertia about the centre of mass in kg·m²."""
+        return self.as_load().inertia_matrix()
+
+
+class BodySpec(MassSpec):
+    """A link's rigid body, in the frame of the link it belongs to."""
+
+    name: Name
+
+
+class DHJointSpec(Strict):
+    """One row of a Denavit-Hartenberg table.
+
+    Revolute: theta = q + offset, d fixed. Prismatic: d = q + offset, theta fixed.
+    Limits are in the joint variable (rad or m); ``None`` means unlimited.
+    """
+
+    name: Name
+    type: Literal["revolute", "prismatic"] = "revolute"
+    a: Length = 0.0
+    alpha: Angle = 0.0
+    d: Length = 0.0
+    theta: Angle = 0.0
+    offset: Any = 0.0
+    limits: tuple[Any, Any] | None = None
+    body: BodySpec
+
+    @model_validator(mode="after")
+    def _joint_variable_units(self) -> DHJointSpec:
+        kind = "angle" if self.type == "revolute" else "length"
+        offset = _si(kind, self.offset)
+        limits = None
+        if self.limits is not None:
+            lo, hi = (_si(kind, v) for v in self.limits)
+            if not lo < hi:
+                raise ValueError(
+                    f"limits must be [lower, upper] with lower < upper, found {lo}, {hi}"
+                )
+            limits = (lo, hi)
+        object.__setattr__(self, "offset", offset)
+        object.__setattr__(self, "limits", limits)
+        return self
+
+
+class DHSpec(Strict):
+    convention: Literal["standard", "modified"]
+    joints: list[DHJointSpec] = Field(min_length=1)
+
+
+class URDFSpec(Strict):
+    file: str
+    """Path of the URDF file, relative to the machine file."""
+
+
+class CouplingSpec(Strict):
+    """A passive joint that follows others: q[joint] = offset + Σ k · q[master]."""
+
+    joint: Name
+    offset: Any = 0.0
+    """In the coupled joint's variable: an angle, or a length for a prismatic joint."""
+    masters: dict[Name, Number] = Field(min_length=1)
+
+
+class AttachmentSpec(Strict):
+    link: Name
+    """The link (body or joint name) the point is fixed to."""
+    point: Vector3
+    """Position in that link's frame (m)."""
+
+
+_C = CYLINDER_FIELDS
+
+
+class CylinderBase(Strict):
+    name: Name
+    joint: Name
+    bore: _param(_C["bore"])
+    rod: _param(_C["rod"])
+    closed_length: _param(_C["closed_length"])
+    stroke: _param(_C["stroke"])
+    eta_m: _param(_C["eta_m"]) = 1.0
+    eta_v: _param(_C["eta_v"]) = 1.0
+    relief_pressure: _param(_C["relief_pressure"]) = None
+    return_pressure: _param(_C["return_pressure"]) = 0.0
+    count: _param(_C["count"]) = 1
+    """Identical cylinders in parallel on this joint (twin lift cylinders: 2)."""
+
+    @model_validator(mode="after")
+    def _rules(self) -> CylinderBase:
+        _first_problem(self.as_params().problems())
+        return self
+
+    def as_params(self) -> CylinderParams:
+        """The cylinder's size as parameters (SI)."""
+        return CylinderParams(
+            name=self.name, **{f.attribute: getattr(self, f.name) for f in _C.values()}
+        )
+
+
+class CylinderSpec(CylinderBase):
+    """A cylinder between a point on the driven joint's parent body and one on its child."""
+
+    type: Literal["cylinder"]
+    base_end: AttachmentSpec
+    rod_end: AttachmentSpec
+
+
+class LengthTableSpec(Strict):
+    angle: list[Any] = Field(min_length=4)
+    length: list[PositiveLength] = Field(min_length=4)
+
+
+class TableCylinderSpec(CylinderBase):
+    """A cylinder whose length is a table of the joint variable (linkages, four-bars)."""
+
+    type: Literal["cylinder_table"]
+    table: LengthTableSpec
+
+
+_M = MOTOR_FIELDS
+
+
+class MotorSpec(Strict):
+    """A hydraulic motor with a gear: slewing and rotator drives."""
+
+    name: Name
+    type: Literal["motor"]
+    joint: Name
+    displacement: _param(_M["displacement"])
+    gear_ratio: _param(_M["gear_ratio"])
+    eta_m: _param(_M["eta_m"]) = 1.0
+    eta_v: _param(_M["eta_v"]) = 1.0
+    relief_pressure: _param(_M["relief_pressure"]) = None
+    count: _param(_M["count"]) = 1
+    """Identical motors on the same gear (twin slew motors: 2)."""
+
+    def as_params(self) -> MotorParams:
+        """The motor's size as parameters (SI)."""
+        return MotorParams(
+            name=self.name, **{f.attribute: getattr(self, f.name) for f in _M.values()}
+        )
+
+
+ActuatorSpec = Annotated[CylinderSpec | TableCylinderSpec | MotorSpec, Field(discriminator="type")]
+
+
+_P = PUMP_FIELDS
+
+
+class PumpSpec(Strict):
+    """A pump and the actuators it feeds. Give ``max_flow`` or displacement × speed."""
+
+    name: Name
+    max_flow: _param(_P["max_flow"]) = None
+    displacement: _param(_P["displacement"]) = None
+    speed: _param(_P["speed"]) = None
+    """Shaft speed, rev/s (``2000 rpm``); above 200 rev/s (12 000 rpm) is taken for a slip."""
+    eta_v: _param(_P["eta_v"]) = 1.0
+    relief_pressure: _param(_P["relief_pressure"])
+    max_power: _param(_P["max_power"]) = None
+    eta_total: _param(_P["eta_total"]) = 1.0
+    load_sensing_margin: _param(_P["load_sensing_margin"]) = 0.0
+    feeds: list[Name] = Field(min_length=1)
+
+    @model_validator(mode="after")
+    def _rules(self) -> PumpSpec:
+        _first_problem(self.as_params().problems())
+        return self
+
+    def as_params(self) -> PumpParams:
+        """The pump's capacity as parameters (SI)."""
+        return PumpParams(
+            name=self.name, **{f.attribute: getattr(self, f.name) for f in _P.values()}
+        )
+
+
+class MachineSpec(Strict):
+    name: str = "machine"
+    gravity: Acceleration | tuple[Acceleration, Acceleration, Acceleration] = 9.81
+    """Magnitude along -z of the base frame, or the full vector (m/s²)."""
+    dh: DHSpec | None = None
+    urdf: URDFSpec | None = None
+    load_link: Name | None = None
+    """Link the task's load is fixed to; default: the body of the last joint."""
+    couplings: list[CouplingSpec] = []
+    actuators: list[ActuatorSpec] = []
+    pumps: list[PumpSpec] = []
+
+    @model_validator(mode="after")
+    def _one_chain(self) -> MachineSpec:
+        if (self.dh is None) == (self.urdf is None):
+            raise ValueError("give exactly one of 'dh' (a DH table) or 'urdf' (a URDF file)")
+        return self
+
+    def gravity_vector(self) -> np.ndarray:
+        """(3,) gravity in the base frame, m/s²."""
+        if isinstance(self.gravity, tuple):
+            return np.array(self.gravity, dtype=float)
+        return np.array([0.0, 0.0, -self.gravity])
+
+
+class LoadSpec(MassSpec):
+    """The carried load, in the frame of the machine's load link."""
+
+    name: Name = "load"
+
+
+class PathPointSpec(Strict):
+    """Target for the load's centre of mass in the base frame, and its yaw about z."""
+
+    name: Name
+    position: Vector3
+    yaw: Angle | None = None
+
+
+class TimingSpec(Strict):
+    """Either absolute ``times`` (one duration) or ``fractions`` of each of ``durations``."""
+
+    times: Annotated[list[Time], Field(min_length=2)] | None = None
+    fractions: Annotated[list[Fraction], Field(min_length=2)] | None = None
+    durations: Annotated[list[Duration], Field(min_length=1)] | None = None
+
+    @model_validator(mode="after")
+    def _consistent(self) -> TimingSpec:
+        if self.times is not None:
+            if self.fractions is not None or self.durations is not None:
+                raise ValueError("give 'times', or 'fractions' with 'durations', not both")
+            _check_increasing(self.times, "times")
+            if self.times[0] != 0:
+                raise ValueError("times must start at 0 s")
+        else:
+            if self.fractions is None or self.durations is None:
+                raise ValueError("give 'times', or both 'fractions' and 'durations'")
+            _check_increasing(self.fractions, "fractions")
+            if self.fractions[0] != 0 or self.fractions[-1] != 1:
+                raise ValueError("fractions must run from 0 to 1")
+        return self
+
+    def point_fractions(self) -> np.ndarray:
+        """(P,) path-point instants as fractions of the total duration."""
+        if self.times is not None:
+            return np.asarray(self.times) / self.times[-1]
+        assert self.fractions is not None
+        return np.asarray(self.fractions, dtype=float)
+
+    def total_durations(self) -> list[float]:
+        """Durations to study, in s."""
+        if self.times is not None:
+            return [self.times[-1]]
+        assert self.durations is not None
+        return list(self.durations)
+
+
+def _check_increasing(values: list[float], what: str) -> None:
+    if any(b <= a for a, b in itertools.pairwise(values)):
+        raise ValueError(f"{what} must be strictly increasing, found {values}")
+
+
+class TrajectorySpec(Strict):
+    profile: Literal[PROFILES] = "cubic-via"
+    sample_rate: Frequency = 200.0
+    blend_fraction: Annotated[float, Field(gt=0, le=0.5)] = 1.0 / 3.0
+    """Trapezoidal only: blend duration as a fraction of the adjacent segment's duration."""
+
+
+class IKSpec(Strict):
+    branch: dict[Name, Literal["positive", "negative"]] = {}
+    """Sign a joint must have where the IK has two branches (``{jib: negative}``)."""
+
+
+class TaskSpec(Strict):
+    name: str = "task"
+    load: LoadSpec
+    path: list[PathPointSpec] = Field(min_length=2)
+    timing: TimingSpec
+    trajectory: TrajectorySpec = TrajectorySpec()
+    ik: IKSpec = IKSpec()
+
+
+def _check_task(task: TaskSpec, source: str) -> TaskSpec:
+    """Checks across sections, reported at the field they concern."""
+    n = len(task.timing.point_fractions())
+    if n != len(task.path):
+        field = "timing.times" if task.timing.times is not None else "timing.fractions"
+        raise InputError(source, field, f"gives {n} instants for {len(task.path)} path points")
+    names = [p.name for p in task.path]
+    for i, name in enumerate(names):
+        if name in names[:i]:
+            raise InputError(source, f"path[{i}].name", f"path point name '{name}' is used twice")
+    return task
+
+
+# --- reading files -------------------------------------------------------------------------
+
+_SCHEMAS: tuple[type[BaseModel], ...] = (
+    InertiaSpec, MassSpec, BodySpec, DHJointSpec, DHSpec, URDFSpec, CouplingSpec, AttachmentSpec,
+    CylinderSpec, TableCylinderSpec, LengthTableSpec, MotorSpec, PumpSpec, MachineSpec,
+    LoadSpec, PathPointSpec, TimingSpec, TrajectorySpec, IKSpec, TaskSpec,
+)  # fmt: skip
+_KNOWN_FIELDS = sorted({name for schema in _SCHEMAS for name in schema.model_fields})
+_TAGS = {"cylinder", "cylinder_table", "motor"}
+
+
+def _quantity_kind(schema: type[BaseModel], name: str) -> str | None:
+    field = schema.model_fields.get(name)
+    for meta in field.metadata if field is not None else ():
+        func = getattr(meta, "func", None)
+        if isinstance(func, partial) and func.func is _si:
+            return func.args[0]
+    return None
+
+
+def _expected(name: str) -> str:
+    """What a field holds, for 'missing' errors: "a length such as '100 mm'" (or "")."""
+    kinds = {_quantity_kind(schema, name) for schema in _SCHEMAS if name in schema.model_fields}
+    kinds.discard(None)  # optional fields keep their kind inside a union
+    if len(kinds) == 1:
+        return kind_example(kinds.pop())
+    if name == "name":
+        return "a name such as 'boom'"
+    return ""
+
+
+def _describe(error: dict[str, Any]) -> tuple[str, str]:
+    loc = [p for i, p in enumerate(error["loc"]) if not (i > 0 and p in _TAGS)]
+    loc = [p for p in loc if not (isinstance(p, str) and "function-" in p)]
+    field = format_location(loc)
+    kind = error["type"]
+    found = error.get("input")
+    if kind == "missing":
+        expected = _expected(str(loc[-1])) if loc else ""
+        return field, "required field is missing" + (f"; expected {expected}" if expected else "")
+    if kind == "extra_forbidden":
+        name = str(loc[-1]) if loc else "?"
+        close = difflib.get_close_matches(name, [f for f in _KNOWN_FIELDS if f != name], n=1)
+        if name in _KNOWN_FIELDS:
+            hint = " here"
+        else:
+            hint = f"; did you mean '{close[0]}'?" if close else ""
+        return field, f"unknown field '{name}'{hint}"
+    message = error["msg"].removeprefix("Value error, ").removeprefix("Assertion failed, ")
+    if kind in {"value_error", "assertion_error"}:
+        return field, message
+    return field, f"{message[0].lower()}{message[1:]}, found {found!r}"
+
+
+def _input_error(source: str, err: ValidationError) -> InputError:
+    errors = err.errors(include_url=False)
+    field, problem = _describe(errors[0])
+    if len(errors) > 1:
+        more = "; ".join(
+            f"{f or '(top level)'}: {p}" for f, p in (_describe(e) for e in errors[1:4])
+        )
+        extra = f" (and {len(errors) - 4} more)" if len(errors) > 4 else ""
+        problem += f". Also: {more}{extra}"
+    return InputError(source, field, problem)
+
+
+def _validate(schema: type[BaseModel], data: dict[str, Any], source: str) -> Any:
+    try:
+        return schema.model_validate(data)
+    except ValidationError as err:
+        raise _input_error(source, err) from None
+    except (RecursionError, OverflowError, MemoryError) as err:
+        raise InputError(source, "", f"could not be read as a file of this kind ({err})") from None
+
+
+def machine_from_dict(data: dict[str, Any], source: str = "<machine>") -> MachineSpec:
+    """Validate parsed machine YAML; errors name ``source`` and the field."""
+    return _validate(MachineSpec, data, source)
+
+
+def task_from_dict(data: dict[str, Any], source: str = "<task>") -> TaskSpec:
+    """Validate parsed task YAML; errors name ``source`` and the field."""
+    return _check_task(_validate(TaskSpec, data, source), source)

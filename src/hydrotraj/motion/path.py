@@ -1,0 +1,127 @@
+"""The geometric joint path: q(s), q'(s), q''(s) for s in [0, 1] through the IK solutions.
+
+A path says where the joints go, not when: a time law s(t) (:mod:`hydrotraj.motion.timelaw`)
+says when. The task's profiles are paths whose parameter is the normalised time, so the
+uniform time law s = t/T gives back exactly the profile built in time.
+
+The IK at the path points depends only on the path points, the load's centre of mass and the
+branch; :func:`plan_path` solves it once per thread and plant for each such combination.
+
+Shapes: s (N,); q, dq, ddq (N, n_ind); fractions (P,); waypoints (P, n_ind).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from hydrotraj.motion.ik import branch_signs, solve_path
+from hydrotraj.motion.profiles import Trapezoid, cubic_via, quintic
+from hydrotraj.motion.task import PROFILES, Task
+from hydrotraj.plant.params import LoadParams
+from hydrotraj.plant.plant import Plant
+
+
+@dataclass(frozen=True, eq=False)
+class JointPath:
+    """q(s) through (P, n_ind) ``waypoints`` at path parameters ``fractions`` (0 … 1).
+
+    Attributes:
+        fractions: (P,) values of s at the path points, 0 first and 1 last.
+        waypoints: (P, n_ind) independent joint positions there (rad or m).
+        profile: the shape between them (:data:`~hydrotraj.motion.task.PROFILES`).
+        blend_fraction: trapezoidal only.
+        point_names: (P,) names of the path points.
+    """
+
+    fractions: np.ndarray
+    waypoints: np.ndarray
+    profile: str = "cubic-via"
+    blend_fraction: float = 1.0 / 3.0
+    point_names: tuple[str, ...] = ()
+    _shape: object = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        fractions = np.array(self.fractions, dtype=float)
+        waypoints = np.array(self.waypoints, dtype=float)
+        fractions.setflags(write=False)
+        waypoints.setflags(write=False)
+        if waypoints.ndim != 2 or len(waypoints) != len(fractions) or len(fractions) < 2:
+            raise ValueError("a path needs (P, n) waypoints at P >= 2 fractions")
+        if fractions[0] != 0.0 or fractions[-1] != 1.0 or np.any(np.diff(fractions) <= 0):
+            raise ValueError("path fractions must increase strictly from 0 to 1")
+        if self.profile == "cubic-via":
+            shape: object = cubic_via(fractions, waypoints)
+        elif self.profile == "quintic":
+            shape = quintic(fractions, waypoints)
+        elif self.profile == "trapezoidal":
+            shape = Trapezoid(fractions, waypoints, self.blend_fraction)
+        else:
+            raise ValueError(f"unknown profile {self.profile!r}; expected one of {PROFILES}")
+        object.__setattr__(self, "fractions", fractions)
+        object.__setattr__(self, "waypoints", waypoints)
+        object.__setattr__(self, "_shape", shape)
+
+    @property
+    def jumps(self) -> np.ndarray:
+        """(J,) interior values of s where q''(s) jumps (trapezoidal blend ends); else empty."""
+        if isinstance(self._shape, Trapezoid):
+            corners = np.unique(self._shape.corners)
+            return corners[(corners > 0.0) & (corners < 1.0)]
+        return np.empty(0)
+
+    def evaluate(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """q(s), q'(s), q''(s), each (N, n_ind), at (N,) path parameters.
+
+        A value of s given twice is a left limit first where q'' jumps (trapezoidal).
+        """
+        s = np.asarray(s, dtype=float)
+        if isinstance(self._shape, Trapezoid):
+            return self._shape(s)
+        q, dq, ddq = self._shape.derivatives(s)  # type: ignore[attr-defined]
+        return q, dq, ddq
+
+    def with_profile(self, profile: str) -> JointPath:
+        """The same waypoints joined by another profile."""
+        return JointPath(
+            self.fractions, self.waypoints, profile, self.blend_fraction, self.point_names
+        )
+
+
+def solve_waypoints(plant: Plant, load: LoadParams, task: Task) -> np.ndarray:
+    """(P, n_ind) IK solutions at the task's path points, for a load with this centre of mass.
+
+    Solved once per thread for each (path points, centre of mass, branch); the load's mass
+    and inertia do not move it.
+
+    Raises:
+        UnreachableError: a point the machine cannot reach (field ``path[i]``).
+        DomainError: a branch that names no independent joint (field ``ik.branch.<joint>``).
+    """
+    key = ("ik", task.targets, load.com_m, task.branch)
+
+    def solve() -> np.ndarray:
+        waypoints = solve_path(
+            plant, plant.loaded_model(load), task.targets, branch_signs(plant, task.branch)
+        )
+        waypoints.setflags(write=False)
+        return waypoints
+
+    return plant.scratch.memo(key, solve)
+
+
+def plan_path(plant: Plant, load: LoadParams, task: Task) -> JointPath:
+    """The task's joint path through the IK solutions, with the task's profile (memoised on
+    the task and the load's centre of mass, like the IK)."""
+
+    def plan() -> JointPath:
+        return JointPath(
+            np.asarray(task.fractions, dtype=float),
+            solve_waypoints(plant, load, task),
+            task.profile,
+            task.blend_fraction,
+            tuple(t.name for t in task.targets),
+        )
+
+    return plant.scratch.memo(("path", task, load.com_m), plan)

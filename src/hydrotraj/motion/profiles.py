@@ -1,0 +1,149 @@
+"""Joint profiles through the waypoints, at rest at both ends, as functions of the path
+parameter s (a time normalised by the duration: s = t / T for uniform timing).
+
+- ``cubic-via`` (the study's method): one cubic per segment and joint, with velocities at the
+  via points chosen so the acceleration is continuous there: a clamped cubic spline with zero
+  end slopes. For one via point the via slope is the closed form
+  q'_M = 3[(q_M − q_S) h2² + (q_E − q_M) h1²] / (2 h1 h2 (h1 + h2)).
+- ``quintic``: one quintic per segment matching value, slope and curvature at both ends; via
+  slopes and curvatures from the clamped spline, zero at the ends.
+- ``trapezoidal``: linear segments with parabolic blends, passing through every path point.
+  Blends of width f·Δ (f = ``blend_fraction``) are centred on the via points and start/end
+  the motion; the segment slopes solve a tridiagonal system so the path points are hit.
+
+Every profile is invariant under an affine change of its parameter, so a profile in s
+sampled at s = t / T is exactly the same profile built in time over the knots f·T.
+
+Shapes: knots (P,), waypoints (P, n), s (N,); each profile returns value, first and second
+derivative with respect to s, each (N, n).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from hydrotraj.splines import PiecewisePolynomial, clamped_spline, hermite_quintic
+
+
+def cubic_via(knots: np.ndarray, waypoints: np.ndarray) -> PiecewisePolynomial:
+    """Clamped cubic spline through (P, n) waypoints at (P,) knots, at rest at both ends."""
+    return clamped_spline(knots, waypoints)
+
+
+def quintic(knots: np.ndarray, waypoints: np.ndarray) -> PiecewisePolynomial:
+    """Piecewise quintic through the waypoints with the spline's via slopes and curvatures."""
+    spline = clamped_spline(knots, waypoints)
+    slope, curvature = spline(knots, 1), spline(knots, 2)
+    slope[[0, -1]] = 0.0
+    curvature[[0, -1]] = 0.0
+    return hermite_quintic(knots, waypoints, slope, curvature)
+
+
+def _blend_widths(knots: np.ndarray, fraction: float) -> np.ndarray:
+    """(P,) blend widths: one-sided at the ends, centred at the via points."""
+    span = np.diff(knots)
+    blends = np.empty(len(knots))
+    blends[0], blends[-1] = fraction * span[0], fraction * span[-1]
+    blends[1:-1] = fraction * np.minimum(span[:-1], span[1:])
+    return blends
+
+
+def _segment_slopes(knots: np.ndarray, waypoints: np.ndarray, blends: np.ndarray) -> np.ndarray:
+    """(P-1, n) cruise slopes so that the blended profile passes through every waypoint.
+
+    Rise over segment j (knot j to j+1), with b the blend widths:
+    left part  v0·b0/2 (j = 0) or b_j (v_{j-1} + 3 v_j)/8,
+    cruise     v_j (Δ_j − left width − right width),
+    right part v_j·b_end/2 (last) or b_{j+1} (3 v_j + v_{j+1})/8.
+    """
+    span = np.diff(knots)
+    m = len(span)
+    matrix = np.zeros((m, m))
+    for j in range(m):
+        first, last = j == 0, j == m - 1
+        left_width = blends[0] if first else blends[j] / 2
+        right_width = blends[-1] if last else blends[j + 1] / 2
+        matrix[j, j] = span[j] - left_width - right_width
+        matrix[j, j] += blends[0] / 2 if first else 3 * blends[j] / 8
+        matrix[j, j] += blends[-1] / 2 if last else 3 * blends[j + 1] / 8
+        if not first:
+            matrix[j, j - 1] = blends[j] / 8
+        if not last:
+            matrix[j, j + 1] = blends[j + 1] / 8
+    return np.linalg.solve(matrix, np.diff(waypoints, axis=0))
+
+
+def trapezoidal_corners(knots: np.ndarray, blend_fraction: float = 1.0 / 3.0) -> np.ndarray:
+    """(2P,) parameter values where the trapezoidal profile's curvature jumps (blend ends)."""
+    blends = _blend_widths(knots, blend_fraction)
+    inner = np.column_stack([knots[1:-1] - blends[1:-1] / 2, knots[1:-1] + blends[1:-1] / 2])
+    return np.concatenate(
+        [[knots[0], knots[0] + blends[0]], inner.ravel(), [knots[-1] - blends[-1], knots[-1]]]
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class Trapezoid:
+    """Linear segments with parabolic blends through every waypoint (see the module doc).
+
+    The slope is piecewise linear through 0, v0, v0, v1, v1, …, v_last, v_last, 0 at the
+    :attr:`corners`; the curvature is piecewise constant and jumps there.
+    """
+
+    knots: np.ndarray
+    waypoints: np.ndarray
+    blend_fraction: float = 1.0 / 3.0
+    corners: np.ndarray = field(init=False)
+    _slope_at: np.ndarray = field(init=False, repr=False)
+    _value_at: np.ndarray = field(init=False, repr=False)
+    _curvature: np.ndarray = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        knots, waypoints = self.knots, self.waypoints
+        blends = _blend_widths(knots, self.blend_fraction)
+        slopes = _segment_slopes(knots, waypoints, blends)
+        n = waypoints.shape[1]
+        corners = trapezoidal_corners(knots, self.blend_fraction)
+        zero = np.zeros((1, n))
+        slope_at = np.vstack([zero, np.repeat(slopes, 2, axis=0), zero])
+        width = np.diff(corners)[:, None]
+        # With the largest blend fraction a cruise piece has zero width; it has no curvature.
+        curvature = np.divide(
+            np.diff(slope_at, axis=0), width, out=np.zeros((len(width), n)), where=width > 0
+        )
+        rise = np.cumsum(0.5 * (slope_at[1:] + slope_at[:-1]) * width, axis=0)
+        value_at = waypoints[0] + np.vstack([np.zeros(n), rise])
+        object.__setattr__(self, "corners", corners)
+        object.__setattr__(self, "_slope_at", slope_at)
+        object.__setattr__(self, "_value_at", value_at)
+        object.__setattr__(self, "_curvature", curvature)
+
+    def __call__(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Value, slope and curvature (N, n) at (N,) parameter values.
+
+        Values within round-off of a corner are that corner (a scaled copy of the samples must
+        land on the same side); a value given twice is the corner's left limit first.
+        """
+        corners = self.corners
+        near = np.clip(np.searchsorted(corners, s), 0, len(corners) - 1)
+        near = np.where(np.abs(corners[near - 1] - s) < np.abs(corners[near] - s), near - 1, near)
+        span = max(1.0, float(self.knots[-1] - self.knots[0]))
+        snapped = np.abs(corners[near] - s) <= 1e-9 * span
+        s = np.where(snapped, corners[near], s)
+        # Only a corner given twice has two sides; any other repeated value is one point.
+        left_limit = np.r_[(s[1:] == s[:-1]) & snapped[:-1], False]
+        # The left limit is the piece that ends at the corner, also where two corners meet
+        # (the largest blend fraction leaves a cruise piece of zero width between them).
+        piece = np.where(
+            left_limit,
+            np.searchsorted(corners, s, side="left") - 1,
+            np.searchsorted(corners, s, side="right") - 1,
+        )
+        piece = np.clip(piece, 0, len(self._curvature) - 1)
+        ds = (s - corners[piece])[:, None]
+        curvature = self._curvature[piece]
+        slope = self._slope_at[piece] + curvature * ds
+        value = self._value_at[piece] + self._slope_at[piece] * ds + 0.5 * curvature * ds**2
+        return value, slope, curvature

@@ -1,0 +1,52 @@
+"""What the machine is asked to do, as plain values: path points, their timing, the profile.
+
+A :class:`Task` is what the task file says once read (SI, immutable, hashable); the IK, the
+path and the trajectories are computed from it and the plant, never stored in it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+PROFILES = ("cubic-via", "quintic", "trapezoidal")
+
+
+@dataclass(frozen=True)
+class Target:
+    """One path point: the load's centre of mass (3,) in the base frame (m), and its yaw about
+    the base z axis (rad; None: free)."""
+
+    name: str
+    position: tuple[float, float, float]
+    yaw: float | None = None
+
+
+@dataclass(frozen=True)
+class Task:
+    """A task: the load's path points, when they are passed, and how to move between them.
+
+    Attributes:
+        targets: (P,) path points.
+        fractions: (P,) instants of the path points as fractions of the total duration, from 0
+            to 1, strictly increasing.
+        durations_s: the total durations to study (s).
+        profile: the joint profile through the path points (one of :data:`PROFILES`).
+        sample_rate_hz: samples per second of a trajectory (at least 50 per segment).
+        blend_fraction: trapezoidal only: blend duration / adjacent segment duration.
+        branch: (joint, "positive" | "negative") pairs choosing between IK solutions.
+    """
+
+    name: str
+    targets: tuple[Target, ...]
+    fractions: tuple[float, ...]
+    durations_s: tuple[float, ...]
+    profile: str = "cubic-via"
+    sample_rate_hz: float = 200.0
+    blend_fraction: float = 1.0 / 3.0
+    branch: tuple[tuple[str, str], ...] = ()
+
+    def __post_init__(self) -> None:
+        if self.profile not in PROFILES:
+            raise ValueError(f"unknown profile {self.profile!r}; expected one of {PROFILES}")
+        if len(self.fractions) != len(self.targets) or len(self.targets) < 2:
+            raise ValueError("a task needs at least two path points, each with a fraction")

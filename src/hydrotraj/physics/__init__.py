@@ -1,0 +1,1 @@
+"""The physics stages: batched inverse dynamics, actuator demand, the pump model."""

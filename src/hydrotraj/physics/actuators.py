@@ -1,0 +1,170 @@
+"""Actuator demand: a joint's drive force and motion -> cylinder/motor pressure and flow.
+
+An actuator model joins where an actuator acts (the plant's layout and geometry) with its size
+(the parameters) and the relief pressure that bounds it, resolved at evaluation: its own,
+else its pump's. Every function is batched over N samples and returns (N,) arrays in SI
+units (m, N, Pa, m³/s). Sign conventions: a cylinder force F > 0 pushes (extends), rod speed
+v > 0 extends; a drive's generalized force is what the actuator must supply (Gᵀ tau).
+
+Cylinder (DESIGN.md): F = drive / (r · count); loaded-side pressure
+p = (F/η_m + p_t A_r)/A_p pushing, (−F/η_m + p_t A_p)/A_r pulling; flow A_p v extending,
+A_r |v| retracting, over η_v, times count. Motor: Δp = |torque| / (count D i η_m / 2π),
+flow = count D i |q̇| / (2π η_v).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from hydrotraj.plant.params import CylinderParams, MotorParams, Params
+from hydrotraj.plant.plant import ActuatorLayout, Plant
+
+
+@dataclass(frozen=True, eq=False)
+class ActuatorDemand:
+    """What one actuator must do at each of N samples (all (N,) arrays, SI).
+
+    Attributes:
+        pressure: loaded-side pressure (Pa). flow: supply flow of all ``count`` (m³/s).
+        drive_min, drive_max: the generalized force the actuator can deliver at each pose at
+            its relief pressure (N·m or N).
+        length, lever, force: cylinders only (m, m/rad, N per cylinder); None for motors.
+    """
+
+    name: str
+    joint: str
+    pressure: np.ndarray
+    flow: np.ndarray
+    drive_min: np.ndarray
+    drive_max: np.ndarray
+    length: np.ndarray | None = None
+    lever: np.ndarray | None = None
+    force: np.ndarray | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class CylinderModel:
+    """A cylinder at its parameters: two-point or length-table geometry, both the same here."""
+
+    layout: ActuatorLayout
+    size: CylinderParams
+    p_relief_pa: float
+
+    @property
+    def name(self) -> str:
+        return self.layout.name
+
+    def push_capacity_n(self, p_pa: float) -> float:
+        """Largest extending force of one cylinder at pressure ``p_pa``, after losses."""
+        s = self.size
+        return (p_pa * s.piston_area_m2 - s.p_return_pa * s.annulus_area_m2) * s.eta_m
+
+    def pull_capacity_n(self, p_pa: float) -> float:
+        """Largest retracting force (magnitude) of one cylinder at ``p_pa``, after losses."""
+        s = self.size
+        return (p_pa * s.annulus_area_m2 - s.p_return_pa * s.piston_area_m2) * s.eta_m
+
+    def pressure_of_force(self, force: np.ndarray) -> np.ndarray:
+        """(N,) loaded-side pressure (Pa) for rod forces (N,) of one cylinder; inf if undefined."""
+        s = self.size
+        with np.errstate(invalid="ignore", over="ignore"):
+            pressure = np.where(
+                force >= 0,
+                (force / s.eta_m + s.p_return_pa * s.annulus_area_m2) / s.piston_area_m2,
+                (-force / s.eta_m + s.p_return_pa * s.piston_area_m2) / s.annulus_area_m2,
+            )
+        return np.where(np.isfinite(pressure), pressure, np.inf)
+
+    def pressure(self, drive: np.ndarray, lever: np.ndarray | None) -> np.ndarray:
+        """(N,) pressure for (N,) drive forces at (N,) lever arms."""
+        with np.errstate(divide="ignore", invalid="ignore"):
+            force = drive / (lever * self.size.count)
+        return self.pressure_of_force(force)
+
+    def drive_band(self, lever: np.ndarray | None, p_pa: float) -> tuple[np.ndarray, np.ndarray]:
+        """(low, high) (N,) drive forces the cylinders deliver at pressure ``p_pa``.
+
+        A side whose capacity is negative (return pressure above what ``p_pa`` overcomes)
+        delivers no force at all on that side.
+        """
+        count = self.size.count
+        push = count * self.push_capacity_n(p_pa) * lever
+        pull = -count * max(self.pull_capacity_n(p_pa), 0.0) * lever
+        return np.minimum(push, pull), np.maximum(push, pull)
+
+    def demand(self, q: np.ndarray, qd: np.ndarray, drive: np.ndarray) -> ActuatorDemand:
+        """Force, pressure and flow from the joint's (N,) position, rate and drive force."""
+        s = self.size
+        assert self.layout.geometry is not None
+        length, lever = self.layout.geometry.length_and_lever(q)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            force = drive / (lever * s.count)
+        speed = lever * qd
+        one = np.where(speed >= 0, s.piston_area_m2 * speed, s.annulus_area_m2 * -speed) / s.eta_v
+        low, high = self.drive_band(lever, self.p_relief_pa)
+        return ActuatorDemand(
+            name=self.name,
+            joint=self.layout.joint,
+            pressure=self.pressure_of_force(force),
+            flow=s.count * one,
+            drive_min=low,
+            drive_max=high,
+            length=length,
+            lever=lever,
+            force=force,
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class MotorModel:
+    """A hydraulic motor with gear at its parameters."""
+
+    layout: ActuatorLayout
+    size: MotorParams
+    p_relief_pa: float
+
+    @property
+    def name(self) -> str:
+        return self.layout.name
+
+    def pressure(self, drive: np.ndarray, lever: np.ndarray | None = None) -> np.ndarray:
+        """(N,) pressure difference (Pa) for (N,) joint torques (N·m)."""
+        return np.abs(drive) / self.size.torque_per_pa
+
+    def drive_band(self, lever: np.ndarray | None, p_pa: float) -> tuple[np.ndarray, np.ndarray]:
+        """(low, high) torques the motors deliver at pressure ``p_pa``, (N,) like ``lever``
+        (a motor has no lever: any (N,) array gives the shape)."""
+        capacity = np.full(np.shape(lever), p_pa * self.size.torque_per_pa)
+        return -capacity, capacity
+
+    def demand(self, q: np.ndarray, qd: np.ndarray, drive: np.ndarray) -> ActuatorDemand:
+        """Pressure difference and flow from the joint's (N,) rate and drive torque."""
+        m = self.size
+        flow = m.count * np.abs(qd) * m.gear_ratio * m.displacement_m3 / (2.0 * math.pi) / m.eta_v
+        low, high = self.drive_band(drive, self.p_relief_pa)
+        return ActuatorDemand(
+            name=self.name,
+            joint=self.layout.joint,
+            pressure=self.pressure(drive),
+            flow=flow,
+            drive_min=low,
+            drive_max=high,
+        )
+
+
+ActuatorModel = CylinderModel | MotorModel
+
+
+def actuator_models(plant: Plant, params: Params) -> tuple[ActuatorModel, ...]:
+    """Every actuator of the plant at these parameters, relief pressures resolved now."""
+    models: list[ActuatorModel] = []
+    for layout, size in zip(plant.actuators, params.actuators, strict=True):
+        relief = plant.relief_pa(params, layout.name)
+        if isinstance(size, MotorParams):
+            models.append(MotorModel(layout, size, relief))
+        else:
+            models.append(CylinderModel(layout, size, relief))
+    return tuple(models)

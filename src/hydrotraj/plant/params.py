@@ -1,0 +1,548 @@
+"""Flat parameters: every number a study may change, SI-valued, frozen and picklable.
+
+A :class:`Params` holds, per actuator, its size (bore, rod, stroke, efficiencies, relief,
+count; or a motor's displacement and gear), per pump its capacity, and the carried load. It
+holds no structure (which joint a cylinder drives, which pump feeds it: that is the plant's)
+and nothing derived: an actuator without its own relief pressure takes its pump's at
+evaluation, so raising a pump's relief raises theirs.
+
+:meth:`Params.replace` takes the dotted paths users write in files
+(``actuators.lift_cylinder.bore``, ``pumps.main_pump.max_flow``, ``load.mass``) and a value
+(a number in SI units, or a string with its unit: ``"125 mm"``), validates it as the file
+loader does, and returns new parameters.
+
+The field catalogue below (kind, bounds, meaning) is the one the file schema is built from,
+so a bound is written once.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+
+from hydrotraj.errors import DomainError
+from hydrotraj.units import UnitError, kind_example, to_si
+
+
+class ParameterError(DomainError):
+    """A parameter value that is not acceptable; ``field`` is its dotted path."""
+
+
+@dataclass(frozen=True)
+class ParamField:
+    """One number a file gives and a study may vary.
+
+    Attributes:
+        name: the field's name in the files (``bore``).
+        attribute: the SI attribute it is stored in (``bore_m``).
+        kind: the unit kind (see :func:`hydrotraj.units.to_si`), or ``"count"`` for a whole
+            number.
+        low, high: bounds (SI); ``low_open``/``high_open``: whether a bound itself is excluded.
+        optional: None is allowed, meaning ``none_means``.
+        description: one line for the file-format reference.
+    """
+
+    name: str
+    attribute: str
+    kind: str
+    low: float = -math.inf
+    high: float = math.inf
+    low_open: bool = False
+    high_open: bool = False
+    optional: bool = False
+    none_means: str = ""
+    description: str = ""
+
+    def bounds_text(self) -> str:
+        """``"greater than 0"``, ``"in (0, 1]"``, or ``""`` when unbounded."""
+        lo, hi = math.isfinite(self.low), math.isfinite(self.high)
+        if lo and hi:
+            left, right = "(" if self.low_open else "[", ")" if self.high_open else "]"
+            return f"in {left}{self.low:g}, {self.high:g}{right}"
+        if lo:
+            return f"{'greater than' if self.low_open else 'at least'} {self.low:g}"
+        if hi:
+            return f"{'less than' if self.high_open else 'at most'} {self.high:g}"
+        return ""
+
+    def within(self, value: float) -> bool:
+        above = value > self.low if self.low_open else value >= self.low
+        below = value < self.high if self.high_open else value <= self.high
+        return above and below
+
+    def parse(self, value: Any, path: str) -> Any:
+        """The SI value of ``value`` (number or unit string), or raise :class:`ParameterError`."""
+        if value is None:
+            if self.optional:
+                return None
+            raise ParameterError(path, f"a value is required ({self.expected()})")
+        if self.kind == "count":
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise ParameterError(path, f"expected a whole number, found {_short(value)}")
+            number: float = value
+        else:
+            try:
+                number = to_si(value, self.kind)
+            except UnitError as err:
+                raise ParameterError(path, str(err)) from None
+        if not self.within(number):
+            raise ParameterError(path, f"expected {self.expected()}, found {_short(value)}")
+        return number
+
+    def expected(self) -> str:
+        what = "a whole number" if self.kind == "count" else kind_example(self.kind)
+        bounds = self.bounds_text()
+        return f"{what}, {bounds}" if bounds else what
+
+
+def _short(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _fields(*fields: ParamField) -> dict[str, ParamField]:
+    return {f.name: f for f in fields}
+
+
+_POSITIVE = {"low": 0.0, "low_open": True}
+_EFFICIENCY = {"low": 0.0, "low_open": True, "high": 1.0}
+_COUNT = {"low": 1, "high": 16}
+
+CYLINDER_FIELDS = _fields(
+    ParamField("bore", "bore_m", "length", **_POSITIVE, description="piston diameter"),
+    ParamField("rod", "rod_m", "length", **_POSITIVE, description="rod diameter"),
+    ParamField(
+        "closed_length", "closed_length_m", "length", **_POSITIVE,
+        description="pin-to-pin length fully retracted",
+    ),
+    ParamField("stroke", "stroke_m", "length", **_POSITIVE, description="stroke"),
+    ParamField("eta_m", "eta_m", "dimensionless", **_EFFICIENCY, description="force efficiency"),
+    ParamField("eta_v", "eta_v", "dimensionless", **_EFFICIENCY, description="flow efficiency"),
+    ParamField(
+        "relief_pressure", "p_relief_pa", "pressure", **_POSITIVE, optional=True,
+        none_means="its pump's relief pressure", description="largest pressure on either side",
+    ),
+    ParamField(
+        "return_pressure", "p_return_pa", "pressure", low=0.0,
+        description="pressure on the side that is not loaded",
+    ),
+    ParamField("count", "count", "count", **_COUNT, description="identical cylinders in parallel"),
+)  # fmt: skip
+
+MOTOR_FIELDS = _fields(
+    ParamField(
+        "displacement", "displacement_m3", "displacement", **_POSITIVE,
+        description="volume per motor revolution",
+    ),
+    ParamField(
+        "gear_ratio", "gear_ratio", "dimensionless", **_POSITIVE,
+        description="motor turns per joint turn",
+    ),
+    ParamField("eta_m", "eta_m", "dimensionless", **_EFFICIENCY, description="torque efficiency"),
+    ParamField("eta_v", "eta_v", "dimensionless", **_EFFICIENCY, description="flow efficiency"),
+    ParamField(
+        "relief_pressure", "p_relief_pa", "pressure", **_POSITIVE, optional=True,
+        none_means="its pump's relief pressure", description="largest pressure difference",
+    ),
+    ParamField("count", "count", "count", **_COUNT, description="identical motors on one gear"),
+)  # fmt: skip
+
+PUMP_FIELDS = _fields(
+    ParamField(
+        "max_flow", "max_flow_m3s", "flow", **_POSITIVE, optional=True,
+        none_means="displacement × speed × eta_v", description="largest delivered flow",
+    ),
+    ParamField(
+        "displacement", "displacement_m3", "displacement", **_POSITIVE, optional=True,
+        description="volume per pump revolution",
+    ),
+    ParamField(
+        "speed", "speed_rps", "turn_rate", low=0.0, low_open=True, high=200.0, optional=True,
+        description="shaft speed (200 rev/s = 12 000 rpm at most)",
+    ),
+    ParamField("eta_v", "eta_v", "dimensionless", **_EFFICIENCY, description="flow efficiency"),
+    ParamField(
+        "relief_pressure", "p_relief_pa", "pressure", **_POSITIVE, description="relief pressure"
+    ),
+    ParamField(
+        "max_power", "max_power_w", "power", **_POSITIVE, optional=True, none_means="unlimited",
+        description="largest input (shaft) power",
+    ),
+    ParamField(
+        "eta_total", "eta_total", "dimensionless", **_EFFICIENCY,
+        description="hydraulic power / shaft power",
+    ),
+    ParamField(
+        "load_sensing_margin", "margin_pa", "pressure", low=0.0,
+        description="pump pressure above the highest actuator pressure",
+    ),
+)  # fmt: skip
+
+LOAD_FIELDS = _fields(
+    ParamField("mass", "mass_kg", "mass", **_POSITIVE, description="mass"),
+    ParamField("com", "com_m", "length", description="centre of mass in the load link's frame"),
+    ParamField("box", "box_m", "length", **_POSITIVE, description="edges of a solid box"),
+)
+INERTIA_FIELDS = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
+"""The six components of an inertia tensor about the centre of mass (kg·m²)."""
+
+MAX_COM_DISTANCE_M = 1e6
+
+
+def check_inertia(inertia: np.ndarray) -> None:
+    """Raise ValueError unless (3, 3) ``inertia`` is a physically possible rigid-body tensor."""
+    if not np.all(np.isfinite(inertia)):
+        raise ValueError("inertia must be finite")
+    principal = np.linalg.eigvalsh(inertia)
+    scale = max(float(np.max(np.abs(principal))), 1e-300)
+    if principal[0] <= 1e-12 * scale:
+        raise ValueError(
+            f"inertia tensor must be positive definite (principal moments {principal.tolist()})"
+        )
+    i1, i2, i3 = principal
+    if i1 + i2 < i3 * (1 - 1e-9):
+        raise ValueError(
+            "inertia violates the triangle inequality I1 + I2 >= I3 "
+            f"(principal moments {principal.tolist()})"
+        )
+
+
+def box_inertia(mass_kg: float, box_m: tuple[float, float, float]) -> np.ndarray:
+    """(3, 3) inertia of a solid box of edges a, b, c (m) along x, y, z about its centre."""
+    a, b, c = box_m
+    return (mass_kg / 12.0) * np.diag([b * b + c * c, a * a + c * c, a * a + b * b])
+
+
+def inertia_matrix(components: tuple[float, ...]) -> np.ndarray:
+    """(3, 3) symmetric tensor from (ixx, iyy, izz, ixy, ixz, iyz) in kg·m²."""
+    ixx, iyy, izz, ixy, ixz, iyz = components
+    return np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]], dtype=float)
+
+
+class _Component:
+    """What every component's parameters share: a name, fields, and replacing one of them."""
+
+    FIELDS: ClassVar[dict[str, ParamField]]
+    name: str
+
+    def problems(self) -> Iterator[tuple[str, str]]:
+        """(field, problem) for every rule across this component's fields that fails."""
+        return iter(())
+
+    def value(self, field: str) -> Any:
+        return getattr(self, self.FIELDS[field].attribute)
+
+    def replaced(self, field: str, value: Any, path: str) -> Any:
+        spec = self.FIELDS[field]
+        return dataclasses.replace(self, **{spec.attribute: spec.parse(value, path)})
+
+
+@dataclass(frozen=True)
+class CylinderParams(_Component):
+    """A hydraulic cylinder's size (SI). ``count`` identical cylinders work in parallel.
+
+    ``p_relief_pa`` None: the relief pressure of the pump that feeds it.
+    """
+
+    FIELDS: ClassVar[dict[str, ParamField]] = CYLINDER_FIELDS
+    name: str
+    bore_m: float
+    rod_m: float
+    closed_length_m: float
+    stroke_m: float
+    eta_m: float = 1.0
+    eta_v: float = 1.0
+    p_relief_pa: float | None = None
+    p_return_pa: float = 0.0
+    count: int = 1
+
+    @property
+    def piston_area_m2(self) -> float:
+        return math.pi * self.bore_m**2 / 4.0
+
+    @property
+    def annulus_area_m2(self) -> float:
+        return math.pi * (self.bore_m**2 - self.rod_m**2) / 4.0
+
+    def problems(self) -> Iterator[tuple[str, str]]:
+        if not self.rod_m < self.bore_m:
+            yield "rod", f"rod ({self.rod_m} m) must be smaller than bore ({self.bore_m} m)"
+
+
+@dataclass(frozen=True)
+class MotorParams(_Component):
+    """A hydraulic motor with a gear (SI): displacement per motor revolution, ratio i."""
+
+    FIELDS: ClassVar[dict[str, ParamField]] = MOTOR_FIELDS
+    name: str
+    displacement_m3: float
+    gear_ratio: float
+    eta_m: float = 1.0
+    eta_v: float = 1.0
+    p_relief_pa: float | None = None
+    count: int = 1
+
+    @property
+    def torque_per_pa(self) -> float:
+        """Joint torque per pascal of pressure difference (N·m/Pa), all motors, after losses."""
+        return self.count * self.displacement_m3 / (2.0 * math.pi) * self.gear_ratio * self.eta_m
+
+
+ActuatorParams = CylinderParams | MotorParams
+
+
+@dataclass(frozen=True)
+class PumpParams(_Component):
+    """A pump's capacity (SI): ``max_flow_m3s``, or displacement × speed × eta_v."""
+
+    FIELDS: ClassVar[dict[str, ParamField]] = PUMP_FIELDS
+    name: str
+    p_relief_pa: float
+    max_flow_m3s: float | None = None
+    displacement_m3: float | None = None
+    speed_rps: float | None = None
+    eta_v: float = 1.0
+    max_power_w: float | None = None
+    eta_total: float = 1.0
+    margin_pa: float = 0.0
+
+    @property
+    def capacity_flow_m3s(self) -> float:
+        """Largest delivered flow in m³/s."""
+        if self.max_flow_m3s is not None:
+            return self.max_flow_m3s
+        assert self.displacement_m3 is not None and self.speed_rps is not None
+        return self.displacement_m3 * self.speed_rps * self.eta_v
+
+    @property
+    def power_limit_w(self) -> float:
+        """Largest input power in W; inf when not limited."""
+        return math.inf if self.max_power_w is None else self.max_power_w
+
+    def problems(self) -> Iterator[tuple[str, str]]:
+        by_speed = self.displacement_m3 is not None and self.speed_rps is not None
+        if (self.max_flow_m3s is not None) == by_speed:
+            yield "max_flow", "give either 'max_flow' or both 'displacement' and 'speed'"
+
+    def replaced(self, field: str, value: Any, path: str) -> PumpParams:
+        new = super().replaced(field, value, path)
+        if field == "max_flow" and new.max_flow_m3s is not None:
+            # A new maximum flow replaces the displacement × speed it was given by.
+            return dataclasses.replace(new, displacement_m3=None, speed_rps=None)
+        if field in ("displacement", "speed") and new.max_flow_m3s is not None:
+            raise ParameterError(
+                path,
+                f"pump '{self.name}' is given by its max_flow; replace "
+                f"pumps.{self.name}.max_flow instead",
+            )
+        return new
+
+
+@dataclass(frozen=True)
+class LoadParams(_Component):
+    """The carried load in the load link's frame (SI): mass, centre of mass, inertia.
+
+    The inertia about the centre of mass is that of a solid ``box_m`` (scaled with the mass,
+    as in the files) or the explicit ``inertia_kgm2`` (ixx, iyy, izz, ixy, ixz, iyz).
+    """
+
+    FIELDS: ClassVar[dict[str, ParamField]] = LOAD_FIELDS
+    mass_kg: float
+    com_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    box_m: tuple[float, float, float] | None = None
+    inertia_kgm2: tuple[float, float, float, float, float, float] | None = None
+    name: str = "load"
+
+    def inertia_matrix(self) -> np.ndarray:
+        """(3, 3) inertia about the centre of mass, kg·m²."""
+        if self.box_m is not None:
+            return box_inertia(self.mass_kg, self.box_m)
+        assert self.inertia_kgm2 is not None
+        return inertia_matrix(self.inertia_kgm2)
+
+    @property
+    def key(self) -> tuple[float, ...]:
+        """The ten numbers the dynamics depend on: mass, com (3), inertia (6)."""
+        m = self.inertia_matrix()
+        return (self.mass_kg, *self.com_m, m[0, 0], m[1, 1], m[2, 2], m[0, 1], m[0, 2], m[1, 2])
+
+    def problems(self) -> Iterator[tuple[str, str]]:
+        if (self.box_m is None) == (self.inertia_kgm2 is None):
+            yield "box", "give exactly one of 'box: [a, b, c]' or 'inertia: {ixx: ...}'"
+            return
+        try:
+            check_inertia(self.inertia_matrix())
+        except ValueError as err:
+            yield ("inertia" if self.inertia_kgm2 is not None else "box"), str(err)
+        if not all(abs(c) < MAX_COM_DISTANCE_M for c in self.com_m):
+            yield "com", f"centre of mass {list(self.com_m)} m is implausibly far from its link"
+
+    def value(self, field: str) -> Any:
+        if field == "inertia":
+            return (
+                None
+                if self.inertia_kgm2 is None
+                else dict(zip(INERTIA_FIELDS, self.inertia_kgm2, strict=True))
+            )
+        if field.startswith("inertia."):
+            return (
+                None
+                if self.inertia_kgm2 is None
+                else self.inertia_kgm2[INERTIA_FIELDS.index(field[8:])]
+            )
+        return super().value(field)
+
+    def replaced(self, field: str, value: Any, path: str) -> LoadParams:
+        if field in ("com", "box"):
+            vector = _vector(LOAD_FIELDS[field], value, path)
+            other = {"box_m": vector, "inertia_kgm2": None} if field == "box" else {"com_m": vector}
+            return dataclasses.replace(self, **other)
+        if field == "inertia":
+            return dataclasses.replace(self, inertia_kgm2=_inertia(value, path), box_m=None)
+        if field.startswith("inertia."):
+            if self.inertia_kgm2 is None:
+                raise ParameterError(
+                    path, "the load's inertia is that of its box; replace load.box or load.inertia"
+                )
+            components = list(self.inertia_kgm2)
+            components[INERTIA_FIELDS.index(field[8:])] = _inertia_component(value, path)
+            return dataclasses.replace(self, inertia_kgm2=tuple(components))
+        return super().replaced(field, value, path)
+
+
+def _vector(spec: ParamField, value: Any, path: str) -> tuple[float, float, float]:
+    if isinstance(value, str) or not hasattr(value, "__len__") or len(value) != 3:
+        raise ParameterError(
+            path, f"expected three values ({spec.expected()}), found {_short(value)}"
+        )
+    return tuple(spec.parse(v, f"{path}[{i}]") for i, v in enumerate(value))  # type: ignore[return-value]
+
+
+def _inertia_component(value: Any, path: str) -> float:
+    try:
+        return to_si(value, "inertia")
+    except UnitError as err:
+        raise ParameterError(path, str(err)) from None
+
+
+def _inertia(value: Any, path: str) -> tuple[float, ...]:
+    if not isinstance(value, Mapping) or not {"ixx", "iyy", "izz"} <= set(value):
+        raise ParameterError(path, "expected a mapping {ixx, iyy, izz[, ixy, ixz, iyz]} in kg·m²")
+    unknown = set(value) - set(INERTIA_FIELDS)
+    if unknown:
+        raise ParameterError(path, f"unknown inertia component(s) {sorted(unknown)}")
+    return tuple(_inertia_component(value.get(k, 0.0), f"{path}.{k}") for k in INERTIA_FIELDS)
+
+
+SECTIONS = ("actuators", "pumps", "load")
+
+
+@dataclass(frozen=True)
+class Params:
+    """Every number of a machine and its load that a study may vary (SI, frozen, picklable).
+
+    Attributes:
+        actuators: per actuator, in the plant's order: :class:`CylinderParams` for cylinders
+            (two-point and table), :class:`MotorParams` for motors.
+        pumps: per pump, in the plant's order.
+        load: the carried load.
+    """
+
+    actuators: tuple[ActuatorParams, ...]
+    pumps: tuple[PumpParams, ...]
+    load: LoadParams
+
+    def actuator(self, name: str) -> ActuatorParams:
+        return _named(self.actuators, name, "actuators")
+
+    def pump(self, name: str) -> PumpParams:
+        return _named(self.pumps, name, "pumps")
+
+    def paths(self) -> list[str]:
+        """Every dotted path :meth:`replace` takes, in order."""
+        paths = [
+            f"{section}.{item.name}.{field}"
+            for section, items in (("actuators", self.actuators), ("pumps", self.pumps))
+            for item in items
+            for field in item.FIELDS
+        ]
+        paths += [f"load.{field}" for field in LOAD_FIELDS]
+        paths += ["load.inertia", *(f"load.inertia.{k}" for k in INERTIA_FIELDS)]
+        return paths
+
+    def get(self, path: str) -> Any:
+        """The SI value at a dotted path (None where a field is not given)."""
+        component, field = self._locate(path)
+        return component.value(field)
+
+    def replace(self, path: str, value: Any) -> Params:
+        """New parameters with the value at ``path`` replaced, validated as the files are.
+
+        ``value``: a number in SI units or a string with a unit (``"125 mm"``); a list of
+        three for ``load.com`` and ``load.box``; a mapping for ``load.inertia``.
+
+        Raises:
+            ParameterError: an unknown path, or a value the file loader would refuse.
+        """
+        component, field = self._locate(path)
+        new = component.replaced(field, value, path)
+        for name, problem in new.problems():
+            raise ParameterError(_sibling(path, name), problem)
+        if isinstance(new, LoadParams):
+            return dataclasses.replace(self, load=new)
+        section = "actuators" if isinstance(new, CylinderParams | MotorParams) else "pumps"
+        items = tuple(new if item.name == new.name else item for item in getattr(self, section))
+        return dataclasses.replace(self, **{section: items})
+
+    def problems(self) -> Iterator[tuple[str, str]]:
+        """(path, problem) for every rule within a component that fails."""
+        for section, items in (("actuators", self.actuators), ("pumps", self.pumps)):
+            for item in items:
+                for field, problem in item.problems():
+                    yield f"{section}.{item.name}.{field}", problem
+        for field, problem in self.load.problems():
+            yield f"load.{field}", problem
+
+    def _locate(self, path: str) -> tuple[_Component, str]:
+        if not isinstance(path, str):
+            raise ParameterError(str(path), "a parameter path is a string such as 'load.mass'")
+        parts = path.split(".")
+        if parts[0] == "load" and len(parts) >= 2:
+            field = ".".join(parts[1:])
+            if (
+                field in LOAD_FIELDS
+                or field == "inertia"
+                or (len(parts) == 3 and parts[1] == "inertia" and parts[2] in INERTIA_FIELDS)
+            ):
+                return self.load, field
+        elif parts[0] in ("actuators", "pumps") and len(parts) == 3:
+            items = self.actuators if parts[0] == "actuators" else self.pumps
+            item = next((i for i in items if i.name == parts[1]), None)
+            if item is not None and parts[2] in item.FIELDS:
+                return item, parts[2]
+        close = difflib.get_close_matches(path, self.paths(), n=1, cutoff=0.6)
+        hint = f"; did you mean '{close[0]}'?" if close else ""
+        raise ParameterError(
+            path,
+            "unknown parameter; expected actuators.<name>.<field>, pumps.<name>.<field> or "
+            f"load.<field>{hint}",
+        )
+
+
+def _named(items: tuple[Any, ...], name: str, section: str) -> Any:
+    for item in items:
+        if item.name == name:
+            return item
+    raise KeyError(f"no {section[:-1]} named {name!r}; expected one of {[i.name for i in items]}")
+
+
+def _sibling(path: str, field: str) -> str:
+    """The path of ``field`` in the same component as ``path``."""
+    head = path.split(".")[:2] if not path.startswith("load.") else ["load"]
+    return ".".join([*head, field])

@@ -1,0 +1,245 @@
+"""The built plant: one per machine, immutable, small to pickle.
+
+A :class:`Plant` is the structure of a machine: its chain (Pinocchio model, names, limits),
+its couplings, where each actuator acts (joint and attachment geometry) and which pump feeds
+it. Every number a study may vary is in :class:`~hydrotraj.plant.params.Params` instead.
+
+Working memory (Pinocchio models with a load attached, their Data and pools, IK solutions)
+lives in the plant's :class:`Scratch`, built lazily in each thread that uses the plant and
+never pickled: a Dask worker unpickles a plant of a few kB and builds its own.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections import OrderedDict
+from collections.abc import Callable, Hashable
+from dataclasses import dataclass, field
+from typing import Any, TypeVar
+
+import numpy as np
+
+from hydrotraj.plant.chain import Chain, LoadedModel, attach_load
+from hydrotraj.plant.coupling import Coupling
+from hydrotraj.plant.geometry import Geometry
+from hydrotraj.plant.params import (
+    CylinderParams,
+    LoadParams,
+    MotorParams,
+    ParameterError,
+    Params,
+)
+
+T = TypeVar("T")
+
+
+@dataclass(frozen=True, eq=False)
+class ActuatorLayout:
+    """Where an actuator acts.
+
+    Attributes:
+        kind: ``"cylinder"`` (two points), ``"cylinder_table"`` (length table) or ``"motor"``.
+        joint: the independent joint it drives; column: that joint's index in q_ind.
+        geometry: L(q) and r(q) for cylinders; None for motors.
+    """
+
+    name: str
+    kind: str
+    joint: str
+    column: int
+    geometry: Geometry | None = None
+
+    @property
+    def is_cylinder(self) -> bool:
+        return self.kind != "motor"
+
+
+@dataclass(frozen=True)
+class PumpLayout:
+    """A pump and the actuators it feeds (names)."""
+
+    name: str
+    feeds: tuple[str, ...]
+
+
+@dataclass(frozen=True, eq=False)
+class Layout:
+    """A plant's names and structure, without its Pinocchio model: what a result is reported
+    with (small, and independent of the plant's working memory).
+
+    Attributes:
+        machine: the machine's name.
+        joint_names, joint_kinds: (nq,) every joint; joint_limits: (nq, 2) rad or m.
+        independent_names, independent_kinds: (n_ind,) the driven joints.
+        actuators, pumps: as in the plant.
+    """
+
+    machine: str
+    joint_names: tuple[str, ...]
+    joint_kinds: tuple[str, ...]
+    joint_limits: np.ndarray
+    independent_names: tuple[str, ...]
+    independent_kinds: tuple[str, ...]
+    actuators: tuple[ActuatorLayout, ...]
+    pumps: tuple[PumpLayout, ...]
+
+    def joint_kind(self, joint: str) -> str:
+        return self.joint_kinds[self.joint_names.index(joint)]
+
+    def actuator(self, name: str) -> ActuatorLayout:
+        return next(a for a in self.actuators if a.name == name)
+
+
+class Scratch:
+    """Per-thread working memory of a plant: a small least-recently-used memo.
+
+    Keys say what a value depends on (``("dynamics", load.key)``); a value is built once per
+    thread by ``make`` and then reused. Sizes are bounded so a long study does not grow it.
+    """
+
+    def __init__(self, size: int = 32) -> None:
+        self._size = size
+        self._values: OrderedDict[Hashable, Any] = OrderedDict()
+
+    def memo(self, key: Hashable, make: Callable[[], T]) -> T:
+        try:
+            self._values.move_to_end(key)
+            return self._values[key]
+        except KeyError:
+            value = make()
+            self._values[key] = value
+            if len(self._values) > self._size:
+                self._values.popitem(last=False)
+            return value
+
+
+@dataclass(frozen=True, eq=False)
+class Plant:
+    """A machine's structure (see the module docstring).
+
+    Attributes:
+        name: the machine's name.
+        chain: the open chain (Pinocchio model, names, kinds, limits, links).
+        coupling: reduced coordinates q = q0 + G q_ind.
+        actuators: one per independent joint, in the machine's order.
+        pumps: each feeding some actuators; every actuator is fed by exactly one.
+        load_link: the link a load is fixed to.
+    """
+
+    name: str
+    chain: Chain
+    coupling: Coupling
+    actuators: tuple[ActuatorLayout, ...]
+    pumps: tuple[PumpLayout, ...]
+    load_link: str
+    _local: threading.local = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_local", threading.local())
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = dict(self.__dict__)
+        del state["_local"]
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        for key, value in state.items():
+            object.__setattr__(self, key, value)
+        object.__setattr__(self, "_local", threading.local())
+
+    @property
+    def scratch(self) -> Scratch:
+        """This thread's working memory for the plant."""
+        scratch = getattr(self._local, "scratch", None)
+        if scratch is None:
+            scratch = self._local.scratch = Scratch()
+        return scratch
+
+    @property
+    def independent_names(self) -> tuple[str, ...]:
+        return tuple(self.chain.joint_names[k] for k in self.coupling.independent)
+
+    @property
+    def independent_kinds(self) -> tuple[str, ...]:
+        return tuple(self.chain.joint_kinds[k] for k in self.coupling.independent)
+
+    @property
+    def layout(self) -> Layout:
+        return Layout(
+            machine=self.name,
+            joint_names=self.chain.joint_names,
+            joint_kinds=self.chain.joint_kinds,
+            joint_limits=self.chain.limits,
+            independent_names=self.independent_names,
+            independent_kinds=self.independent_kinds,
+            actuators=self.actuators,
+            pumps=self.pumps,
+        )
+
+    @property
+    def independent_limits(self) -> np.ndarray:
+        """(n_ind, 2) limits of the independent joints (rad or m)."""
+        return self.chain.limits[list(self.coupling.independent)]
+
+    def loaded_model(self, load: LoadParams) -> LoadedModel:
+        """This thread's copy of the model with ``load`` attached (built once per load)."""
+
+        def attach() -> LoadedModel:
+            inertia = load.inertia_matrix()
+            return attach_load(self.chain, self.load_link, load.mass_kg, load.com_m, inertia)
+
+        return self.scratch.memo(("loaded", load.key), attach)
+
+    def actuator(self, name: str) -> ActuatorLayout:
+        return next(a for a in self.actuators if a.name == name)
+
+    def pump_of(self, actuator: str) -> PumpLayout | None:
+        return next((p for p in self.pumps if actuator in p.feeds), None)
+
+    def relief_pa(self, params: Params, actuator: str) -> float:
+        """An actuator's relief pressure (Pa): its own, else its pump's (resolved now)."""
+        own = params.actuator(actuator).p_relief_pa
+        if own is not None:
+            return own
+        pump = self.pump_of(actuator)
+        if pump is None:
+            raise ParameterError(
+                f"actuators.{actuator}.relief_pressure",
+                "the actuator is fed by no pump, so it needs a relief pressure of its own",
+            )
+        return params.pump(pump.name).p_relief_pa
+
+    def check(self, params: Params) -> None:
+        """Raise :class:`ParameterError` unless ``params`` fit this plant and obey every rule."""
+        _check_names(self, params)
+        for path, problem in params.problems():
+            raise ParameterError(path, problem)
+        for layout, size in zip(self.actuators, params.actuators, strict=True):
+            if isinstance(size, CylinderParams):
+                relief = self.relief_pa(params, layout.name)
+                pull = relief * size.annulus_area_m2 - size.p_return_pa * size.piston_area_m2
+                if pull <= 0:
+                    raise ParameterError(
+                        f"actuators.{layout.name}.return_pressure",
+                        f"return pressure leaves the cylinder no pulling force at its relief "
+                        f"pressure of {relief / 1e5:g} bar",
+                    )
+
+
+def _check_names(plant: Plant, params: Params) -> None:
+    expected = [
+        (a.name, MotorParams if a.kind == "motor" else CylinderParams) for a in plant.actuators
+    ]
+    given = [(a.name, type(a)) for a in params.actuators]
+    if given != expected:
+        raise ParameterError(
+            "actuators",
+            f"the parameters are for actuators {[n for n, _ in given]} "
+            f"({', '.join(t.__name__ for _, t in given)}), the plant has "
+            f"{[n for n, _ in expected]}",
+        )
+    pumps, names = [p.name for p in params.pumps], [p.name for p in plant.pumps]
+    if pumps != names:
+        raise ParameterError(
+            "pumps", f"the parameters are for pumps {pumps}, the plant has {names}"
+        )

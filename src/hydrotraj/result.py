@@ -1,0 +1,141 @@
+"""The result of one evaluation: the arrays, the limits, the verdict and the names.
+
+A :class:`Result` refers to nothing it was computed from but plain values (no case, no plant,
+no Pinocchio pools), so it pickles and can travel back from a Dask worker.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from hydrotraj.limits import Limit
+from hydrotraj.motion.trajectory import Trajectory
+from hydrotraj.physics.actuators import ActuatorDemand
+from hydrotraj.physics.dynamics import DynamicsResult
+from hydrotraj.physics.pumps import PumpDemand
+from hydrotraj.physics.state import PlantState
+from hydrotraj.plant.params import Params
+from hydrotraj.plant.plant import Layout
+from hydrotraj.verdict import Verdict
+
+if TYPE_CHECKING:
+    import pandas
+
+
+@dataclass(frozen=True, eq=False)
+class Result:
+    """Everything computed along one trajectory (N samples) and the verdict.
+
+    Attributes:
+        state: motion, joint forces and demand (see :class:`~hydrotraj.physics.state.PlantState`).
+        limits: every limit checked, with its ratio series.
+        verdict: feasible or not, violations, margins, shortest duration if computed.
+        layout: the names and structure of the machine.
+    """
+
+    state: PlantState
+    limits: tuple[Limit, ...]
+    verdict: Verdict
+    layout: Layout
+
+    @property
+    def trajectory(self) -> Trajectory:
+        """The independent joints' motion: t (N,), q/qd/qdd (N, n_ind), path points."""
+        return self.state.trajectory
+
+    @property
+    def t(self) -> np.ndarray:
+        """(N,) sample instants, s."""
+        return self.state.trajectory.t
+
+    @property
+    def duration_s(self) -> float:
+        return self.verdict.duration_s
+
+    @property
+    def q(self) -> np.ndarray:
+        """(N, nq) every joint's position, coupled ones filled in (rad or m)."""
+        return self.state.q
+
+    @property
+    def qd(self) -> np.ndarray:
+        return self.state.qd
+
+    @property
+    def qdd(self) -> np.ndarray:
+        return self.state.qdd
+
+    @property
+    def dynamics(self) -> DynamicsResult:
+        return self.state.dynamics
+
+    @property
+    def actuators(self) -> dict[str, ActuatorDemand]:
+        return self.state.actuators
+
+    @property
+    def pumps(self) -> dict[str, PumpDemand]:
+        return self.state.pumps
+
+    @property
+    def params(self) -> Params:
+        return self.state.params
+
+    def limit(self, kind: str, component: str) -> Limit | None:
+        """The limit of this kind on this component, or None if it is not checked."""
+        return next((x for x in self.limits if x.kind == kind and x.component == component), None)
+
+    def with_verdict(self, verdict: Verdict) -> Result:
+        return dataclasses.replace(self, verdict=verdict)
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """Time series by column name, SI units (the columns of ``timeseries.csv``)."""
+        return timeseries_columns(self)
+
+    def to_pandas(self) -> pandas.DataFrame:
+        """The time series as a DataFrame, one row per sample (pandas is imported here)."""
+        import pandas as pd
+
+        return pd.DataFrame(self.columns())
+
+
+def timeseries_columns(result: Result) -> dict[str, np.ndarray]:
+    """Columns of ``timeseries.csv``: t, q/qd/qdd/tau/tau_static per joint, drives, wrenches,
+    per actuator length/lever/force/pressure/flow/ratio, per pump flow/pressure/power (SI)."""
+    layout, dyn = result.layout, result.dynamics
+    cols: dict[str, np.ndarray] = {"t": result.t}
+    for prefix, values in (
+        ("q", result.q),
+        ("qd", result.qd),
+        ("qdd", result.qdd),
+        ("tau", dyn.tau),
+        ("tau_static", dyn.tau_static),
+    ):
+        for k, name in enumerate(layout.joint_names):
+            cols[f"{prefix}.{name}"] = values[:, k]
+    for prefix, values in (("drive", dyn.drive), ("drive_static", dyn.drive_static)):
+        for j, name in enumerate(layout.independent_names):
+            cols[f"{prefix}.{name}"] = values[:, j]
+    if dyn.wrenches is not None:
+        for k, name in enumerate(layout.joint_names):
+            for c, part in enumerate(("fx", "fy", "fz", "mx", "my", "mz")):
+                cols[f"wrench.{name}.{part}"] = dyn.wrenches[:, k, c]
+    for a in result.actuators.values():
+        for part in ("length", "lever", "force"):
+            value = getattr(a, part)
+            if value is not None:
+                cols[f"{part}.{a.name}"] = value
+        cols[f"pressure.{a.name}"] = a.pressure
+        cols[f"flow.{a.name}"] = a.flow
+        pressure_limit = result.limit("actuator_pressure", a.name)
+        if pressure_limit is not None:
+            cols[f"ratio.{a.name}"] = pressure_limit.ratio
+    for p in result.pumps.values():
+        cols[f"flow.{p.name}"] = p.flow
+        cols[f"pressure.{p.name}"] = p.pressure
+        cols[f"power.{p.name}"] = p.power
+    return cols

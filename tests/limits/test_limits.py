@@ -1,0 +1,154 @@
+"""Each limit kind, alone: a case of the example where only that limit is exceeded.
+
+Removing any kind from hydrotraj.limits.LIMIT_KINDS makes its test here fail: the verdict
+must name the limit, its component and its span, and nothing else may be exceeded.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+from hydrotraj import api
+from hydrotraj.case import Case
+from hydrotraj.files import build, examples
+from hydrotraj.files.reading import parse_yaml
+from hydrotraj.files.schema import machine_from_dict
+from hydrotraj.limits import LIMIT_KINDS, Limit
+from hydrotraj.result import Result
+
+DURATION = 10.0
+
+
+def _with_machine_edit(example_case: Case, edit: Callable[[dict], None]) -> Case:
+    data = parse_yaml(examples.example_text("machine.yaml"), "m.yaml")
+    edit(data)
+    return build.case_from_specs(machine_from_dict(data, "m.yaml"), build.example_task_spec())
+
+
+def _lift_as_table(data: dict, lo_deg: float, hi_deg: float, plant) -> None:
+    """The lift cylinder as a length table of its own two-point geometry over [lo, hi] deg."""
+    angles = np.radians(np.linspace(lo_deg, hi_deg, 15))
+    length, _ = plant.actuator("lift_cylinder").geometry.length_and_lever(angles)
+    lift = data["actuators"][0]
+    del lift["base_end"], lift["rod_end"]
+    lift["type"] = "cylinder_table"
+    lift["table"] = {
+        "angle": [f"{float(a)!r} rad" for a in angles],
+        "length": [f"{float(v)!r} m" for v in length],
+    }
+
+
+def _boom_limit(data: dict, upper: str) -> None:
+    data["dh"]["joints"][1]["limits"] = ["-10 deg", upper]
+
+
+CASES: dict[str, Callable[[Case], Case]] = {
+    "actuator_pressure": lambda c: c.replace("actuators.lift_cylinder.relief_pressure", "200 bar"),
+    "pump_pressure": lambda c: c.replace("pumps.main_pump.load_sensing_margin", "25 bar"),
+    "pump_flow": lambda c: c.replace("pumps.main_pump.max_flow", "95 L/min"),
+    "pump_power": lambda c: c.replace("pumps.main_pump.max_power", "30 kW"),
+    "stroke": lambda c: c.replace("actuators.jib_cylinder.stroke", "0.55 m"),
+    "table_range": lambda c: _with_machine_edit(
+        c, lambda d: _lift_as_table(d, 10.0, 80.0, c.plant)
+    ),
+    "joint_limit": lambda c: _with_machine_edit(c, lambda d: _boom_limit(d, "80 deg")),
+}
+COMPONENT = {
+    "actuator_pressure": "lift_cylinder",
+    "pump_pressure": "main_pump",
+    "pump_flow": "main_pump",
+    "pump_power": "main_pump",
+    "stroke": "jib_cylinder",
+    "table_range": "lift_cylinder",
+    "joint_limit": "boom",
+}
+
+
+def test_every_limit_kind_has_a_case_here() -> None:
+    assert {kind.kind for kind in LIMIT_KINDS} == set(CASES)
+    assert len({kind.kind for kind in LIMIT_KINDS}) == len(LIMIT_KINDS)
+
+
+def test_every_limit_class_is_registered() -> None:
+    """A new kind written but not listed in LIMIT_KINDS would never be checked."""
+
+    def leaves(cls: type) -> set[type]:
+        subs = set(cls.__subclasses__())
+        return {s for s in subs if not s.__subclasses__()} | {
+            leaf for s in subs for leaf in leaves(s)
+        }
+
+    concrete = {c for c in leaves(Limit) if not getattr(c, "__abstractmethods__", None)}
+    assert concrete == set(LIMIT_KINDS)
+
+
+def _assert_spans_are_the_crossings(result: Result, limit: Limit) -> None:
+    """Samples inside a span exceed 1, those just outside do not (independent of the
+    interpolation that placed the span's ends)."""
+    (violation,) = [v for v in result.verdict.violations if v.limit == limit.kind]
+    t, ratio = result.t, limit.ratio
+    for t0, t1 in violation.spans:
+        inside = (t > t0) & (t < t1)
+        assert inside.any() and np.all(ratio[inside] > 1.0)
+        before, after = np.flatnonzero(t < t0), np.flatnonzero(t > t1)
+        if len(before):
+            assert ratio[before[-1]] <= 1.0
+        if len(after):
+            assert ratio[after[0]] <= 1.0
+
+
+@pytest.mark.parametrize("kind", sorted(CASES))
+def test_only_this_limit_is_exceeded_and_the_verdict_names_it(
+    example_case: Case, kind: str
+) -> None:
+    case = CASES[kind](example_case)
+    result = api.check(case, DURATION, shortest=False)
+    assert not result.verdict.feasible
+    named = [(v.limit, v.component) for v in result.verdict.violations]
+    assert named == [(kind, COMPONENT[kind])]
+    limit = result.limit(kind, COMPONENT[kind])
+    assert limit is not None and limit.kind == kind
+    _assert_spans_are_the_crossings(result, limit)
+    # The unchanged example at this duration is feasible: the edit alone made the violation.
+    assert api.check(example_case, DURATION, shortest=False).verdict.feasible
+
+
+def test_joint_limit_span_is_where_the_boom_passes_80_degrees(example_case: Case) -> None:
+    """The span's ends are the instants where the boom's spline crosses the limit (a root of
+    q(t) − 80°, found by brentq on the trajectory itself), to the sampling's resolution."""
+    case = CASES["joint_limit"](example_case)
+    result = api.check(case, DURATION, shortest=False)
+    (violation,) = result.verdict.violations
+    path = case.path()
+    column = case.plant.independent_names.index("boom")
+
+    def over(t: float) -> float:
+        q, _, _ = path.evaluate(np.array([t / DURATION]))
+        return float(q[0, column]) - math.radians(80.0)
+
+    t_peak = result.t[np.argmax(result.trajectory.q[:, column])]
+    exact = (brentq(over, 4.0, t_peak, xtol=1e-12), brentq(over, t_peak, 8.0, xtol=1e-12))
+    ((t0, t1),) = violation.spans
+    assert (t0, t1) == pytest.approx(exact, abs=1e-4)
+    assert result.verdict.shortest_duration_s is None
+
+
+@pytest.mark.parametrize("kind", ["stroke", "table_range", "joint_limit"])
+def test_geometric_limits_allow_no_duration(example_case: Case, kind: str) -> None:
+    result = api.check(CASES[kind](example_case), DURATION)
+    assert result.verdict.shortest_duration_s is None
+    assert COMPONENT[kind] in result.verdict.shortest_reason
+    assert "any speed" in result.verdict.shortest_reason
+
+
+@pytest.mark.parametrize("kind", ["actuator_pressure", "pump_pressure", "pump_flow", "pump_power"])
+def test_capacity_limits_give_a_longer_feasible_duration(example_case: Case, kind: str) -> None:
+    case = CASES[kind](example_case)
+    shortest = api.check(case, DURATION).verdict.shortest_duration_s
+    assert shortest is not None and shortest > DURATION
+    assert api.check(case, shortest, shortest=False).verdict.feasible
