@@ -19,6 +19,8 @@ from hydrotraj.errors import InputError
 from hydrotraj.files import build, examples
 from hydrotraj.files.reading import parse_yaml
 from hydrotraj.files.schema import machine_from_dict, task_from_dict
+from hydrotraj.motion.timelaw import DurationError, UniformTimeLaw
+from hydrotraj.motion.trajectory import TrajectoryError
 
 DATA = Path(__file__).parent / "data"
 EXAMPLE = Path(hydrotraj.__file__).parent / "examples" / "loader_crane"
@@ -131,3 +133,31 @@ def test_perturbed_examples_give_a_verdict_or_a_clean_error(seed: int) -> None:
         run.verdict.to_dict()
 
     check()
+
+
+@pytest.mark.parametrize("duration", ["6", None, True, 6 + 0j, float("nan"), -1.0, 0.0])
+def test_check_refuses_what_is_not_a_duration(dh_case: Case, duration: object) -> None:
+    with pytest.raises(InputError, match="duration"):
+        api.check(dh_case, duration)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(
+    "t",
+    [
+        np.array([0.0, 3.0, 2.0, 6.0]),  # unsorted
+        np.array([0.0, 3.0, 7.0]),  # beyond the duration
+        np.array([-1.0, 3.0, 6.0]),  # before the start
+        np.array([]),
+        np.array([[0.0, 6.0]]),
+        "0 to 6",
+    ],
+)
+def test_trajectory_instants_are_checked(dh_case: Case, t: object) -> None:
+    with pytest.raises(TrajectoryError):
+        dh_case.trajectory(6.0, t=t)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("duration", ["6", None, float("inf"), -2.0])
+def test_a_time_law_refuses_what_is_not_a_duration(duration: object) -> None:
+    with pytest.raises(DurationError):
+        UniformTimeLaw(duration)  # type: ignore[arg-type]

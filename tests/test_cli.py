@@ -149,7 +149,7 @@ def _edit_example(tmp_path: Path, name: str, old: str, new: str) -> None:
 @pytest.mark.parametrize(
     ("name", "old", "new", "expected"),
     [
-        ("machine.yaml", "bore: 100 mm", "bore: -100 mm", ["actuators[0].bore", "greater than 0"]),
+        ("machine.yaml", "bore: 100 mm", "bore: -100 mm", ["actuators[0].bore", "between 1 mm"]),
         ("machine.yaml", "bore: 100 mm", "bor: 100 mm", ["actuators[0]", "bore"]),
         ("machine.yaml", "mass: 350 kg", "mass: .nan", ["dh.joints[0].body.mass", "finite"]),
         ("machine.yaml", "max_flow: 125 L/min", "max_flow: 125 bar", ["pumps[0].max_flow", "flow"]),
@@ -196,7 +196,9 @@ def test_failed_run_leaves_earlier_output_untouched(tmp_path: Path) -> None:
     after = {p: p.read_bytes() for p in out.rglob("*") if p.is_file()}
     assert after == before
     assert (out / "notes.txt").read_text() == "mine"
-    assert not [p for p in out.iterdir() if p.name.startswith(".")]
+    # Only the manifest of what hydrotraj wrote is hidden there; no staging is left beside.
+    assert [p.name for p in out.iterdir() if p.name.startswith(".")] == [".hydrotraj.json"]
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".out.hydrotraj-")]
 
 
 def test_example_refuses_to_overwrite(tmp_path: Path) -> None:

@@ -20,7 +20,7 @@ from numbers import Real
 
 from hydrotraj.case import Case
 from hydrotraj.errors import DomainError, InputError
-from hydrotraj.evaluation import evaluate
+from hydrotraj.evaluation import NumericalError, evaluate
 from hydrotraj.files.build import file_field, load_case
 from hydrotraj.motion.ik import UnreachableError
 from hydrotraj.motion.timelaw import UniformTimeLaw
@@ -44,6 +44,8 @@ def input_errors(case: Case) -> Iterator[None]:
         raise InputError.from_domain(case.task_source, err) from None
     except TrajectoryError as err:
         raise InputError.from_domain("trajectory", err) from None
+    except NumericalError as err:
+        raise InputError.from_domain(case.machine_source, err) from None
     except DomainError as err:  # e.g. ik.branch naming no independent joint
         raise InputError.from_domain(case.task_source, err) from None
 

@@ -1,18 +1,22 @@
-"""The ``hydrotraj`` command line. Thin over the pipeline; heavy imports happen in the commands.
+"""The ``hydrotraj`` command line. Thin over the API; heavy imports happen in the commands.
 
 Exit status: 0 when the check ran (whatever the verdict), 2 on bad input (one paragraph on
-stderr naming the file, the field and what was expected; no traceback).
+stderr naming the file, the field and what was expected; no traceback). Text that comes from
+the inputs (names, paths, values) is printed as text: no rich markup is interpreted in it and
+control characters are shown as escapes.
 """
 
 from __future__ import annotations
 
 import sys
+import warnings
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
 from hydrotraj.errors import InputError
+from hydrotraj.text import printable, shown
 
 app = typer.Typer(
     add_completion=False,
@@ -21,16 +25,20 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
 )
 
+MAX_DURATIONS = 20
+"""Durations one command may check (each may write a folder of figures)."""
+
 DurationOption = Annotated[
     list[str] | None,
     typer.Option(
         "--duration",
         "-d",
-        help="Total duration to study, e.g. '6 s' (repeatable). Default: the task's.",
+        help=f"Total duration to study, e.g. '6 s' (repeatable, at most {MAX_DURATIONS}). "
+        "Default: the task's.",
     ),
 ]
 OutOption = Annotated[
-    Path | None,
+    str | None,
     typer.Option(
         "--out", "-o", help="Write time series, verdicts, figures and report.html into this folder."
     ),
@@ -56,8 +64,18 @@ def _stderr():
     return Console(stderr=True, highlight=False)
 
 
+def _say(message: str, style: str = "") -> None:
+    """One line on stderr; ``message`` is printed as it is (no markup)."""
+    from rich.text import Text
+
+    _stderr().print(Text(printable(message), style=style), soft_wrap=True)
+
+
 def _fail(err: InputError) -> typer.Exit:
-    _stderr().print(f"[bold red]error:[/] {err}", soft_wrap=True, markup=True, highlight=False)
+    from rich.text import Text
+
+    text = Text.assemble(("error:", "bold red"), " ", printable(str(err)))
+    _stderr().print(text, soft_wrap=True)
     return typer.Exit(2)
 
 
@@ -66,7 +84,13 @@ def _parse_durations(values: list[str] | None) -> list[float] | None:
 
     if not values:
         return None
-    durations = []
+    if len(values) > MAX_DURATIONS:
+        raise InputError(
+            "command line",
+            "--duration",
+            f"{len(values)} durations given; at most {MAX_DURATIONS} are checked in one command",
+        )
+    durations: list[float] = []
     for value in values:
         try:
             seconds = to_si(value, "time")
@@ -74,7 +98,7 @@ def _parse_durations(values: list[str] | None) -> list[float] | None:
             raise InputError("command line", "--duration", str(err)) from None
         if seconds <= 0:
             raise InputError(
-                "command line", "--duration", f"expected a positive duration, found {value!r}"
+                "command line", "--duration", f"expected a positive duration, found {shown(value)}"
             )
         # Durations that would share a run folder (10 significant digits) are one run.
         if all(f"{seconds:.10g}" != f"{d:.10g}" for d in durations):
@@ -88,8 +112,16 @@ def _check_profile(profile: str | None) -> None:
     if profile is not None and profile not in PROFILES:
         expected = ", ".join(PROFILES)
         raise InputError(
-            "command line", "--profile", f"expected one of {expected}, found {profile!r}"
+            "command line", "--profile", f"expected one of {expected}, found {shown(profile)}"
         )
+
+
+def _out_folder(out: str | None) -> Path | None:
+    if out is None:
+        return None
+    if not out.strip():
+        raise InputError("command line", "--out", "expected a folder, found an empty name")
+    return Path(out)
 
 
 def _check_all(api, case, seconds: list[float] | None, wrenches: bool) -> list:
@@ -110,7 +142,7 @@ def _run(
     machine: Path | None,
     task: Path | None,
     durations: list[str] | None,
-    out: Path | None,
+    out: str | None,
     as_json: bool,
     figures: bool,
     profile: str | None = None,
@@ -118,23 +150,22 @@ def _run(
     try:
         seconds = _parse_durations(durations)
         _check_profile(profile)
+        folder = _out_folder(out)
         from hydrotraj import api
 
         case = api.load_case(machine, task)
         if profile is not None:
             case = case.with_profile(profile)
-        runs = _check_all(api, case, seconds, wrenches=out is not None)
+        runs = _check_all(api, case, seconds, wrenches=folder is not None)
     except InputError as err:
         raise _fail(err) from None
-    if out is not None:
-        _write(case, runs, out, figures, quiet=as_json)
+    if folder is not None:
+        _write(case, runs, folder, figures, quiet=as_json)
     _show(case, runs, as_json)
 
 
 def _write(case, runs, out: Path, figures: bool, quiet: bool) -> None:
     from hydrotraj.report import files
-
-    console = _stderr()
     from hydrotraj.report.html import render_html
 
     render_figures = None
@@ -143,7 +174,7 @@ def _write(case, runs, out: Path, figures: bool, quiet: bool) -> None:
 
     def progress(message: str) -> None:
         if not quiet:
-            console.print(f"[dim]writing {message}[/]")
+            _say(f"writing {message}", "dim")
 
     try:
         files.write_outputs(case, runs, out, render_figures, render_html, progress)
@@ -153,7 +184,7 @@ def _write(case, runs, out: Path, figures: bool, quiet: bool) -> None:
         ) from None
     if not quiet:
         folders = ", ".join(files.run_folder_name(r.duration_s) for r in runs)
-        console.print(f"wrote [bold]{out}[/] ({folders}, report.html)")
+        _say(f"wrote {out} ({folders}, report.html)")
 
 
 def _show(case, runs, as_json: bool) -> None:
@@ -205,33 +236,23 @@ def example(
     force: Annotated[bool, typer.Option("--force", help="Overwrite existing files.")] = False,
 ) -> None:
     """Write the built-in example's machine.yaml and task.yaml to start from."""
-    from hydrotraj.files.examples import example_text
+    from hydrotraj.files.examples import write_example
 
-    targets = [write / "machine.yaml", write / "task.yaml"]
-    existing = [str(p) for p in targets if p.exists()]
-    if existing and not force:
-        raise _fail(
-            InputError(
-                str(write),
-                "--write",
-                f"{', '.join(existing)} exist already; pass --force to overwrite",
-            )
-        )
     try:
-        write.mkdir(parents=True, exist_ok=True)
-        for path in targets:
-            staging = path.with_name(f".{path.name}.partial")
-            staging.write_text(example_text(path.name), encoding="utf-8")
-            staging.replace(path)
-    except OSError as err:
-        raise _fail(
-            InputError(str(write), "--write", f"cannot write there ({err.strerror or err})")
-        ) from None
-    _stderr().print(
-        f"wrote {targets[0]} and {targets[1]}; run: hydrotraj check {targets[0]} {targets[1]}"
-    )
+        targets = write_example(write, force)
+    except InputError as err:
+        raise _fail(err) from None
+    _say(f"wrote {targets[0]} and {targets[1]}; run: hydrotraj check {targets[0]} {targets[1]}")
 
 
 def main() -> None:
     """Console-script entry point."""
+    # A terminal that cannot show '·' or '≤' gets escapes, not a UnicodeEncodeError.
+    for stream in (sys.stdout, sys.stderr):
+        reconfigure = getattr(stream, "reconfigure", None)
+        if reconfigure is not None:
+            reconfigure(errors="backslashreplace")
+    # Overflow and invalid-value warnings from numpy are not messages for a user: results are
+    # checked to be finite where it matters, and refused with an error naming the cause.
+    warnings.filterwarnings("ignore", category=RuntimeWarning, module="numpy")
     app()

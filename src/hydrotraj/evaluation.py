@@ -14,10 +14,11 @@ import dataclasses
 
 import numpy as np
 
+from hydrotraj.errors import DomainError
 from hydrotraj.limits import collect_limits
 from hydrotraj.motion.ik import load_pose
-from hydrotraj.motion.trajectory import Trajectory, TrajectoryError
-from hydrotraj.physics.state import demand_along
+from hydrotraj.motion.trajectory import SamplingError, Trajectory, TrajectoryError
+from hydrotraj.physics.state import PlantState, demand_along
 from hydrotraj.plant.params import LoadParams, Params
 from hydrotraj.plant.plant import Plant
 from hydrotraj.result import Result
@@ -47,12 +48,65 @@ def evaluate(
     if trajectory.n != n_ind:
         raise TrajectoryError("q", f"expected {n_ind} independent joints, found {trajectory.n}")
     plant.check(params)
+    _check_memory(plant, len(trajectory.t), wrenches)
     state = demand_along(plant, params, trajectory, wrenches)
+    _check_finite(state)
     limits = collect_limits(plant, state)
     violations, margins = judge(trajectory.t, limits)
     violations = _with_poses(plant, params.load, state.q, violations)
     verdict = Verdict(trajectory.duration_s, tuple(violations), tuple(margins))
     return Result(state, limits, verdict, plant.layout)
+
+
+class NumericalError(DomainError):
+    """A computed series that is not finite: the inputs, though each in bounds, overflowed."""
+
+
+def _check_finite(state: PlantState) -> None:
+    """Joint forces and flows must be finite before they are judged. (A pressure may be
+    infinite: a cylinder at a dead point, its lever arm through zero, is a real result.)"""
+    dyn = state.dynamics
+    series = {"joint forces": dyn.tau, "static joint forces": dyn.tau_static}
+    series |= {f"flow of {name}": d.flow for name, d in state.actuators.items()}
+    for what, values in series.items():
+        if not np.all(np.isfinite(values)):
+            raise NumericalError(
+                "",
+                f"the {what} are not finite along the trajectory: the machine's numbers "
+                "overflow the computation (check masses, lengths and rates for a slip of unit)",
+            )
+
+
+MEMORY_BUDGET_BYTES = 2_000_000_000
+"""Most memory one evaluation may need (its estimate, before it starts)."""
+
+
+def memory_estimate(plant: Plant, samples: int, wrenches: bool) -> int:
+    """Bytes an evaluation of ``samples`` samples needs at most (an upper bound).
+
+    Counted in float64 per sample: the motion and joint forces (6 per joint), the independent
+    joints' series (4 per joint), the actuators' (12 each) and pumps' (6 each) series, two per
+    limit; with wrenches the companion model's batch (4 arrays of 7 coordinates a joint) and
+    the wrenches (6 a joint). Calibrated on the example by benchmarks/bench_memory.py (it
+    needs 870 B a sample, 1 620 B with wrenches; this estimate gives 1 088 B and 2 448 B).
+    """
+    nq, n_ind = plant.chain.nq, len(plant.coupling.independent)
+    limits = 3 * len(plant.actuators) + 3 * len(plant.pumps) + nq
+    per_sample = 6 * nq + 4 * n_ind + 12 * len(plant.actuators) + 6 * len(plant.pumps)
+    per_sample += 2 * limits + (34 * nq if wrenches else 0)
+    return 8 * per_sample * samples
+
+
+def _check_memory(plant: Plant, samples: int, wrenches: bool) -> None:
+    need = memory_estimate(plant, samples, wrenches)
+    if need > MEMORY_BUDGET_BYTES:
+        what = " (with joint wrenches, for --out)" if wrenches else ""
+        raise SamplingError(
+            "trajectory.sample_rate",
+            f"{samples:,} samples of this machine{what} would need about {need / 1e6:,.0f} MB; "
+            f"at most {MEMORY_BUDGET_BYTES / 1e6:,.0f} MB are used: lower the sample rate or "
+            "the duration",
+        )
 
 
 def _with_poses(

@@ -1,8 +1,8 @@
 """Piecewise polynomials through knots: clamped cubic splines and quintic Hermite segments.
 
 A few dozen lines of numpy instead of scipy.interpolate, whose import alone costs ~0.4 s of
-every command's start (measured in benchmarks/bench_cold_start.py). The number of knots is
-small (path points, table rows), so the linear systems are solved densely.
+every command's start (measured in benchmarks/bench_cold_start.py). The linear systems are
+tridiagonal and solved as such, in O(P).
 
 Shapes: knots (P,), values (P, n); evaluation at t (N,) returns (N, n).
 """
@@ -73,6 +73,31 @@ def hermite_quintic(
     return PiecewisePolynomial(np.asarray(knots, dtype=float), coeffs)
 
 
+def solve_tridiagonal(
+    lower: np.ndarray, diagonal: np.ndarray, upper: np.ndarray, rhs: np.ndarray
+) -> np.ndarray:
+    """Solve a tridiagonal system (Thomas algorithm) for (P, n) right-hand sides.
+
+    ``diagonal`` (P,); ``lower`` (P,) with lower[k] multiplying x[k-1] (lower[0] unused);
+    ``upper`` (P,) with upper[k] multiplying x[k+1] (upper[-1] unused). O(P) time and memory,
+    stable for the diagonally dominant systems of splines (a dense solve of a 200 000-row
+    length table would need 300 GB).
+    """
+    count = len(diagonal)
+    c = np.zeros(count)
+    d = np.array(rhs, dtype=float, copy=True)
+    c[0] = upper[0] / diagonal[0] if count > 1 else 0.0
+    d[0] = d[0] / diagonal[0]
+    for k in range(1, count):
+        denominator = diagonal[k] - lower[k] * c[k - 1]
+        if k < count - 1:
+            c[k] = upper[k] / denominator
+        d[k] = (d[k] - lower[k] * d[k - 1]) / denominator
+    for k in range(count - 2, -1, -1):
+        d[k] -= c[k] * d[k + 1]
+    return d
+
+
 def spline_slopes(
     knots: np.ndarray, values: np.ndarray, start: np.ndarray, end: np.ndarray
 ) -> np.ndarray:
@@ -85,16 +110,13 @@ def spline_slopes(
     values = np.asarray(values, dtype=float)
     count = len(knots)
     h = np.diff(knots)
-    matrix = np.eye(count)
+    lower, diagonal, upper = np.zeros(count), np.ones(count), np.zeros(count)
+    lower[1:-1], diagonal[1:-1], upper[1:-1] = h[1:], 2 * (h[:-1] + h[1:]), h[:-1]
     rhs = np.zeros_like(values)
     rhs[0], rhs[-1] = start, end
-    for k in range(1, count - 1):
-        matrix[k, k - 1 : k + 2] = h[k], 2 * (h[k - 1] + h[k]), h[k - 1]
-        rhs[k] = 3 * (
-            h[k] * (values[k] - values[k - 1]) / h[k - 1]
-            + h[k - 1] * (values[k + 1] - values[k]) / h[k]
-        )
-    return np.linalg.solve(matrix, rhs)
+    secant = np.diff(values, axis=0) / h[:, None]
+    rhs[1:-1] = 3 * (h[1:, None] * secant[:-1] + h[:-1, None] * secant[1:])
+    return solve_tridiagonal(lower, diagonal, upper, rhs)
 
 
 def clamped_spline(

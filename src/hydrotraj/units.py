@@ -18,8 +18,11 @@ from __future__ import annotations
 
 import math
 import re
+from dataclasses import dataclass
 from functools import cache
 from typing import Any
+
+from hydrotraj.text import shown
 
 # Dimensions: exponents of (length, mass, time, angle).
 Dims = tuple[int, int, int, int]
@@ -114,17 +117,6 @@ def kind_example(kind: str) -> str:
     noun = _NOUNS.get(kind, kind.replace("_", " "))
     article = "an" if noun[0] in "aeiou" else "a"
     return f"{article} {noun} such as '{EXAMPLES[kind]}'"
-
-
-def shown(value: Any, limit: int = 40) -> str:
-    """A short quoted form of any value for a message: never the whole of a huge one."""
-    if isinstance(value, str):
-        text = repr(value if len(value) <= limit else value[:limit])
-        return text if len(value) <= limit else f"{text[:-1]}…' ({len(value):,} characters)"
-    if isinstance(value, bool | int | float | type(None)):
-        text = repr(value)
-        return text if len(text) <= limit else text[:limit] + "…"
-    return f"a {type(value).__name__}"
 
 
 _NUMBER = r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
@@ -276,6 +268,43 @@ def to_si(value: Any, kind: str) -> float:
     if dims not in expected:
         raise UnitError(f"expected {kind_example(kind)}, found {shown(value)}")
     return magnitude
+
+
+@dataclass(frozen=True)
+class Bounds:
+    """The physically sensible values of a quantity: [low, high] in SI, shown in ``unit``.
+
+    Every quantity a file gives is bounded (a bore between 1 mm and 2 m, a pressure up to
+    2 000 bar, lengths within 1 km): what lies outside is a mistake (a missing unit, a slip of
+    the exponent) and could only overflow the physics.
+    """
+
+    low: float
+    high: float
+    unit: str = ""
+    """The display unit the bounds are written in (``"mm"``, ``"bar"``); "" for numbers."""
+    kind: str = "dimensionless"
+    """The unit kind (:func:`to_si`), which says how ``unit`` converts."""
+
+    def contains(self, value: float) -> bool:
+        return self.low <= value <= self.high
+
+    def _shown(self, value_si: float) -> str:
+        factor = to_si(f"1 {self.unit}", self.kind) if self.unit else 1.0
+        number = f"{value_si / factor:,.10g}".replace(",", " ")
+        return f"{number} {self.unit}".strip()
+
+    def text(self) -> str:
+        """``"between 1 mm and 2 000 mm"``."""
+        return f"between {self._shown(self.low)} and {self._shown(self.high)}"
+
+
+def bounded_si(value: Any, kind: str, bounds: Bounds) -> float:
+    """:func:`to_si`, then the value must lie within ``bounds`` (UnitError otherwise)."""
+    number = to_si(value, kind)
+    if not bounds.contains(number):
+        raise UnitError(f"expected {kind_example(kind)} {bounds.text()}, found {shown(value)}")
+    return number
 
 
 def display(kind: str, value_si: float) -> str:

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 import pytest
 import yaml
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from hydrotraj.errors import InputError
@@ -217,8 +217,22 @@ def _build_machine_or_input_error(data: Any) -> None:
     assert np.all(np.isfinite(case.plant.coupling.G))
 
 
+def _machine_with(path: tuple[Any, ...], value: Any) -> dict[str, Any]:
+    data = copy.deepcopy(EXAMPLE_MACHINE)
+    node = data
+    for key in path[:-1]:
+        node = node[key]
+    node[path[-1]] = value
+    return data
+
+
 @FUZZ
 @given(mutated(EXAMPLE_MACHINE))
+# What the random runs found, kept as explicit examples (CI runs derandomized):
+# a bore that overflowed the cylinder's capacity, and a coupling factor that made the IK's
+# matrix singular.
+@example(_machine_with(("actuators", 0, "bore"), "1.34e154 m"))
+@example(_machine_with(("couplings", 0, "masters", "boom"), -1e9))
 def test_fuzzed_machine_builds_or_raises_input_error(data: dict[str, Any]) -> None:
     _build_machine_or_input_error(data)
 

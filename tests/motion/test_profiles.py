@@ -24,6 +24,7 @@ from hydrotraj.motion.task import PROFILES
 from hydrotraj.motion.timelaw import UniformTimeLaw
 from hydrotraj.motion.trajectory import (
     MIN_SAMPLES_PER_SEGMENT,
+    SamplingError,
     Trajectory,
     sample,
     sample_times,
@@ -319,6 +320,16 @@ def test_half_blends_have_both_sides_at_the_peak() -> None:
     peak = np.flatnonzero(np.isclose(traj.t, T / 2, atol=1e-12, rtol=0))
     accel = dq / (T / 2) ** 2
     assert traj.qdd[peak, 0] == pytest.approx([accel, -accel])
+
+
+def test_the_doubled_jump_samples_count_towards_the_sample_cap() -> None:
+    """999 segments of 200 intervals are 199 801 samples, under the cap of 200 000; the
+    trapezoidal profile adds two samples at each of its 1 996 interior blend ends."""
+    knots = np.arange(1000, dtype=float)
+    waypoints = np.sin(knots)[:, None]
+    assert len(plan(waypoints, knots, "cubic-via", 200.0).t) == 999 * 200 + 1
+    with pytest.raises(SamplingError, match="200,000"):
+        plan(waypoints, knots, "trapezoidal", 200.0)
 
 
 @pytest.mark.parametrize("profile", PROFILES)

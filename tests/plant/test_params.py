@@ -52,10 +52,11 @@ def test_get_reads_back_every_path_and_replace_with_it_changes_nothing(params: P
 @pytest.mark.parametrize(
     ("path", "value", "field", "words"),
     [
-        ("load.mass", "-800 kg", "load.mass", ["greater than 0"]),
+        ("load.mass", "-800 kg", "load.mass", ["between 1e-09 kg and 1 000 000 kg"]),
         ("load.mass", "800 m", "load.mass", ["mass"]),
         ("actuators.lift_cylinder.bore", "55 mm", "actuators.lift_cylinder.rod", ["smaller"]),
-        ("actuators.lift_cylinder.eta_m", 1.2, "actuators.lift_cylinder.eta_m", ["in (0, 1]"]),
+        ("actuators.lift_cylinder.eta_m", 1.2, "actuators.lift_cylinder.eta_m",
+         ["between 0.01 and 1"]),
         ("actuators.lift_cylinder.count", 2.5, "actuators.lift_cylinder.count", ["whole"]),
         ("actuators.lift_cylinder.count", True, "actuators.lift_cylinder.count", ["whole"]),
         ("actuators.slew_motor.gear_ratio", "0:1", "actuators.slew_motor.gear_ratio", ["number"]),
@@ -137,31 +138,28 @@ _PATHS = {
 }
 
 
-def _outside(spec: ParamField) -> object | None:
-    """A value just outside the field's bounds, or None when it has none to leave."""
-    if spec.kind == "count":
-        return spec.high + 1
-    if math.isfinite(spec.low):
-        return spec.low if spec.low_open else spec.low - 1.0
-    if math.isfinite(spec.high):
-        return spec.high if spec.high_open else spec.high * 2
-    return None
+def _outside(spec: ParamField) -> list[object]:
+    """Values just below and just above the field's bounds (SI)."""
+    low, high = spec.bounds.low, spec.bounds.high
+    below = low - 1 if spec.kind == "count" else (low * 0.5 if low > 0 else low - 1.0)
+    above = high + 1 if spec.kind == "count" else high * 2
+    return [below, above]
 
 
 _BOUNDED = [
-    (section, name)
+    (section, name, value)
     for section, (fields, _, _) in _SECTIONS.items()
     for name, spec in fields.items()
-    if _outside(spec) is not None and name not in ("displacement", "speed")
+    if name not in ("displacement", "speed") or section == "motor"
+    for value in _outside(spec)
 ]
 
 
-@pytest.mark.parametrize(("section", "name"), _BOUNDED)
+@pytest.mark.parametrize(("section", "name", "bad"), _BOUNDED)
 def test_a_value_out_of_bounds_is_refused_by_the_file_and_by_replace(
-    params: Params, section: str, name: str
+    params: Params, section: str, name: str, bad: object
 ) -> None:
-    fields, _, (key, index) = _SECTIONS[section]
-    bad = _outside(fields[name])
+    _, _, (key, index) = _SECTIONS[section]
     data = parse_yaml(examples.example_text("machine.yaml"), "m.yaml")
     data[key][index][name] = bad
     with pytest.raises(InputError) as caught:

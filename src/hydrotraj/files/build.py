@@ -17,6 +17,7 @@ from hydrotraj.errors import DomainError, InputError
 from hydrotraj.files import examples
 from hydrotraj.files.reading import parse_yaml, read_text
 from hydrotraj.files.schema import (
+    MAX_JOINTS,
     CylinderSpec,
     MachineSpec,
     MassSpec,
@@ -34,6 +35,9 @@ from hydrotraj.plant.geometry import TableGeometry, point_geometry
 from hydrotraj.plant.params import ParameterError, Params
 from hydrotraj.plant.plant import ActuatorLayout, Plant, PumpLayout
 from hydrotraj.units import UnitError, to_si
+
+MAX_INDEPENDENT_JOINTS = 8
+"""Driven joints of a machine: loader, forestry and excavator arms have up to six."""
 
 
 def build_plant(spec: MachineSpec, source: str, base_dir: Path | None = None) -> Plant:
@@ -65,6 +69,9 @@ def build_plant(spec: MachineSpec, source: str, base_dir: Path | None = None) ->
         fields = [f"urdf.file (<mimic> of joint '{c.joint}')" for c in mimic]
         fields += [f"couplings[{i}]" for i in range(len(spec.couplings))]
     coupling = _coupling(chain, rows, fields, source)
+    _check_joint_counts(
+        chain, coupling, source, "dh.joints" if spec.dh is not None else "urdf.file"
+    )
     load_link = spec.load_link or chain.default_load_link
     if load_link not in chain.links:
         raise InputError(source, "load_link", _unknown_link(load_link, chain))
@@ -254,6 +261,24 @@ def _coupling(chain: Chain, rows: list[CouplingRow], fields: list[str], source: 
         rest = err.field[err.field.index("]") + 2 :]
         field = fields[index] if fields[index].startswith("urdf") else f"{fields[index]}.{rest}"
         raise InputError(source, field, err.problem) from None
+
+
+def _check_joint_counts(chain: Chain, coupling: Coupling, source: str, field: str) -> None:
+    """At most MAX_JOINTS joints and MAX_INDEPENDENT_JOINTS independent ones: the memory of
+    Pinocchio's working data grows with the cube of the joint count (with seven joints a
+    joint in the wrench model), and no manipulator hydrotraj is for has more."""
+    if chain.nq > MAX_JOINTS:
+        raise InputError(
+            source, field, f"has {chain.nq} joints; hydrotraj supports at most {MAX_JOINTS}"
+        )
+    independent = len(coupling.independent)
+    if not 1 <= independent <= MAX_INDEPENDENT_JOINTS:
+        raise InputError(
+            source,
+            field,
+            f"has {independent} independent joints; hydrotraj supports 1 to "
+            f"{MAX_INDEPENDENT_JOINTS} (passive joints that follow others are couplings)",
+        )
 
 
 def _unknown_link(name: str, chain: Chain) -> str:

@@ -2,7 +2,13 @@
 
 from __future__ import annotations
 
+import contextlib
+import os
+import tempfile
 from importlib import resources
+from pathlib import Path
+
+from hydrotraj.errors import InputError
 
 EXAMPLE = "loader_crane"
 MACHINE_SOURCE = "example machine.yaml"
@@ -12,3 +18,40 @@ TASK_SOURCE = "example task.yaml"
 def example_text(name: str) -> str:
     """Text of the built-in example's ``machine.yaml`` or ``task.yaml``."""
     return resources.files("hydrotraj").joinpath(f"examples/{EXAMPLE}/{name}").read_text("utf-8")
+
+
+def write_example(folder: Path, force: bool = False) -> list[Path]:
+    """Write the example's ``machine.yaml`` and ``task.yaml`` into ``folder``.
+
+    Each file is written to a fresh temporary file in the folder (created exclusively, so a
+    planted file or link at a predictable name is never followed) and then renamed over the
+    target. Existing files are replaced only with ``force``.
+
+    Raises:
+        InputError: the files exist (without ``force``), or the folder cannot be written.
+    """
+    targets = [folder / "machine.yaml", folder / "task.yaml"]
+    existing = [str(p) for p in targets if p.exists() or p.is_symlink()]
+    if existing and not force:
+        raise InputError(
+            str(folder),
+            "--write",
+            f"{', '.join(existing)} exist already; pass --force to overwrite",
+        )
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        for path in targets:
+            fd, temporary = tempfile.mkstemp(prefix=f".{path.name}.", dir=folder)
+            try:
+                with os.fdopen(fd, "w", encoding="utf-8") as handle:
+                    handle.write(example_text(path.name))
+                os.replace(temporary, path)
+            except BaseException:
+                with contextlib.suppress(OSError):
+                    os.unlink(temporary)
+                raise
+    except OSError as err:
+        raise InputError(
+            str(folder), "--write", f"cannot write there ({err.strerror or err})"
+        ) from None
+    return targets

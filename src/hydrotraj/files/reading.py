@@ -1,14 +1,31 @@
 """Reading input files: safe YAML that refuses repeated keys, and plain text, with errors that
-name the file (and the line and column for YAML)."""
+name the file (and the line and column for YAML).
+
+Every input is bounded before it can cost much: a file is read only if it is a regular file
+of at most :data:`MAX_FILE_BYTES` (no FIFO, device or ``/dev/zero``), and parsed YAML is
+refused if it nests deeper than :data:`MAX_DEPTH` or holds more than :data:`MAX_NODES` values
+counted as they would be expanded (an alias counts each time it is used: a few kB of nested
+aliases would otherwise expand to gigabytes in validation or in a message).
+"""
 
 from __future__ import annotations
 
+import os
+import stat
 from pathlib import Path
 from typing import Any
 
 import yaml
 
 from hydrotraj.errors import InputError
+from hydrotraj.text import shown
+
+MAX_FILE_BYTES = 4_000_000
+"""Largest input file read (4 MB); a machine or task file is a few kB."""
+MAX_NODES = 1_000_000
+"""Most values (mappings, lists and scalars, aliases expanded) a parsed file may hold."""
+MAX_DEPTH = 64
+"""Deepest nesting of mappings and lists a parsed file may have."""
 
 
 class _UniqueKeyLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # type: ignore[misc]
@@ -34,7 +51,7 @@ def _mapping_without_repeats(loader: yaml.SafeLoader, node: yaml.MappingNode) ->
             ) from None
         if repeated:
             raise yaml.constructor.ConstructorError(
-                None, None, f"the key {key!r} is given twice", key_node.start_mark
+                None, None, f"the key {shown(key)} is given twice", key_node.start_mark
             )
         seen.add(key)
     return loader.construct_mapping(node, deep=True)
@@ -47,25 +64,79 @@ _UniqueKeyLoader.add_constructor(
 
 def parse_yaml(text: str, source: str) -> dict[str, Any]:
     """Parse YAML text that must hold a mapping; errors name the line and column."""
+    if len(text) > MAX_FILE_BYTES:
+        raise InputError(source, "", f"is larger than {MAX_FILE_BYTES / 1e6:g} MB")
     try:
         data = yaml.load(text, Loader=_UniqueKeyLoader)
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = " ".join(str(getattr(err, "problem", None) or err).split())
+        problem = " ".join(str(getattr(err, "problem", None) or err).split())[:200]
         raise InputError(source, where, f"not valid YAML ({problem})") from None
+    except RecursionError:
+        raise InputError(source, "", f"nests deeper than {MAX_DEPTH} levels") from None
     if not isinstance(data, dict):
         raise InputError(
             source, "", f"expected a YAML mapping at the top, found {type(data).__name__}"
         )
+    check_size(data, source)
     return data
 
 
+def check_size(data: Any, source: str) -> None:
+    """Refuse parsed data deeper than MAX_DEPTH or larger than MAX_NODES (aliases expanded).
+
+    An explicit stack, so neither the depth nor the size can exhaust Python's; the walk stops
+    at the first value over a bound, so its cost is bounded too.
+    """
+    stack: list[tuple[Any, int]] = [(data, 0)]
+    count = 0
+    while stack:
+        node, depth = stack.pop()
+        count += 1
+        if count > MAX_NODES:
+            raise InputError(
+                source, "", f"holds more than {MAX_NODES:,} values (are aliases nested?)"
+            )
+        if depth > MAX_DEPTH:
+            raise InputError(source, "", f"nests deeper than {MAX_DEPTH} levels")
+        if isinstance(node, dict):
+            stack.extend((v, depth + 1) for v in node.values())
+            stack.extend((k, depth + 1) for k in node if isinstance(k, tuple))
+        elif isinstance(node, list | tuple):
+            stack.extend((v, depth + 1) for v in node)
+
+
 def read_text(path: Path) -> str:
-    """The file's text (UTF-8); a missing or unreadable file is an InputError."""
+    """The file's text (UTF-8), if it is a regular file of at most MAX_FILE_BYTES.
+
+    A missing, unreadable, special (FIFO, device) or too large file is an InputError; nothing
+    is read from a file before it is known to be regular.
+    """
     try:
-        return path.read_text(encoding="utf-8")
+        info = os.stat(path)
     except FileNotFoundError:
         raise InputError(str(path), "", "file not found") from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise InputError(str(path), "", f"cannot be read ({err})") from None
+    except OSError as err:
+        raise InputError(str(path), "", f"cannot be read ({err.strerror or err})") from None
+    if stat.S_ISDIR(info.st_mode):
+        raise InputError(str(path), "", "is a folder, not a file")
+    if not stat.S_ISREG(info.st_mode):
+        raise InputError(str(path), "", "is not a regular file (a FIFO, a device or a socket)")
+    if info.st_size > MAX_FILE_BYTES:
+        raise InputError(
+            str(path), "", f"is {info.st_size / 1e6:.1f} MB; at most {MAX_FILE_BYTES / 1e6:g} MB"
+        )
+    try:
+        with open(path, "rb") as handle:
+            raw = handle.read(MAX_FILE_BYTES + 1)
+    except OSError as err:
+        raise InputError(str(path), "", f"cannot be read ({err.strerror or err})") from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise InputError(str(path), "", f"is larger than {MAX_FILE_BYTES / 1e6:g} MB")
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as err:
+        raise InputError(
+            str(path), "", f"is not UTF-8 text (byte {err.start} cannot be read)"
+        ) from None

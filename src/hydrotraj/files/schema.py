@@ -23,13 +23,17 @@ from pydantic import (
     ConfigDict,
     Field,
     ValidationError,
+    field_validator,
     model_validator,
 )
 
 from hydrotraj.errors import InputError, format_location
 from hydrotraj.motion.task import PROFILES
 from hydrotraj.plant.params import (
+    BOX_EDGE,
     CYLINDER_FIELDS,
+    INERTIA,
+    LENGTH,
     LOAD_FIELDS,
     MOTOR_FIELDS,
     PUMP_FIELDS,
@@ -41,44 +45,68 @@ from hydrotraj.plant.params import (
     check_inertia,
     inertia_matrix,
 )
-from hydrotraj.units import UnitError, kind_example, to_si
+from hydrotraj.text import shown
+from hydrotraj.units import Bounds, UnitError, bounded_si, kind_example
 
 
-def _si(kind: str, value: Any) -> float:
+def _si(kind: str, bounds: Bounds, value: Any) -> float:
     try:
-        return to_si(value, kind)
+        return bounded_si(value, kind, bounds)
     except UnitError as err:
         raise ValueError(str(err)) from None
 
 
-def _quantity(kind: str) -> Any:
-    return BeforeValidator(partial(_si, kind))
+def _count(bounds: Bounds, value: Any) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or not bounds.contains(value):
+        raise ValueError(f"expected a whole number {bounds.text()}, found {shown(value)}")
+    return value
 
 
-Length = Annotated[float, _quantity("length")]
-PositiveLength = Annotated[float, _quantity("length"), Field(gt=0)]
-Angle = Annotated[float, _quantity("angle")]
-Duration = Annotated[float, _quantity("time"), Field(gt=0)]
-Time = Annotated[float, _quantity("time"), Field(ge=0)]
-Frequency = Annotated[float, _quantity("frequency"), Field(gt=0)]
-InertiaValue = Annotated[float, _quantity("inertia")]
-Acceleration = Annotated[float, _quantity("acceleration")]
-Number = Annotated[float, _quantity("dimensionless")]
-Fraction = Annotated[float, _quantity("dimensionless"), Field(ge=0, le=1)]
-Name = Annotated[str, Field(min_length=1, pattern=r"^[A-Za-z_][A-Za-z0-9_\-]*$")]
+def _quantity(kind: str, bounds: Bounds) -> Any:
+    return BeforeValidator(partial(_si, kind, bounds))
+
+
+# The bounds of the quantities that are not parameters (those are in plant/params.py).
+ANGLE = Bounds(-20 * math.pi, 20 * math.pi, "deg", "angle")
+"""Angles and angle offsets: within ten turns."""
+DURATION = Bounds(1e-3, 1e5, "s", "time")
+TIME = Bounds(0.0, 1e5, "s", "time")
+SAMPLE_RATE = Bounds(1.0, 1e5, "Hz", "frequency")
+GRAVITY = Bounds(-100.0, 100.0, "m/s^2", "acceleration")
+FACTOR = Bounds(-100.0, 100.0)
+"""Coupling factors."""
+FRACTION = Bounds(0.0, 1.0)
+TABLE_LENGTH = Bounds(1e-3, 100.0, "m", "length")
+
+MAX_JOINTS = 16
+"""Joints of a chain, coupled ones included (independent ones: MAX_INDEPENDENT_JOINTS)."""
+MAX_PATH_POINTS = 1_000
+MAX_TABLE_ROWS = 10_000
+MAX_DURATIONS = 20
+MAX_COMPONENTS = 16
+"""Actuators, pumps, couplings, fed actuators, masters: each list at most this long."""
+
+Length = Annotated[float, _quantity("length", LENGTH)]
+PositiveLength = Annotated[float, _quantity("length", BOX_EDGE)]
+Angle = Annotated[float, _quantity("angle", ANGLE)]
+Duration = Annotated[float, _quantity("time", DURATION)]
+Time = Annotated[float, _quantity("time", TIME)]
+Frequency = Annotated[float, _quantity("frequency", SAMPLE_RATE)]
+InertiaValue = Annotated[float, _quantity("inertia", INERTIA)]
+Acceleration = Annotated[float, _quantity("acceleration", GRAVITY)]
+Number = Annotated[float, _quantity("dimensionless", FACTOR)]
+Fraction = Annotated[float, _quantity("dimensionless", FRACTION)]
+TableLength = Annotated[float, _quantity("length", TABLE_LENGTH)]
+Name = Annotated[str, Field(min_length=1, max_length=64, pattern=r"^[A-Za-z_][A-Za-z0-9_\-]*$")]
+Title = Annotated[str, Field(max_length=200)]
 
 
 def _param(spec: ParamField) -> Any:
     """The annotated type of a catalogue field: its unit kind and bounds (None if optional)."""
-    bounds: dict[str, float] = {}
-    if math.isfinite(spec.low):
-        bounds["gt" if spec.low_open else "ge"] = spec.low
-    if math.isfinite(spec.high):
-        bounds["lt" if spec.high_open else "le"] = spec.high
     if spec.kind == "count":
-        annotated: Any = Annotated[int, Field(strict=True, **bounds)]
+        annotated: Any = Annotated[int, BeforeValidator(partial(_count, spec.bounds))]
     else:
-        annotated = Annotated[float, _quantity(spec.kind), Field(**bounds)]
+        annotated = Annotated[float, _quantity(spec.kind, spec.bounds)]
     return annotated | None if spec.optional else annotated
 
 
@@ -176,10 +204,11 @@ class DHJointSpec(Strict):
     @model_validator(mode="after")
     def _joint_variable_units(self) -> DHJointSpec:
         kind = "angle" if self.type == "revolute" else "length"
-        offset = _si(kind, self.offset)
+        bounds = ANGLE if kind == "angle" else LENGTH
+        offset = _si(kind, bounds, self.offset)
         limits = None
         if self.limits is not None:
-            lo, hi = (_si(kind, v) for v in self.limits)
+            lo, hi = (_si(kind, bounds, v) for v in self.limits)
             if not lo < hi:
                 raise ValueError(
                     f"limits must be [lower, upper] with lower < upper, found {lo}, {hi}"
@@ -192,7 +221,7 @@ class DHJointSpec(Strict):
 
 class DHSpec(Strict):
     convention: Literal["standard", "modified"]
-    joints: list[DHJointSpec] = Field(min_length=1)
+    joints: list[DHJointSpec] = Field(min_length=1, max_length=MAX_JOINTS)
 
 
 class URDFSpec(Strict):
@@ -206,7 +235,7 @@ class CouplingSpec(Strict):
     joint: Name
     offset: Any = 0.0
     """In the coupled joint's variable: an angle, or a length for a prismatic joint."""
-    masters: dict[Name, Number] = Field(min_length=1)
+    masters: dict[Name, Number] = Field(min_length=1, max_length=MAX_COMPONENTS)
 
 
 class AttachmentSpec(Strict):
@@ -254,8 +283,8 @@ class CylinderSpec(CylinderBase):
 
 
 class LengthTableSpec(Strict):
-    angle: list[Any] = Field(min_length=4)
-    length: list[PositiveLength] = Field(min_length=4)
+    angle: list[Any] = Field(min_length=4, max_length=MAX_TABLE_ROWS)
+    length: list[TableLength] = Field(min_length=4, max_length=MAX_TABLE_ROWS)
 
 
 class TableCylinderSpec(CylinderBase):
@@ -308,7 +337,7 @@ class PumpSpec(Strict):
     max_power: _param(_P["max_power"]) = None
     eta_total: _param(_P["eta_total"]) = 1.0
     load_sensing_margin: _param(_P["load_sensing_margin"]) = 0.0
-    feeds: list[Name] = Field(min_length=1)
+    feeds: list[Name] = Field(min_length=1, max_length=MAX_COMPONENTS)
 
     @model_validator(mode="after")
     def _rules(self) -> PumpSpec:
@@ -323,16 +352,16 @@ class PumpSpec(Strict):
 
 
 class MachineSpec(Strict):
-    name: str = "machine"
+    name: Title = "machine"
     gravity: Acceleration | tuple[Acceleration, Acceleration, Acceleration] = 9.81
     """Magnitude along -z of the base frame, or the full vector (m/s²)."""
     dh: DHSpec | None = None
     urdf: URDFSpec | None = None
     load_link: Name | None = None
     """Link the task's load is fixed to; default: the body of the last joint."""
-    couplings: list[CouplingSpec] = []
-    actuators: list[ActuatorSpec] = []
-    pumps: list[PumpSpec] = []
+    couplings: Annotated[list[CouplingSpec], Field(max_length=MAX_COMPONENTS)] = []
+    actuators: Annotated[list[ActuatorSpec], Field(max_length=MAX_COMPONENTS)] = []
+    pumps: Annotated[list[PumpSpec], Field(max_length=MAX_COMPONENTS)] = []
 
     @model_validator(mode="after")
     def _one_chain(self) -> MachineSpec:
@@ -364,9 +393,23 @@ class PathPointSpec(Strict):
 class TimingSpec(Strict):
     """Either absolute ``times`` (one duration) or ``fractions`` of each of ``durations``."""
 
-    times: Annotated[list[Time], Field(min_length=2)] | None = None
-    fractions: Annotated[list[Fraction], Field(min_length=2)] | None = None
-    durations: Annotated[list[Duration], Field(min_length=1)] | None = None
+    times: Annotated[list[Time], Field(min_length=2, max_length=MAX_PATH_POINTS)] | None = None
+    fractions: Annotated[list[Fraction], Field(min_length=2, max_length=MAX_PATH_POINTS)] | None = (
+        None
+    )
+    durations: Annotated[list[Duration], Field(min_length=1, max_length=MAX_DURATIONS)] | None = (
+        None
+    )
+
+    @field_validator("durations")
+    @classmethod
+    def _distinct(cls, durations: list[float] | None) -> list[float] | None:
+        # Durations that would share a run folder (10 significant digits) are one duration.
+        seen = [f"{d:.10g}" for d in durations or []]
+        for i, key in enumerate(seen):
+            if key in seen[:i]:
+                raise ValueError(f"the duration {key} s is given twice")
+        return durations
 
     @model_validator(mode="after")
     def _consistent(self) -> TimingSpec:
@@ -401,7 +444,7 @@ class TimingSpec(Strict):
 
 def _check_increasing(values: list[float], what: str) -> None:
     if any(b <= a for a, b in itertools.pairwise(values)):
-        raise ValueError(f"{what} must be strictly increasing, found {values}")
+        raise ValueError(f"{what} must be strictly increasing, found {shown(values)}")
 
 
 class TrajectorySpec(Strict):
@@ -417,9 +460,9 @@ class IKSpec(Strict):
 
 
 class TaskSpec(Strict):
-    name: str = "task"
+    name: Title = "task"
     load: LoadSpec
-    path: list[PathPointSpec] = Field(min_length=2)
+    path: list[PathPointSpec] = Field(min_length=2, max_length=MAX_PATH_POINTS)
     timing: TimingSpec
     trajectory: TrajectorySpec = TrajectorySpec()
     ik: IKSpec = IKSpec()
@@ -489,7 +532,7 @@ def _describe(error: dict[str, Any]) -> tuple[str, str]:
     message = error["msg"].removeprefix("Value error, ").removeprefix("Assertion failed, ")
     if kind in {"value_error", "assertion_error"}:
         return field, message
-    return field, f"{message[0].lower()}{message[1:]}, found {found!r}"
+    return field, f"{message[0].lower()}{message[1:]}, found {shown(found)}"
 
 
 def _input_error(source: str, err: ValidationError) -> InputError:

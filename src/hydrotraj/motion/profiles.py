@@ -24,7 +24,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from hydrotraj.splines import PiecewisePolynomial, clamped_spline, hermite_quintic
+from hydrotraj.splines import (
+    PiecewisePolynomial,
+    clamped_spline,
+    hermite_quintic,
+    solve_tridiagonal,
+)
 
 
 def cubic_via(knots: np.ndarray, waypoints: np.ndarray) -> PiecewisePolynomial:
@@ -60,19 +65,19 @@ def _segment_slopes(knots: np.ndarray, waypoints: np.ndarray, blends: np.ndarray
     """
     span = np.diff(knots)
     m = len(span)
-    matrix = np.zeros((m, m))
+    lower, diagonal, upper = np.zeros(m), np.zeros(m), np.zeros(m)
     for j in range(m):
         first, last = j == 0, j == m - 1
         left_width = blends[0] if first else blends[j] / 2
         right_width = blends[-1] if last else blends[j + 1] / 2
-        matrix[j, j] = span[j] - left_width - right_width
-        matrix[j, j] += blends[0] / 2 if first else 3 * blends[j] / 8
-        matrix[j, j] += blends[-1] / 2 if last else 3 * blends[j + 1] / 8
+        diagonal[j] = span[j] - left_width - right_width
+        diagonal[j] += blends[0] / 2 if first else 3 * blends[j] / 8
+        diagonal[j] += blends[-1] / 2 if last else 3 * blends[j + 1] / 8
         if not first:
-            matrix[j, j - 1] = blends[j] / 8
+            lower[j] = blends[j] / 8
         if not last:
-            matrix[j, j + 1] = blends[j + 1] / 8
-    return np.linalg.solve(matrix, np.diff(waypoints, axis=0))
+            upper[j] = blends[j + 1] / 8
+    return solve_tridiagonal(lower, diagonal, upper, np.diff(waypoints, axis=0))
 
 
 def trapezoidal_corners(knots: np.ndarray, blend_fraction: float = 1.0 / 3.0) -> np.ndarray:

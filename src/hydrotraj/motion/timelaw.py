@@ -12,9 +12,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from numbers import Real
 from typing import Protocol
 
 import numpy as np
+
+from hydrotraj.errors import DomainError
+from hydrotraj.text import shown
+
+
+class DurationError(DomainError):
+    """A duration that is not a positive finite number of seconds."""
 
 
 class TimeLaw(Protocol):
@@ -43,8 +51,11 @@ class UniformTimeLaw:
     duration_s: float
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.duration_s) and self.duration_s > 0):
-            raise ValueError(f"a duration must be positive and finite, found {self.duration_s!r}")
+        d = self.duration_s
+        if isinstance(d, bool) or not isinstance(d, Real) or not (math.isfinite(d) and d > 0):
+            raise DurationError(
+                "duration_s", f"expected a positive finite number of seconds, found {shown(d)}"
+            )
 
     def at(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         t = np.asarray(t, dtype=float)

@@ -239,7 +239,12 @@ def sample(
             # Sampled on both sides of every jump, the peaks are caught whatever the rate.
             t = with_jumps(t, jumps)
     else:
-        t = np.asarray(t, dtype=float)
+        t = _float_array(t, "t", 1)
+        slack = 1e-12 * max(1.0, law.duration_s)
+        if len(t) and (np.min(t) < 0.0 or np.max(t) > law.duration_s + slack):
+            raise TrajectoryError(
+                "t", f"instants must lie within [0, {law.duration_s:g}] s, the motion's duration"
+            )
         check_sampling(knots, sample_rate_hz, len(t))
     s, sd, sdd = law.at(t)
     q, dq, ddq = path.evaluate(s)

@@ -27,7 +27,8 @@ from typing import Any, ClassVar
 import numpy as np
 
 from hydrotraj.errors import DomainError
-from hydrotraj.units import UnitError, kind_example, to_si
+from hydrotraj.text import shown
+from hydrotraj.units import Bounds, UnitError, bounded_si, kind_example
 
 
 class ParameterError(DomainError):
@@ -43,7 +44,7 @@ class ParamField:
         attribute: the SI attribute it is stored in (``bore_m``).
         kind: the unit kind (see :func:`hydrotraj.units.to_si`), or ``"count"`` for a whole
             number.
-        low, high: bounds (SI); ``low_open``/``high_open``: whether a bound itself is excluded.
+        bounds: the physically sensible values (SI), with the unit they are shown in.
         optional: None is allowed, meaning ``none_means``.
         description: one line for the file-format reference.
     """
@@ -51,30 +52,10 @@ class ParamField:
     name: str
     attribute: str
     kind: str
-    low: float = -math.inf
-    high: float = math.inf
-    low_open: bool = False
-    high_open: bool = False
+    bounds: Bounds
     optional: bool = False
     none_means: str = ""
     description: str = ""
-
-    def bounds_text(self) -> str:
-        """``"greater than 0"``, ``"in (0, 1]"``, or ``""`` when unbounded."""
-        lo, hi = math.isfinite(self.low), math.isfinite(self.high)
-        if lo and hi:
-            left, right = "(" if self.low_open else "[", ")" if self.high_open else "]"
-            return f"in {left}{self.low:g}, {self.high:g}{right}"
-        if lo:
-            return f"{'greater than' if self.low_open else 'at least'} {self.low:g}"
-        if hi:
-            return f"{'less than' if self.high_open else 'at most'} {self.high:g}"
-        return ""
-
-    def within(self, value: float) -> bool:
-        above = value > self.low if self.low_open else value >= self.low
-        below = value < self.high if self.high_open else value <= self.high
-        return above and below
 
     def parse(self, value: Any, path: str) -> Any:
         """The SI value of ``value`` (number or unit string), or raise :class:`ParameterError`."""
@@ -84,115 +65,126 @@ class ParamField:
             raise ParameterError(path, f"a value is required ({self.expected()})")
         if self.kind == "count":
             if isinstance(value, bool) or not isinstance(value, int):
-                raise ParameterError(path, f"expected a whole number, found {_short(value)}")
-            number: float = value
-        else:
-            try:
-                number = to_si(value, self.kind)
-            except UnitError as err:
-                raise ParameterError(path, str(err)) from None
-        if not self.within(number):
-            raise ParameterError(path, f"expected {self.expected()}, found {_short(value)}")
-        return number
+                raise ParameterError(path, f"expected {self.expected()}, found {shown(value)}")
+            if not self.bounds.contains(value):
+                raise ParameterError(path, f"expected {self.expected()}, found {shown(value)}")
+            return value
+        try:
+            return bounded_si(value, self.kind, self.bounds)
+        except UnitError as err:
+            raise ParameterError(path, str(err)) from None
 
     def expected(self) -> str:
         what = "a whole number" if self.kind == "count" else kind_example(self.kind)
-        bounds = self.bounds_text()
-        return f"{what}, {bounds}" if bounds else what
-
-
-def _short(value: Any) -> str:
-    text = repr(value)
-    return text if len(text) <= 40 else text[:37] + "..."
+        return f"{what} {self.bounds.text()}"
 
 
 def _fields(*fields: ParamField) -> dict[str, ParamField]:
     return {f.name: f for f in fields}
 
 
-_POSITIVE = {"low": 0.0, "low_open": True}
-_EFFICIENCY = {"low": 0.0, "low_open": True, "high": 1.0}
-_COUNT = {"low": 1, "high": 16}
+# The bounds, written once: physically sensible values of each quantity (SI).
+BORE = Bounds(1e-3, 2.0, "mm", "length")
+CYLINDER_LENGTH = Bounds(1e-3, 50.0, "m", "length")
+PRESSURE = Bounds(1e5, 2e8, "bar", "pressure")
+"""Relief pressures: 1 bar to 2 000 bar."""
+LOW_PRESSURE = Bounds(0.0, 2e8, "bar", "pressure")
+"""Return pressure, load-sensing margin: 0 to 2 000 bar."""
+EFFICIENCY = Bounds(0.01, 1.0)
+COUNT = Bounds(1, 16)
+DISPLACEMENT = Bounds(1e-7, 0.1, "cm3/rev", "displacement")
+"""0.1 cm³ to 100 L per revolution."""
+GEAR_RATIO = Bounds(1e-3, 1e4)
+FLOW = Bounds(0.01 / 6e4, 1e5 / 6e4, "L/min", "flow")
+"""0.01 L/min to 100 000 L/min."""
+SHAFT_SPEED = Bounds(0.01, 200.0, "rpm", "turn_rate")
+"""0.6 rpm to 12 000 rpm (rev/s inside)."""
+POWER = Bounds(1.0, 1e8, "kW", "power")
+MASS = Bounds(1e-9, 1e6, "kg", "mass")
+"""Up to 1 000 t; near zero for a link that only carries a frame."""
+LENGTH = Bounds(-1000.0, 1000.0, "m", "length")
+"""Positions and offsets: within 1 km."""
+BOX_EDGE = Bounds(1e-4, 1000.0, "m", "length")
+INERTIA = Bounds(-1e9, 1e9, "kg m2", "inertia")
 
 CYLINDER_FIELDS = _fields(
-    ParamField("bore", "bore_m", "length", **_POSITIVE, description="piston diameter"),
-    ParamField("rod", "rod_m", "length", **_POSITIVE, description="rod diameter"),
+    ParamField("bore", "bore_m", "length", BORE, description="piston diameter"),
+    ParamField("rod", "rod_m", "length", BORE, description="rod diameter"),
     ParamField(
-        "closed_length", "closed_length_m", "length", **_POSITIVE,
+        "closed_length", "closed_length_m", "length", CYLINDER_LENGTH,
         description="pin-to-pin length fully retracted",
     ),
-    ParamField("stroke", "stroke_m", "length", **_POSITIVE, description="stroke"),
-    ParamField("eta_m", "eta_m", "dimensionless", **_EFFICIENCY, description="force efficiency"),
-    ParamField("eta_v", "eta_v", "dimensionless", **_EFFICIENCY, description="flow efficiency"),
+    ParamField("stroke", "stroke_m", "length", CYLINDER_LENGTH, description="stroke"),
+    ParamField("eta_m", "eta_m", "dimensionless", EFFICIENCY, description="force efficiency"),
+    ParamField("eta_v", "eta_v", "dimensionless", EFFICIENCY, description="flow efficiency"),
     ParamField(
-        "relief_pressure", "p_relief_pa", "pressure", **_POSITIVE, optional=True,
+        "relief_pressure", "p_relief_pa", "pressure", PRESSURE, optional=True,
         none_means="its pump's relief pressure", description="largest pressure on either side",
     ),
     ParamField(
-        "return_pressure", "p_return_pa", "pressure", low=0.0,
+        "return_pressure", "p_return_pa", "pressure", LOW_PRESSURE,
         description="pressure on the side that is not loaded",
     ),
-    ParamField("count", "count", "count", **_COUNT, description="identical cylinders in parallel"),
+    ParamField("count", "count", "count", COUNT, description="identical cylinders in parallel"),
 )  # fmt: skip
 
 MOTOR_FIELDS = _fields(
     ParamField(
-        "displacement", "displacement_m3", "displacement", **_POSITIVE,
+        "displacement", "displacement_m3", "displacement", DISPLACEMENT,
         description="volume per motor revolution",
     ),
     ParamField(
-        "gear_ratio", "gear_ratio", "dimensionless", **_POSITIVE,
+        "gear_ratio", "gear_ratio", "dimensionless", GEAR_RATIO,
         description="motor turns per joint turn",
     ),
-    ParamField("eta_m", "eta_m", "dimensionless", **_EFFICIENCY, description="torque efficiency"),
-    ParamField("eta_v", "eta_v", "dimensionless", **_EFFICIENCY, description="flow efficiency"),
+    ParamField("eta_m", "eta_m", "dimensionless", EFFICIENCY, description="torque efficiency"),
+    ParamField("eta_v", "eta_v", "dimensionless", EFFICIENCY, description="flow efficiency"),
     ParamField(
-        "relief_pressure", "p_relief_pa", "pressure", **_POSITIVE, optional=True,
+        "relief_pressure", "p_relief_pa", "pressure", PRESSURE, optional=True,
         none_means="its pump's relief pressure", description="largest pressure difference",
     ),
-    ParamField("count", "count", "count", **_COUNT, description="identical motors on one gear"),
+    ParamField("count", "count", "count", COUNT, description="identical motors on one gear"),
 )  # fmt: skip
 
 PUMP_FIELDS = _fields(
     ParamField(
-        "max_flow", "max_flow_m3s", "flow", **_POSITIVE, optional=True,
+        "max_flow", "max_flow_m3s", "flow", FLOW, optional=True,
         none_means="displacement × speed × eta_v", description="largest delivered flow",
     ),
     ParamField(
-        "displacement", "displacement_m3", "displacement", **_POSITIVE, optional=True,
+        "displacement", "displacement_m3", "displacement", DISPLACEMENT, optional=True,
         description="volume per pump revolution",
     ),
     ParamField(
-        "speed", "speed_rps", "turn_rate", low=0.0, low_open=True, high=200.0, optional=True,
-        description="shaft speed (200 rev/s = 12 000 rpm at most)",
+        "speed", "speed_rps", "turn_rate", SHAFT_SPEED, optional=True, description="shaft speed"
     ),
-    ParamField("eta_v", "eta_v", "dimensionless", **_EFFICIENCY, description="flow efficiency"),
+    ParamField("eta_v", "eta_v", "dimensionless", EFFICIENCY, description="flow efficiency"),
     ParamField(
-        "relief_pressure", "p_relief_pa", "pressure", **_POSITIVE, description="relief pressure"
+        "relief_pressure", "p_relief_pa", "pressure", PRESSURE, description="relief pressure"
     ),
     ParamField(
-        "max_power", "max_power_w", "power", **_POSITIVE, optional=True, none_means="unlimited",
+        "max_power", "max_power_w", "power", POWER, optional=True, none_means="unlimited",
         description="largest input (shaft) power",
     ),
     ParamField(
-        "eta_total", "eta_total", "dimensionless", **_EFFICIENCY,
+        "eta_total", "eta_total", "dimensionless", EFFICIENCY,
         description="hydraulic power / shaft power",
     ),
     ParamField(
-        "load_sensing_margin", "margin_pa", "pressure", low=0.0,
+        "load_sensing_margin", "margin_pa", "pressure", LOW_PRESSURE,
         description="pump pressure above the highest actuator pressure",
     ),
 )  # fmt: skip
 
 LOAD_FIELDS = _fields(
-    ParamField("mass", "mass_kg", "mass", **_POSITIVE, description="mass"),
-    ParamField("com", "com_m", "length", description="centre of mass in the load link's frame"),
-    ParamField("box", "box_m", "length", **_POSITIVE, description="edges of a solid box"),
+    ParamField("mass", "mass_kg", "mass", MASS, description="mass"),
+    ParamField(
+        "com", "com_m", "length", LENGTH, description="centre of mass in the load link's frame"
+    ),
+    ParamField("box", "box_m", "length", BOX_EDGE, description="edges of a solid box"),
 )
 INERTIA_FIELDS = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
 """The six components of an inertia tensor about the centre of mass (kg·m²)."""
-
-MAX_COM_DISTANCE_M = 1e6
 
 
 def check_inertia(inertia: np.ndarray) -> None:
@@ -380,7 +372,7 @@ class LoadParams(_Component):
             check_inertia(self.inertia_matrix())
         except ValueError as err:
             yield ("inertia" if self.inertia_kgm2 is not None else "box"), str(err)
-        if not all(abs(c) < MAX_COM_DISTANCE_M for c in self.com_m):
+        if not all(LENGTH.contains(c) for c in self.com_m):
             yield "com", f"centre of mass {list(self.com_m)} m is implausibly far from its link"
 
     def value(self, field: str) -> Any:
@@ -419,14 +411,14 @@ class LoadParams(_Component):
 def _vector(spec: ParamField, value: Any, path: str) -> tuple[float, float, float]:
     if isinstance(value, str) or not hasattr(value, "__len__") or len(value) != 3:
         raise ParameterError(
-            path, f"expected three values ({spec.expected()}), found {_short(value)}"
+            path, f"expected three values ({spec.expected()}), found {shown(value)}"
         )
     return tuple(spec.parse(v, f"{path}[{i}]") for i, v in enumerate(value))  # type: ignore[return-value]
 
 
 def _inertia_component(value: Any, path: str) -> float:
     try:
-        return to_si(value, "inertia")
+        return bounded_si(value, "inertia", INERTIA)
     except UnitError as err:
         raise ParameterError(path, str(err)) from None
 

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 import re
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -88,13 +89,17 @@ def render_figures(run: Result, out_dir: Path) -> list[tuple[str, str]]:
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     written: list[tuple[str, str]] = []
-    for act in run.layout.actuators:
-        written.append(drive_vs_time(run, act, out_dir))
-        written.append(drive_vs_angle(run, act, out_dir))
-    for pump in run.layout.pumps:
-        written.append(pump_flow(run, pump, out_dir))
-        written.append(pump_pressure(run, pump, out_dir))
-        written.append(pump_power(run, pump, out_dir))
+    with warnings.catch_warnings():
+        # matplotlib's layout and limit warnings (a flat curve, a crowded legend) are about
+        # the drawing, not the machine; the figures are drawn all the same.
+        warnings.simplefilter("ignore", UserWarning)
+        for act in run.layout.actuators:
+            written.append(drive_vs_time(run, act, out_dir))
+            written.append(drive_vs_angle(run, act, out_dir))
+        for pump in run.layout.pumps:
+            written.append(pump_flow(run, pump, out_dir))
+            written.append(pump_pressure(run, pump, out_dir))
+            written.append(pump_power(run, pump, out_dir))
     return written
 
 

@@ -1,24 +1,21 @@
 """Machine-readable outputs: the JSON verdict document, timeseries.csv, and the --out folder.
 
-Writing is all-or-nothing per entry: everything is built in a hidden sibling folder first and
-then moved into place, so an error midway leaves what was already there untouched and no half
-written file behind.
+The --out folder is published all at once (:mod:`hydrotraj.report.publish`): an error or a
+kill midway leaves what was there untouched, and files hydrotraj did not write are kept.
 """
 
 from __future__ import annotations
 
 import csv
 import json
-import os
-import shutil
-import tempfile
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+import math
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
 from hydrotraj.case import Case
+from hydrotraj.report.publish import publishing
 from hydrotraj.result import Result
 
 
@@ -53,13 +50,20 @@ def verdicts_document(case: Case, runs: list[Result]) -> dict:
 
 
 def to_json(document: dict) -> str:
-    return json.dumps(document, indent=2, allow_nan=False, default=_json_default)
+    """JSON with every non-finite number as null (JSON has no inf or NaN)."""
+    return json.dumps(_finite(document), indent=2, allow_nan=False)
 
 
-def _json_default(value: object) -> object:
+def _finite(value: object) -> object:
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_finite(v) for v in value]
     if isinstance(value, np.generic):
-        return value.item()
-    raise TypeError(f"not JSON serialisable: {type(value).__name__}")
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
 
 
 def write_timeseries_csv(run: Result, path: Path) -> None:
@@ -72,33 +76,6 @@ def write_timeseries_csv(run: Result, path: Path) -> None:
         for start in range(0, len(run.t), 10_000):
             block = np.column_stack([v[start : start + 10_000] for v in values])
             np.savetxt(handle, block, delimiter=",", fmt="%.17g")
-
-
-@contextmanager
-def staged_folder(target: Path) -> Iterator[Path]:
-    """Yield a hidden staging folder; on success move each entry into ``target``.
-
-    An existing entry of the same name is replaced only once its replacement is complete;
-    other files in ``target`` are left alone. On an exception nothing in ``target`` changes.
-    """
-    target.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=".hydrotraj-", dir=target))
-    try:
-        yield staging
-        for entry in sorted(staging.iterdir()):
-            _replace(entry, target / entry.name)
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)
-
-
-def _replace(new: Path, old: Path) -> None:
-    if old.is_dir() and not old.is_symlink():
-        backup = old.with_name(f".{old.name}.old-{os.getpid()}")
-        old.rename(backup)
-        new.rename(old)
-        shutil.rmtree(backup, ignore_errors=True)
-    else:
-        os.replace(new, old)
 
 
 FigureRenderer = Callable[[Result, Path], list[tuple[str, str]]]
@@ -118,7 +95,7 @@ def write_outputs(
     Returns the paths written, as they are after the move into ``out_dir``.
     """
     written = []
-    with staged_folder(out_dir) as staging:
+    with publishing(out_dir) as staging:
         figures: dict[float, list[tuple[str, Path]]] = {}
         for run in runs:
             name = run_folder_name(run.duration_s)

@@ -14,6 +14,7 @@ from hydrotraj.limits import TITLES
 from hydrotraj.plant.plant import Layout
 from hydrotraj.report.common import demand_and_capacity, shortest_display
 from hydrotraj.result import Result
+from hydrotraj.text import printable
 from hydrotraj.units import joint_value
 from hydrotraj.verdict import Margin, Violation
 
@@ -121,7 +122,7 @@ def shortest_text(run: Result) -> Text:
 
 def run_view(case: Case, run: Result) -> Group:
     """The whole terminal view of one run of a case."""
-    about = f"   {case.task.name} · {run.trajectory.label} · {len(run.t)} samples"
+    about = f"   {printable(case.task.name)} · {run.trajectory.label} · {len(run.t)} samples"
     parts = [Rule(Text.assemble(verdict_headline(run), (about, "dim")), align="left")]
     parts.append(shortest_text(run))
     if run.verdict.violations:

@@ -17,13 +17,13 @@ machine_misspelt_mass.yaml: {field: "dh.joints[1].body.mass", contains: "did you
 machine_wrong_unit_bore.yaml: {field: "actuators[0].bore", contains: length}
 machine_wrong_unit_pressure.yaml: {field: "pumps[0].relief_pressure", contains: pressure}
 machine_wrong_unit_angle.yaml: {field: "dh.joints[1].alpha", contains: angle}
-machine_negative_mass.yaml: {field: "dh.joints[1].body.mass", contains: "greater than 0"}
-machine_zero_bore.yaml: {field: "actuators[0].bore", contains: "greater than 0"}
-machine_negative_bore.yaml: {field: "actuators[0].bore", contains: "greater than 0"}
+machine_negative_mass.yaml: {field: "dh.joints[1].body.mass", contains: "between 1e-09 kg and 1 000 000 kg"}
+machine_zero_bore.yaml: {field: "actuators[0].bore", contains: "between 1 mm and 2 000 mm"}
+machine_negative_bore.yaml: {field: "actuators[0].bore", contains: "between 1 mm and 2 000 mm"}
 machine_rod_equals_bore.yaml: {field: "actuators[0]", contains: "smaller than bore"}
 machine_rod_wider_than_bore.yaml: {field: "actuators[0]", contains: "smaller than bore"}
-machine_efficiency_zero.yaml: {field: "actuators[0].eta_m", contains: "greater than 0"}
-machine_efficiency_above_one.yaml: {field: "actuators[1].eta_v", contains: "less than or equal to 1"}
+machine_efficiency_zero.yaml: {field: "actuators[0].eta_m", contains: "between 0.01 and 1"}
+machine_efficiency_above_one.yaml: {field: "actuators[1].eta_v", contains: "between 0.01 and 1"}
 machine_nan_mass.yaml: {field: "dh.joints[0].body.mass", contains: finite}
 machine_nan_stroke.yaml: {field: "actuators[0].stroke", contains: finite}
 machine_inf_closed_length.yaml: {field: "actuators[0].closed_length", contains: finite}
@@ -45,14 +45,14 @@ task_missing_load_mass.yaml: {field: "load.mass", contains: missing}
 task_missing_path.yaml: {field: "path", contains: missing}
 task_missing_timing.yaml: {field: "timing", contains: missing}
 task_missing_position.yaml: {field: "path[1].position", contains: missing}
-task_negative_load_mass.yaml: {field: "load.mass", contains: "greater than 0"}
+task_negative_load_mass.yaml: {field: "load.mass", contains: "between 1e-09 kg and 1 000 000 kg"}
 task_inf_load_mass.yaml: {field: "load.mass", contains: finite}
 task_nan_position.yaml: {field: "path[1].position[0]", contains: finite}
 task_wrong_unit_position.yaml: {field: "path[0].position[1]", contains: length}
 # Two fractions for three path points: the fault is in 'timing', so the field must say so.
 task_timing_fractions_mismatch_path.yaml: {field: "timing.fractions", contains: "3 path points"}
 task_fractions_not_ending_at_one.yaml: {field: "timing", contains: "0 to 1"}
-task_negative_duration.yaml: {field: "timing.durations[1]", contains: "greater than 0"}
+task_negative_duration.yaml: {field: "timing.durations[1]", contains: "between 0.001 s and 100 000 s"}
 task_wrong_unit_duration.yaml: {field: "timing.durations[0]", contains: time}
 task_misspelt_durations.yaml: {field: "timing.duration", contains: "did you mean 'durations'"}
 task_unknown_profile.yaml: {field: "trajectory.profile", contains: "cubic-via"}
