@@ -161,3 +161,63 @@ def test_trajectory_instants_are_checked(dh_case: Case, t: object) -> None:
 def test_a_time_law_refuses_what_is_not_a_duration(duration: object) -> None:
     with pytest.raises(DurationError):
         UniformTimeLaw(duration)  # type: ignore[arg-type]
+
+
+def test_a_task_given_lists_is_still_hashable_and_checked(dh_case: Case) -> None:
+    import dataclasses
+
+    from hydrotraj.motion.task import Target, Task, TaskError
+
+    task = Task(
+        "t",
+        [Target("A", [5.5, -2.0, -0.8], 0.0), Target("B", np.array([3.8, 0.5, 2.4]), 0.7)],
+        [0, 1],
+        [6],
+        branch=[("jib", "negative")],
+    )
+    assert hash(task) == hash(dataclasses.replace(task))
+    assert api.check(dataclasses.replace(dh_case, task=task), 6.0).verdict.duration_s == 6.0
+    with pytest.raises(TaskError):
+        dh_case.with_profile("cubic")
+
+
+@pytest.mark.parametrize("rate", [float("nan"), float("inf"), 0.0, -5.0, 1e9])
+def test_a_sample_rate_out_of_bounds_is_refused(dh_case: Case, rate: float) -> None:
+    from hydrotraj.motion.timelaw import UniformTimeLaw
+    from hydrotraj.motion.trajectory import SamplingError, sample
+
+    with pytest.raises(SamplingError):
+        sample(dh_case.path(), UniformTimeLaw(6.0), rate)
+
+
+def test_complex_joint_positions_are_refused() -> None:
+    from hydrotraj.motion.trajectory import Trajectory
+
+    t = np.linspace(0.0, 1.0, 5)
+    q = np.zeros((5, 2), dtype=complex)
+    with pytest.raises(TrajectoryError, match="complex"):
+        Trajectory.from_arrays(t, q, q.real, q.real)
+
+
+def test_an_unreachable_point_is_solved_once(
+    dh_case: Case, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """An IK failure is remembered like a solution: a sweep over unreachable points does not
+    search again for each case."""
+    import dataclasses
+
+    from hydrotraj.motion import path as path_module
+    from hydrotraj.motion.ik import UnreachableError
+
+    calls = []
+    solve = path_module.solve_path
+    monkeypatch.setattr(path_module, "solve_path", lambda *args: calls.append(1) or solve(*args))
+    far = dh_case.task.targets[0].__class__("far", (30.0, 0.0, 0.0), None)
+    task = dataclasses.replace(
+        dh_case.task, targets=(far, dh_case.task.targets[1]), fractions=(0, 1)
+    )
+    case = dataclasses.replace(dh_case, task=task)
+    for _ in range(3):
+        with pytest.raises(UnreachableError):
+            case.path()
+    assert len(calls) == 1

@@ -207,3 +207,82 @@ def test_evaluate_refuses_what_is_not_a_trajectory_of_this_plant(example_case: C
     trajectory = example_case.trajectory(6.0)
     with pytest.raises(TrajectoryError):
         evaluate(example_case.plant, example_case.params, make(trajectory))
+
+
+def _bypassed(params, section: str, name: str | None, **changes):
+    """Parameters changed without replace(): the constructor's way, no validation."""
+    if section == "load":
+        return dataclasses.replace(params, load=dataclasses.replace(params.load, **changes))
+    items = tuple(
+        dataclasses.replace(x, **changes) if x.name == name else x for x in getattr(params, section)
+    )
+    return dataclasses.replace(params, **{section: items})
+
+
+@pytest.mark.parametrize(
+    ("section", "name", "changes", "field"),
+    [
+        ("load", None, {"mass_kg": -800.0}, "load.mass"),
+        ("load", None, {"mass_kg": float("nan")}, "load.mass"),
+        ("actuators", "lift_cylinder", {"eta_m": 0.0}, "actuators.lift_cylinder.eta_m"),
+        ("actuators", "lift_cylinder", {"eta_m": 2.0}, "actuators.lift_cylinder.eta_m"),
+        ("actuators", "lift_cylinder", {"count": 0}, "actuators.lift_cylinder.count"),
+        ("actuators", "lift_cylinder", {"stroke_m": 0.0}, "actuators.lift_cylinder.stroke"),
+        ("actuators", "lift_cylinder", {"p_relief_pa": float("nan")},
+         "actuators.lift_cylinder.relief_pressure"),
+        ("actuators", "slew_motor", {"displacement_m3": -8e-5},
+         "actuators.slew_motor.displacement"),
+        ("pumps", "main_pump", {"max_flow_m3s": -1.0}, "pumps.main_pump.max_flow"),
+        ("pumps", "main_pump", {"max_flow_m3s": float("inf")}, "pumps.main_pump.max_flow"),
+        ("pumps", "main_pump", {"max_power_w": -1.0}, "pumps.main_pump.max_power"),
+        ("pumps", "main_pump", {"eta_total": 0.0}, "pumps.main_pump.eta_total"),
+    ],
+)  # fmt: skip
+def test_evaluate_refuses_out_of_bounds_parameters_made_without_replace(
+    example_case: Case, section: str, name: str | None, changes: dict, field: str
+) -> None:
+    """Each of these once gave a verdict (some FEASIBLE): the bounds hold however parameters
+    are made."""
+    broken = _bypassed(example_case.params, section, name, **changes)
+    with pytest.raises(ParameterError) as caught:
+        evaluate(example_case.plant, broken, example_case.trajectory(10.0))
+    assert caught.value.field == field
+
+
+def test_a_trajectory_planned_for_another_centre_of_mass_is_refused(example_case: Case) -> None:
+    """Its IK put the old centre of mass on the path points: with the new one the load would
+    start 0.6 m off its first point, and the verdict would be about another motion."""
+    moved = example_case.replace("load.com", ["0 m", "0 m", "0.3 m"])
+    with pytest.raises(TrajectoryError, match="plan it again"):
+        evaluate(moved.plant, moved.params, example_case.trajectory(10.0))
+    fresh = evaluate(moved.plant, moved.params, moved.trajectory(10.0))
+    from hydrotraj.motion.ik import load_pose
+
+    start, _ = load_pose(moved.plant.loaded_model(moved.params.load), fresh.q[:1])
+    assert start[0] == pytest.approx(moved.task.targets[0].position, abs=1e-9)
+
+
+def test_a_path_that_does_not_move_has_no_shortest_duration(example_case: Case) -> None:
+    """Holding the load still: no limit depends on the speed, so there is no shortest
+    duration (not a made-up one set by the pump's power)."""
+    still = dataclasses.replace(
+        example_case.task,
+        targets=(example_case.task.targets[0], example_case.task.targets[0]),
+        fractions=(0.0, 1.0),
+    )
+    result = api.check(dataclasses.replace(example_case, task=still), 5.0)
+    assert result.verdict.shortest_duration_s is None
+    assert "no limit depends on the speed" in result.verdict.shortest_reason
+
+
+def test_plant_and_trajectory_arrays_cannot_be_changed_in_place(example_case: Case) -> None:
+    trajectory = example_case.trajectory(6.0)
+    for array in (
+        example_case.plant.chain.limits,
+        example_case.plant.coupling.G,
+        trajectory.q,
+        trajectory.t,
+        example_case.path().waypoints,
+    ):
+        with pytest.raises(ValueError, match="read-only"):
+            array[0] = 0.0

@@ -119,10 +119,22 @@ def test_prefixed_shaft_speed_units() -> None:
         ("-.5 m", "length", -0.5),
         ("30 °", "angle", math.pi / 6),
         ("0.5 turn", "angle", math.pi),
+        ("2000 1/min", "turn_rate", 2000 / 60),
+        ("2000 /min", "turn_rate", 2000 / 60),
+        ("200 1/s", "frequency", 200.0),
+        ("100 μm", "length", 1e-4),
+        ("12 kg.m2", "inertia", 12.0),
+        ("3 N.m", "force", None),
+        ("8e-5", "displacement", 8e-5),
+        ("30 gpm", "flow", 30 * 3.785411784e-3 / 60),
     ],
 )
-def test_more_units_convert_to_si(text: str, kind: str, expected: float) -> None:
+def test_more_units_convert_to_si(text: str, kind: str, expected: float | None) -> None:
     """Names outside hydrotraj's own table (psi, gal, in, hp) come from pint."""
+    if expected is None:  # a torque is not a force: refused, not misread
+        with pytest.raises(UnitError):
+            to_si(text, kind)
+        return
     assert to_si(text, kind) == pytest.approx(expected, rel=1e-12)
 
 
@@ -141,6 +153,12 @@ def test_more_units_convert_to_si(text: str, kind: str, expected: float) -> None
         ("1 m/s/s", "acceleration", ["more than one '/'"]),
         ("5 zorks", "length", ["unknown unit 'zorks'"]),
         ("5 cd", "length", ["not one of length, mass and time"]),
+        ("95 %", "length", ["length"]),
+        ("3 %", "pressure", ["pressure"]),
+        ("1 m^", "length", ["cannot read"]),
+        ("2 m**", "length", ["cannot read"]),
+        ("1 " + "x" * 40, "length", ["unknown unit"]),
+        ("1" + " " * 60_000 + "m", "length", ["number and a unit"]),
         ("5 grad", "angle", ["angle"]),
         ("1e308 kbar", "pressure", ["finite"]),
     ],
@@ -165,13 +183,19 @@ def test_every_table_unit_agrees_with_pint() -> None:
     from hydrotraj.units import PREFIXED, PREFIXES, UNITS, parse_quantity
 
     registry = pint.UnitRegistry()
-    aliases = {"°": "degree", "%": "percent", "rev": "revolution", "rps": "revolution / second"}
+    aliases = {
+        "°": "degree",
+        "%": "percent",
+        "rev": "revolution",
+        "rps": "revolution / second",
+        "gpm": "gallon / minute",
+    }
     names = list(UNITS) + [p + n for n in PREFIXED for p in PREFIXES if p != "u"]
     for name in names:
-        factor, dims = parse_quantity(f"1 {name}")
+        factor, dims, _ = parse_quantity(f"1 {name}")
         pint_name = aliases.get(name, name.replace("µ", "micro").replace("L", "liter"))
-        if name == "t" or (name.endswith("t") and name[:-1] in PREFIXES):
-            pint_name = pint_name[:-1] + "tonne"
+        if name == "t":
+            pint_name = "tonne"
         base = registry.Quantity(1.0, pint_name).to_base_units()
         magnitude = float(base.magnitude)
         angle = sum(

@@ -8,6 +8,7 @@ from these on demand and memoised on exactly what it depends on, so a case chang
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -19,6 +20,7 @@ from hydrotraj.motion.timelaw import UniformTimeLaw
 from hydrotraj.motion.trajectory import Trajectory, sample
 from hydrotraj.plant.params import Params
 from hydrotraj.plant.plant import Plant
+from hydrotraj.text import shown
 
 
 @dataclass(frozen=True, eq=False)
@@ -59,8 +61,36 @@ class Case:
 
     def replace(self, path: str, value: Any) -> Case:
         """The case with one parameter changed (see :meth:`Params.replace`)."""
-        return dataclasses.replace(self, params=self.params.replace(path, value))
+        return self.replace_many({path: value})
+
+    def replace_many(self, changes: Mapping[str, Any]) -> Case:
+        """The case with parameters changed, checked against the plant at once.
+
+        The sources say what was changed, so an error later names the change, not the file's
+        value: ``machine.yaml (with actuators.lift_cylinder.bore = '125 mm')``.
+
+        Raises:
+            ParameterError: a path or value the files would refuse, or a rule of the plant
+                (a return pressure the pump's relief cannot overcome).
+        """
+        params = self.params.replace_many(changes)
+        self.plant.check(params)
+        machine, task = self.machine_source, self.task_source
+        for path, value in changes.items():
+            note = f"{path} = {shown(value)}"
+            if path.startswith("load."):
+                task = _noted(task, note)
+            else:
+                machine = _noted(machine, note)
+        return dataclasses.replace(self, params=params, machine_source=machine, task_source=task)
 
     def with_profile(self, profile: str) -> Case:
         """The case with another trajectory profile (the IK solutions do not change)."""
         return dataclasses.replace(self, task=dataclasses.replace(self.task, profile=profile))
+
+
+def _noted(source: str, note: str) -> str:
+    """``"machine.yaml (with a = 1, b = 2)"``: a source and the changes made to it."""
+    if source.endswith(")") and " (with " in source:
+        return f"{source[:-1]}, {note})"
+    return f"{source} (with {note})"

@@ -47,6 +47,14 @@ def evaluate(
     n_ind = len(plant.coupling.independent)
     if trajectory.n != n_ind:
         raise TrajectoryError("q", f"expected {n_ind} independent joints, found {trajectory.n}")
+    planned = trajectory.load_com_m
+    if planned is not None and tuple(planned) != tuple(params.load.com_m):
+        raise TrajectoryError(
+            "load_com_m",
+            f"the trajectory was planned for the load's centre of mass at {list(planned)} m, "
+            f"these parameters put it at {list(params.load.com_m)} m: its load would miss the "
+            "path points; plan it again (case.replace(...).trajectory(T))",
+        )
     plant.check(params)
     _check_memory(plant, len(trajectory.t), wrenches)
     state = demand_along(plant, params, trajectory, wrenches)

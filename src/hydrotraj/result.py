@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from hydrotraj.limits import Limit
+from hydrotraj.limits import ActuatorPressure, Limit
 from hydrotraj.motion.trajectory import Trajectory
 from hydrotraj.physics.actuators import ActuatorDemand
 from hydrotraj.physics.dynamics import DynamicsResult
@@ -131,7 +131,7 @@ def timeseries_columns(result: Result) -> dict[str, np.ndarray]:
                 cols[f"{part}.{a.name}"] = value
         cols[f"pressure.{a.name}"] = a.pressure
         cols[f"flow.{a.name}"] = a.flow
-        pressure_limit = result.limit("actuator_pressure", a.name)
+        pressure_limit = result.limit(ActuatorPressure.kind, a.name)
         if pressure_limit is not None:
             cols[f"ratio.{a.name}"] = pressure_limit.ratio
     for p in result.pumps.values():

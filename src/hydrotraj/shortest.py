@@ -1,7 +1,7 @@
 """The shortest feasible duration of a motion under uniform time scaling.
 
 Stretching a trajectory by k (t -> k t) keeps its path and gives rates / k and accelerations
-/ k², so every drive force is static + dynamic / k² and every flow / k (DESIGN.md). Each limit
+/ k², so every drive force is static + dynamic / k² and every flow / k. Each limit
 gives the smallest k from which it holds on the reference samples (:meth:`Limit.scale_bound`,
 closed form where it can be); the largest of them is the factor. A fresh trajectory at k·T is
 sampled at other instants and can show a peak ~1e-4 higher between the reference samples, so

@@ -17,6 +17,7 @@ engineers read (:data:`DISPLAY`).
 from __future__ import annotations
 
 import math
+import numbers
 import re
 from dataclasses import dataclass
 from functools import cache
@@ -100,12 +101,17 @@ UNITS: dict[str, tuple[float, Dims]] = {
     "turn": (TURN, ANGLE),
     "rpm": (TURN / 60.0, (0, 0, -1, 1)),
     "rps": (TURN, (0, 0, -1, 1)),
+    "gpm": (3.785411784e-3 / 60.0, (3, 0, -1, 0)),
     "%": (0.01, NONE),
     "percent": (0.01, NONE),
 }
-PREFIXES = {"µ": 1e-6, "u": 1e-6, "m": 1e-3, "c": 1e-2, "d": 1e-1, "k": 1e3, "M": 1e6, "G": 1e9}
-PREFIXED = ("m", "g", "s", "N", "Pa", "bar", "W", "J", "L", "l", "Hz", "rad", "rpm", "t")
-"""Units that take an SI prefix (mm, kN, MPa, kW, mL, krpm, mrad, kt)."""
+PREFIXES = {"µ": -6, "u": -6, "m": -3, "c": -2, "d": -1, "k": 3, "M": 6, "G": 9}
+"""SI prefixes as powers of ten, kept apart so 'cm3' is exactly 1e-6 m³."""
+PREFIXED = ("m", "g", "s", "N", "Pa", "bar", "W", "J", "L", "l", "Hz", "rad", "rpm")
+"""Units that take an SI prefix (mm, kN, MPa, kW, mL, krpm, mrad)."""
+MAX_QUANTITY_CHARS = 80
+"""A quantity string longer than this is a mistake, and is not parsed."""
+MAX_UNIT_NAME_CHARS = 24
 
 
 class UnitError(ValueError):
@@ -120,22 +126,24 @@ def kind_example(kind: str) -> str:
 
 
 _NUMBER = r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
-_QUANTITY = re.compile(
-    rf"^\s*(?P<number>{_NUMBER}|[+-]?(?:nan|inf|infinity))\s*(?P<unit>.*?)\s*$", re.I
-)
-_RATIO = re.compile(rf"^\s*({_NUMBER})\s*:\s*({_NUMBER})\s*$")
-_TERM = re.compile(r"^(?P<name>[A-Za-zµ°%]+?)(?:\^|\*\*)?(?P<power>-?\d|[²³])?$")
+_QUANTITY = re.compile(rf"(?P<number>{_NUMBER}|[+-]?(?:nan|inf|infinity))\s*(?P<unit>.*)", re.I)
+_RATIO = re.compile(rf"({_NUMBER})\s*:\s*({_NUMBER})")
+_TERM = re.compile(r"(?P<name>[A-Za-zµ°%]+?)(?:(?:\^|\*\*)?(?P<power>-?\d|[²³]))?")
+_SEPARATOR = re.compile(r"[\s*·]+|(?<=[A-Za-zµ\d²³])\.(?=[A-Za-zµ])")
+"""Between unit terms: spaces, '*', '·', or a '.' between two names (``kg.m2``, ``N.m``)."""
 _SUPERSCRIPT = {"²": 2, "³": 3}
 
 
-def _unit_name(name: str, text: str) -> tuple[float, Dims]:
-    """Factor and dimensions of one unit name: the table, a prefixed table unit, or pint."""
+def _unit_name(name: str, text: str) -> tuple[float, Dims, int]:
+    """Factor, dimensions and decimal exponent of its prefix of one unit name: from the
+    table, a prefixed table unit, or pint."""
+    if len(name) > MAX_UNIT_NAME_CHARS:
+        raise UnitError(f"unknown unit {shown(name)} in {shown(text)}")
     if name in UNITS:
-        return UNITS[name]
+        return (*UNITS[name], 0)
     if len(name) > 1 and name[0] in PREFIXES and name[1:] in PREFIXED:
-        factor, dims = UNITS[name[1:]]
-        return PREFIXES[name[0]] * factor, dims
-    return _pint_unit(name, text)
+        return (*UNITS[name[1:]], PREFIXES[name[0]])
+    return (*_pint_unit(name, text), 0)
 
 
 @cache
@@ -168,36 +176,43 @@ def _pint_unit(name: str, text: str) -> tuple[float, Dims]:
 def _parse_unit(unit: str, text: str) -> tuple[float, Dims]:
     """Factor to SI and dimensions of a unit expression: terms joined by spaces, '*' or '·',
     with at most one '/' (everything after it divides)."""
-    factor, dims = 1.0, [0, 0, 0, 0]
+    factor, exponent, dims = 1.0, 0, [0, 0, 0, 0]
     if unit.count("/") > 1:
         raise UnitError(f"{shown(text)} has more than one '/' in its unit; write e.g. 'm/s^2'")
     for side, part in enumerate(unit.split("/")):
-        terms = [t for t in re.split(r"[\s*·]+", part.replace("**", "^")) if t]
+        terms = [t for t in _SEPARATOR.split(part.replace("**", "^")) if t]
+        if side == 0 and terms in ([], ["1"]) and "/" in unit:
+            continue  # '1/min', '/s': a numerator of one
         if not terms:
             raise UnitError(f"expected a unit on both sides of '/' in {shown(text)}")
         for term in terms:
-            match = _TERM.match(term)
+            match = _TERM.fullmatch(term)
             if match is None:
                 raise UnitError(f"cannot read the unit {shown(term)} in {shown(text)}")
             power_text = match.group("power") or "1"
             power = _SUPERSCRIPT.get(power_text) or int(power_text)
-            name_factor, name_dims = _unit_name(match.group("name"), text)
+            name_factor, name_dims, name_exponent = _unit_name(match.group("name"), text)
             sign = -1 if side else 1
             factor *= name_factor ** (power * sign)
+            exponent += name_exponent * power * sign
             for i in range(4):
                 dims[i] += name_dims[i] * power * sign
-    return factor, tuple(dims)  # type: ignore[return-value]
+    return factor * 10.0**exponent, tuple(dims)  # type: ignore[return-value]
 
 
-def parse_quantity(text: str, example: str = "1.2 m") -> tuple[float, Dims]:
-    """``"125 L/min"`` -> (SI magnitude, dimensions); angles in rad. Refuses anything else."""
+def parse_quantity(text: str, example: str = "1.2 m") -> tuple[float, Dims, bool]:
+    """``"125 L/min"`` -> (SI magnitude, dimensions, whether a unit was written); angles in
+    rad. Refuses anything else."""
+    if len(text) > MAX_QUANTITY_CHARS:
+        raise UnitError(f"expected a number and a unit such as '{example}', found {shown(text)}")
+    text = text.strip().replace("\u03bc", "µ")  # Greek mu, as written for micro
     if "," in text:
         hint = text.replace(",", ".", 1) if text.count(",") == 1 else None
         raise UnitError(
             f"found a comma in {shown(text)}; use a decimal point"
             + (f": {shown(hint)}" if hint else " and no thousands separator")
         )
-    match = _QUANTITY.match(text)
+    match = _QUANTITY.fullmatch(text)
     if match is None:
         raise UnitError(f"expected a number and a unit such as '{example}', found {shown(text)}")
     try:
@@ -208,14 +223,14 @@ def parse_quantity(text: str, example: str = "1.2 m") -> tuple[float, Dims]:
         raise UnitError(f"expected a finite number, found {shown(text)}")
     unit = match.group("unit")
     if not unit:
-        return number, NONE
-    if not re.match(r"[A-Za-zµ°%]", unit):  # an operator or a second number: no arithmetic
+        return number, NONE, False
+    if not re.match(r"[A-Za-zµ°%]|1?/", unit):  # an operator or a second number: no arithmetic
         raise UnitError(f"expected a number and a unit such as '{example}', found {shown(text)}")
     factor, dims = _parse_unit(unit, text)
     value = number * factor
     if not math.isfinite(value):
         raise UnitError(f"expected a finite number, found {shown(text)}")
-    return value, dims
+    return value, dims, True
 
 
 def _as_finite(value: float, original: Any) -> float:
@@ -234,7 +249,7 @@ def to_si(value: Any, kind: str) -> float:
     """
     if isinstance(value, bool):
         raise UnitError(f"expected a number, found {value!r}")
-    if isinstance(value, int | float):
+    if isinstance(value, numbers.Real):  # int, float and numpy's numbers
         try:
             return _as_finite(float(value), value)
         except OverflowError:
@@ -242,13 +257,15 @@ def to_si(value: Any, kind: str) -> float:
     if not isinstance(value, str):
         raise UnitError(f"expected a number or a quantity string, found {shown(value)}")
     if kind == "dimensionless":
-        ratio = _RATIO.match(value)
+        ratio = _RATIO.fullmatch(value.strip())
         if ratio:
             num, den = float(ratio.group(1)), float(ratio.group(2))
             if den == 0:
                 raise UnitError(f"expected a ratio such as '40:1', found {shown(value)}")
             return _as_finite(num / den, value)
-    magnitude, dims = parse_quantity(value, EXAMPLES[kind])
+    magnitude, dims, has_unit = parse_quantity(value, EXAMPLES[kind])
+    if not has_unit:
+        return magnitude  # a number written as a string: SI, like a bare number
     if kind == "displacement":
         # A volume per revolution; a bare volume is taken per revolution.
         if dims == (3, 0, 0, -1):
@@ -258,13 +275,13 @@ def to_si(value: Any, kind: str) -> float:
         # A shaft speed in rev/s; a bare 1/time (Hz) means rev/s.
         if dims == (0, 0, -1, 1):
             return magnitude / TURN
-        expected = [(0, 0, -1, 0), NONE]
+        expected = [(0, 0, -1, 0)]
     elif kind == "angle":
-        expected = [ANGLE, NONE]
+        expected = [ANGLE]
     elif kind == "dimensionless":
-        expected = [NONE]
+        expected = [NONE]  # '95 %'
     else:
-        expected = [KINDS[kind][0], NONE]
+        expected = [KINDS[kind][0]]
     if dims not in expected:
         raise UnitError(f"expected {kind_example(kind)}, found {shown(value)}")
     return magnitude

@@ -61,7 +61,7 @@ def test_get_reads_back_every_path_and_replace_with_it_changes_nothing(params: P
         ("actuators.lift_cylinder.count", True, "actuators.lift_cylinder.count", ["whole"]),
         ("actuators.slew_motor.gear_ratio", "0:1", "actuators.slew_motor.gear_ratio", ["number"]),
         ("pumps.main_pump.max_flow", math.nan, "pumps.main_pump.max_flow", ["finite"]),
-        ("pumps.main_pump.speed", "2000 rpm", "pumps.main_pump.speed", ["max_flow"]),
+        ("pumps.main_pump.speed", "2000 rpm", "pumps.main_pump.max_flow", ["displacement"]),
         ("load.box", ["1 m", "1 m"], "load.box", ["three"]),
         ("load.inertia.ixx", 5.0, "load.inertia.ixx", ["box"]),
         ("actuators.lift_cylinder.bor", 0.1, "actuators.lift_cylinder.bor",
@@ -197,3 +197,44 @@ def test_a_parameter_rule_across_components_is_reported_in_the_file(tmp_path) ->
         build.load_case(tmp_path / "machine.yaml", None)
     assert caught.value.field == "actuators[0].return_pressure"
     assert "pulling force" in caught.value.problem
+
+
+def test_case_replace_checks_the_plant_and_names_the_change(example_case: Case) -> None:
+    """A return pressure the pump's relief cannot overcome is refused when it is made, and a
+    case changed this way says so in its sources."""
+    with pytest.raises(ParameterError, match="pulling force"):
+        example_case.replace("actuators.lift_cylinder.return_pressure", "200 bar")
+    changed = example_case.replace("pumps.main_pump.max_flow", "90 L/min")
+    assert changed.machine_source.endswith("(with pumps.main_pump.max_flow = '90 L/min')")
+    assert changed.task_source == example_case.task_source
+
+
+def test_a_pump_switches_to_displacement_times_speed_with_both(params: Params) -> None:
+    switched = params.replace_many(
+        {"pumps.main_pump.displacement": "60 cm3/rev", "pumps.main_pump.speed": "2000 rpm"}
+    )
+    pump = switched.pump("main_pump")
+    assert pump.max_flow_m3s is None
+    assert pump.capacity_flow_m3s == pytest.approx(60e-6 * 2000 / 60, rel=1e-12)
+
+
+def test_a_file_with_max_flow_and_a_displacement_is_refused() -> None:
+    data = parse_yaml(examples.example_text("machine.yaml"), "m.yaml")
+    data["pumps"][0]["displacement"] = "40 cm3/rev"
+    with pytest.raises(InputError) as caught:
+        machine_from_dict(data, "m.yaml")
+    assert caught.value.field == "pumps[0].max_flow"
+    assert "not both" in caught.value.problem
+
+
+def test_optional_fields_take_none_and_numpy_numbers_are_numbers(params: Params) -> None:
+    import numpy as np
+
+    assert params.replace("load.inertia", None) == params  # the box stays
+    assert (
+        params.replace("actuators.lift_cylinder.count", np.int64(2)).actuator("lift_cylinder").count
+        == 2
+    )
+    assert params.replace("load.mass", np.float32(900.0)).load.mass_kg == 900.0
+    own = params.replace("actuators.lift_cylinder.relief_pressure", "200 bar")
+    assert own.replace("actuators.lift_cylinder.relief_pressure", None) == params

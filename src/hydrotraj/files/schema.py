@@ -110,9 +110,17 @@ def _param(spec: ParamField) -> Any:
     return annotated | None if spec.optional else annotated
 
 
+class _FieldProblemError(ValueError):
+    """A rule across fields that fails, raised at the model but about one of its fields."""
+
+    def __init__(self, field: str, problem: str) -> None:
+        self.field = field
+        super().__init__(problem)
+
+
 def _first_problem(problems: Any) -> None:
-    for _, problem in problems:
-        raise ValueError(problem)
+    for field, problem in problems:
+        raise _FieldProblemError(field, problem)
 
 
 Vector3 = tuple[Length, Length, Length]
@@ -530,6 +538,9 @@ def _describe(error: dict[str, Any]) -> tuple[str, str]:
             hint = f"; did you mean '{close[0]}'?" if close else ""
         return field, f"unknown field '{name}'{hint}"
     message = error["msg"].removeprefix("Value error, ").removeprefix("Assertion failed, ")
+    cause = error.get("ctx", {}).get("error")
+    if isinstance(cause, _FieldProblemError):
+        return format_location([*loc, *cause.field.split(".")]), message
     if kind in {"value_error", "assertion_error"}:
         return field, message
     return field, f"{message[0].lower()}{message[1:]}, found {shown(found)}"

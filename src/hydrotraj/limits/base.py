@@ -112,6 +112,10 @@ def force_scale_bound(
     every slower k stays within the band. inf with the reason when even a standstill along
     the path overloads, or the force is undefined (a lever arm through zero).
     """
+    empty = low > high
+    if np.any(empty):
+        i = int(np.argmax(empty))
+        return ScaleBound(math.inf, f"{component} can deliver no force at all (t = {t[i]:.2f} s)")
     undefined = ~(np.isfinite(static) & np.isfinite(dynamic) & np.isfinite(low) & np.isfinite(high))
     if np.any(undefined):
         i = int(np.argmax(undefined))

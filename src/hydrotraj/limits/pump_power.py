@@ -113,7 +113,7 @@ class PumpPower(Limit):
         k_start = max(floor, 1e-6)
         suspect = self._may_fail_beyond(k_start)
         if not suspect.any():
-            return ScaleBound(k_start, reason)
+            return ScaleBound(floor, "")  # within its maximum at every slower speed
         scaled = self.scaled.subset(suspect)
         k_hi = max(k_start, 1.0)
         while not self._within(scaled, np.array([k_hi]))[0]:

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from hydrotraj.motion.ik import branch_signs, solve_path
+from hydrotraj.motion.ik import UnreachableError, branch_signs, solve_path
 from hydrotraj.motion.profiles import Trapezoid, cubic_via, quintic
 from hydrotraj.motion.task import PROFILES, Task
 from hydrotraj.plant.params import LoadParams
@@ -33,6 +33,8 @@ class JointPath:
         profile: the shape between them (:data:`~hydrotraj.motion.task.PROFILES`).
         blend_fraction: trapezoidal only.
         point_names: (P,) names of the path points.
+        load_com_m: the load's centre of mass the IK was solved for (m, in the load link's
+            frame); None for waypoints given from elsewhere.
     """
 
     fractions: np.ndarray
@@ -40,6 +42,7 @@ class JointPath:
     profile: str = "cubic-via"
     blend_fraction: float = 1.0 / 3.0
     point_names: tuple[str, ...] = ()
+    load_com_m: tuple[float, float, float] | None = None
     _shape: object = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -82,12 +85,6 @@ class JointPath:
         q, dq, ddq = self._shape.derivatives(s)  # type: ignore[attr-defined]
         return q, dq, ddq
 
-    def with_profile(self, profile: str) -> JointPath:
-        """The same waypoints joined by another profile."""
-        return JointPath(
-            self.fractions, self.waypoints, profile, self.blend_fraction, self.point_names
-        )
-
 
 def solve_waypoints(plant: Plant, load: LoadParams, task: Task) -> np.ndarray:
     """(P, n_ind) IK solutions at the task's path points, for a load with this centre of mass.
@@ -108,7 +105,7 @@ def solve_waypoints(plant: Plant, load: LoadParams, task: Task) -> np.ndarray:
         waypoints.setflags(write=False)
         return waypoints
 
-    return plant.scratch.memo(key, solve)
+    return plant.scratch.memo(key, solve, errors=(UnreachableError,))
 
 
 def plan_path(plant: Plant, load: LoadParams, task: Task) -> JointPath:
@@ -122,6 +119,7 @@ def plan_path(plant: Plant, load: LoadParams, task: Task) -> JointPath:
             task.profile,
             task.blend_fraction,
             tuple(t.name for t in task.targets),
+            load.com_m,
         )
 
     return plant.scratch.memo(("path", task, load.com_m), plan)

@@ -8,7 +8,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from hydrotraj.errors import DomainError
+
 PROFILES = ("cubic-via", "quintic", "trapezoidal")
+
+
+class TaskError(DomainError):
+    """A task that cannot be: an unknown profile, fewer than two path points."""
 
 
 @dataclass(frozen=True)
@@ -19,6 +25,12 @@ class Target:
     name: str
     position: tuple[float, float, float]
     yaw: float | None = None
+
+    def __post_init__(self) -> None:
+        # Hashable and immutable whatever it was given: it keys the IK memo.
+        object.__setattr__(self, "position", tuple(float(c) for c in self.position))
+        if self.yaw is not None:
+            object.__setattr__(self, "yaw", float(self.yaw))
 
 
 @dataclass(frozen=True)
@@ -47,6 +59,13 @@ class Task:
 
     def __post_init__(self) -> None:
         if self.profile not in PROFILES:
-            raise ValueError(f"unknown profile {self.profile!r}; expected one of {PROFILES}")
+            raise TaskError(
+                "trajectory.profile",
+                f"expected one of {', '.join(PROFILES)}, found {self.profile!r:.40}",
+            )
+        object.__setattr__(self, "targets", tuple(self.targets))
+        object.__setattr__(self, "fractions", tuple(float(f) for f in self.fractions))
+        object.__setattr__(self, "durations_s", tuple(float(d) for d in self.durations_s))
+        object.__setattr__(self, "branch", tuple((str(j), str(b)) for j, b in self.branch))
         if len(self.fractions) != len(self.targets) or len(self.targets) < 2:
-            raise ValueError("a task needs at least two path points, each with a fraction")
+            raise TaskError("path", "a task needs at least two path points, each with a fraction")

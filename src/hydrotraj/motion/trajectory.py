@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -53,6 +54,9 @@ class Trajectory:
         point_names: (P,) path-point names.
         waypoints: (P, n_ind) joint positions at the path points (the IK solutions).
         label: how the motion was made, for reports (``"cubic-via"``, ``"given"``).
+        load_com_m: the load's centre of mass its path was planned for (None: given from
+            elsewhere); an evaluation with another refuses it, since its load would miss
+            the path points.
     """
 
     t: np.ndarray
@@ -63,9 +67,12 @@ class Trajectory:
     point_names: tuple[str, ...]
     waypoints: np.ndarray
     label: str = "given"
+    load_com_m: tuple[float, float, float] | None = None
 
     def __post_init__(self) -> None:
         _check_arrays(self)
+        for name in ("t", "q", "qd", "qdd", "knots", "waypoints"):
+            getattr(self, name).setflags(write=False)
 
     @property
     def duration_s(self) -> float:
@@ -115,8 +122,11 @@ class Trajectory:
 
 
 def _float_array(values: object, name: str, ndim: int) -> np.ndarray:
+    """A copy of ``values`` as a float array of ``ndim`` dimensions (complex refused)."""
+    if np.iscomplexobj(values):
+        raise TrajectoryError(name, "expected real numbers, found complex ones")
     try:
-        array = np.asarray(values, dtype=float)
+        array = np.array(values, dtype=float)
     except (TypeError, ValueError):
         raise TrajectoryError(
             name, f"expected an array of real numbers, found {type(values).__name__}"
@@ -191,13 +201,21 @@ def sample_count(knots: np.ndarray, sample_rate_hz: float, jumps: int = 0) -> in
     return int(np.sum(segment_sample_counts(knots, sample_rate_hz))) + 1 + 2 * jumps
 
 
-def check_sampling(knots: np.ndarray, sample_rate_hz: float, count: int | None = None) -> None:
+def check_sampling(
+    knots: np.ndarray, sample_rate_hz: float, count: int | None = None, jumps: int = 0
+) -> None:
     """Refuse path-point instants that are degenerate or would need too many samples.
 
     Raises:
         SamplingError: a segment shorter than :data:`MIN_SEGMENT_S` (field ``timing``), or
             more than :data:`MAX_SAMPLES` samples (field ``trajectory.sample_rate``).
     """
+    rate = sample_rate_hz
+    if isinstance(rate, bool) or not isinstance(rate, numbers.Real) or not 1.0 <= rate <= 1e5:
+        raise SamplingError(
+            "trajectory.sample_rate",
+            f"expected a rate between 1 Hz and 100 000 Hz, found {rate!r:.40}",
+        )
     duration = float(knots[-1] - knots[0])
     shortest = float(np.min(np.diff(knots))) if np.all(np.isfinite(knots)) else math.nan
     if not shortest >= MIN_SEGMENT_S:
@@ -207,7 +225,7 @@ def check_sampling(knots: np.ndarray, sample_rate_hz: float, count: int | None =
             f"each segment needs at least {MIN_SEGMENT_S * 1e3:g} ms",
         )
     counts = segment_sample_counts(knots, sample_rate_hz)
-    count = int(np.sum(counts)) + 1 if count is None else count
+    count = int(np.sum(counts)) + 1 + 2 * jumps if count is None else count
     if count > MAX_SAMPLES:
         at_minimum = bool(np.all(counts <= MIN_SAMPLES_PER_SEGMENT))
         hint = "shorten the duration" if at_minimum else "lower the sample rate or the duration"
@@ -233,7 +251,7 @@ def sample(
     knots = law.instants(path.fractions)
     jumps = law.instants(path.jumps)
     if t is None:
-        check_sampling(knots, sample_rate_hz, sample_count(knots, sample_rate_hz, len(jumps)))
+        check_sampling(knots, sample_rate_hz, jumps=len(jumps))
         t = sample_times(knots, sample_rate_hz)
         if len(jumps):
             # Sampled on both sides of every jump, the peaks are caught whatever the rate.
@@ -250,10 +268,9 @@ def sample(
     q, dq, ddq = path.evaluate(s)
     qd = dq * sd[:, None]
     qdd = ddq * (sd * sd)[:, None] + dq * sdd[:, None]
-    return Trajectory(
-        t, q, qd, qdd, knots, path.point_names or _names(len(knots)), path.waypoints,
-        label or path.profile,
-    )  # fmt: skip
+    names = path.point_names or _names(len(knots))
+    label = label or path.profile
+    return Trajectory(t, q, qd, qdd, knots, names, path.waypoints, label, path.load_com_m)
 
 
 def _names(count: int) -> tuple[str, ...]:

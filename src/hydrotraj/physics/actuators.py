@@ -6,7 +6,7 @@ else its pump's. Every function is batched over N samples and returns (N,) array
 units (m, N, Pa, m³/s). Sign conventions: a cylinder force F > 0 pushes (extends), rod speed
 v > 0 extends; a drive's generalized force is what the actuator must supply (Gᵀ tau).
 
-Cylinder (DESIGN.md): F = drive / (r · count); loaded-side pressure
+Cylinder: F = drive / (r · count); loaded-side pressure
 p = (F/η_m + p_t A_r)/A_p pushing, (−F/η_m + p_t A_p)/A_r pulling; flow A_p v extending,
 A_r |v| retracting, over η_v, times count. Motor: Δp = |torque| / (count D i η_m / 2π),
 flow = count D i |q̇| / (2π η_v).
@@ -87,13 +87,20 @@ class CylinderModel:
     def drive_band(self, lever: np.ndarray | None, p_pa: float) -> tuple[np.ndarray, np.ndarray]:
         """(low, high) (N,) drive forces the cylinders deliver at pressure ``p_pa``.
 
-        A side whose capacity is negative (return pressure above what ``p_pa`` overcomes)
-        delivers no force at all on that side.
+        The rod force F of one cylinder lies in [−pull capacity, push capacity]; a side whose
+        capacity is negative (a return pressure that ``p_pa`` cannot overcome) delivers no
+        force on that side. When neither side can, no force is deliverable, not even zero,
+        and the band is empty: low = +inf, high = −inf.
         """
-        count = self.size.count
-        push = count * self.push_capacity_n(p_pa) * lever
-        pull = -count * max(self.pull_capacity_n(p_pa), 0.0) * lever
-        return np.minimum(push, pull), np.maximum(push, pull)
+        push, pull = self.push_capacity_n(p_pa), self.pull_capacity_n(p_pa)
+        scale = self.size.count * np.asarray(lever, dtype=float)
+        if push < 0 and pull < 0:
+            return np.full(scale.shape, np.inf), np.full(scale.shape, -np.inf)
+        low_force = -pull if pull >= 0 else 0.0
+        high_force = push if push >= 0 else 0.0
+        low = np.where(scale >= 0, low_force * scale, high_force * scale)
+        high = np.where(scale >= 0, high_force * scale, low_force * scale)
+        return low, high
 
     def demand(self, q: np.ndarray, qd: np.ndarray, drive: np.ndarray) -> ActuatorDemand:
         """Force, pressure and flow from the joint's (N,) position, rate and drive force."""

@@ -89,6 +89,11 @@ class Chain:
     links: dict[str, LinkFrame]
     default_load_link: str
 
+    def __post_init__(self) -> None:
+        # Shared by every thread and memo: the arrays must not change under them.
+        self.axes.setflags(write=False)
+        self.limits.setflags(write=False)
+
     @property
     def nq(self) -> int:
         return len(self.joint_names)

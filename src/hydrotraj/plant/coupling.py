@@ -37,6 +37,11 @@ class Coupling:
     q0: np.ndarray
     independent: tuple[int, ...]
 
+    def __post_init__(self) -> None:
+        # Shared by every thread and memo: the arrays must not change under them.
+        self.G.setflags(write=False)
+        self.q0.setflags(write=False)
+
     def full(self, q_ind: np.ndarray) -> np.ndarray:
         """(N, n_ind) independent coordinates -> (N, nq) all coordinates."""
         return self.q0 + np.asarray(q_ind) @ self.G.T

@@ -37,6 +37,8 @@ class PointGeometry:
     _terms: tuple[float, float, float] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
+        for array in (self.base_point, self.rod_point, self.axis):
+            array.setflags(write=False)
         b, u, a = self.rod_point, self.axis, self.base_point
         if self.prismatic:
             # B − A = (b − a) + u q: L² = |b − a|² + 2 q u·(b − a) + q².
@@ -95,6 +97,8 @@ class TableGeometry:
     _spline: PiecewisePolynomial = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
+        self.angle.setflags(write=False)
+        self.length.setflags(write=False)
         object.__setattr__(self, "_spline", table_spline(self.angle, self.length))
 
     def length_and_lever(self, q_joint: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -17,9 +17,11 @@ so a bound is written once.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import difflib
 import math
+import numbers
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any, ClassVar
@@ -64,11 +66,9 @@ class ParamField:
                 return None
             raise ParameterError(path, f"a value is required ({self.expected()})")
         if self.kind == "count":
-            if isinstance(value, bool) or not isinstance(value, int):
+            if not _acceptable(self, value):
                 raise ParameterError(path, f"expected {self.expected()}, found {shown(value)}")
-            if not self.bounds.contains(value):
-                raise ParameterError(path, f"expected {self.expected()}, found {shown(value)}")
-            return value
+            return int(value)
         try:
             return bounded_si(value, self.kind, self.bounds)
         except UnitError as err:
@@ -181,7 +181,15 @@ LOAD_FIELDS = _fields(
     ParamField(
         "com", "com_m", "length", LENGTH, description="centre of mass in the load link's frame"
     ),
-    ParamField("box", "box_m", "length", BOX_EDGE, description="edges of a solid box"),
+    ParamField(
+        "box",
+        "box_m",
+        "length",
+        BOX_EDGE,
+        optional=True,
+        none_means="the inertia given",
+        description="edges of a solid box",
+    ),
 )
 INERTIA_FIELDS = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
 """The six components of an inertia tensor about the centre of mass (kg·m²)."""
@@ -217,6 +225,28 @@ def inertia_matrix(components: tuple[float, ...]) -> np.ndarray:
     return np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]], dtype=float)
 
 
+def _acceptable(spec: ParamField, value: Any) -> bool:
+    """A value of the field's type, finite, within its bounds."""
+    if spec.kind == "count":
+        return (
+            isinstance(value, numbers.Integral)
+            and not isinstance(value, bool)
+            and (spec.bounds.contains(int(value)))
+        )
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        return False
+    return math.isfinite(float(value)) and spec.bounds.contains(float(value))
+
+
+def _acceptable_inertia(value: Any) -> bool:
+    return (
+        isinstance(value, numbers.Real)
+        and not isinstance(value, bool)
+        and math.isfinite(float(value))
+        and INERTIA.contains(float(value))
+    )
+
+
 class _Component:
     """What every component's parameters share: a name, fields, and replacing one of them."""
 
@@ -224,6 +254,23 @@ class _Component:
     name: str
 
     def problems(self) -> Iterator[tuple[str, str]]:
+        """(field, problem) for every field out of its bounds, then every rule across fields.
+
+        The bounds are checked again here, not only where a value is parsed, so parameters
+        made another way (``dataclasses.replace``, the constructor) are refused as well.
+        """
+        for name, spec in self.FIELDS.items():
+            value = getattr(self, spec.attribute)
+            if value is None and spec.optional:
+                continue
+            vector = isinstance(value, tuple)
+            for v in value if vector else (value,):
+                if not _acceptable(spec, v):
+                    yield name, f"expected {spec.expected()}, found {shown(value)}"
+                    break
+        yield from self.rules()
+
+    def rules(self) -> Iterator[tuple[str, str]]:
         """(field, problem) for every rule across this component's fields that fails."""
         return iter(())
 
@@ -262,7 +309,7 @@ class CylinderParams(_Component):
     def annulus_area_m2(self) -> float:
         return math.pi * (self.bore_m**2 - self.rod_m**2) / 4.0
 
-    def problems(self) -> Iterator[tuple[str, str]]:
+    def rules(self) -> Iterator[tuple[str, str]]:
         if not self.rod_m < self.bore_m:
             yield "rod", f"rod ({self.rod_m} m) must be smaller than bore ({self.bore_m} m)"
 
@@ -317,22 +364,21 @@ class PumpParams(_Component):
         """Largest input power in W; inf when not limited."""
         return math.inf if self.max_power_w is None else self.max_power_w
 
-    def problems(self) -> Iterator[tuple[str, str]]:
+    def rules(self) -> Iterator[tuple[str, str]]:
         by_speed = self.displacement_m3 is not None and self.speed_rps is not None
-        if (self.max_flow_m3s is not None) == by_speed:
-            yield "max_flow", "give either 'max_flow' or both 'displacement' and 'speed'"
+        partly = (self.displacement_m3 is None) != (self.speed_rps is None)
+        if (self.max_flow_m3s is not None) == by_speed or partly:
+            yield "max_flow", "give either 'max_flow' or both 'displacement' and 'speed', not both"
 
     def replaced(self, field: str, value: Any, path: str) -> PumpParams:
         new = super().replaced(field, value, path)
+        # A pump is sized one way or the other: a new maximum flow replaces displacement ×
+        # speed, and a displacement or a speed replaces the maximum flow (give both, with
+        # Params.replace_many, to switch a pump that had a maximum flow).
         if field == "max_flow" and new.max_flow_m3s is not None:
-            # A new maximum flow replaces the displacement × speed it was given by.
             return dataclasses.replace(new, displacement_m3=None, speed_rps=None)
-        if field in ("displacement", "speed") and new.max_flow_m3s is not None:
-            raise ParameterError(
-                path,
-                f"pump '{self.name}' is given by its max_flow; replace "
-                f"pumps.{self.name}.max_flow instead",
-            )
+        if field in ("displacement", "speed") and value is not None:
+            return dataclasses.replace(new, max_flow_m3s=None)
         return new
 
 
@@ -351,6 +397,15 @@ class LoadParams(_Component):
     inertia_kgm2: tuple[float, float, float, float, float, float] | None = None
     name: str = "load"
 
+    def __post_init__(self) -> None:
+        # Hashable whatever it was given (lists, arrays): the load keys the model memo.
+        for name in ("com_m", "box_m", "inertia_kgm2"):
+            value = getattr(self, name)
+            if value is not None and not isinstance(value, str):
+                # Left as it is if it is not numbers: problems() says what is wrong with it.
+                with contextlib.suppress(TypeError, ValueError):
+                    object.__setattr__(self, name, tuple(float(v) for v in value))
+
     def inertia_matrix(self) -> np.ndarray:
         """(3, 3) inertia about the centre of mass, kg·m²."""
         if self.box_m is not None:
@@ -364,7 +419,12 @@ class LoadParams(_Component):
         m = self.inertia_matrix()
         return (self.mass_kg, *self.com_m, m[0, 0], m[1, 1], m[2, 2], m[0, 1], m[0, 2], m[1, 2])
 
-    def problems(self) -> Iterator[tuple[str, str]]:
+    def rules(self) -> Iterator[tuple[str, str]]:
+        if self.inertia_kgm2 is not None and not (
+            len(self.inertia_kgm2) == 6 and all(_acceptable_inertia(v) for v in self.inertia_kgm2)
+        ):
+            yield "inertia", f"expected six components {INERTIA.text()}"
+            return
         if (self.box_m is None) == (self.inertia_kgm2 is None):
             yield "box", "give exactly one of 'box: [a, b, c]' or 'inertia: {ixx: ...}'"
             return
@@ -391,6 +451,10 @@ class LoadParams(_Component):
         return super().value(field)
 
     def replaced(self, field: str, value: Any, path: str) -> LoadParams:
+        if field in ("box", "inertia") and value is None:
+            return dataclasses.replace(
+                self, **{"box_m" if field == "box" else "inertia_kgm2": None}
+            )
         if field in ("com", "box"):
             vector = _vector(LOAD_FIELDS[field], value, path)
             other = {"box_m": vector, "inertia_kgm2": None} if field == "box" else {"com_m": vector}
@@ -477,19 +541,39 @@ class Params:
         """New parameters with the value at ``path`` replaced, validated as the files are.
 
         ``value``: a number in SI units or a string with a unit (``"125 mm"``); a list of
-        three for ``load.com`` and ``load.box``; a mapping for ``load.inertia``.
+        three for ``load.com`` and ``load.box``; a mapping for ``load.inertia``; None for an
+        optional field (a relief pressure then comes from the pump).
 
         Raises:
             ParameterError: an unknown path, or a value the file loader would refuse.
         """
-        component, field = self._locate(path)
-        new = component.replaced(field, value, path)
-        for name, problem in new.problems():
-            raise ParameterError(_sibling(path, name), problem)
-        if isinstance(new, LoadParams):
-            return dataclasses.replace(self, load=new)
-        section = "actuators" if isinstance(new, CylinderParams | MotorParams) else "pumps"
-        items = tuple(new if item.name == new.name else item for item in getattr(self, section))
+        return self.replace_many({path: value})
+
+    def replace_many(self, changes: Mapping[str, Any]) -> Params:
+        """New parameters with every change made, validated once all are made (so a pump can
+        change from a maximum flow to displacement × speed: give both)."""
+        new, touched = self, []
+        for path, value in changes.items():
+            component, field = new._locate(path)
+            changed = component.replaced(field, value, path)
+            new = new._with(changed)
+            touched.append((path, changed.name if not isinstance(changed, LoadParams) else None))
+        for path, name in touched:
+            component = new.load if name is None else new._component(path)
+            for field, problem in component.problems():
+                raise ParameterError(_sibling(path, field), problem)
+        return new
+
+    def _component(self, path: str) -> _Component:
+        return self._locate(path)[0]
+
+    def _with(self, component: _Component) -> Params:
+        if isinstance(component, LoadParams):
+            return dataclasses.replace(self, load=component)
+        section = "actuators" if isinstance(component, CylinderParams | MotorParams) else "pumps"
+        items = tuple(
+            component if item.name == component.name else item for item in getattr(self, section)
+        )
         return dataclasses.replace(self, **{section: items})
 
     def problems(self) -> Iterator[tuple[str, str]]:

@@ -15,7 +15,7 @@ import threading
 from collections import OrderedDict
 from collections.abc import Callable, Hashable
 from dataclasses import dataclass, field
-from typing import Any, TypeVar
+from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 
@@ -48,10 +48,6 @@ class ActuatorLayout:
     joint: str
     column: int
     geometry: Geometry | None = None
-
-    @property
-    def is_cylinder(self) -> bool:
-        return self.kind != "motor"
 
 
 @dataclass(frozen=True)
@@ -86,31 +82,46 @@ class Layout:
     def joint_kind(self, joint: str) -> str:
         return self.joint_kinds[self.joint_names.index(joint)]
 
-    def actuator(self, name: str) -> ActuatorLayout:
-        return next(a for a in self.actuators if a.name == name)
-
 
 class Scratch:
-    """Per-thread working memory of a plant: a small least-recently-used memo.
+    """Per-thread working memory of a plant: least-recently-used memos, one per kind.
 
-    Keys say what a value depends on (``("dynamics", load.key)``); a value is built once per
-    thread by ``make`` and then reused. Sizes are bounded so a long study does not grow it.
+    Keys say what a value depends on, their first item its kind (``("dynamics",
+    load.key)``); a value is built once per thread by ``make`` and then reused. Each kind has
+    its own bounded memo, so a long study over many loads does not evict the IK solutions.
     """
 
-    def __init__(self, size: int = 32) -> None:
-        self._size = size
-        self._values: OrderedDict[Hashable, Any] = OrderedDict()
+    SIZES: ClassVar[dict[str, int]] = {"ik": 256, "path": 256}
+    DEFAULT_SIZE: ClassVar[int] = 16
 
-    def memo(self, key: Hashable, make: Callable[[], T]) -> T:
+    def __init__(self) -> None:
+        self._memos: dict[Hashable, OrderedDict[Hashable, Any]] = {}
+
+    def memo(
+        self, key: tuple, make: Callable[[], T], errors: tuple[type[Exception], ...] = ()
+    ) -> T:
+        """The value for ``key``, made once. An exception of a type in ``errors`` is
+        remembered like a value and raised again (an unreachable point stays unreachable)."""
+        values = self._memos.setdefault(key[0], OrderedDict())
         try:
-            self._values.move_to_end(key)
-            return self._values[key]
+            values.move_to_end(key)
+            found = values[key]
         except KeyError:
-            value = make()
-            self._values[key] = value
-            if len(self._values) > self._size:
-                self._values.popitem(last=False)
-            return value
+            try:
+                found = make()
+            except errors as err:
+                found = _Failed(err)
+            values[key] = found
+            if len(values) > self.SIZES.get(key[0], self.DEFAULT_SIZE):
+                values.popitem(last=False)
+        if isinstance(found, _Failed):
+            raise found.error
+        return found
+
+
+@dataclass(frozen=True)
+class _Failed:
+    error: Exception
 
 
 @dataclass(frozen=True, eq=False)

@@ -20,8 +20,8 @@ machine_wrong_unit_angle.yaml: {field: "dh.joints[1].alpha", contains: angle}
 machine_negative_mass.yaml: {field: "dh.joints[1].body.mass", contains: "between 1e-09 kg and 1 000 000 kg"}
 machine_zero_bore.yaml: {field: "actuators[0].bore", contains: "between 1 mm and 2 000 mm"}
 machine_negative_bore.yaml: {field: "actuators[0].bore", contains: "between 1 mm and 2 000 mm"}
-machine_rod_equals_bore.yaml: {field: "actuators[0]", contains: "smaller than bore"}
-machine_rod_wider_than_bore.yaml: {field: "actuators[0]", contains: "smaller than bore"}
+machine_rod_equals_bore.yaml: {field: "actuators[0].rod", contains: "smaller than bore"}
+machine_rod_wider_than_bore.yaml: {field: "actuators[0].rod", contains: "smaller than bore"}
 machine_efficiency_zero.yaml: {field: "actuators[0].eta_m", contains: "between 0.01 and 1"}
 machine_efficiency_above_one.yaml: {field: "actuators[1].eta_v", contains: "between 0.01 and 1"}
 machine_nan_mass.yaml: {field: "dh.joints[0].body.mass", contains: finite}
