@@ -221,7 +221,20 @@ class Plant:
         return params.pump(pump.name).p_relief_pa
 
     def check(self, params: Params) -> None:
-        """Raise :class:`ParameterError` unless ``params`` fit this plant and obey every rule."""
+        """Raise :class:`ParameterError` unless ``params`` fit this plant and obey every rule.
+
+        Remembered per thread for each (hashable, frozen) set of parameters: a study checks
+        the same parameters once, however many trajectories it evaluates with them.
+        """
+        try:
+            key = ("checked", params)
+            hash(key)
+        except TypeError:  # parameters holding something unhashable: check them every time
+            self._check(params)
+            return
+        self.scratch.memo(key, lambda: self._check(params), errors=(ParameterError,))
+
+    def _check(self, params: Params) -> None:
         _check_names(self, params)
         for path, problem in params.problems():
             raise ParameterError(path, problem)
