@@ -210,9 +210,11 @@ def test_an_unreachable_point_is_solved_once(
     from hydrotraj.motion.ik import UnreachableError
 
     calls = []
-    solve = path_module.solve_path
-    monkeypatch.setattr(path_module, "solve_path", lambda *args: calls.append(1) or solve(*args))
-    far = dh_case.task.targets[0].__class__("far", (30.0, 0.0, 0.0), None)
+    solve = path_module.solve_path_with_notes
+    monkeypatch.setattr(
+        path_module, "solve_path_with_notes", lambda *args: calls.append(1) or solve(*args)
+    )
+    far = dh_case.task.targets[0].__class__("far", (30.0, 0.0, 0.0), 0.0)
     task = dataclasses.replace(
         dh_case.task, targets=(far, dh_case.task.targets[1]), fractions=(0, 1)
     )

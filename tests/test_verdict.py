@@ -77,7 +77,10 @@ def test_table_cylinder_outside_its_table_is_a_geometric_violation() -> None:
         type="cylinder_table",
         closed_length="0.9 m",
         stroke="1.0 m",
-        table={"angle": ["40 deg", "43 deg", "46 deg", "50 deg"], "length": [1.2, 1.3, 1.4, 1.5]},
+        table={
+            "angle": ["40 deg", "43 deg", "46 deg", "50 deg"],
+            "length": ["1.2 m", "1.3 m", "1.4 m", "1.5 m"],
+        },
     )
     machine = machine_from_dict(data, "m")
     task = task_from_dict(parse_yaml(examples.example_text("task.yaml"), "t"), "t")

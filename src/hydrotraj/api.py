@@ -22,9 +22,10 @@ from hydrotraj.case import Case
 from hydrotraj.errors import DomainError, InputError
 from hydrotraj.evaluation import NumericalError, evaluate
 from hydrotraj.files.build import file_field, load_case
-from hydrotraj.motion.ik import UnreachableError
+from hydrotraj.motion.ik import PathPointError
 from hydrotraj.motion.timelaw import UniformTimeLaw
 from hydrotraj.motion.trajectory import SamplingError, TrajectoryError, sample
+from hydrotraj.plant.linkage import LinkageError
 from hydrotraj.plant.params import ParameterError
 from hydrotraj.result import Result
 from hydrotraj.shortest import shortest_duration
@@ -37,10 +38,10 @@ def input_errors(case: Case) -> Iterator[None]:
     """Turn a stage's error into an InputError naming the case's file and field."""
     try:
         yield
-    except ParameterError as err:
+    except (ParameterError, LinkageError) as err:
         source, field = file_field(case.plant, err.field, case.machine_source, case.task_source)
         raise InputError(source, field, err.problem) from None
-    except (UnreachableError, SamplingError) as err:
+    except (PathPointError, SamplingError) as err:
         raise InputError.from_domain(case.task_source, err) from None
     except TrajectoryError as err:
         raise InputError.from_domain("trajectory", err) from None
@@ -77,13 +78,11 @@ def check(
             that break a rule; naming the file and the field.
     """
     duration_s = check_duration(duration_s)
-    missing = [name for name in ("actuators", "pumps") if not getattr(case.plant, name)]
-    if missing:
+    if not case.plant.actuators:
         raise InputError(
             case.machine_source,
-            missing[0],
-            "a feasibility check needs the machine's hydraulics: an actuator for every "
-            "independent joint and the pumps that feed them",
+            "actuators",
+            "a feasibility check needs the machine's actuators: one for every independent joint",
         )
     with input_errors(case):
         path = case.path()

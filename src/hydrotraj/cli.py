@@ -58,6 +58,26 @@ FiguresOption = Annotated[
 ]
 
 
+def _version(value: bool) -> None:
+    if value:
+        from hydrotraj import __version__
+
+        sys.stdout.write(f"hydrotraj {__version__}\n")
+        raise typer.Exit()
+
+
+@app.callback()
+def _options(
+    version: Annotated[
+        bool,
+        typer.Option(
+            "--version", callback=_version, is_eager=True, help="Print the version and exit."
+        ),
+    ] = False,
+) -> None:
+    """Can this hydraulic manipulator carry this load along this path in this time?"""
+
+
 def _stderr():
     from rich.console import Console
 

@@ -19,7 +19,7 @@ from hydrotraj.limits import collect_limits
 from hydrotraj.motion.ik import load_pose
 from hydrotraj.motion.trajectory import SamplingError, Trajectory, TrajectoryError
 from hydrotraj.physics.state import PlantState, demand_along
-from hydrotraj.plant.params import LoadParams, Params
+from hydrotraj.plant.params import LoadParams, Params, load_point
 from hydrotraj.plant.plant import Plant
 from hydrotraj.result import Result
 from hydrotraj.verdict import Verdict, Violation, judge
@@ -48,12 +48,13 @@ def evaluate(
     if trajectory.n != n_ind:
         raise TrajectoryError("q", f"expected {n_ind} independent joints, found {trajectory.n}")
     planned = trajectory.load_com_m
-    if planned is not None and tuple(planned) != tuple(params.load.com_m):
+    point = load_point(params.load)
+    if planned is not None and tuple(planned) != point:
         raise TrajectoryError(
             "load_com_m",
             f"the trajectory was planned for the load's centre of mass at {list(planned)} m, "
-            f"these parameters put it at {list(params.load.com_m)} m: its load would miss the "
-            "path points; plan it again (case.replace(...).trajectory(T))",
+            f"these parameters put it at {list(point)} m: its load would miss the path points; "
+            "plan it again (case.replace(...).trajectory(T))",
         )
     plant.check(params)
     _check_memory(plant, len(trajectory.t), wrenches)
@@ -62,8 +63,19 @@ def evaluate(
     limits = collect_limits(plant, state)
     violations, margins = judge(trajectory.t, limits)
     violations = _with_poses(plant, params.load, state.q, violations)
-    verdict = Verdict(trajectory.duration_s, tuple(violations), tuple(margins))
+    notes = (*trajectory.notes, *_unchecked(plant))
+    verdict = Verdict(trajectory.duration_s, tuple(violations), tuple(margins), notes=notes)
     return Result(state, limits, verdict, plant.layout)
+
+
+def _unchecked(plant: Plant) -> list[str]:
+    """What the verdict could not check for want of a pump."""
+    if not plant.pumps:
+        return ["the machine has no pumps: pump flow, pressure and power were not checked"]
+    unfed = [a.name for a in plant.actuators if plant.pump_of(a.name) is None]
+    if unfed:
+        return [f"fed by no pump, so their flow was not checked: {', '.join(unfed)}"]
+    return []
 
 
 class NumericalError(DomainError):
@@ -118,7 +130,7 @@ def _check_memory(plant: Plant, samples: int, wrenches: bool) -> None:
 
 
 def _with_poses(
-    plant: Plant, load: LoadParams, q: np.ndarray, violations: list[Violation]
+    plant: Plant, load: LoadParams | None, q: np.ndarray, violations: list[Violation]
 ) -> list[Violation]:
     """The violations with the joints' and the load's positions at their worst instants."""
     if not violations:

@@ -105,7 +105,8 @@ class Result:
 
 def timeseries_columns(result: Result) -> dict[str, np.ndarray]:
     """Columns of ``timeseries.csv``: t, q/qd/qdd/tau/tau_static per joint, drives, wrenches,
-    per actuator length/lever/force/pressure/flow/ratio, per pump flow/pressure/power (SI)."""
+    per actuator length/lever/force/force_static/pressure/pressure_static/flow/ratio, per pump
+    flow/pressure/power (SI)."""
     layout, dyn = result.layout, result.dynamics
     cols: dict[str, np.ndarray] = {"t": result.t}
     for prefix, values in (
@@ -125,11 +126,13 @@ def timeseries_columns(result: Result) -> dict[str, np.ndarray]:
             for c, part in enumerate(("fx", "fy", "fz", "mx", "my", "mz")):
                 cols[f"wrench.{name}.{part}"] = dyn.wrenches[:, k, c]
     for a in result.actuators.values():
-        for part in ("length", "lever", "force"):
+        for part in ("length", "lever", "force", "force_static"):
             value = getattr(a, part)
             if value is not None:
                 cols[f"{part}.{a.name}"] = value
         cols[f"pressure.{a.name}"] = a.pressure
+        if a.pressure_static is not None:
+            cols[f"pressure_static.{a.name}"] = a.pressure_static
         cols[f"flow.{a.name}"] = a.flow
         pressure_limit = result.limit(ActuatorPressure.kind, a.name)
         if pressure_limit is not None:

@@ -53,6 +53,24 @@ EXAMPLES: dict[str, str] = {
     "dimensionless": "0.95",
 }
 
+SI_UNITS: dict[str, str] = {
+    "length": "m",
+    "mass": "kg",
+    "time": "s",
+    "frequency": "Hz",
+    "pressure": "Pa",
+    "flow": "m3/s",
+    "power": "W",
+    "force": "N",
+    "inertia": "kg m2",
+    "acceleration": "m/s^2",
+    "volume": "m3",
+    "angle": "rad",
+    "displacement": "m3/rev",
+    "turn_rate": "rev/s",
+}
+"""The unit a bare number of each kind is in (what :func:`to_si` returns)."""
+
 _NOUNS = {
     "dimensionless": "plain number",
     "turn_rate": "shaft speed",
@@ -239,14 +257,38 @@ def _as_finite(value: float, original: Any) -> float:
     return float(value)
 
 
-def to_si(value: Any, kind: str) -> float:
+def _unit_of(example: str) -> str:
+    return example.split(" ", 1)[1] if " " in example else ""
+
+
+def _no_unit_message(value: Any, kind: str, unit: str) -> str:
+    """Say which unit to write, and what the number would be read as SI (as files written
+    before units were required meant it), so that a suggestion is never taken literally to
+    turn 0.1 m into 0.1 mm."""
+    number = value.strip() if isinstance(value, str) else value
+    si = SI_UNITS[kind]
+    text = f"{shown(number)} has no unit; write it with one, e.g. '{number} {si}'"
+    if unit and unit != si:
+        factor = to_si(f"1 {unit}", kind)
+        converted = f"{float(number) / factor:.6g}"
+        text += f" (= '{converted} {unit}') if it is in SI units"
+    return text
+
+
+def to_si(value: Any, kind: str, *, unit_required: bool = False, unit: str = "") -> float:
     """Convert a YAML scalar to an SI float of the given kind.
 
     ``kind`` is one of :data:`KINDS`, ``"angle"`` (result in rad), ``"displacement"``
     (volume per revolution, result in m³/rev), ``"turn_rate"`` (a shaft speed, result in
     rev/s) or ``"dimensionless"``. Bare numbers are SI already (rad for angles, m³/rev for
     displacements, rev/s for shaft speeds).
+
+    With ``unit_required`` (the files), a dimensional quantity must carry its unit: a bare
+    number other than 0 is refused with a suggestion (``unit``, else the kind's usual one):
+    ``bore: 100`` would be a 100 m bore.
     """
+    if unit_required and kind != "dimensionless" and _is_bare_number(value):
+        raise UnitError(_no_unit_message(value, kind, unit or _unit_of(EXAMPLES[kind])))
     if isinstance(value, bool):
         raise UnitError(f"expected a number, found {value!r}")
     if isinstance(value, numbers.Real):  # int, float and numpy's numbers
@@ -316,9 +358,22 @@ class Bounds:
         return f"between {self._shown(self.low)} and {self._shown(self.high)}"
 
 
-def bounded_si(value: Any, kind: str, bounds: Bounds) -> float:
+def _is_bare_number(value: Any) -> bool:
+    """A number without a unit (0 needs none: it is 0 in every unit)."""
+    if isinstance(value, bool):
+        return False
+    if isinstance(value, str):
+        try:
+            value = float(value)
+        except ValueError:
+            return False
+    # Not finite: refused as such, not for its unit.
+    return isinstance(value, numbers.Real) and math.isfinite(value) and value != 0
+
+
+def bounded_si(value: Any, kind: str, bounds: Bounds, unit_required: bool = False) -> float:
     """:func:`to_si`, then the value must lie within ``bounds`` (UnitError otherwise)."""
-    number = to_si(value, kind)
+    number = to_si(value, kind, unit_required=unit_required, unit=bounds.unit)
     if not bounds.contains(number):
         raise UnitError(f"expected {kind_example(kind)} {bounds.text()}, found {shown(value)}")
     return number

@@ -94,6 +94,8 @@ class Verdict:
             outside a stroke, a length table or a joint limit, or a static overload; the
             reason says which).
         shortest_reason: what sets the shortest duration, or why there is none.
+        notes: what a reader must know to read the verdict right: limits that were not
+            checked (no pump), a path point that had several solutions.
     """
 
     duration_s: float
@@ -101,6 +103,7 @@ class Verdict:
     margins: tuple[Margin, ...]
     shortest_duration_s: float | None = None
     shortest_reason: str = ""
+    notes: tuple[str, ...] = ()
 
     @property
     def feasible(self) -> bool:
@@ -135,6 +138,7 @@ class Verdict:
             ],
             "shortest_duration_s": self.shortest_duration_s,
             "shortest_reason": self.shortest_reason,
+            "notes": list(self.notes),
         }
 
 

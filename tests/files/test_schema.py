@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import math
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -13,7 +14,7 @@ import yaml
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
-from hydrotraj.errors import InputError
+from hydrotraj.errors import InputError, format_location
 from hydrotraj.files import build, schema
 from hydrotraj.files.build import load_plant, load_task_spec
 from hydrotraj.files.examples import example_text
@@ -274,7 +275,7 @@ def test_broken_yaml_text_raises_input_error_only(text: str) -> None:
     _build_machine_or_input_error(data)
 
 
-@pytest.mark.parametrize("box", [[1e308, 0.6, 0.15], ["1e200 m", "0.6 m", "0.15 m"]])
+@pytest.mark.parametrize("box", [["1e308 m", "0.6 m", "0.15 m"], ["1e200 m", "0.6 m", "0.15 m"]])
 def test_huge_box_is_an_input_error(box: list[Any]) -> None:
     # A box edge of 1e200 m is finite, but its inertia (m/12)(a² + ...) overflows to inf.
     data = copy.deepcopy(EXAMPLE_MACHINE)
@@ -294,7 +295,7 @@ def test_empty_timing_lists_are_input_errors(timing: dict[str, Any]) -> None:
 
 
 def _telescope(offset: str) -> dict[str, Any]:
-    body = {"mass": 10.0, "box": [0.1, 0.1, 0.1]}
+    body = {"mass": "10 kg", "box": ["0.1 m", "0.1 m", "0.1 m"]}
     return {
         "dh": {
             "convention": "modified",
@@ -342,3 +343,68 @@ def test_a_missing_quantity_says_what_it_should_hold() -> None:
         schema.machine_from_dict(data, "m.yaml")
     assert caught.value.field == "pumps[0].relief_pressure"
     assert "expected a pressure such as '230 bar'" in caught.value.problem
+
+
+# --- units are required -----------------------------------------------------------------------
+
+YamlPath = tuple[str | int, ...]
+
+
+def _leaves(node: Any, path: YamlPath = ()) -> Iterator[tuple[YamlPath, Any]]:
+    """(path, value) of every scalar in a YAML tree."""
+    if isinstance(node, dict):
+        for key, value in node.items():
+            yield from _leaves(value, (*path, key))
+    elif isinstance(node, list):
+        for i, value in enumerate(node):
+            yield from _leaves(value, (*path, i))
+    else:
+        yield path, node
+
+
+def _nonzero_number_of(value: Any) -> float | None:
+    """The number of a quantity string ``"<number> <unit>"`` other than 0, else None."""
+    if not isinstance(value, str):
+        return None
+    number, _, unit = value.strip().partition(" ")
+    try:
+        magnitude = float(number)
+    except ValueError:
+        return None
+    return magnitude if unit.strip() and magnitude != 0 else None
+
+
+def _quantity_leaves() -> list[Any]:
+    """One case per quantity of the example's files that carries a unit and is not 0."""
+    cases = []
+    for name in ("machine.yaml", "task.yaml"):
+        for path, value in _leaves(parse_yaml(example_text(name), name)):
+            number = _nonzero_number_of(value)
+            if number is None:
+                continue
+            field = format_location(path)
+            cases.append(pytest.param(name, path, number, id=f"{name}:{field}"))
+    return cases
+
+
+@pytest.mark.parametrize(("name", "path", "number"), _quantity_leaves())
+def test_a_bare_number_in_a_dimensional_field_of_the_example_is_refused_with_its_path(
+    name: str, path: YamlPath, number: float
+) -> None:
+    """``bore: 100`` is no 100 m bore: the number is refused, at its field, for want of a unit."""
+    data = parse_yaml(example_text(name), name)
+    node = data
+    for key in path[:-1]:
+        node = node[key]
+    node[path[-1]] = number
+    with pytest.raises(InputError) as caught:
+        if name == "machine.yaml":
+            spec = schema.machine_from_dict(data, name)
+            # Coupling offsets and length-table angles take their joint's unit: build checks them.
+            build.case_from_specs(spec, EXAMPLE_TASK_SPEC, name, "task.yaml")
+        else:
+            schema.task_from_dict(data, name)
+    err = caught.value
+    assert err.source == name
+    assert "has no unit" in err.problem, str(err)
+    assert err.field == format_location(path), str(err)

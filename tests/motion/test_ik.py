@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import math
+import re
 
 import numpy as np
 import pytest
@@ -18,6 +19,7 @@ from hydrotraj.files.reading import parse_yaml
 from hydrotraj.files.schema import machine_from_dict
 from hydrotraj.motion.ik import (
     TOLERANCE,
+    PathPointError,
     UnreachableError,
     branch_signs,
     load_pose,
@@ -136,7 +138,6 @@ def _jib_free_plant() -> Plant:
     boom=st.floats(math.radians(-10), math.radians(85)),
     jib=st.floats(math.radians(-165), math.radians(-0.5)),
     rotator=st.floats(-math.pi, math.pi),
-    with_yaw=st.booleans(),
 )
 def test_ik_of_fk_round_trip(
     example_plant: Plant,
@@ -145,45 +146,77 @@ def test_ik_of_fk_round_trip(
     boom: float,
     jib: float,
     rotator: float,
-    with_yaw: bool,
 ) -> None:
     position, yaw = _pose(example_plant, example_loaded, np.array([slew, boom, jib, rotator]))
-    target = _point("X", position[0], float(yaw[0]) if with_yaw else None)
+    target = _point("X", position[0], float(yaw[0]))
     q = solve_point(example_plant, example_loaded, 0, target, JIB_NEGATIVE)
     got_position, got_yaw = _pose(example_plant, example_loaded, q)
     assert np.max(np.abs(got_position[0] - position[0])) <= TOLERANCE
-    if with_yaw:
-        assert abs(_wrap(got_yaw[0] - yaw[0])) <= TOLERANCE
+    assert abs(_wrap(got_yaw[0] - yaw[0])) <= TOLERANCE
     _assert_within_limits(example_plant, q)
     assert q[2] <= 0.0
 
 
-def test_far_point_is_out_of_reach(example_plant: Plant, example_loaded: LoadedModel) -> None:
-    target = Target("far", (20.0, 0.0, 2.0), None)
+def test_a_position_alone_leaves_the_rotator_free_and_is_refused(
+    example_plant: Plant, example_loaded: LoadedModel
+) -> None:
+    target = Target("X", (5.5, -2.0, -0.8), None)
+    with pytest.raises(PathPointError) as caught:
+        solve_point(example_plant, example_loaded, 2, target, JIB_NEGATIVE)
+    assert not isinstance(caught.value, UnreachableError)
+    assert caught.value.field == "path[2]"
+    assert "fixes 3 of the 4 independent joints" in caught.value.problem
+    # The rotator sets the yaw; no joint sets the pitch (the level coupling keeps it flat).
+    assert "also give its yaw, or the joint angles" in caught.value.problem
+
+
+def _distance_in(message: str) -> float:
+    match = re.search(r"no closer than ([0-9.]+) m", message)
+    assert match, message
+    return float(match.group(1))
+
+
+def test_far_point_is_out_of_reach_by_its_distance(
+    example_plant: Plant, example_loaded: LoadedModel
+) -> None:
+    target = Target("far", (20.0, 0.0, 2.0), 0.0)
     with pytest.raises(UnreachableError) as caught:
         solve_point(example_plant, example_loaded, 3, target, JIB_NEGATIVE)
     assert caught.value.point == "far"
     assert caught.value.index == 3
     assert caught.value.field == "path[3]"
     assert "out of reach" in caught.value.problem
-    assert "far" in caught.value.problem
-    assert "out of reach" in str(caught.value)
     assert "far" in str(caught.value)
+    # Stretched out (jib = 0) the load centre reaches BOOM + JIB from the boom pivot lowered by
+    # the hang, and the boom can point at the target (4.4 deg, inside its limits).
+    centre = np.array([PIVOT_OUT, 0.0, PIVOT_HEIGHT - HANG])
+    expected = np.linalg.norm(np.array([20.0, 0.0, 2.0]) - centre) - (BOOM + JIB)
+    assert _distance_in(caught.value.problem) == pytest.approx(expected, abs=1e-3)
+    assert "beyond the machine's reach" in caught.value.problem
 
 
-def test_point_beyond_a_joint_limit_names_the_joint(
+def test_point_below_the_boom_limit_gives_the_gap_and_the_joint(
     example_plant: Plant, example_loaded: LoadedModel
 ) -> None:
     # boom = -40 deg, jib = -5 deg: both elbow solutions need the boom far below its -10 deg
     # limit, and turning the slew round puts the point beyond the 6.5 m reach.
-    q = np.array([0.0, math.radians(-40), math.radians(-5), 0.0])
-    position, _ = _pose(example_plant, example_loaded, q)
+    boom, jib = math.radians(-40), math.radians(-5)
+    q = np.array([0.0, boom, jib, 0.0])
+    position, yaw = _pose(example_plant, example_loaded, q)
+    target = _point("low", position[0], float(yaw[0]))
+    # With the boom held at -10 deg, the jib sweeps a 3 m circle about the boom tip: the
+    # closest approach is | |target - tip| - JIB |.
+    wanted = np.array([BOOM * math.cos(boom) + JIB * math.cos(boom + jib),
+                       BOOM * math.sin(boom) + JIB * math.sin(boom + jib)])  # fmt: skip
+    lowest = math.radians(-10)
+    tip = BOOM * np.array([math.cos(lowest), math.sin(lowest)])
+    expected = abs(np.linalg.norm(wanted - tip) - JIB)
     for signs in (JIB_NEGATIVE, np.zeros(4)):
         with pytest.raises(UnreachableError) as caught:
-            solve_point(example_plant, example_loaded, 0, _point("low", position[0], None), signs)
+            solve_point(example_plant, example_loaded, 0, target, signs)
         message = str(caught.value)
-        assert "'boom'" in message
-        assert "limit" in message
+        assert "held back by 'boom' at its lower limit -10.00 deg" in message
+        assert _distance_in(message) == pytest.approx(expected, abs=1e-3)
 
 
 def test_point_only_reachable_on_the_other_branch_names_the_branch(example_case: Case) -> None:
@@ -205,14 +238,14 @@ def test_point_only_reachable_on_the_other_branch_names_the_branch(example_case:
 
 def test_whole_turns_are_not_taken_where_a_coupling_factor_is_fractional() -> None:
     """j2 = 0.5 j1: turning j1 by 2π turns j2 by π, so j1 = 3.5 rad must stay 3.5 rad."""
-    body = {"mass": 10.0, "box": [0.1, 0.1, 0.1]}
+    body = {"mass": "10 kg", "box": ["0.1 m", "0.1 m", "0.1 m"]}
     spec = machine_from_dict(
         {
             "dh": {
                 "convention": "modified",
                 "joints": [
                     {"name": "j1", "body": {"name": "b1", **body}},
-                    {"name": "j2", "a": 1.0, "body": {"name": "b2", **body}},
+                    {"name": "j2", "a": "1 m", "body": {"name": "b2", **body}},
                 ],
             },
             "couplings": [{"joint": "j2", "masters": {"j1": 0.5}}],

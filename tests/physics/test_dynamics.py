@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 import pytest
+import quantities as u
 import reference_rnea as ref
 from scipy.integrate import trapezoid
 
@@ -34,7 +35,13 @@ NO_LOAD = LoadParams(mass_kg=0.0, box_m=(1.0, 1.0, 1.0), name="nothing")
 def _spec(
     joints: list[dict[str, Any]], convention: str = "modified", gravity: Any = G
 ) -> MachineSpec:
-    data = {"name": "test", "gravity": gravity, "dh": {"convention": convention, "joints": joints}}
+    """A DH machine of these joints (written with their units); gravity in m/s² (a magnitude or
+    a vector)."""
+    data = {
+        "name": "test",
+        "gravity": u.m_s2(gravity),
+        "dh": {"convention": convention, "joints": joints},
+    }
     return machine_from_dict(data, "<test>")
 
 
@@ -72,7 +79,8 @@ def _assert_close_scaled(actual: np.ndarray, expected: np.ndarray, rtol: float) 
 
 
 def test_a_load_of_no_mass_leaves_the_bare_machine() -> None:
-    plant = _plant([{"name": "j", "a": 1.0, "body": {"name": "arm", "mass": 3.0, "box": TINY_BOX}}])
+    body = {"name": "arm", "mass": u.kg(3.0), "box": u.m(TINY_BOX)}
+    plant = _plant([{"name": "j", "a": u.m(1.0), "body": body}])
     loaded = plant.loaded_model(NO_LOAD)
     assert loaded.model.nbodies == plant.chain.model.nbodies
     masses = [loaded.model.inertias[i].mass for i in range(loaded.model.njoints)]
@@ -92,7 +100,7 @@ def test_point_mass_on_massless_link_modified_dh(mass: float, arm: float) -> Non
             {
                 "name": "j",
                 "alpha": "90 deg",
-                "body": {"name": "arm", "mass": TINY_MASS, "box": TINY_BOX},
+                "body": {"name": "arm", "mass": u.kg(TINY_MASS), "box": u.m(TINY_BOX)},
             }
         ]
     )
@@ -130,8 +138,9 @@ def test_point_mass_standard_dh_with_gravity_vector() -> None:
     # vector). The link frame sits at Tx(l) after the joint, and a load at its origin is at
     # (l cos q, l sin q, 0): V = m g l sin q again.
     mass, arm = 12.0, 1.7
+    body = {"name": "arm", "mass": u.kg(TINY_MASS), "box": u.m(TINY_BOX)}
     plant = _plant(
-        [{"name": "j", "a": arm, "body": {"name": "arm", "mass": TINY_MASS, "box": TINY_BOX}}],
+        [{"name": "j", "a": u.m(arm), "body": body}],
         convention="standard",
         gravity=[0.0, -G, 0.0],
     )
@@ -191,22 +200,26 @@ def _two_link_plant(p: dict[str, Any], convention: str) -> Plant:
     if convention == "modified":
         # Rx(90 deg) first: both joint axes are -y of the base, the arm moves in x-z.
         rows: list[dict[str, Any]] = [
-            {"name": "j1", "alpha": math.pi / 2, "com": [p["lc1"], 0, 0]},
-            {"name": "j2", "a": p["l1"], "com": [p["lc2"], 0, 0]},
+            {"name": "j1", "alpha": u.rad(math.pi / 2), "com": [p["lc1"], 0, 0]},
+            {"name": "j2", "a": u.m(p["l1"]), "com": [p["lc2"], 0, 0]},
         ]
         gravity: Any = G
     else:
         # Standard: axes along base z, link frame k at the end of link k; gravity along -y.
         rows = [
-            {"name": "j1", "a": p["l1"], "com": [p["lc1"] - p["l1"], 0, 0]},
-            {"name": "j2", "a": 1.0, "com": [p["lc2"] - 1.0, 0, 0]},
+            {"name": "j1", "a": u.m(p["l1"]), "com": [p["lc1"] - p["l1"], 0, 0]},
+            {"name": "j2", "a": u.m(1.0), "com": [p["lc2"] - 1.0, 0, 0]},
         ]
         gravity = [0.0, -G, 0.0]
     joints = []
     for k, row in enumerate(rows, start=1):
         com = row.pop("com")
-        box = [float(e) for e in p[f"box{k}"]]
-        row["body"] = {"name": f"link{k}", "mass": p[f"m{k}"], "com": com, "box": box}
+        row["body"] = {
+            "name": f"link{k}",
+            "mass": u.kg(p[f"m{k}"]),
+            "com": u.m(com),
+            "box": u.m(p[f"box{k}"]),
+        }
         joints.append(row)
     return _plant(joints, convention, gravity)
 
@@ -339,17 +352,19 @@ def test_reference_rnea_matches_example_crane_on_coupled_states(crane: dict[str,
 def test_reference_rnea_matches_mixed_standard_chain() -> None:
     # A standard-DH chain with prismatic joints, offsets and off-diagonal inertias.
     joints: list[dict[str, Any]] = [
-        {"name": "j1", "d": 0.7, "alpha": 0.4, "a": 0.2, "offset": 0.3},
-        {"name": "j2", "type": "prismatic", "theta": 0.5, "a": 0.1, "alpha": -1.1, "offset": 0.2},
-        {"name": "j3", "a": 1.2, "alpha": 1.3, "d": -0.3},
-        {"name": "j4", "type": "prismatic", "theta": -0.8, "alpha": 0.6},
-    ]
-    inertia = {"ixx": 2.0, "iyy": 2.5, "izz": 3.0, "ixy": 0.3, "ixz": -0.2, "iyz": 0.1}
+        {"name": "j1", "d": u.m(0.7), "alpha": u.rad(0.4), "a": u.m(0.2), "offset": u.rad(0.3)},
+        {"name": "j2", "type": "prismatic", "theta": u.rad(0.5), "a": u.m(0.1),
+         "alpha": u.rad(-1.1), "offset": u.m(0.2)},
+        {"name": "j3", "a": u.m(1.2), "alpha": u.rad(1.3), "d": u.m(-0.3)},
+        {"name": "j4", "type": "prismatic", "theta": u.rad(-0.8), "alpha": u.rad(0.6)},
+    ]  # fmt: skip
+    components = {"ixx": 2.0, "iyy": 2.5, "izz": 3.0, "ixy": 0.3, "ixz": -0.2, "iyz": 0.1}
+    inertia = {key: u.kg_m2(value) for key, value in components.items()}
     for k, joint in enumerate(joints):
         joint["body"] = {
             "name": f"b{k}",
-            "mass": 10.0 + 5 * k,
-            "com": [0.1 * k, -0.2, 0.3],
+            "mass": u.kg(10.0 + 5 * k),
+            "com": u.m([0.1 * k, -0.2, 0.3]),
             "inertia": inertia,
         }
     for convention in ("standard", "modified"):

@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 import pytest
+import quantities as u
 
 from hydrotraj.case import Case
 from hydrotraj.files.build import build_plant, load_plant
@@ -183,7 +184,7 @@ def _states(count: int = 50, seed: int = 7) -> list[tuple[np.ndarray, np.ndarray
 
 def _dh_chain(dh: dict[str, Any]) -> Chain:
     """The chain of a DH table as a machine file writes it (no actuators: kinematics only)."""
-    spec = MachineSpec.model_validate({"gravity": G, "dh": dh})
+    spec = MachineSpec.model_validate({"gravity": u.m_s2(G), "dh": dh})
     assert spec.gravity_vector() == pytest.approx(GRAVITY)
     return build_plant(spec, "dh.yaml").chain
 
@@ -200,8 +201,8 @@ def _dh_table(convention: str, rows: list[Row], bodies: list[BodyRow]) -> dict[s
         else:
             d, a, alpha = row
         joints.append(
-            {"name": name, "a": a, "alpha": alpha, "d": d,
-             "body": {"name": body, "mass": mass, "com": list(com), "box": list(edges)}}
+            {"name": name, "a": u.m(a), "alpha": u.rad(alpha), "d": u.m(d),
+             "body": {"name": body, "mass": u.kg(mass), "com": u.m(com), "box": u.m(edges)}}
         )  # fmt: skip
     return {"convention": convention, "joints": joints}
 
@@ -295,10 +296,10 @@ def test_standard_dh_joint_offsets() -> None:
     # tip sits at (0, 1 + 0.5, 0) instead of (1.5, 0, 0).
     chain = _dh_chain(
         {"convention": "standard", "joints": [
-            {"name": "j1", "a": 1.0, "offset": "90 deg",
-             "body": {"name": "l1", "mass": 1.0, "box": [1.0, 0.1, 0.1]}},
-            {"name": "j2", "a": 0.5,
-             "body": {"name": "l2", "mass": 1.0, "box": [0.5, 0.1, 0.1]}},
+            {"name": "j1", "a": "1.0 m", "offset": "90 deg",
+             "body": {"name": "l1", "mass": "1.0 kg", "box": ["1.0 m", "0.1 m", "0.1 m"]}},
+            {"name": "j2", "a": "0.5 m",
+             "body": {"name": "l2", "mass": "1.0 kg", "box": ["0.5 m", "0.1 m", "0.1 m"]}},
         ]}
     )  # fmt: skip
     tip = _placement(chain, np.zeros(2), "l2")[:3, 3]
@@ -316,7 +317,7 @@ def test_single_link_pendulum_closed_form() -> None:
     mass, length, edges = 20.0, 1.5, (0.4, 0.1, 0.2)
     chain = _dh_chain(
         {"convention": "modified", "joints": [{"name": "j", "alpha": "90 deg", "body": {
-            "name": "l", "mass": mass, "com": [length, 0, 0], "box": list(edges)}}]}
+            "name": "l", "mass": u.kg(mass), "com": u.m([length, 0, 0]), "box": u.m(edges)}}]}
     )  # fmt: skip
     izz = mass / 12 * (edges[0] ** 2 + edges[1] ** 2)
     for q, v, a in [(0.0, 0.0, 0.0), (0.7, 1.3, -2.0), (-2.0, -0.5, 4.0)]:

@@ -7,6 +7,7 @@ import math
 import pickle
 
 import pytest
+from quantities import quantity
 
 from hydrotraj.case import Case
 from hydrotraj.errors import InputError
@@ -155,16 +156,25 @@ _BOUNDED = [
 ]
 
 
+def _as_written(spec: ParamField, value: object) -> object:
+    """An SI value as a file writes it: with its SI unit, unless it is a plain number."""
+    if spec.kind in ("count", "dimensionless"):
+        return value
+    assert isinstance(value, float)
+    return quantity(value, spec.kind)
+
+
 @pytest.mark.parametrize(("section", "name", "bad"), _BOUNDED)
 def test_a_value_out_of_bounds_is_refused_by_the_file_and_by_replace(
     params: Params, section: str, name: str, bad: object
 ) -> None:
-    _, _, (key, index) = _SECTIONS[section]
+    fields, _, (key, index) = _SECTIONS[section]
     data = parse_yaml(examples.example_text("machine.yaml"), "m.yaml")
-    data[key][index][name] = bad
+    data[key][index][name] = _as_written(fields[name], bad)
     with pytest.raises(InputError) as caught:
         machine_from_dict(copy.deepcopy(data), "m.yaml")
     assert caught.value.field == f"{key}[{index}].{name}"
+    assert "between" in caught.value.problem, caught.value.problem
     with pytest.raises(ParameterError) as replaced:
         params.replace(f"{_PATHS[section]}.{name}", bad)
     assert replaced.value.field == f"{_PATHS[section]}.{name}"

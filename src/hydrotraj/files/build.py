@@ -11,17 +11,23 @@ import itertools
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 
 from hydrotraj.case import Case
 from hydrotraj.errors import DomainError, InputError
 from hydrotraj.files import examples
 from hydrotraj.files.reading import parse_yaml, read_text
 from hydrotraj.files.schema import (
+    ANGLE,
+    LENGTH,
     MAX_JOINTS,
+    AttachmentSpec,
     CylinderSpec,
+    FourBarCylinderSpec,
     MachineSpec,
     MassSpec,
     MotorSpec,
+    PathPointSpec,
     TableCylinderSpec,
     TaskSpec,
     machine_from_dict,
@@ -29,12 +35,21 @@ from hydrotraj.files.schema import (
 )
 from hydrotraj.files.urdf import read_urdf
 from hydrotraj.motion.task import Target, Task
-from hydrotraj.plant.chain import Body, Chain, DHRow, chain_from_dh, chain_from_model
+from hydrotraj.plant.chain import (
+    Body,
+    BracketJoint,
+    Chain,
+    DHRow,
+    chain_from_dh,
+    chain_from_model,
+    with_brackets,
+)
 from hydrotraj.plant.coupling import Coupling, CouplingRow, build_coupling
 from hydrotraj.plant.geometry import TableGeometry, point_geometry
+from hydrotraj.plant.linkage import FourBarGeometry, LinkageError, assembly_of
 from hydrotraj.plant.params import ParameterError, Params
-from hydrotraj.plant.plant import ActuatorLayout, Plant, PumpLayout
-from hydrotraj.units import UnitError, to_si
+from hydrotraj.plant.plant import ActuatorLayout, Linkage, Plant, PumpLayout
+from hydrotraj.units import UnitError, bounded_si
 
 MAX_INDEPENDENT_JOINTS = 8
 """Driven joints of a machine: loader, forestry and excavator arms have up to six."""
@@ -82,6 +97,7 @@ def build_plant(spec: MachineSpec, source: str, base_dir: Path | None = None) ->
         for i, a in enumerate(spec.actuators)
     )
     _check_one_drive_per_joint(actuators, chain, coupling, source)
+    chain, coupling, linkages = _with_linkages(spec, chain, coupling, actuators, source)
     return Plant(
         name=spec.name,
         chain=chain,
@@ -89,7 +105,30 @@ def build_plant(spec: MachineSpec, source: str, base_dir: Path | None = None) ->
         actuators=actuators,
         pumps=pumps,
         load_link=load_link,
+        linkages=linkages,
     )
+
+
+def _with_linkages(
+    spec: MachineSpec,
+    chain: Chain,
+    coupling: Coupling,
+    actuators: tuple[ActuatorLayout, ...],
+    source: str,
+) -> tuple[Chain, Coupling, tuple[Linkage, ...]]:
+    """The four-bar linkages' brackets added to the model as passive joints after the chain."""
+    brackets: list[BracketJoint] = []
+    linkages = []
+    for i, (act, layout) in enumerate(zip(spec.actuators, actuators, strict=True)):
+        if not isinstance(act, FourBarCylinderSpec):
+            continue
+        geometry, pair = _fourbar(act, chain, source, f"actuators[{i}]")
+        first = chain.nq + len(brackets)
+        linkages.append(Linkage(layout.name, layout.column, first, first + 1, geometry))
+        brackets += pair
+    if not brackets:
+        return chain, coupling, ()
+    return with_brackets(chain, brackets), coupling.with_passive(len(brackets)), tuple(linkages)
 
 
 def build_params(spec: MachineSpec, task: TaskSpec) -> Params:
@@ -97,17 +136,15 @@ def build_params(spec: MachineSpec, task: TaskSpec) -> Params:
     return Params(
         actuators=tuple(a.as_params() for a in spec.actuators),
         pumps=tuple(p.as_params() for p in spec.pumps),
-        load=task.load.as_load(task.load.name),
+        load=None if task.load is None else task.load.as_load(task.load.name),
     )
 
 
-def build_task(spec: TaskSpec) -> Task:
-    """The task as plain values."""
+def build_task(spec: TaskSpec, plant: Plant, source: str = "<task>") -> Task:
+    """The task as plain values (joint angles in SI by each joint's kind)."""
     return Task(
         name=spec.name,
-        targets=tuple(
-            Target(p.name, tuple(float(c) for c in p.position), p.yaw) for p in spec.path
-        ),
+        targets=tuple(_target(p, i, plant, source) for i, p in enumerate(spec.path)),
         fractions=tuple(float(f) for f in spec.timing.point_fractions()),
         durations_s=tuple(spec.timing.total_durations()),
         profile=spec.trajectory.profile,
@@ -115,6 +152,40 @@ def build_task(spec: TaskSpec) -> Task:
         blend_fraction=spec.trajectory.blend_fraction,
         branch=tuple(spec.ik.branch.items()),
     )
+
+
+def _joint_si(value: object, joint_kind: str) -> float:
+    """A joint position from a file: an angle (rad) for a revolute joint, a length (m) for a
+    prismatic one, with its unit and within the bounds of its kind."""
+    if joint_kind == "revolute":
+        return bounded_si(value, "angle", ANGLE, unit_required=True)
+    return bounded_si(value, "length", LENGTH, unit_required=True)
+
+
+def _target(point: PathPointSpec, index: int, plant: Plant, source: str) -> Target:
+    if point.joints is None:
+        return Target(point.name, point.position, point.yaw, point.pitch)
+    kinds = dict(zip(plant.independent_names, plant.independent_kinds, strict=True))
+    joints = []
+    for name, value in point.joints.items():
+        field = f"path[{index}].joints.{name}"
+        if name not in kinds:
+            names = ", ".join(plant.independent_names)
+            raise InputError(
+                source, field, f"unknown or coupled joint '{name}'; expected one of: {names}"
+            )
+        try:
+            joints.append((name, _joint_si(value, kinds[name])))
+        except UnitError as err:
+            raise InputError(source, field, str(err)) from None
+    missing = [j for j in plant.independent_names if j not in point.joints]
+    if missing:
+        raise InputError(
+            source,
+            f"path[{index}].joints",
+            f"give every independent joint; missing {', '.join(missing)}",
+        )
+    return Target(point.name, joints=tuple(joints))
 
 
 def case_from_specs(
@@ -132,7 +203,7 @@ def case_from_specs(
     except ParameterError as err:
         source, field = file_field(plant, err.field, machine_source, task_source)
         raise InputError(source, field, err.problem) from None
-    return Case(plant, params, build_task(task), machine_source, task_source)
+    return Case(plant, params, build_task(task, plant, task_source), machine_source, task_source)
 
 
 def load_machine_spec(path: str | Path) -> MachineSpec:
@@ -240,14 +311,11 @@ def _check_unique_dh_names(spec: MachineSpec, source: str) -> None:
 
 def _coupling_row(spec, chain: Chain, source: str, field: str) -> CouplingRow:
     """A coupling of the file, its offset in the coupled joint's variable (rad or m)."""
-    kind = "angle"
-    if (
-        spec.joint in chain.joint_names
-        and chain.joint_kinds[chain.index(spec.joint)] == "prismatic"
-    ):
-        kind = "length"
+    kind = "revolute"
+    if spec.joint in chain.joint_names:
+        kind = chain.joint_kinds[chain.index(spec.joint)]
     try:
-        offset = to_si(spec.offset, kind)
+        offset = _joint_si(spec.offset, kind)
     except UnitError as err:
         raise InputError(source, f"{field}.offset", str(err)) from None
     return CouplingRow(joint=spec.joint, offset=offset, masters=dict(spec.masters))
@@ -304,7 +372,8 @@ def _check_component_names(spec: MachineSpec, chain: Chain, source: str) -> None
 
 
 def _pump_layouts(spec: MachineSpec, source: str) -> tuple[PumpLayout, ...]:
-    """Which pump feeds which actuator. Every actuator needs exactly one pump."""
+    """Which pump feeds which actuator: at most one each. An actuator fed by no pump needs a
+    relief pressure of its own (its flow is then not checked)."""
     names = [a.name for a in spec.actuators]
     pump_of: dict[str, str] = {}
     for i, pump in enumerate(spec.pumps):
@@ -323,11 +392,12 @@ def _pump_layouts(spec: MachineSpec, source: str) -> tuple[PumpLayout, ...]:
                 )
             pump_of[fed] = pump.name
     for i, act in enumerate(spec.actuators):
-        if act.name not in pump_of:
+        if act.name not in pump_of and act.relief_pressure is None:
             raise InputError(
                 source,
                 f"actuators[{i}]",
-                f"actuator '{act.name}' is fed by no pump; list it in a pump's 'feeds'",
+                f"actuator '{act.name}' is fed by no pump and has no relief_pressure of its "
+                "own; list it in a pump's 'feeds' or give its relief_pressure",
             )
     return tuple(PumpLayout(p.name, tuple(p.feeds)) for p in spec.pumps)
 
@@ -393,41 +463,109 @@ def _actuator(spec, chain: Chain, coupling: Coupling, source: str, where: str) -
     if isinstance(spec, TableCylinderSpec):
         geometry = _table_geometry(spec, chain, source, where)
         return ActuatorLayout(spec.name, "cylinder_table", spec.joint, column, geometry)
+    if isinstance(spec, FourBarCylinderSpec):
+        geometry, _ = _fourbar(spec, chain, source, where)
+        return ActuatorLayout(spec.name, "cylinder_fourbar", spec.joint, column, geometry)
     assert isinstance(spec, CylinderSpec)
     return ActuatorLayout(
         spec.name, "cylinder", spec.joint, column, _point_geometry(spec, chain, source, where)
     )
 
 
+def _attached(
+    end: AttachmentSpec, expected: int, joint: str, chain: Chain, source: str, field: str
+) -> np.ndarray:
+    """A point fixed to the body of q index ``expected`` (the driven joint's parent or child),
+    in that body's joint frame."""
+    if end.link not in chain.links:
+        raise InputError(source, f"{field}.link", _unknown_link(end.link, chain))
+    frame = chain.links[end.link]
+    if frame.joint != expected:
+        body = "parent body" if expected != chain.index(joint) else "child body"
+        raise InputError(
+            source,
+            f"{field}.link",
+            f"'{end.link}' does not move with the {body} of joint '{joint}'; a cylinder and "
+            "its linkage span one joint (use type: cylinder_table for other linkages)",
+        )
+    return frame.placement.act(np.asarray(end.point, dtype=float))
+
+
 def _point_geometry(spec: CylinderSpec, chain: Chain, source: str, where: str):
     k = chain.index(spec.joint)
     parent = chain.parent_joint(k)
-    ends = {}
-    for field, end, expected in (("base_end", spec.base_end, parent), ("rod_end", spec.rod_end, k)):
-        if end.link not in chain.links:
-            raise InputError(source, f"{where}.{field}.link", _unknown_link(end.link, chain))
-        frame = chain.links[end.link]
-        if frame.joint != expected:
-            body = "parent body" if field == "base_end" else "child body"
-            raise InputError(
-                source,
-                f"{where}.{field}.link",
-                f"'{end.link}' does not move with the {body} of joint '{spec.joint}'; "
-                "a two-point cylinder spans one joint (use type: cylinder_table for linkages)",
-            )
-        ends[field] = frame.placement.act(np.asarray(end.point, dtype=float))
-    return point_geometry(chain, k, ends["base_end"], ends["rod_end"])
+    base = _attached(spec.base_end, parent, spec.joint, chain, source, f"{where}.base_end")
+    rod = _attached(spec.rod_end, k, spec.joint, chain, source, f"{where}.rod_end")
+    return point_geometry(chain, k, base, rod)
+
+
+def _fourbar(
+    spec: FourBarCylinderSpec, chain: Chain, source: str, where: str
+) -> tuple[FourBarGeometry, list[BracketJoint]]:
+    """The linkage's geometry from the drawing's pins, and its two brackets as joints."""
+    k = chain.index(spec.joint)
+    if chain.joint_kinds[k] != "revolute":
+        raise InputError(
+            source, f"{where}.joint", f"a four-bar linkage turns a joint; '{spec.joint}' slides"
+        )
+    parent, link = chain.parent_joint(k), spec.linkage
+    placement = chain.model.jointPlacements[k + 1]
+
+    def on_parent(end: AttachmentSpec, field: str) -> np.ndarray:
+        return placement.actInv(_attached(end, parent, spec.joint, chain, source, field))
+
+    base = on_parent(spec.base_end, f"{where}.base_end")
+    rocker = on_parent(link.rocker.pivot, f"{where}.linkage.rocker.pivot")
+    pin_drawn = on_parent(link.pin, f"{where}.linkage.pin")
+    coupler = _attached(
+        link.coupler.pivot, k, spec.joint, chain, source, f"{where}.linkage.coupler.pivot"
+    )
+    axis = chain.axes[k]
+    q = link.drawn_at
+    along = axis * float(axis @ coupler)
+    coupler_drawn = along + (coupler - along) * np.cos(q) + np.cross(axis, coupler) * np.sin(q)
+
+    def in_plane(v: np.ndarray) -> float:
+        return float(np.linalg.norm(v - (v @ axis) * axis))
+
+    geometry = FourBarGeometry(
+        base_point=base,
+        rocker_pivot=rocker,
+        coupler_pivot=coupler,
+        rocker_length=in_plane(pin_drawn - rocker),
+        coupler_length=in_plane(pin_drawn - coupler_drawn),
+        assembly=assembly_of(rocker, coupler_drawn, pin_drawn, axis),
+        axis=axis.copy(),
+        name=spec.name,
+    )
+    try:
+        geometry.solve(np.array([q]))
+    except LinkageError as err:
+        raise InputError(source, f"{where}.linkage", f"as drawn, {err.reason}") from None
+    frame = pin.SE3(geometry.body_rotation(), np.zeros(3))
+    brackets = [
+        BracketJoint(f"{spec.name}.rocker", parent, placement * pin.SE3(np.eye(3), rocker),
+                     axis, _inertia(link.rocker.body), frame),
+        BracketJoint(f"{spec.name}.coupler", k, pin.SE3(np.eye(3), coupler),
+                     axis, _inertia(link.coupler.body), frame),
+    ]  # fmt: skip
+    return geometry, brackets
+
+
+def _inertia(body: MassSpec | None) -> pin.Inertia:
+    if body is None:
+        return pin.Inertia.Zero()
+    return pin.Inertia(body.mass, np.asarray(body.com, dtype=float), body.inertia_matrix())
 
 
 def _table_geometry(
     spec: TableCylinderSpec, chain: Chain, source: str, where: str
 ) -> TableGeometry:
     k = chain.index(spec.joint)
-    kind = "angle" if chain.joint_kinds[k] == "revolute" else "length"
     angle = []
     for i, value in enumerate(spec.table.angle):
         try:
-            angle.append(to_si(value, kind))
+            angle.append(_joint_si(value, chain.joint_kinds[k]))
         except UnitError as err:
             raise InputError(source, f"{where}.table.angle[{i}]", str(err)) from None
     if len(angle) != len(spec.table.length):

@@ -51,7 +51,7 @@ from hydrotraj.units import Bounds, UnitError, bounded_si, kind_example
 
 def _si(kind: str, bounds: Bounds, value: Any) -> float:
     try:
-        return bounded_si(value, kind, bounds)
+        return bounded_si(value, kind, bounds, unit_required=True)
     except UnitError as err:
         raise ValueError(str(err)) from None
 
@@ -116,6 +116,15 @@ class _FieldProblemError(ValueError):
     def __init__(self, field: str, problem: str) -> None:
         self.field = field
         super().__init__(problem)
+
+
+def _si_at(field: str, kind: str, bounds: Bounds, value: Any) -> float:
+    """:func:`_si` inside a model validator: the error names ``field`` (dotted), not the
+    model."""
+    try:
+        return bounded_si(value, kind, bounds, unit_required=True)
+    except UnitError as err:
+        raise _FieldProblemError(field, str(err)) from None
 
 
 def _first_problem(problems: Any) -> None:
@@ -213,13 +222,15 @@ class DHJointSpec(Strict):
     def _joint_variable_units(self) -> DHJointSpec:
         kind = "angle" if self.type == "revolute" else "length"
         bounds = ANGLE if kind == "angle" else LENGTH
-        offset = _si(kind, bounds, self.offset)
+        offset = _si_at("offset", kind, bounds, self.offset)
         limits = None
         if self.limits is not None:
-            lo, hi = (_si(kind, bounds, v) for v in self.limits)
+            lo, hi = (_si_at(f"limits.{i}", kind, bounds, v) for i, v in enumerate(self.limits))
             if not lo < hi:
-                raise ValueError(
-                    f"limits must be [lower, upper] with lower < upper, found {lo}, {hi}"
+                raise _FieldProblemError(
+                    "limits",
+                    "limits must be [lower, upper] with lower < upper, found "
+                    f"[{shown(self.limits[0])}, {shown(self.limits[1])}]",
                 )
             limits = (lo, hi)
         object.__setattr__(self, "offset", offset)
@@ -305,6 +316,39 @@ class TableCylinderSpec(CylinderBase):
 _M = MOTOR_FIELDS
 
 
+class BracketSpec(Strict):
+    """One bracket of a four-bar linkage: its pin on a body, and its own rigid body."""
+
+    pivot: AttachmentSpec
+    """Its pin: on the driven joint's parent body (the rocker) or on its child (the coupler)."""
+    body: MassSpec | None = None
+    """Mass, centre of mass and inertia in the bracket's frame: the origin at its pivot, x
+    towards the common pin, z along the joint axis. None: a massless bracket."""
+
+
+class LinkageSpec(Strict):
+    """The two brackets of a four-bar linkage and the common pin, as drawn."""
+
+    rocker: BracketSpec
+    """The bracket pinned to the driven joint's parent body."""
+    coupler: BracketSpec
+    """The bracket pinned to the driven joint's child body."""
+    pin: AttachmentSpec
+    """The common pin of the brackets, where the rod end acts, on the parent body's link as
+    drawn: it gives the brackets' lengths and the side they assemble on."""
+    drawn_at: Angle = 0.0
+    """The joint angle of the drawing."""
+
+
+class FourBarCylinderSpec(CylinderBase):
+    """A cylinder between a point on the driven joint's parent body and the common pin of a
+    four-bar linkage (two brackets) that turns the joint."""
+
+    type: Literal["cylinder_fourbar"]
+    base_end: AttachmentSpec
+    linkage: LinkageSpec
+
+
 class MotorSpec(Strict):
     """A hydraulic motor with a gear: slewing and rotator drives."""
 
@@ -326,7 +370,10 @@ class MotorSpec(Strict):
         )
 
 
-ActuatorSpec = Annotated[CylinderSpec | TableCylinderSpec | MotorSpec, Field(discriminator="type")]
+ActuatorSpec = Annotated[
+    CylinderSpec | TableCylinderSpec | FourBarCylinderSpec | MotorSpec,
+    Field(discriminator="type"),
+]
 
 
 _P = PUMP_FIELDS
@@ -391,11 +438,24 @@ class LoadSpec(MassSpec):
 
 
 class PathPointSpec(Strict):
-    """Target for the load's centre of mass in the base frame, and its yaw about z."""
+    """A path point: the load's centre of mass in the base frame, with optionally its yaw
+    about z and its pitch (the load link's x axis above the horizontal); or the angles of every
+    independent joint."""
 
     name: Name
-    position: Vector3
+    position: Vector3 | None = None
     yaw: Angle | None = None
+    pitch: Angle | None = None
+    joints: Annotated[dict[Name, Any], Field(max_length=MAX_JOINTS)] | None = None
+    """Angle (or length, for a sliding joint) of every independent joint: ``{boom: 20 deg}``."""
+
+    @model_validator(mode="after")
+    def _one_form(self) -> PathPointSpec:
+        if (self.position is None) == (self.joints is None):
+            raise ValueError("give either 'position' (with 'yaw', 'pitch') or 'joints'")
+        if self.joints is not None and (self.yaw is not None or self.pitch is not None):
+            raise ValueError("'joints' fix the yaw and pitch: give them with 'position' only")
+        return self
 
 
 class TimingSpec(Strict):
@@ -469,7 +529,8 @@ class IKSpec(Strict):
 
 class TaskSpec(Strict):
     name: Title = "task"
-    load: LoadSpec
+    load: LoadSpec | None = None
+    """None: the bare machine; the path points are then for the load link's origin."""
     path: list[PathPointSpec] = Field(min_length=2, max_length=MAX_PATH_POINTS)
     timing: TimingSpec
     trajectory: TrajectorySpec = TrajectorySpec()
@@ -494,10 +555,11 @@ def _check_task(task: TaskSpec, source: str) -> TaskSpec:
 _SCHEMAS: tuple[type[BaseModel], ...] = (
     InertiaSpec, MassSpec, BodySpec, DHJointSpec, DHSpec, URDFSpec, CouplingSpec, AttachmentSpec,
     CylinderSpec, TableCylinderSpec, LengthTableSpec, MotorSpec, PumpSpec, MachineSpec,
+    BracketSpec, LinkageSpec, FourBarCylinderSpec,
     LoadSpec, PathPointSpec, TimingSpec, TrajectorySpec, IKSpec, TaskSpec,
 )  # fmt: skip
 _KNOWN_FIELDS = sorted({name for schema in _SCHEMAS for name in schema.model_fields})
-_TAGS = {"cylinder", "cylinder_table", "motor"}
+_TAGS = {"cylinder", "cylinder_table", "cylinder_fourbar", "motor"}
 
 
 def _quantity_kind(schema: type[BaseModel], name: str) -> str | None:
@@ -540,7 +602,8 @@ def _describe(error: dict[str, Any]) -> tuple[str, str]:
     message = error["msg"].removeprefix("Value error, ").removeprefix("Assertion failed, ")
     cause = error.get("ctx", {}).get("error")
     if isinstance(cause, _FieldProblemError):
-        return format_location([*loc, *cause.field.split(".")]), message
+        parts = [int(p) if p.isdigit() else p for p in cause.field.split(".")]
+        return format_location([*loc, *parts]), message
     if kind in {"value_error", "assertion_error"}:
         return field, message
     return field, f"{message[0].lower()}{message[1:]}, found {shown(found)}"

@@ -16,10 +16,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from hydrotraj.motion.ik import UnreachableError, branch_signs, solve_path
+from hydrotraj.motion.ik import PathPointError, branch_signs, solve_path_with_notes
 from hydrotraj.motion.profiles import Trapezoid, cubic_via, quintic
 from hydrotraj.motion.task import PROFILES, Task
-from hydrotraj.plant.params import LoadParams
+from hydrotraj.plant.params import LoadParams, load_point
 from hydrotraj.plant.plant import Plant
 
 
@@ -35,6 +35,7 @@ class JointPath:
         point_names: (P,) names of the path points.
         load_com_m: the load's centre of mass the IK was solved for (m, in the load link's
             frame); None for waypoints given from elsewhere.
+        notes: choices the IK made that a verdict should mention.
     """
 
     fractions: np.ndarray
@@ -43,6 +44,7 @@ class JointPath:
     blend_fraction: float = 1.0 / 3.0
     point_names: tuple[str, ...] = ()
     load_com_m: tuple[float, float, float] | None = None
+    notes: tuple[str, ...] = ()
     _shape: object = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -86,7 +88,7 @@ class JointPath:
         return q, dq, ddq
 
 
-def solve_waypoints(plant: Plant, load: LoadParams, task: Task) -> np.ndarray:
+def solve_waypoints(plant: Plant, load: LoadParams | None, task: Task) -> np.ndarray:
     """(P, n_ind) IK solutions at the task's path points, for a load with this centre of mass.
 
     Solved once per thread for each (path points, centre of mass, branch); the load's mass
@@ -96,30 +98,39 @@ def solve_waypoints(plant: Plant, load: LoadParams, task: Task) -> np.ndarray:
         UnreachableError: a point the machine cannot reach (field ``path[i]``).
         DomainError: a branch that names no independent joint (field ``ik.branch.<joint>``).
     """
-    key = ("ik", task.targets, load.com_m, task.branch)
+    return _solved(plant, load, task)[0]
 
-    def solve() -> np.ndarray:
-        waypoints = solve_path(
-            plant, plant.loaded_model(load), task.targets, branch_signs(plant, task.branch)
+
+def _solved(
+    plant: Plant, load: LoadParams | None, task: Task
+) -> tuple[np.ndarray, tuple[str, ...]]:
+    key = ("ik", task.targets, load_point(load), task.branch)
+
+    def solve() -> tuple[np.ndarray, tuple[str, ...]]:
+        signs = branch_signs(plant, task.branch)
+        waypoints, notes = solve_path_with_notes(
+            plant, plant.loaded_model(load), task.targets, signs
         )
         waypoints.setflags(write=False)
-        return waypoints
+        return waypoints, notes
 
-    return plant.scratch.memo(key, solve, errors=(UnreachableError,))
+    return plant.scratch.memo(key, solve, errors=(PathPointError,))
 
 
-def plan_path(plant: Plant, load: LoadParams, task: Task) -> JointPath:
+def plan_path(plant: Plant, load: LoadParams | None, task: Task) -> JointPath:
     """The task's joint path through the IK solutions, with the task's profile (memoised on
     the task and the load's centre of mass, like the IK)."""
 
     def plan() -> JointPath:
+        waypoints, notes = _solved(plant, load, task)
         return JointPath(
             np.asarray(task.fractions, dtype=float),
-            solve_waypoints(plant, load, task),
+            waypoints,
             task.profile,
             task.blend_fraction,
             tuple(t.name for t in task.targets),
-            load.com_m,
+            load_point(load),
+            notes,
         )
 
-    return plant.scratch.memo(("path", task, load.com_m), plan)
+    return plant.scratch.memo(("path", task, load_point(load)), plan)

@@ -19,18 +19,35 @@ class TaskError(DomainError):
 
 @dataclass(frozen=True)
 class Target:
-    """One path point: the load's centre of mass (3,) in the base frame (m), and its yaw about
-    the base z axis (rad; None: free)."""
+    """One path point: what it fixes of the machine's pose.
+
+    Either ``position``: the load's centre of mass (3,) in the base frame (m), with optionally
+    its ``yaw`` (the load link's x axis about the base z axis) and ``pitch`` (that axis above
+    the horizontal), in rad; or ``joints``: (name, value) for every independent joint, in rad
+    or m.
+    """
 
     name: str
-    position: tuple[float, float, float]
+    position: tuple[float, float, float] | None = None
     yaw: float | None = None
+    pitch: float | None = None
+    joints: tuple[tuple[str, float], ...] | None = None
 
     def __post_init__(self) -> None:
         # Hashable and immutable whatever it was given: it keys the IK memo.
-        object.__setattr__(self, "position", tuple(float(c) for c in self.position))
-        if self.yaw is not None:
-            object.__setattr__(self, "yaw", float(self.yaw))
+        if (self.position is None) == (self.joints is None):
+            raise TaskError("", f"path point {self.name} needs a position or joint angles")
+        if self.joints is not None and (self.yaw is not None or self.pitch is not None):
+            raise TaskError("", f"path point {self.name}: joint angles fix the yaw and pitch")
+        if self.position is not None:
+            object.__setattr__(self, "position", tuple(float(c) for c in self.position))
+        if self.joints is not None:
+            joints = self.joints.items() if isinstance(self.joints, dict) else self.joints
+            object.__setattr__(self, "joints", tuple((str(j), float(v)) for j, v in joints))
+        for name in ("yaw", "pitch"):
+            value = getattr(self, name)
+            if value is not None:
+                object.__setattr__(self, name, float(value))
 
 
 @dataclass(frozen=True)

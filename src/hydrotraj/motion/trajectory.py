@@ -57,6 +57,8 @@ class Trajectory:
         load_com_m: the load's centre of mass its path was planned for (None: given from
             elsewhere); an evaluation with another refuses it, since its load would miss
             the path points.
+        notes: what planning it chose that the verdict should say (a path point with
+            several solutions).
     """
 
     t: np.ndarray
@@ -68,6 +70,7 @@ class Trajectory:
     waypoints: np.ndarray
     label: str = "given"
     load_com_m: tuple[float, float, float] | None = None
+    notes: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         _check_arrays(self)
@@ -270,7 +273,9 @@ def sample(
     qdd = ddq * (sd * sd)[:, None] + dq * sdd[:, None]
     names = path.point_names or _names(len(knots))
     label = label or path.profile
-    return Trajectory(t, q, qd, qdd, knots, names, path.waypoints, label, path.load_com_m)
+    return Trajectory(
+        t, q, qd, qdd, knots, names, path.waypoints, label, path.load_com_m, path.notes
+    )
 
 
 def _names(count: int) -> tuple[str, ...]:

@@ -29,9 +29,12 @@ class ActuatorDemand:
 
     Attributes:
         pressure: loaded-side pressure (Pa). flow: supply flow of all ``count`` (m³/s).
+        pressure_static: the pressure of the static part of the drive alone (gravity: the
+            machine held still at each pose); None when no static part was given.
         drive_min, drive_max: the generalized force the actuator can deliver at each pose at
             its relief pressure (N·m or N).
-        length, lever, force: cylinders only (m, m/rad, N per cylinder); None for motors.
+        length, lever, force, force_static: cylinders only (m, m/rad, N per cylinder); None
+            for motors.
     """
 
     name: str
@@ -40,9 +43,11 @@ class ActuatorDemand:
     flow: np.ndarray
     drive_min: np.ndarray
     drive_max: np.ndarray
+    pressure_static: np.ndarray | None = None
     length: np.ndarray | None = None
     lever: np.ndarray | None = None
     force: np.ndarray | None = None
+    force_static: np.ndarray | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -102,13 +107,21 @@ class CylinderModel:
         high = np.where(scale >= 0, high_force * scale, low_force * scale)
         return low, high
 
-    def demand(self, q: np.ndarray, qd: np.ndarray, drive: np.ndarray) -> ActuatorDemand:
-        """Force, pressure and flow from the joint's (N,) position, rate and drive force."""
+    def demand(
+        self,
+        q: np.ndarray,
+        qd: np.ndarray,
+        drive: np.ndarray,
+        drive_static: np.ndarray | None = None,
+    ) -> ActuatorDemand:
+        """Force, pressure and flow from the joint's (N,) position, rate and drive force (and
+        its static part, if given)."""
         s = self.size
         assert self.layout.geometry is not None
         length, lever = self.layout.geometry.length_and_lever(q)
         with np.errstate(divide="ignore", invalid="ignore"):
             force = drive / (lever * s.count)
+            force_static = None if drive_static is None else drive_static / (lever * s.count)
         speed = lever * qd
         one = np.where(speed >= 0, s.piston_area_m2 * speed, s.annulus_area_m2 * -speed) / s.eta_v
         low, high = self.drive_band(lever, self.p_relief_pa)
@@ -119,9 +132,11 @@ class CylinderModel:
             flow=s.count * one,
             drive_min=low,
             drive_max=high,
+            pressure_static=None if force_static is None else self.pressure_of_force(force_static),
             length=length,
             lever=lever,
             force=force,
+            force_static=force_static,
         )
 
 
@@ -147,7 +162,13 @@ class MotorModel:
         capacity = np.full(np.shape(lever), p_pa * self.size.torque_per_pa)
         return -capacity, capacity
 
-    def demand(self, q: np.ndarray, qd: np.ndarray, drive: np.ndarray) -> ActuatorDemand:
+    def demand(
+        self,
+        q: np.ndarray,
+        qd: np.ndarray,
+        drive: np.ndarray,
+        drive_static: np.ndarray | None = None,
+    ) -> ActuatorDemand:
         """Pressure difference and flow from the joint's (N,) rate and drive torque."""
         m = self.size
         flow = m.count * np.abs(qd) * m.gear_ratio * m.displacement_m3 / (2.0 * math.pi) / m.eta_v
@@ -159,6 +180,7 @@ class MotorModel:
             flow=flow,
             drive_min=low,
             drive_max=high,
+            pressure_static=None if drive_static is None else self.pressure(drive_static),
         )
 
 

@@ -14,6 +14,7 @@ frame, and their generalized forces are exactly the spatial force the joint tran
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -21,7 +22,7 @@ import numpy as np
 import pinocchio as pin
 
 from hydrotraj.plant.chain import LoadedModel
-from hydrotraj.plant.params import LoadParams
+from hydrotraj.plant.params import LoadParams, load_key
 from hydrotraj.plant.plant import Plant
 
 _VIRTUAL_JOINTS = ("PX", "PY", "PZ", "RX", "RY", "RZ")
@@ -55,12 +56,13 @@ def _with_wrench_joints(model: pin.Model) -> tuple[pin.Model, np.ndarray]:
     """
     companion = pin.Model()
     companion.gravity = model.gravity
-    parent = 0
+    carrier = {0: 0}  # original joint id -> the companion joint that carries its body
     index = []
     for jid in range(1, model.njoints):
         parent = companion.addJoint(
-            parent, model.joints[jid], model.jointPlacements[jid], model.names[jid]
-        )
+            carrier[model.parents[jid]], model.joints[jid], model.jointPlacements[jid],
+            model.names[jid],
+        )  # fmt: skip
         index.append(companion.joints[parent].idx_q)
         for axis in _VIRTUAL_JOINTS:
             joint_model = getattr(pin, f"JointModel{axis}")()
@@ -68,6 +70,7 @@ def _with_wrench_joints(model: pin.Model) -> tuple[pin.Model, np.ndarray]:
                 parent, joint_model, pin.SE3.Identity(), f"{model.names[jid]}_{axis}"
             )
         companion.appendBodyToJoint(parent, model.inertias[jid], pin.SE3.Identity())
+        carrier[jid] = parent
     return companion, np.array(index)
 
 
@@ -121,20 +124,21 @@ def _columns(x: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(x, dtype=float).T
 
 
-def dynamics_of(plant: Plant, load: LoadParams, threads: int = 1) -> Dynamics:
+def dynamics_of(plant: Plant, load: LoadParams | None, threads: int = 1) -> Dynamics:
     """This thread's batched RNEA for the plant carrying ``load`` (built once per load)."""
-    key = ("dynamics", load.key, threads)
+    key = ("dynamics", load_key(load), threads)
     return plant.scratch.memo(key, lambda: Dynamics(plant.loaded_model(load), threads))
 
 
 def inverse_dynamics(
     plant: Plant,
-    load: LoadParams,
+    load: LoadParams | None,
     q: np.ndarray,
     qd: np.ndarray,
     qdd: np.ndarray,
     wrenches: bool = False,
     threads: int = 1,
+    reduce: Callable[[np.ndarray], np.ndarray] | None = None,
 ) -> DynamicsResult:
     """Joint forces, their static part, drive forces and (optionally) joint wrenches.
 
@@ -144,9 +148,11 @@ def inverse_dynamics(
         wrenches: also compute the (N, nv, 6) joint reaction wrenches.
         threads: threads of Pinocchio's batched RNEA (1 keeps runs predictable and suits a
             Dask worker that runs one task per core).
+        reduce: (N, nv) joint forces -> (N, n_ind) drives; default the coupling's Gᵀ tau
+            (a linkage's brackets add their share by virtual work).
     """
     dynamics = dynamics_of(plant, load, threads)
-    coupling = plant.coupling
+    reduce = reduce or plant.coupling.drive
     if wrenches:
         tau, joint_wrenches = dynamics.rnea_with_wrenches(q, qd, qdd)
     else:
@@ -156,7 +162,7 @@ def inverse_dynamics(
     return DynamicsResult(
         tau=tau,
         tau_static=tau_static,
-        drive=coupling.drive(tau),
-        drive_static=coupling.drive(tau_static),
+        drive=reduce(tau),
+        drive_static=reduce(tau_static),
         wrenches=joint_wrenches,
     )

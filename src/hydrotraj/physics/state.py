@@ -15,6 +15,7 @@ from hydrotraj.motion.trajectory import Trajectory
 from hydrotraj.physics.actuators import ActuatorDemand, ActuatorModel, actuator_models
 from hydrotraj.physics.dynamics import DynamicsResult, inverse_dynamics
 from hydrotraj.physics.pumps import PumpDemand, pump_demand
+from hydrotraj.plant.linkage import LinkageError
 from hydrotraj.plant.params import Params
 from hydrotraj.plant.plant import Plant
 
@@ -47,6 +48,34 @@ class PlantState:
         return self.trajectory.t
 
 
+def _linkage_motion(
+    plant: Plant, trajectory: Trajectory, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray
+) -> list[tuple[int, int, np.ndarray]]:
+    """Fill in the linkages' bracket joints (in place) from their joints' motion; return
+    (column, bracket index, φ'(q)) for the drive. Raises LinkageError with the time and pose."""
+    slopes = []
+    for linkage in plant.linkages:
+        j = linkage.column
+        try:
+            state = linkage.geometry.solve(trajectory.q[:, j])
+        except LinkageError as err:
+            t = float(trajectory.t[err.sample])
+            joint = plant.independent_names[j]
+            angle = float(np.degrees(trajectory.q[err.sample, j]))
+            raise LinkageError(
+                f"actuators.{linkage.actuator}.linkage",
+                err.sample,
+                f"{err.reason} (at t = {t:.3f} s, {joint} {angle:.2f} deg)",
+            ) from None
+        rate, accel = trajectory.qd[:, j], trajectory.qdd[:, j]
+        for index, motion in ((linkage.rocker, state.rocker), (linkage.coupler, state.coupler)):
+            q[:, index] = motion.angle
+            qd[:, index] = motion.slope * rate
+            qdd[:, index] = motion.curvature * rate * rate + motion.slope * accel
+            slopes.append((j, index, motion.slope))
+    return slopes
+
+
 def demand_along(
     plant: Plant, params: Params, trajectory: Trajectory, wrenches: bool = False
 ) -> PlantState:
@@ -55,13 +84,22 @@ def demand_along(
     q = coupling.full(trajectory.q)
     qd = coupling.full_rate(trajectory.qd)
     qdd = coupling.full_rate(trajectory.qdd)
-    dyn = inverse_dynamics(plant, params.load, q, qd, qdd, wrenches=wrenches)
+    slopes = _linkage_motion(plant, trajectory, q, qd, qdd)
+
+    def reduce(tau: np.ndarray) -> np.ndarray:
+        # Virtual work: a bracket's joint force reaches its linkage's joint through φ'(q).
+        drive = coupling.drive(tau)
+        for column, index, slope in slopes:
+            drive[:, column] += slope * tau[:, index]
+        return drive
+
+    dyn = inverse_dynamics(plant, params.load, q, qd, qdd, wrenches=wrenches, reduce=reduce)
     models = actuator_models(plant, params)
     actuators = {}
     for model in models:
         j = model.layout.column
         actuators[model.name] = model.demand(
-            trajectory.q[:, j], trajectory.qd[:, j], dyn.drive[:, j]
+            trajectory.q[:, j], trajectory.qd[:, j], dyn.drive[:, j], dyn.drive_static[:, j]
         )
     pumps = {
         layout.name: pump_demand(params.pump(layout.name), layout.feeds, actuators)

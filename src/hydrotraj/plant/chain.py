@@ -225,6 +225,49 @@ def chain_from_model(model: pin.Model, gravity: np.ndarray) -> Chain:
     )
 
 
+@dataclass(frozen=True)
+class BracketJoint:
+    """A passive joint added to the model for a linkage's bracket (a rocker or a coupler).
+
+    Attributes:
+        parent: q index of the joint whose body carries it (-1: the base).
+        placement: its frame in the parent joint's frame; it turns about ``axis`` (in that
+            frame) by its angle.
+        body: its rigid body, in the body frame ``body_placement`` (in the bracket's frame).
+    """
+
+    name: str
+    parent: int
+    placement: pin.SE3
+    axis: np.ndarray
+    body: pin.Inertia
+    body_placement: pin.SE3
+
+
+def with_brackets(chain: Chain, brackets: list[BracketJoint]) -> Chain:
+    """The chain with bracket joints appended to its model (the model becomes a tree; the
+    serial chain keeps its joint indices, the brackets come after it)."""
+    model = pin.Model(chain.model)
+    for bracket in brackets:
+        axis = np.asarray(bracket.axis, dtype=float)
+        if np.allclose(axis, [0.0, 0.0, 1.0]):
+            joint_model = pin.JointModelRZ()
+        else:
+            joint_model = pin.JointModelRevoluteUnaligned(axis)
+        joint_id = model.addJoint(bracket.parent + 1, joint_model, bracket.placement, bracket.name)
+        model.appendBodyToJoint(joint_id, bracket.body, bracket.body_placement)
+    count = len(brackets)
+    return Chain(
+        model=model,
+        joint_names=chain.joint_names + tuple(b.name for b in brackets),
+        joint_kinds=chain.joint_kinds + ("revolute",) * count,
+        axes=np.vstack([chain.axes, np.array([b.axis for b in brackets]).reshape(count, 3)]),
+        limits=np.vstack([chain.limits, np.full((count, 2), [-math.inf, math.inf])]),
+        links=chain.links,
+        default_load_link=chain.default_load_link,
+    )
+
+
 @dataclass(frozen=True, eq=False)
 class LoadedModel:
     """The machine's Pinocchio model with a load fixed to a link.

@@ -54,6 +54,14 @@ class Coupling:
         """(N, nv) open-chain forces -> (N, n_ind) generalized forces the drives supply (Gᵀ tau)."""
         return np.asarray(tau) @ self.G
 
+    def with_passive(self, count: int) -> Coupling:
+        """The same coupling for a model with ``count`` more joints that follow the others
+        nonlinearly (linkage brackets): rows of zeros, filled in by their linkages."""
+        G = np.vstack([self.G, np.zeros((count, self.G.shape[1]))])
+        return Coupling(
+            G=G, q0=np.concatenate([self.q0, np.zeros(count)]), independent=self.independent
+        )
+
 
 def build_coupling(joint_names: tuple[str, ...], rows: list[CouplingRow]) -> Coupling:
     """Reduced coordinates from the coupling rows; masters must be independent joints.

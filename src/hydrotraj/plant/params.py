@@ -472,6 +472,20 @@ class LoadParams(_Component):
         return super().replaced(field, value, path)
 
 
+NO_LOAD_POINT = (0.0, 0.0, 0.0)
+"""Without a load, the path points are for the load link's origin."""
+
+
+def load_point(load: LoadParams | None) -> tuple[float, float, float]:
+    """The point of the load link the path points are for: the load's centre of mass (m)."""
+    return NO_LOAD_POINT if load is None else load.com_m
+
+
+def load_key(load: LoadParams | None) -> tuple[float, ...] | None:
+    """What the dynamics depend on of a load (None: no load)."""
+    return None if load is None else load.key
+
+
 def _vector(spec: ParamField, value: Any, path: str) -> tuple[float, float, float]:
     if isinstance(value, str) or not hasattr(value, "__len__") or len(value) != 3:
         raise ParameterError(
@@ -507,12 +521,13 @@ class Params:
         actuators: per actuator, in the plant's order: :class:`CylinderParams` for cylinders
             (two-point and table), :class:`MotorParams` for motors.
         pumps: per pump, in the plant's order.
-        load: the carried load.
+        load: the carried load; None for the bare machine (the path points are then for the
+            load link's origin).
     """
 
     actuators: tuple[ActuatorParams, ...]
     pumps: tuple[PumpParams, ...]
-    load: LoadParams
+    load: LoadParams | None = None
 
     def actuator(self, name: str) -> ActuatorParams:
         return _named(self.actuators, name, "actuators")
@@ -528,8 +543,9 @@ class Params:
             for item in items
             for field in item.FIELDS
         ]
-        paths += [f"load.{field}" for field in LOAD_FIELDS]
-        paths += ["load.inertia", *(f"load.inertia.{k}" for k in INERTIA_FIELDS)]
+        if self.load is not None:
+            paths += [f"load.{field}" for field in LOAD_FIELDS]
+            paths += ["load.inertia", *(f"load.inertia.{k}" for k in INERTIA_FIELDS)]
         return paths
 
     def get(self, path: str) -> Any:
@@ -582,13 +598,16 @@ class Params:
             for item in items:
                 for field, problem in item.problems():
                     yield f"{section}.{item.name}.{field}", problem
-        for field, problem in self.load.problems():
-            yield f"load.{field}", problem
+        if self.load is not None:
+            for field, problem in self.load.problems():
+                yield f"load.{field}", problem
 
     def _locate(self, path: str) -> tuple[_Component, str]:
         if not isinstance(path, str):
             raise ParameterError(str(path), "a parameter path is a string such as 'load.mass'")
         parts = path.split(".")
+        if parts[0] == "load" and self.load is None:
+            raise ParameterError(path, "the task carries no load; give one in the task file")
         if parts[0] == "load" and len(parts) >= 2:
             field = ".".join(parts[1:])
             if (

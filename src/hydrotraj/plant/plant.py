@@ -22,12 +22,15 @@ import numpy as np
 from hydrotraj.plant.chain import Chain, LoadedModel, attach_load
 from hydrotraj.plant.coupling import Coupling
 from hydrotraj.plant.geometry import Geometry
+from hydrotraj.plant.linkage import FourBarGeometry
 from hydrotraj.plant.params import (
+    NO_LOAD_POINT,
     CylinderParams,
     LoadParams,
     MotorParams,
     ParameterError,
     Params,
+    load_key,
 )
 
 T = TypeVar("T")
@@ -47,7 +50,24 @@ class ActuatorLayout:
     kind: str
     joint: str
     column: int
-    geometry: Geometry | None = None
+    geometry: Geometry | FourBarGeometry | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class Linkage:
+    """A four-bar linkage of an actuator, and where its brackets sit in the model's q.
+
+    Attributes:
+        actuator: the cylinder that drives through it; column: its joint's index in q_ind.
+        rocker, coupler: q indices of the bracket joints (passive, nonlinear in q).
+        geometry: the linkage's closed-form solution.
+    """
+
+    actuator: str
+    column: int
+    rocker: int
+    coupler: int
+    geometry: FourBarGeometry
 
 
 @dataclass(frozen=True)
@@ -133,8 +153,9 @@ class Plant:
         chain: the open chain (Pinocchio model, names, kinds, limits, links).
         coupling: reduced coordinates q = q0 + G q_ind.
         actuators: one per independent joint, in the machine's order.
-        pumps: each feeding some actuators; every actuator is fed by exactly one.
+        pumps: each feeding some actuators; an actuator is fed by at most one.
         load_link: the link a load is fixed to.
+        linkages: the four-bar linkages of actuators that drive through brackets.
     """
 
     name: str
@@ -143,6 +164,7 @@ class Plant:
     actuators: tuple[ActuatorLayout, ...]
     pumps: tuple[PumpLayout, ...]
     load_link: str
+    linkages: tuple[Linkage, ...] = ()
     _local: threading.local = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -192,14 +214,17 @@ class Plant:
         """(n_ind, 2) limits of the independent joints (rad or m)."""
         return self.chain.limits[list(self.coupling.independent)]
 
-    def loaded_model(self, load: LoadParams) -> LoadedModel:
-        """This thread's copy of the model with ``load`` attached (built once per load)."""
+    def loaded_model(self, load: LoadParams | None) -> LoadedModel:
+        """This thread's copy of the model with ``load`` attached (built once per load); with
+        no load, the bare machine and a frame at the load link's origin."""
 
         def attach() -> LoadedModel:
+            if load is None:
+                return attach_load(self.chain, self.load_link, 0.0, NO_LOAD_POINT, np.zeros((3, 3)))
             inertia = load.inertia_matrix()
             return attach_load(self.chain, self.load_link, load.mass_kg, load.com_m, inertia)
 
-        return self.scratch.memo(("loaded", load.key), attach)
+        return self.scratch.memo(("loaded", load_key(load)), attach)
 
     def actuator(self, name: str) -> ActuatorLayout:
         return next(a for a in self.actuators if a.name == name)

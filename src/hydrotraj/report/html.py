@@ -63,6 +63,7 @@ figure { margin: 1.2rem 0; }
 figcaption { font-weight: 600; margin-bottom: 0.3rem; }
 img.figure { max-width: 100%; height: auto; border: 1px solid var(--line); }
 .note { color: var(--muted); font-size: 0.9rem; }
+ul.notes { background: var(--warn-bg); border-left: 4px solid #f9a825; padding: 0.4rem 1.8rem; }
 """
 
 BAR_FULL_SCALE = 1.5
@@ -131,6 +132,7 @@ def _run_section(run: Result, figures: Sequence[tuple[str, Path]]) -> str:
             f'<div class="verdict {css}" id="verdict-{key}">{_verdict_text(v)}</div>',
             f"<p><strong>Shortest feasible duration</strong> (uniform time scaling of this path): "
             f"{escape(_shortest_text(v))}</p>",
+            _notes_html(v.notes),
             "<h3>Violations</h3>",
             _violations_table(run, kinds),
             "<h3>Margins</h3>",
@@ -140,6 +142,13 @@ def _run_section(run: Result, figures: Sequence[tuple[str, Path]]) -> str:
             "</section>",
         ]
     )
+
+
+def _notes_html(notes: Sequence[str]) -> str:
+    if not notes:
+        return ""
+    items = "".join(f"<li>{escape(note)}</li>" for note in notes)
+    return f'<ul class="notes">{items}</ul>'
 
 
 def _verdict_text(verdict: Verdict) -> str:

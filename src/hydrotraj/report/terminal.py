@@ -125,6 +125,7 @@ def run_view(case: Case, run: Result) -> Group:
     about = f"   {printable(case.task.name)} · {run.trajectory.label} · {len(run.t)} samples"
     parts = [Rule(Text.assemble(verdict_headline(run), (about, "dim")), align="left")]
     parts.append(shortest_text(run))
+    parts += [Text(f"Note: {printable(note)}.", style="yellow") for note in run.verdict.notes]
     if run.verdict.violations:
         parts += [violations_table(run), worst_instants(run)]
     parts.append(margins_table(run))

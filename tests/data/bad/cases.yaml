@@ -40,11 +40,11 @@ machine_actuator_fed_by_no_pump.yaml: {field: "actuators[1]", contains: "no pump
 machine_coupling_unknown_joint.yaml: {field: "couplings[0].joint", contains: "unknown joint 'knuckle'"}
 machine_coupling_unknown_master.yaml: {field: "couplings[0].masters.jib", contains: "unknown joint 'jib'"}
 machine_cylinder_not_adjacent.yaml: {field: "actuators[0].base_end.link", contains: "parent body of joint 'boom'"}
-machine_limits_reversed.yaml: {field: "dh.joints[1]", contains: "lower < upper"}
+machine_limits_reversed.yaml: {field: "dh.joints[1].limits", contains: "lower < upper, found ['80 deg', '-10 deg']"}
 task_missing_load_mass.yaml: {field: "load.mass", contains: missing}
 task_missing_path.yaml: {field: "path", contains: missing}
 task_missing_timing.yaml: {field: "timing", contains: missing}
-task_missing_position.yaml: {field: "path[1].position", contains: missing}
+task_missing_position.yaml: {field: "path[1]", contains: "give either 'position'"}
 task_negative_load_mass.yaml: {field: "load.mass", contains: "between 1e-09 kg and 1 000 000 kg"}
 task_inf_load_mass.yaml: {field: "load.mass", contains: finite}
 task_nan_position.yaml: {field: "path[1].position[0]", contains: finite}
