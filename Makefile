@@ -6,7 +6,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 OUT    ?= demo-out
 
-.PHONY: demo test lint browser bench clean
+.PHONY: demo test lint browser bench docs clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -25,8 +25,8 @@ browser:
 	  else echo "chromium missing: run 'sudo apt-get install chromium' for the browser test"; fi; }
 
 lint: $(STAMP)
-	$(BIN)/ruff check src tests benchmarks
-	$(BIN)/ruff format --check src tests benchmarks
+	$(BIN)/ruff check src tests benchmarks docs
+	$(BIN)/ruff format --check src tests benchmarks docs
 
 test: $(STAMP) browser lint
 	$(BIN)/python -m pytest -q
@@ -34,6 +34,11 @@ test: $(STAMP) browser lint
 bench: $(STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[bench]'
 	$(BIN)/python benchmarks/run_all.py
+
+# The generated documentation: the file-format reference and the frames figure.
+docs: $(STAMP)
+	$(BIN)/hydrotraj file-format > docs/file-format.md
+	$(BIN)/python docs/figures/frames.py
 
 clean:
 	rm -rf $(VENV) $(OUT) .pytest_cache .ruff_cache .hypothesis

@@ -265,6 +265,15 @@ def example(
     _say(f"wrote {targets[0]} and {targets[1]}; run: hydrotraj check {targets[0]} {targets[1]}")
 
 
+@app.command("file-format")
+def file_format() -> None:
+    """Print the reference of the machine and task files (Markdown): every field, its type,
+    unit kind, bounds, default and meaning."""
+    from hydrotraj.files.reference import file_format_reference
+
+    sys.stdout.write(file_format_reference())
+
+
 def main() -> None:
     """Console-script entry point."""
     # A terminal that cannot show '·' or '≤' gets escapes, not a UnicodeEncodeError.

@@ -267,11 +267,10 @@ def _no_unit_message(value: Any, kind: str, unit: str) -> str:
     turn 0.1 m into 0.1 mm."""
     number = value.strip() if isinstance(value, str) else value
     si = SI_UNITS[kind]
-    text = f"{shown(number)} has no unit; write it with one, e.g. '{number} {si}'"
-    if unit and unit != si:
-        factor = to_si(f"1 {unit}", kind)
-        converted = f"{float(number) / factor:.6g}"
-        text += f" (= '{converted} {unit}') if it is in SI units"
+    text = f"{shown(number)} has no unit; write e.g. '{number} {unit}'"
+    if unit != si:
+        converted = f"{float(number) / to_si(f'1 {unit}', kind):.6g}"
+        text += f", or '{number} {si}' (= '{converted} {unit}') if it was meant in SI units"
     return text
 
 
@@ -348,14 +347,15 @@ class Bounds:
     def contains(self, value: float) -> bool:
         return self.low <= value <= self.high
 
-    def _shown(self, value_si: float) -> str:
+    def show(self, value_si: float) -> str:
+        """An SI value in the bounds' unit: ``"100 mm"``."""
         factor = to_si(f"1 {self.unit}", self.kind) if self.unit else 1.0
         number = f"{value_si / factor:,.10g}".replace(",", " ")
         return f"{number} {self.unit}".strip()
 
     def text(self) -> str:
         """``"between 1 mm and 2 000 mm"``."""
-        return f"between {self._shown(self.low)} and {self._shown(self.high)}"
+        return f"between {self.show(self.low)} and {self.show(self.high)}"
 
 
 def _is_bare_number(value: Any) -> bool:

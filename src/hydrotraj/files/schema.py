@@ -1,6 +1,7 @@
 """The schema of machine and task files: parsed YAML -> validated, SI-valued specifications.
 
-Every quantity may carry a unit string (``"230 bar"``); bare numbers are SI. Every error is an
+Every dimensional quantity carries its unit (``"230 bar"``, ``"100 mm"``): a bare number is
+refused unless it is 0 (or dimensionless: efficiencies, counts, factors). Every error is an
 :class:`~hydrotraj.errors.InputError` naming the file, the YAML path of the field, what was
 found and what was expected. The numbers a study varies (actuator, pump and load fields) take
 their kinds and bounds from the parameter catalogue of :mod:`hydrotraj.plant.params`, and
@@ -97,6 +98,8 @@ Acceleration = Annotated[float, _quantity("acceleration", GRAVITY)]
 Number = Annotated[float, _quantity("dimensionless", FACTOR)]
 Fraction = Annotated[float, _quantity("dimensionless", FRACTION)]
 TableLength = Annotated[float, _quantity("length", TABLE_LENGTH)]
+JointValue = Annotated[Any, "a joint variable: an angle, or a length for a prismatic joint"]
+"""Checked where the joint's type is known (its model, or the build)."""
 Name = Annotated[str, Field(min_length=1, max_length=64, pattern=r"^[A-Za-z_][A-Za-z0-9_\-]*$")]
 Title = Annotated[str, Field(max_length=200)]
 
@@ -104,9 +107,10 @@ Title = Annotated[str, Field(max_length=200)]
 def _param(spec: ParamField) -> Any:
     """The annotated type of a catalogue field: its unit kind and bounds (None if optional)."""
     if spec.kind == "count":
-        annotated: Any = Annotated[int, BeforeValidator(partial(_count, spec.bounds))]
+        annotated: Any = Annotated[int, BeforeValidator(partial(_count, spec.bounds)), spec]
     else:
-        annotated = Annotated[float, _quantity(spec.kind, spec.bounds)]
+        # The catalogue entry rides along for the file-format reference (files/reference.py).
+        annotated = Annotated[float, _quantity(spec.kind, spec.bounds), spec]
     return annotated | None if spec.optional else annotated
 
 
@@ -139,18 +143,24 @@ Box = tuple[PositiveLength, PositiveLength, PositiveLength]
 class Strict(BaseModel):
     """Unknown fields are errors: a misspelt field must not be silently ignored."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, use_attribute_docstrings=True)
 
 
 class InertiaSpec(Strict):
     """Inertia tensor about the centre of mass, in the link frame's axes (kg·m²)."""
 
     ixx: InertiaValue
+    """Moment about x."""
     iyy: InertiaValue
+    """Moment about y."""
     izz: InertiaValue
+    """Moment about z."""
     ixy: InertiaValue = 0.0
+    """The tensor's element xy, −∫xy dm (as in URDF)."""
     ixz: InertiaValue = 0.0
+    """The tensor's element xz, −∫xz dm."""
     iyz: InertiaValue = 0.0
+    """The tensor's element yz, −∫yz dm."""
 
     @model_validator(mode="after")
     def _physical(self) -> InertiaSpec:
@@ -171,8 +181,11 @@ class MassSpec(Strict):
 
     mass: _param(LOAD_FIELDS["mass"])
     com: Vector3 = (0.0, 0.0, 0.0)
+    """Centre of mass [x, y, z] in the link's frame."""
     box: Box | None = None
+    """Edges [x, y, z] of a solid box of this mass about the centre of mass: its inertia."""
     inertia: InertiaSpec | None = None
+    """The inertia tensor about the centre of mass, instead of ``box``."""
 
     @model_validator(mode="after")
     def _physical(self) -> MassSpec:
@@ -199,6 +212,7 @@ class BodySpec(MassSpec):
     """A link's rigid body, in the frame of the link it belongs to."""
 
     name: Name
+    """The body's name (for cylinder attachments and reports)."""
 
 
 class DHJointSpec(Strict):
@@ -209,14 +223,24 @@ class DHJointSpec(Strict):
     """
 
     name: Name
+    """The joint's name."""
     type: Literal["revolute", "prismatic"] = "revolute"
+    """Revolute (turns about z) or prismatic (slides along z: a telescope)."""
     a: Length = 0.0
+    """Link length: along x (modified: of the previous frame; standard: of this one)."""
     alpha: Angle = 0.0
+    """Link twist: about x (modified: of the previous frame; standard: of this one)."""
     d: Length = 0.0
+    """Link offset along z (for a prismatic joint: added to its variable)."""
     theta: Angle = 0.0
-    offset: Any = 0.0
-    limits: tuple[Any, Any] | None = None
+    """Joint angle about z (for a revolute joint: added to its variable)."""
+    offset: JointValue = 0.0
+    """Added to the joint variable: theta = q + offset (revolute), d = q + offset
+    (prismatic)."""
+    limits: tuple[JointValue, JointValue] | None = None
+    """[lower, upper] of the joint variable q; none: unlimited."""
     body: BodySpec
+    """The link's rigid body, in this joint's frame."""
 
     @model_validator(mode="after")
     def _joint_variable_units(self) -> DHJointSpec:
@@ -239,11 +263,17 @@ class DHJointSpec(Strict):
 
 
 class DHSpec(Strict):
+    """A serial chain as a Denavit-Hartenberg table, from the base (z up) outwards."""
+
     convention: Literal["standard", "modified"]
+    """``modified`` (Craig: a, alpha before the joint) or ``standard`` (after it)."""
     joints: list[DHJointSpec] = Field(min_length=1, max_length=MAX_JOINTS)
+    """The rows, base first."""
 
 
 class URDFSpec(Strict):
+    """A serial chain from a URDF file (SI units, as URDF has them)."""
+
     file: str
     """Path of the URDF file, relative to the machine file."""
 
@@ -252,12 +282,16 @@ class CouplingSpec(Strict):
     """A passive joint that follows others: q[joint] = offset + Σ k · q[master]."""
 
     joint: Name
-    offset: Any = 0.0
+    """The passive joint."""
+    offset: JointValue = 0.0
     """In the coupled joint's variable: an angle, or a length for a prismatic joint."""
     masters: dict[Name, Number] = Field(min_length=1, max_length=MAX_COMPONENTS)
+    """Factor k of each joint it follows: ``{boom: -1, jib: -1}``."""
 
 
 class AttachmentSpec(Strict):
+    """A point fixed to a link (a pin)."""
+
     link: Name
     """The link (body or joint name) the point is fixed to."""
     point: Vector3
@@ -269,7 +303,9 @@ _C = CYLINDER_FIELDS
 
 class CylinderBase(Strict):
     name: Name
+    """The actuator's name."""
     joint: Name
+    """The joint it drives."""
     bore: _param(_C["bore"])
     rod: _param(_C["rod"])
     closed_length: _param(_C["closed_length"])
@@ -297,20 +333,29 @@ class CylinderSpec(CylinderBase):
     """A cylinder between a point on the driven joint's parent body and one on its child."""
 
     type: Literal["cylinder"]
+    """A cylinder pinned between two bodies."""
     base_end: AttachmentSpec
+    """The barrel's pin, on the driven joint's parent side."""
     rod_end: AttachmentSpec
+    """The rod's pin, on the driven joint's child side."""
 
 
 class LengthTableSpec(Strict):
-    angle: list[Any] = Field(min_length=4, max_length=MAX_TABLE_ROWS)
+    """Pin-to-pin length against the joint variable, interpolated by a cubic spline."""
+
+    angle: list[JointValue] = Field(min_length=4, max_length=MAX_TABLE_ROWS)
+    """The joint variable (an angle; a length for a prismatic joint), increasing."""
     length: list[TableLength] = Field(min_length=4, max_length=MAX_TABLE_ROWS)
+    """The cylinder's length at each entry of ``angle``."""
 
 
 class TableCylinderSpec(CylinderBase):
     """A cylinder whose length is a table of the joint variable (linkages, four-bars)."""
 
     type: Literal["cylinder_table"]
+    """A cylinder whose length is tabulated against its joint."""
     table: LengthTableSpec
+    """The length table."""
 
 
 _M = MOTOR_FIELDS
@@ -345,16 +390,22 @@ class FourBarCylinderSpec(CylinderBase):
     four-bar linkage (two brackets) that turns the joint."""
 
     type: Literal["cylinder_fourbar"]
+    """A cylinder acting through a four-bar (bracket) linkage."""
     base_end: AttachmentSpec
+    """The barrel's pin, on the driven joint's parent body."""
     linkage: LinkageSpec
+    """The brackets and their common pin (where the rod acts)."""
 
 
 class MotorSpec(Strict):
     """A hydraulic motor with a gear: slewing and rotator drives."""
 
     name: Name
+    """The motor's name."""
     type: Literal["motor"]
+    """A hydraulic motor with a gear."""
     joint: Name
+    """The joint it turns."""
     displacement: _param(_M["displacement"])
     gear_ratio: _param(_M["gear_ratio"])
     eta_m: _param(_M["eta_m"]) = 1.0
@@ -383,6 +434,7 @@ class PumpSpec(Strict):
     """A pump and the actuators it feeds. Give ``max_flow`` or displacement × speed."""
 
     name: Name
+    """The pump's name."""
     max_flow: _param(_P["max_flow"]) = None
     displacement: _param(_P["displacement"]) = None
     speed: _param(_P["speed"]) = None
@@ -393,6 +445,7 @@ class PumpSpec(Strict):
     eta_total: _param(_P["eta_total"]) = 1.0
     load_sensing_margin: _param(_P["load_sensing_margin"]) = 0.0
     feeds: list[Name] = Field(min_length=1, max_length=MAX_COMPONENTS)
+    """The actuators it feeds (their flows add up; its pressure is their highest)."""
 
     @model_validator(mode="after")
     def _rules(self) -> PumpSpec:
@@ -407,16 +460,24 @@ class PumpSpec(Strict):
 
 
 class MachineSpec(Strict):
+    """A machine file."""
+
     name: Title = "machine"
+    """A title for reports."""
     gravity: Acceleration | tuple[Acceleration, Acceleration, Acceleration] = 9.81
     """Magnitude along -z of the base frame, or the full vector (m/s²)."""
     dh: DHSpec | None = None
+    """The chain as a DH table (give ``dh`` or ``urdf``)."""
     urdf: URDFSpec | None = None
+    """The chain as a URDF file (give ``dh`` or ``urdf``)."""
     load_link: Name | None = None
     """Link the task's load is fixed to; default: the body of the last joint."""
     couplings: Annotated[list[CouplingSpec], Field(max_length=MAX_COMPONENTS)] = []
+    """Passive joints that follow others (a pantograph that keeps the rotator vertical)."""
     actuators: Annotated[list[ActuatorSpec], Field(max_length=MAX_COMPONENTS)] = []
+    """One per independent joint: cylinders and motors, told apart by ``type``."""
     pumps: Annotated[list[PumpSpec], Field(max_length=MAX_COMPONENTS)] = []
+    """None: actuator limits alone (each actuator then needs its ``relief_pressure``)."""
 
     @model_validator(mode="after")
     def _one_chain(self) -> MachineSpec:
@@ -435,6 +496,7 @@ class LoadSpec(MassSpec):
     """The carried load, in the frame of the machine's load link."""
 
     name: Name = "load"
+    """The load's name."""
 
 
 class PathPointSpec(Strict):
@@ -443,10 +505,14 @@ class PathPointSpec(Strict):
     independent joint."""
 
     name: Name
+    """The point's name (S, M, E)."""
     position: Vector3 | None = None
+    """The load's centre of mass [x, y, z] in the base frame (z up)."""
     yaw: Angle | None = None
+    """The load link's x axis about the base z axis, from the base x axis."""
     pitch: Angle | None = None
-    joints: Annotated[dict[Name, Any], Field(max_length=MAX_JOINTS)] | None = None
+    """The load link's x axis above the horizontal (a bucket's or fork's tilt)."""
+    joints: Annotated[dict[Name, JointValue], Field(max_length=MAX_JOINTS)] | None = None
     """Angle (or length, for a sliding joint) of every independent joint: ``{boom: 20 deg}``."""
 
     @model_validator(mode="after")
@@ -462,12 +528,15 @@ class TimingSpec(Strict):
     """Either absolute ``times`` (one duration) or ``fractions`` of each of ``durations``."""
 
     times: Annotated[list[Time], Field(min_length=2, max_length=MAX_PATH_POINTS)] | None = None
+    """The instant of each path point, from 0 s: one duration."""
     fractions: Annotated[list[Fraction], Field(min_length=2, max_length=MAX_PATH_POINTS)] | None = (
         None
     )
+    """The instant of each path point as a fraction of the duration, from 0 to 1."""
     durations: Annotated[list[Duration], Field(min_length=1, max_length=MAX_DURATIONS)] | None = (
         None
     )
+    """Total durations to check, each a run (with ``fractions``)."""
 
     @field_validator("durations")
     @classmethod
@@ -516,25 +585,38 @@ def _check_increasing(values: list[float], what: str) -> None:
 
 
 class TrajectorySpec(Strict):
+    """How the joint trajectories are built between the path points."""
+
     profile: Literal[PROFILES] = "cubic-via"
+    """The joint-space profile (docs/architecture.md says what each is)."""
     sample_rate: Frequency = 200.0
+    """Samples per second of the checked trajectory."""
     blend_fraction: Annotated[float, Field(gt=0, le=0.5)] = 1.0 / 3.0
     """Trapezoidal only: blend duration as a fraction of the adjacent segment's duration."""
 
 
 class IKSpec(Strict):
+    """Inverse kinematics choices."""
+
     branch: dict[Name, Literal["positive", "negative"]] = {}
     """Sign a joint must have where the IK has two branches (``{jib: negative}``)."""
 
 
 class TaskSpec(Strict):
+    """A task file."""
+
     name: Title = "task"
+    """A title for reports."""
     load: LoadSpec | None = None
     """None: the bare machine; the path points are then for the load link's origin."""
     path: list[PathPointSpec] = Field(min_length=2, max_length=MAX_PATH_POINTS)
+    """The path points, start to end."""
     timing: TimingSpec
+    """When each path point is reached."""
     trajectory: TrajectorySpec = TrajectorySpec()
+    """How the motion between them is built."""
     ik: IKSpec = IKSpec()
+    """Inverse kinematics choices."""
 
 
 def _check_task(task: TaskSpec, source: str) -> TaskSpec:

@@ -21,9 +21,7 @@ Never a silent least-squares answer: :class:`UnreachableError` (field ``path[i]`
 
 from __future__ import annotations
 
-import itertools
 import math
-from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -104,123 +102,155 @@ class _Problem:
         self.size = 3 + len(components)
 
     def residual_and_jacobian(self, q_ind: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Residual (m,) in m and rad and its Jacobian (m, n_ind): position, then each angle.
+        """Residual (m,) in m and rad and its Jacobian (m, n_ind) at one configuration."""
+        residual, jacobian = self.residuals(q_ind[None, :])
+        return residual[0], jacobian[0]
 
-        Where the load's x axis is vertical its yaw is undefined: the residual is inf there,
-        so no step goes that way.
+    def residuals(self, q_ind: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Residuals (S, m) in m and rad and Jacobians (S, m, n_ind) at (S, n_ind)
+        configurations: position, then each angle.
+
+        Where the load's x axis is vertical its yaw and pitch are undefined: their residuals
+        are inf there, so no step goes that way.
         """
-        q = self.q0 + self.G @ q_ind
-        frame_jacobian = pin.computeFrameJacobian(
-            self.model, self.data, q, self.frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-        )  # also places the frame: data.oMf[frame]
-        # Pinocchio returns a (6,) array for a one-joint model: every Jacobian is (6, nq).
-        J6 = np.reshape(frame_jacobian, (6, -1)) @ self.G
-        placement = self.data.oMf[self.frame]
+        q = self.q0 + q_ind @ self.G.T
+        count = len(q)
+        J6 = np.empty((count, 6, self.model.nv))
+        origin = np.empty((count, 3))
+        x_axis = np.empty((count, 3))
+        for i, qi in enumerate(q):
+            # Also places the frame (data.oMf). Pinocchio returns a (6,) array for a one-joint
+            # model: every Jacobian is (6, nq).
+            J6[i] = np.reshape(
+                pin.computeFrameJacobian(
+                    self.model, self.data, qi, self.frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+                ),
+                (6, -1),
+            )
+            placement = self.data.oMf[self.frame]
+            origin[i] = placement.translation
+            x_axis[i] = placement.rotation[:, 0]
+        J6 = J6 @ self.G
+        residual = np.empty((count, self.size))
+        J = np.empty((count, self.size, J6.shape[2]))
+        residual[:, :3] = origin - self.position
+        J[:, :3] = J6[:, :3]
         if not self.components:
-            return placement.translation - self.position, J6[:3]
-        residual = np.empty(self.size)
-        J = np.empty((self.size, J6.shape[1]))
-        residual[:3] = placement.translation - self.position
-        J[:3] = J6[:3]
-        x0, x1, x2 = placement.rotation[:, 0]
+            return residual, J
+        x0, x1, x2 = x_axis[:, 0:1], x_axis[:, 1:2], x_axis[:, 2:3]
         horizontal = x0 * x0 + x1 * x1
+        vertical = horizontal[:, 0] < 1e-12
+        horizontal = np.where(vertical[:, None], 1.0, horizontal)
         for row, component in enumerate(self.components, start=3):
-            if horizontal < 1e-12:
-                residual[row], J[row] = math.inf, 0.0
-                continue
             if component == "yaw":
-                residual[row] = wrap_angle(math.atan2(x1, x0) - self.angles["yaw"])
+                residual[:, row] = wrap_angle(np.arctan2(x1, x0)[:, 0] - self.angles["yaw"])
                 # d(yaw)/dt for x' = ω × x, projected on the horizontal plane.
-                J[row] = J6[5] - x2 * (x0 * J6[3] + x1 * J6[4]) / horizontal
+                J[:, row] = J6[:, 5] - x2 * (x0 * J6[:, 3] + x1 * J6[:, 4]) / horizontal
             else:
-                residual[row] = math.atan2(x2, math.sqrt(horizontal)) - self.angles["pitch"]
+                level = np.sqrt(horizontal)
+                residual[:, row] = np.arctan2(x2, level)[:, 0] - self.angles["pitch"]
                 # d(pitch)/dt = (ω × x)_z / |x horizontal| = (ω_x x_y − ω_y x_x) / h.
-                J[row] = (J6[3] * x1 - J6[4] * x0) / math.sqrt(horizontal)
+                J[:, row] = (J6[:, 3] * x1 - J6[:, 4] * x0) / level
+        residual[vertical, 3:] = math.inf
+        J[vertical, 3:] = 0.0
         return residual, J
 
 
 BASIN = 0.1
 """A seed whose iterate comes this close (rad or m, every joint) to a solution already found
 is in that solution's basin: it is not followed to the end."""
+ITERATIONS = 30
+"""Levenberg-Marquardt iterations per seed at most (a reachable target is met in fewer; the
+closest approach to an unreachable one is then refined with POLISH more)."""
+POLISH = 300
+POLISHED = 4
+"""The closest iterates refined for an unreachable target's distance."""
+CRAWL = 1e-3
+"""A step that lowers the sum of squares by less than this fraction ends the seed's search."""
+STATIONARY = 1e-12
+"""A gradient of the half sum of squares below this (m², every free joint) is a minimum."""
 
 
-def _newton(
+def _levenberg_marquardt(
     problem: _Problem,
-    seed: np.ndarray,
-    bounds: np.ndarray | None = None,
-    iterations: int = 60,
-    known: list[np.ndarray] | None = None,
-    turnable: np.ndarray | None = None,
-) -> tuple[np.ndarray, float]:
-    """Damped Gauss-Newton (Levenberg-Marquardt) from ``seed``; returns (q_ind, |residual|∞).
+    seeds: np.ndarray,
+    bounds: np.ndarray,
+    turnable: np.ndarray,
+    iterations: int = ITERATIONS,
+    crawl: float = CRAWL,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Damped Gauss-Newton from (S, n) seeds at once: (S, n) iterates, (S,) |residual|∞.
 
-    Least squares where there are more equations than joints. With ``bounds`` (n, 2) every
-    step is projected into them (the closest the machine gets within its limits). An iterate
-    that enters the basin of a ``known`` solution stops there with an infinite residual.
+    Least squares where there are more equations than joints. Every step stays inside the
+    (n, 2) ``bounds``: a joint pressed against a bound by the descent direction leaves the
+    step (an active set), so the others take the best step without it, and where nothing
+    inside the bounds reaches the target the iterate is the closest they allow. A seed whose
+    iterate enters the basin of a solution another seed has found stops there, with an
+    infinite residual.
     """
-    q = seed.copy() if bounds is None else np.clip(seed, bounds[:, 0], bounds[:, 1])
-    r, J = problem.residual_and_jacobian(q)
-    error = float(np.max(np.abs(r)))
-    damping = 1e-3
+    q = np.clip(seeds, bounds[:, 0], bounds[:, 1])
+    r, J = problem.residuals(q)
+    error = np.max(np.abs(r), axis=1)
+    squares = np.sum(r * r, axis=1)
+    damping = np.full(len(q), 1e-3)
+    # A seed where the residual is undefined (the load's axis vertical) has nowhere to go.
+    active = np.isfinite(error) & (error >= TOLERANCE)
+    error[~np.isfinite(error)] = math.inf
+    n = q.shape[1]
+    eye = np.eye(n)
     for _ in range(iterations):
-        if error < TOLERANCE:
+        rows = np.flatnonzero(active)
+        if rows.size == 0:
             break
-        free = _free_joints(q, J.T @ r, bounds)
-        Jf = J[:, free]
+        qa, ra, Ja = q[rows], r[rows], J[rows]
+        gradient = np.einsum("smn,sm->sn", Ja, ra)
+        free = ~(((qa <= bounds[:, 0]) & (gradient > 0)) | ((qa >= bounds[:, 1]) & (gradient < 0)))
+        pair = free[:, :, None] & free[:, None, :]
+        # (JᵀJ + λI) δ = Jᵀ r in the free joints; a held joint's row is the identity, δ = 0.
+        normal = np.where(pair, np.einsum("smi,smj->sij", Ja, Ja), 0.0)
+        normal += damping[rows, None, None] * eye + (~free)[:, :, None] * eye
         try:
-            # (JᵀJ + λI) δ = Jᵀ r: the normal equations, for any number of rows, in the joints
-            # not pressed against a limit (a step there would be clipped away, and the rest of
-            # it would then not be the best step for the others).
-            step = np.zeros_like(q)
-            step[free] = np.linalg.solve(Jf.T @ Jf + damping * np.eye(Jf.shape[1]), Jf.T @ r)
+            step = np.linalg.solve(normal, np.where(free, gradient, 0.0)[:, :, None])[:, :, 0]
         except np.linalg.LinAlgError:  # a Jacobian so large the damping vanishes beside it
-            damping *= 10.0
-            if damping > 1e6:
-                break
+            damping[rows] *= 10.0
+            active &= damping <= 1e6
             continue
-        candidate = q - step
-        if bounds is not None:
-            candidate = np.clip(candidate, bounds[:, 0], bounds[:, 1])
-        r_new, J_new = problem.residual_and_jacobian(candidate)
-        error_new = float(np.max(np.abs(r_new)))
-        if _better(r_new, r, error_new, error):
-            q, r, J, error = candidate, r_new, J_new, error_new
-            damping = max(damping * 0.1, 1e-12)
-            if known and error >= TOLERANCE and _near(q, known, turnable):
-                return q, math.inf
-        else:
-            damping *= 10.0
-            if damping > 1e6:
-                break
+        # A seed at a local minimum that misses the target (or held there by the bounds) has
+        # no descent left: its iterate is final.
+        stuck = np.max(np.abs(np.where(free, gradient, 0.0)), axis=1) < STATIONARY
+        active[rows[stuck]] = False
+        candidate = np.clip(qa - step, bounds[:, 0], bounds[:, 1])
+        r_new, J_new = problem.residuals(candidate)
+        finite = np.all(np.isfinite(r_new), axis=1)
+        with np.errstate(invalid="ignore"):
+            error_new = np.max(np.abs(r_new), axis=1)
+            squares_new = np.sum(r_new * r_new, axis=1)
+        # Least squares on the sum of squares; the max norm breaks ties near convergence.
+        better = finite & ((squares_new < squares[rows]) | (error_new < error[rows]))
+        # A seed that gains less than this per step slides along a limit or into a minimum
+        # that misses the target: it cannot meet the tolerance within the iterations left.
+        crawling = better & (squares_new > (1.0 - crawl) * squares[rows])
+        active[rows[crawling]] = False
+        taken, refused = rows[better], rows[~better]
+        q[taken], r[taken], J[taken] = candidate[better], r_new[better], J_new[better]
+        error[taken], squares[taken] = error_new[better], squares_new[better]
+        damping[taken] = np.maximum(damping[taken] * 0.1, 1e-12)
+        damping[refused] *= 10.0
+        active &= (error >= TOLERANCE) & (damping <= 1e6)
+        found = q[error < TOLERANCE]
+        moving = taken[active[taken]]
+        if len(found) and len(moving):
+            basin = moving[_near(q[moving], found, turnable)]
+            error[basin], active[basin] = math.inf, False
     return q, error
 
 
-def _free_joints(q: np.ndarray, gradient: np.ndarray, bounds: np.ndarray | None) -> np.ndarray:
-    """(n,) joints that may move: all but those at a bound that descent would push beyond."""
-    if bounds is None:
-        return np.ones(len(q), dtype=bool)
-    at_low = (q <= bounds[:, 0]) & (gradient > 0)
-    at_high = (q >= bounds[:, 1]) & (gradient < 0)
-    return ~(at_low | at_high)
-
-
-def _near(q: np.ndarray, known: list[np.ndarray], turnable: np.ndarray | None) -> bool:
-    """Whether ``q`` lies within BASIN of a known solution, whole turns of the turnable
-    joints aside (they give the same pose)."""
-    for s in known:
-        d = q - s
-        if turnable is not None:
-            d = np.where(turnable, wrap_angle(d), d)
-        if np.max(np.abs(d)) < BASIN:
-            return True
-    return False
-
-
-def _better(r_new: np.ndarray, r: np.ndarray, error_new: float, error: float) -> bool:
-    """Least squares on the sum of squares; the max norm breaks ties near convergence."""
-    if not np.all(np.isfinite(r_new)):
-        return False
-    return bool(r_new @ r_new < r @ r or error_new < error)
+def _near(q: np.ndarray, known: np.ndarray, turnable: np.ndarray) -> np.ndarray:
+    """(S,) whether each of the (S, n) ``q`` lies within BASIN of one of the (K, n) ``known``
+    solutions, whole turns of the turnable joints aside (they give the same pose)."""
+    d = q[:, None, :] - known[None, :, :]
+    d = np.where(turnable, wrap_angle(d), d)
+    return np.any(np.max(np.abs(d), axis=2) < BASIN, axis=1)
 
 
 def _into_limits(q: np.ndarray, limits: np.ndarray, revolute: np.ndarray) -> np.ndarray:
@@ -261,15 +291,14 @@ def _seed_box(limits: np.ndarray, branch_sign: np.ndarray) -> np.ndarray:
     return np.column_stack([lo, hi])
 
 
-def _seeds(limits: np.ndarray, branch_sign: np.ndarray, count: int) -> Iterator[np.ndarray]:
-    """``count`` deterministic (n,) seeds over the limits, on the requested branch, made as
-    they are needed: the middle of the ranges first, then a fixed pseudo-random spread."""
+def _seeds(limits: np.ndarray, branch_sign: np.ndarray, count: int) -> np.ndarray:
+    """(count, n) deterministic seeds over the limits, on the requested branch: the middle
+    of the ranges first, then a fixed pseudo-random spread."""
     box = _seed_box(limits, branch_sign)
     lo, hi = box[:, 0], box[:, 1]
-    yield 0.5 * (lo + hi)
     rng = np.random.default_rng(20261212)
-    for _ in range(count - 1):
-        yield lo + (hi - lo) * rng.random(len(lo))
+    spread = lo + (hi - lo) * rng.random((count - 1, len(lo)))
+    return np.vstack([0.5 * (lo + hi), spread])
 
 
 def _violation(plant: Plant, q_ind: np.ndarray, branch_sign: np.ndarray) -> tuple[str, str] | None:
@@ -350,20 +379,18 @@ def solve_point_with_note(
     free = revolute & ~np.isfinite(limits).any(axis=1)
     candidates = _seeds(limits, branch_sign, seeds)
     if previous is not None:
-        candidates = itertools.chain([previous], candidates)
+        candidates = np.vstack([previous, candidates])
+    # Held inside the limits, a seed cannot wander off to whole turns outside them, and where
+    # nothing inside them reaches the point, the iterate is the closest they allow.
+    iterates, errors = _levenberg_marquardt(problem, candidates, bounds, revolute)
     solutions: list[np.ndarray] = []
     reasons: list[tuple[str, str]] = []
-    raw: list[np.ndarray] = []  # converged iterates, before normalization: the known basins
-    closest: tuple[float, np.ndarray] | None = None
-    for seed in candidates:
-        # Held inside the limits, a seed cannot wander off to whole turns outside them, and
-        # where nothing inside them reaches the point, the iterate is the closest they allow.
-        q, error = _newton(problem, seed, bounds, known=raw, turnable=revolute)
+    missed: list[np.ndarray] = []  # iterates that stopped short of the target
+    for seed, q, error in zip(candidates, iterates, errors, strict=True):
         if error >= TOLERANCE:
-            if math.isfinite(error) and (closest is None or error < closest[0]):
-                closest = (error, q)
+            if math.isfinite(error):
+                missed.append(q)
             continue
-        raw.append(q.copy())
         q = _into_limits(q, limits, revolute)
         reference = previous if previous is not None else seed
         # An unlimited joint takes the turn nearest the reference: no needless spin.
@@ -380,10 +407,31 @@ def solve_point_with_note(
         # limits) is the more useful news.
         _, text = min(reasons, key=lambda reason: reason[0] != "branch")
         raise UnreachableError(index, target.name, text)
-    mismatch = _unchoosable(plant, loaded, target, components, branch_sign)
-    if mismatch:
-        raise PathPointError(index, target.name, mismatch)
+    matched = _set_by_position(plant, loaded, index, target, components, branch_sign, previous)
+    if isinstance(matched, PointSolution):
+        return matched
+    if matched:
+        raise PathPointError(index, target.name, matched)
+    closest = _closest(problem, missed, bounds, revolute)
     raise UnreachableError(index, target.name, _out_of_reach(plant, problem, bounds, closest))
+
+
+def _closest(
+    problem: _Problem, missed: list[np.ndarray], bounds: np.ndarray, turnable: np.ndarray
+) -> np.ndarray | None:
+    """The closest approach inside the bounds: the best few of the seeds' iterates, each
+    followed to its minimum (a seed stopped early may lie in a poorer basin than another
+    one that looked worse when stopped)."""
+    if not missed:
+        return None
+    iterates = np.array(missed)
+    residual, _ = problem.residuals(iterates)
+    best = iterates[np.argsort(np.sum(residual * residual, axis=1))[:POLISHED]]
+    polished, _ = _levenberg_marquardt(
+        problem, best, bounds, turnable, iterations=POLISH, crawl=0.0
+    )
+    residual, _ = problem.residuals(polished)
+    return polished[int(np.argmin(np.sum(residual * residual, axis=1)))]
 
 
 def _chosen(
@@ -448,8 +496,8 @@ def _ranks(plant: Plant, loaded: LoadedModel, target: Target) -> dict[str, int]:
     probe = Target(target.name, target.position or (0.0, 0.0, 0.0), 0.0, 0.0)
     problem = _Problem(plant, loaded, probe, ("yaw", "pitch"))
     ranks = {"position": 0, "yaw": 0, "pitch": 0}
-    for q in itertools.islice(_seeds(limits, np.zeros(len(limits)), 3), 3):
-        _, J = problem.residual_and_jacobian(q)
+    _, jacobians = problem.residuals(_seeds(limits, np.zeros(len(limits)), 3))
+    for J in jacobians:
         if not np.all(np.isfinite(J)):
             continue
         position = np.linalg.matrix_rank(J[:3], tol=1e-9)
@@ -472,15 +520,23 @@ def _underdetermined(plant: Plant, loaded: LoadedModel, target: Target, n: int) 
     )
 
 
-def _unchoosable(
+MATCH = math.radians(1e-3)
+"""An angle the machine cannot choose is accepted where it is within this of the one its
+position sets (1e-3 deg: the matching value is quoted to 1e-4 deg), with a note."""
+
+
+def _set_by_position(
     plant: Plant,
     loaded: LoadedModel,
+    index: int,
     target: Target,
     components: tuple[str, ...],
     branch_sign: np.ndarray,
-) -> str:
+    previous: np.ndarray | None,
+) -> PointSolution | str:
     """For a point that gives more than the machine can set: which angle it cannot choose,
-    and the value of it that would match the position; "" if that is not the trouble."""
+    and the value of it that the position sets: the solution with a note where the given one
+    is within MATCH of it, else the error's text; "" if that is not the trouble."""
     ranks = _ranks(plant, loaded, target)
     for component in components:
         if ranks[component]:
@@ -490,15 +546,24 @@ def _unchoosable(
             getattr(target, c) if c in rest else None for c in ("yaw", "pitch")
         ))  # fmt: skip
         try:
-            q = solve_point(plant, loaded, 0, reduced, branch_sign)
+            solution = solve_point_with_note(plant, loaded, index, reduced, branch_sign, previous)
         except PathPointError:
             return ""
-        _, angles = load_poses(loaded, plant.coupling.q0 + plant.coupling.G @ q)
-        value = math.degrees(angles[0, 0 if component == "yaw" else 1])
+        q = plant.coupling.q0 + plant.coupling.G @ solution.q_ind
+        _, angles = load_poses(loaded, q)
+        value = float(angles[0, 0 if component == "yaw" else 1])
+        asked = float(getattr(target, component))
+        if abs(wrap_angle(value - asked)) <= MATCH:
+            note = (
+                f"path point {target.name} (path[{index}]): this machine cannot choose the "
+                f"{component}; its position sets it to {math.degrees(value):.4f} deg (asked "
+                f"{math.degrees(asked):.4f} deg)"
+            )
+            return PointSolution(solution.q_ind, "; ".join(n for n in (solution.note, note) if n))
         return (
             f"this machine cannot choose the {component} of path point {target.name}: its "
             f"joints set it with the position. Leave the {component} out, or give the one that "
-            f"matches the position ({value:.2f} deg)"
+            f"matches the position ({math.degrees(value):.4f} deg)"
         )
     return ""
 
@@ -507,14 +572,14 @@ def _out_of_reach(
     plant: Plant,
     problem: _Problem,
     bounds: np.ndarray,
-    closest: tuple[float, np.ndarray] | None,
+    closest: np.ndarray | None,
 ) -> str:
     """How far the target lies from what the joints reach inside their limits (the closest
     iterate of the seeds, each held inside them), and which joints hold it back (at a limit,
     pulled beyond it by the remaining error)."""
     if closest is None:
         return "out of reach: no configuration inside the joint limits places the load there"
-    q = closest[1]
+    q = closest
     r, J = problem.residual_and_jacobian(q)
     # Where each joint would move to get closer, as the cosine between its motion and the
     # remaining error: a joint at a limit that barely helps (a stretched arm's knuckle) is no

@@ -1,0 +1,285 @@
+"""The file-format reference, generated from the schema: every field of the machine and task
+files with its type, unit kind and bounds, default and a one-line description.
+
+``docs/file-format.md`` is this module's output (``hydrotraj file-format``); a test keeps it
+current. Descriptions are the fields' docstrings in :mod:`hydrotraj.files.schema`, or, for the
+numbers a study varies, the catalogue's (:mod:`hydrotraj.plant.params`).
+"""
+
+from __future__ import annotations
+
+import inspect
+import math
+import types
+import typing
+from collections.abc import Iterator
+from dataclasses import dataclass
+from functools import partial
+from typing import Any, Literal
+
+from pydantic import BaseModel
+from pydantic.fields import FieldInfo
+
+from hydrotraj.files import schema
+from hydrotraj.plant.params import ParamField
+from hydrotraj.units import EXAMPLES, SI_UNITS, Bounds
+
+_NOUNS = {
+    "dimensionless": "number",
+    "displacement": "displacement per revolution",
+    "turn_rate": "shaft speed",
+}
+
+INTRO = """\
+# File format
+
+hydrotraj reads two YAML files: a **machine file** (the chain of links and joints, the
+actuators that drive it, the pumps that feed them) and a **task file** (the load, the path
+points, their timing). `hydrotraj example --write DIR` writes the built-in example to start
+from. This reference is generated from the schema (`hydrotraj file-format`); a test keeps it
+current.
+
+## Units
+
+Every dimensional quantity carries its unit, as a string: `100 mm`, `230 bar`, `125 L/min`,
+`45 kW`, `80 cm3/rev`, `2000 rpm`, `45 deg`, `800 kg`, `12 kg m2`, `6 s`, `200 Hz`. A bare
+number is refused (`bore: 100` would otherwise be a 100 m bore), except 0 and the plain numbers
+(efficiencies, counts, ratios, coupling factors). The usual SI prefixes apply (`mm`, `kN`,
+`MPa`); `bar`, `psi`, `L/min`, `gpm`, `rpm`, `deg`, `in`, `lb` are known. No arithmetic:
+`2*3 m` is refused. Every quantity is bounded to physically sensible values (the *type* column
+gives the bounds); what lies outside is reported as a likely slip of a unit or an exponent.
+URDF files keep URDF's own convention (SI numbers, no units).
+
+## Frames
+
+The base frame has z up; gravity acts along -z unless `gravity` gives a vector. Each link's
+frame is the frame of the joint that moves it: a DH row's centre of mass, box and inertia,
+and every cylinder pin on that link, are in that frame (for the `modified` convention, x along
+the *next* row's `a`, z along the joint axis; for `standard`, x along this row's `a`). A
+cylinder's `base_end` is on the driven joint's parent link and its `rod_end` on the joint's
+own link. The load's centre of mass is in the frame of the load link (the last joint's, unless
+`load_link` says otherwise); its path points are in the base frame.
+
+![The frames of the example crane](figures/frames.svg)
+
+*The example crane at boom 30°, jib -60°: each joint's frame (x red, z blue), the bodies'
+centres of mass (●), the cylinders' pins (○) and the load's centre of mass (■).*
+"""
+
+
+@dataclass(frozen=True)
+class _Section:
+    model: type[BaseModel]
+    root: str
+    paths: list[str]
+
+
+def _sections(roots: tuple[tuple[str, type[BaseModel]], ...]) -> list[_Section]:
+    """Every model reachable from the roots, depth first, each once (under the root it is
+    first met in), with the YAML paths it appears at."""
+    found: dict[type[BaseModel], _Section] = {}
+
+    def visit(model: type[BaseModel], root: str, path: str) -> None:
+        if model in found:
+            if path not in found[model].paths:
+                found[model].paths.append(path)
+            return
+        found[model] = _Section(model, root, [path])
+        for name, info in model.model_fields.items():
+            for inner, suffix in _models_in(info.annotation):
+                visit(inner, root, f"{path}.{name}{suffix}".lstrip("."))
+
+    for root, model in roots:
+        visit(model, root, "")
+    return list(found.values())
+
+
+def _models_in(annotation: Any, suffix: str = "") -> Iterator[tuple[type[BaseModel], str]]:
+    if inspect.isclass(annotation) and issubclass(annotation, BaseModel):
+        yield annotation, suffix
+        return
+    origin = typing.get_origin(annotation)
+    if origin is list:
+        suffix += "[]"
+    elif origin is dict:
+        suffix += ".<name>"
+    for arg in typing.get_args(annotation):
+        yield from _models_in(arg, suffix)
+
+
+def _anchor(model: type[BaseModel]) -> str:
+    return model.__name__.removesuffix("Spec").lower()
+
+
+def _link(model: type[BaseModel]) -> str:
+    return f"[{_anchor(model)}](#{_anchor(model)})"
+
+
+def _unwrap(annotation: Any, metadata: list[Any]) -> tuple[Any, list[Any]]:
+    """The bare type and all its metadata, from Annotated layers and FieldInfo inside them."""
+    while typing.get_origin(annotation) is typing.Annotated:
+        annotation, *extra = typing.get_args(annotation)
+        for item in extra:
+            metadata = [*metadata, *(item.metadata if isinstance(item, FieldInfo) else [item])]
+    return annotation, metadata
+
+
+def _catalogue_entry(annotation: Any, metadata: list[Any]) -> ParamField | None:
+    for item in metadata:
+        if isinstance(item, ParamField):
+            return item
+    for arg in typing.get_args(annotation):
+        entry = _catalogue_entry(*_unwrap(arg, []))
+        if entry is not None:
+            return entry
+    return None
+
+
+def _quantity(metadata: list[Any]) -> tuple[str, Bounds] | None:
+    for item in metadata:
+        func = getattr(item, "func", None)
+        if isinstance(func, partial) and func.func is schema._si:
+            return func.args[0], func.args[1]
+        if isinstance(func, partial) and func.func is schema._count:
+            return "count", func.args[0]
+    return None
+
+
+def _quantity_text(kind: str, bounds: Bounds) -> str:
+    if kind == "count":
+        return f"whole number, {bounds.text()}"
+    noun = _NOUNS.get(kind, kind)
+    example = "" if kind == "dimensionless" else f", e.g. `{EXAMPLES[kind]}`"
+    return f"{noun}{example}, {bounds.text()}"
+
+
+def _length_text(metadata: list[Any]) -> str:
+    low = next((m.min_length for m in metadata if hasattr(m, "min_length")), 0)
+    high = next((m.max_length for m in metadata if hasattr(m, "max_length")), None)
+    if high is None:
+        return f" (at least {low})" if low else ""
+    return f" ({low} to {high})" if low else f" (at most {high})"
+
+
+def _comparison_text(metadata: list[Any]) -> str:
+    signs = {"gt": ">", "ge": "≥", "lt": "<", "le": "≤"}
+    parts = [
+        f"{sign} {getattr(item, name):.10g}"
+        for item in metadata
+        for name, sign in signs.items()
+        if getattr(item, name, None) is not None
+    ]
+    return f", {' and '.join(parts)}" if parts else ""
+
+
+def type_text(annotation: Any, metadata: list[Any]) -> str:
+    """What a field holds, in words: ``"length, e.g. `1.2 m`, between -1 000 m and 1 000 m"``."""
+    annotation, metadata = _unwrap(annotation, metadata)
+    quantity = _quantity(metadata)
+    if quantity is not None:
+        return _quantity_text(*quantity)
+    described = [m for m in metadata if isinstance(m, str)]
+    if described:
+        return described[0]
+    if inspect.isclass(annotation) and issubclass(annotation, BaseModel):
+        return _link(annotation)
+    origin, args = typing.get_origin(annotation), typing.get_args(annotation)
+    if origin in (typing.Union, types.UnionType):
+        options = [a for a in args if a is not type(None)]
+        return " or ".join(type_text(a, []) for a in options)
+    if origin is Literal:
+        return " or ".join(f"`{a}`" for a in args)
+    if origin is list:
+        return f"list of {type_text(args[0], [])}{_length_text(metadata)}"
+    if origin is dict:
+        return f"mapping of names to {type_text(args[1], [])}{_length_text(metadata)}"
+    if origin is tuple:
+        names = {2: "[lower, upper]", 3: "[x, y, z]"}.get(len(args), f"{len(args)} values")
+        return f"{names}, each {type_text(args[0], [])}"
+    if annotation is str:
+        patterned = any(getattr(m, "pattern", None) for m in metadata)
+        return "name (a letter or _, then letters, digits, _ or -)" if patterned else "text"
+    if annotation is float:
+        return f"number{_comparison_text(metadata)}"
+    return getattr(annotation, "__name__", str(annotation))
+
+
+def _default_text(info: FieldInfo, entry: ParamField | None) -> str:
+    if info.is_required():
+        return "required"
+    default = info.get_default(call_default_factory=True)
+    if default is None:
+        return f"none: {entry.none_means}" if entry is not None and entry.none_means else "none"
+    if isinstance(default, BaseModel):
+        return "its defaults"
+    if default in ([], {}):
+        return "none"
+    bare, metadata = _unwrap(info.annotation, list(info.metadata))
+    quantity = _quantity(metadata) or _first_quantity(bare)
+    if isinstance(default, tuple):
+        return "[" + ", ".join(_value_text(v, quantity) for v in default) + "]"
+    return _value_text(default, quantity)
+
+
+def _first_quantity(annotation: Any) -> tuple[str, Bounds] | None:
+    for arg in typing.get_args(annotation):
+        bare, metadata = _unwrap(arg, [])
+        found = _quantity(metadata) or _first_quantity(bare)
+        if found is not None:
+            return found
+    return None
+
+
+def _value_text(value: Any, quantity: tuple[str, Bounds] | None) -> str:
+    if isinstance(value, str):
+        return f"`{value}`"
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return f"`{value}`"
+    if quantity is not None and quantity[0] not in ("count", "dimensionless"):
+        kind, bounds = quantity
+        if value == 0:
+            return f"0 {bounds.unit or SI_UNITS[kind]}"
+        return bounds.show(value) if bounds.unit else f"{value:.10g} {SI_UNITS[kind]}"
+    return f"{value:.10g}" if math.isfinite(value) else str(value)
+
+
+def _one_line(text: str | None) -> str:
+    """Docstring text as one Markdown line: reST's ``code`` becomes `code`."""
+    return " ".join((text or "").split()).replace("``", "`").replace("|", "\\|")
+
+
+def _field_row(name: str, info: FieldInfo) -> str:
+    metadata = list(info.metadata)
+    entry = _catalogue_entry(info.annotation, metadata)
+    description = info.description or (entry.description.capitalize() + "." if entry else "")
+    kind = type_text(info.annotation, metadata)
+    return f"| `{name}` | {kind} | {_default_text(info, entry)} | {_one_line(description)} |"
+
+
+def _section_text(section: _Section) -> str:
+    model = section.model
+    where = ", ".join(f"`{p}`" for p in section.paths) or "the top level of the file"
+    title = "top level" if section.paths == [""] else f"`{section.paths[0]}`"
+    tag = model.model_fields.get("type")
+    if tag is not None and tag.is_required() and typing.get_origin(tag.annotation) is Literal:
+        title += f" with `type: {typing.get_args(tag.annotation)[0]}`"
+    lines = [f'<a id="{_anchor(model)}"></a>', "", f"### {title}", ""]
+    doc = inspect.cleandoc(model.__doc__ or "")
+    if doc and not doc.startswith(model.__name__ + "("):
+        lines += [_one_line(doc.split("\n\n")[0]), ""]
+    if len(section.paths) > 1:
+        lines += [f"Used at {where}.", ""]
+    lines += ["| field | type | default | description |", "|---|---|---|---|"]
+    lines += [_field_row(name, info) for name, info in model.model_fields.items()]
+    return "\n".join(lines)
+
+
+def file_format_reference() -> str:
+    """The whole reference, as Markdown."""
+    roots = (("Machine file", schema.MachineSpec), ("Task file", schema.TaskSpec))
+    sections = _sections(roots)
+    parts = [INTRO]
+    for title, _ in roots:
+        parts.append(f"## {title}\n")
+        parts += [_section_text(s) + "\n" for s in sections if s.root == title]
+    return "\n".join(parts)
