@@ -9,12 +9,12 @@ relative to J_{k-1} by T(J_{k-1}, J_k)(q) = F_k · Rz(q) (revolute) or F_k · Tz
 with F_k fixed:
 
 - modified DH, T(k-1, k) = Rx(alpha) Tx(a) Rz(theta) Tz(d): J_k is link frame k, and
-  F_k = Rx(alpha) Tx(a) Rz(offset) Tz(d) (revolute) or Rx(alpha) Tx(a) Rz(theta) Tz(offset)
-  (prismatic); the link frame sits at L_k = I in J_k.
+  F_k = Rx(alpha) Tx(a) Rz(theta + offset) Tz(d) (revolute) or Rx(alpha) Tx(a) Rz(theta)
+  Tz(d + offset) (prismatic); the link frame sits at L_k = I in J_k.
 - standard DH, T(k-1, k) = Rz(theta) Tz(d) Tx(a) Rx(alpha): joint k turns about z_{k-1}, so
   J_k is link frame k-1 turned by q, F_k = L_{k-1} (F_0 = I), and link frame k sits at
-  L_k = Rz(offset) Tz(d) Tx(a) Rx(alpha) (revolute) or Rz(theta) Tz(offset) Tx(a) Rx(alpha)
-  (prismatic) in J_k.
+  L_k = Rz(theta + offset) Tz(d) Tx(a) Rx(alpha) (revolute) or Rz(theta) Tz(d + offset) Tx(a)
+  Rx(alpha) (prismatic) in J_k.
 
 Bodies are given in their link frame (mass, com, inertia about the com) and moved into J_k.
 The wrench (f_k, n_k) is the force and moment link k-1 exerts on link k (i.e. on the whole
@@ -115,7 +115,8 @@ def chain_from_dh(convention: str, rows: list[dict], gravity) -> Chain:
         prismatic = row.get("type", "revolute") == "prismatic"
         a, alpha = row.get("a", 0.0), row.get("alpha", 0.0)
         d, theta, offset = row.get("d", 0.0), row.get("theta", 0.0), row.get("offset", 0.0)
-        fixed_rz, fixed_tz = (theta, offset) if prismatic else (offset, d)
+        # The joint variable and the offset add to d (prismatic) or theta (revolute).
+        fixed_rz, fixed_tz = (theta, d + offset) if prismatic else (theta + offset, d)
         if convention == "modified":
             fixed = hrot_x(alpha) @ htrans_x(a) @ hrot_z(fixed_rz) @ htrans_z(fixed_tz)
             link_frame = np.eye(4)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import pytest
 
@@ -207,3 +208,37 @@ def test_every_table_unit_agrees_with_pint() -> None:
             int(base.dimensionality.get(k, 0)) for k in ("[length]", "[mass]", "[time]")
         )
         assert dims[:3] == expected, name
+
+
+@pytest.mark.parametrize(
+    ("value", "kind", "unit", "expected"),
+    [
+        # The usual unit first, then what the number would be in SI: 0.1 m is 100 mm, not
+        # the 0.1 mm that following the first suggestion literally would give.
+        (0.1, "length", "mm", "write e.g. '0.1 mm', or '0.1 m' (= '100 mm') if it was meant in SI"),
+        (2.3e7, "pressure", "bar", "or '23000000.0 Pa' (= '230 bar')"),
+        (0.002, "flow", "L/min", "or '0.002 m3/s' (= '120 L/min')"),
+        (8e-5, "displacement", "cm3/rev", "or '8e-05 m3/rev' (= '80 cm3/rev')"),
+        (30, "turn_rate", "rpm", "or '30 rev/s' (= '1800 rpm')"),
+        (1.0, "angle", "deg", "or '1.0 rad' (= '57.2958 deg')"),
+    ],
+)
+def test_a_bare_number_is_refused_with_its_unit_and_its_si_reading(
+    value: float, kind: str, unit: str, expected: str
+) -> None:
+    with pytest.raises(UnitError) as caught:
+        to_si(value, kind, unit_required=True, unit=unit)
+    assert "has no unit" in str(caught.value)
+    assert expected in str(caught.value)
+
+
+def test_a_bare_number_in_si_units_needs_no_conversion_hint() -> None:
+    with pytest.raises(UnitError) as caught:
+        to_si(800, "mass", unit_required=True, unit="kg")
+    assert str(caught.value) == "800 has no unit; write e.g. '800 kg'"
+
+
+@pytest.mark.parametrize("value", [0, 0.0, "0", 0.95])
+def test_zero_and_plain_numbers_need_no_unit(value: Any) -> None:
+    kind = "length" if value in (0, "0") else "dimensionless"
+    assert to_si(value, kind, unit_required=True) == float(value)

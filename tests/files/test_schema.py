@@ -408,3 +408,25 @@ def test_a_bare_number_in_a_dimensional_field_of_the_example_is_refused_with_its
     assert err.source == name
     assert "has no unit" in err.problem, str(err)
     assert err.field == format_location(path), str(err)
+
+
+@pytest.mark.parametrize(
+    ("gravity", "field", "problem"),
+    [
+        (["0 m/s^2", "0 m/s^2", -9.81], "gravity[2]", "-9.81 has no unit"),
+        (9.81, "gravity", "9.81 has no unit"),
+        ("x", "gravity", "expected a number and a unit"),
+    ],
+)
+def test_a_scalar_or_vector_field_reports_the_branch_its_value_took(
+    gravity: Any, field: str, problem: str
+) -> None:
+    """``gravity`` is a number or a 3-vector: an error is about the form the value has, not
+    the other one (no "should be a valid tuple" for a number, no "found a list" for a list)."""
+    data = parse_yaml(example_text("machine.yaml"), "machine.yaml")
+    data["gravity"] = gravity
+    with pytest.raises(InputError) as caught:
+        schema.machine_from_dict(data, "machine.yaml")
+    assert caught.value.field == field
+    assert caught.value.problem.startswith(problem), str(caught.value)
+    assert "Also" not in caught.value.problem, str(caught.value)

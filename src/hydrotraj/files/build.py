@@ -395,7 +395,7 @@ def _pump_layouts(spec: MachineSpec, source: str) -> tuple[PumpLayout, ...]:
         if act.name not in pump_of and act.relief_pressure is None:
             raise InputError(
                 source,
-                f"actuators[{i}]",
+                f"actuators[{i}].relief_pressure",
                 f"actuator '{act.name}' is fed by no pump and has no relief_pressure of its "
                 "own; list it in a pump's 'feeds' or give its relief_pressure",
             )

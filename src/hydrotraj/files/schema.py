@@ -218,7 +218,8 @@ class BodySpec(MassSpec):
 class DHJointSpec(Strict):
     """One row of a Denavit-Hartenberg table.
 
-    Revolute: theta = q + offset, d fixed. Prismatic: d = q + offset, theta fixed.
+    Revolute: the joint turns by theta + q + offset about z. Prismatic: it slides by
+    d + q + offset along z.
     Limits are in the joint variable (rad or m); ``None`` means unlimited.
     """
 
@@ -235,7 +236,7 @@ class DHJointSpec(Strict):
     theta: Angle = 0.0
     """Joint angle about z (for a revolute joint: added to its variable)."""
     offset: JointValue = 0.0
-    """Added to the joint variable: theta = q + offset (revolute), d = q + offset
+    """Added to the joint variable: theta + q + offset (revolute), d + q + offset
     (prismatic)."""
     limits: tuple[JointValue, JointValue] | None = None
     """[lower, upper] of the joint variable q; none: unlimited."""
@@ -691,8 +692,34 @@ def _describe(error: dict[str, Any]) -> tuple[str, str]:
     return field, f"{message[0].lower()}{message[1:]}, found {shown(found)}"
 
 
+def _is_branch_tag(part: Any) -> bool:
+    """A location part that names a branch of a union (``tuple[...]``, ``function-...``)."""
+    return isinstance(part, str) and "[" in part
+
+
+def _most_specific(errors: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Of a union's branches, drop those refused for their shape where another branch took
+    the shape and failed inside it: ``gravity: [0, 0, -9.81]`` is about its third entry, not
+    about being a list where a number could be."""
+    kept = []
+    for error in errors:
+        loc = error["loc"]
+        if not (loc and _is_branch_tag(loc[-1])):
+            kept.append(error)
+            continue
+        siblings = [o for o in errors if o is not error and o["loc"][: len(loc) - 1] == loc[:-1]]
+        # Deeper in another branch; or only the wrong container where another branch says
+        # more (a number given where a list could be).
+        shallow = any(len(o["loc"]) > len(loc) for o in siblings) or (
+            error["type"] in {"tuple_type", "list_type", "dict_type"} and bool(siblings)
+        )
+        if not shallow:
+            kept.append(error)
+    return kept or errors
+
+
 def _input_error(source: str, err: ValidationError) -> InputError:
-    errors = err.errors(include_url=False)
+    errors = _most_specific(err.errors(include_url=False))
     field, problem = _describe(errors[0])
     if len(errors) > 1:
         more = "; ".join(

@@ -47,7 +47,8 @@ class ActuatorPressure(Limit):
             self.demand.drive_min,
             self.demand.drive_max,
         )
-        return bound if bound.reason else ScaleBound(bound.k, f"{self.component} force")
+        drive = "torque" if self.model.layout.kind == "motor" else "force"
+        return bound if bound.reason else ScaleBound(bound.k, f"{self.component} {drive}")
 
     def demand_text(self, sample: int) -> str:
         return display("pressure", float(self.demand.pressure[sample]))

@@ -36,8 +36,9 @@ TOLERANCE = 1e-9
 """IK residual bound, in m for position and rad for yaw and pitch."""
 SEEDS = 24
 """Deterministic starting points per path point (the previous point's solution first)."""
-DISTINCT = 1e-6
-"""Solutions closer than this (rad or m, every joint) are one solution."""
+DISTINCT = 1e-4
+"""Solutions closer than this (rad or m, every joint) are one solution: at a singular pose
+(an arm at full stretch) the residual tolerance leaves the joints free by ~√(1e-9 m / 1 m)."""
 
 
 class PathPointError(DomainError):
@@ -520,6 +521,11 @@ def _underdetermined(plant: Plant, loaded: LoadedModel, target: Target, n: int) 
     )
 
 
+def _degrees(angle: float) -> str:
+    """An angle in degrees to 1e-4, without a '-0.0000'."""
+    return f"{round(math.degrees(angle), 4) + 0.0:.4f}"
+
+
 MATCH = math.radians(1e-3)
 """An angle the machine cannot choose is accepted where it is within this of the one its
 position sets (1e-3 deg: the matching value is quoted to 1e-4 deg), with a note."""
@@ -556,14 +562,14 @@ def _set_by_position(
         if abs(wrap_angle(value - asked)) <= MATCH:
             note = (
                 f"path point {target.name} (path[{index}]): this machine cannot choose the "
-                f"{component}; its position sets it to {math.degrees(value):.4f} deg (asked "
-                f"{math.degrees(asked):.4f} deg)"
+                f"{component}; its position sets it to {_degrees(value)} deg (asked "
+                f"{_degrees(asked)} deg)"
             )
             return PointSolution(solution.q_ind, "; ".join(n for n in (solution.note, note) if n))
         return (
             f"this machine cannot choose the {component} of path point {target.name}: its "
             f"joints set it with the position. Leave the {component} out, or give the one that "
-            f"matches the position ({math.degrees(value):.4f} deg)"
+            f"matches the position ({_degrees(value)} deg)"
         )
     return ""
 

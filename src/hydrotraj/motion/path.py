@@ -101,10 +101,18 @@ def solve_waypoints(plant: Plant, load: LoadParams | None, task: Task) -> np.nda
     return _solved(plant, load, task)[0]
 
 
+def _planned_for(load: LoadParams | None, task: Task) -> tuple[float, float, float] | None:
+    """The load point the IK depends on: None where every path point gives its joints (a
+    joint-space path holds for any load)."""
+    if all(target.joints is not None for target in task.targets):
+        return None
+    return load_point(load)
+
+
 def _solved(
     plant: Plant, load: LoadParams | None, task: Task
 ) -> tuple[np.ndarray, tuple[str, ...]]:
-    key = ("ik", task.targets, load_point(load), task.branch)
+    key = ("ik", task.targets, _planned_for(load, task), task.branch)
 
     def solve() -> tuple[np.ndarray, tuple[str, ...]]:
         signs = branch_signs(plant, task.branch)
@@ -129,8 +137,8 @@ def plan_path(plant: Plant, load: LoadParams | None, task: Task) -> JointPath:
             task.profile,
             task.blend_fraction,
             tuple(t.name for t in task.targets),
-            load_point(load),
+            _planned_for(load, task),
             notes,
         )
 
-    return plant.scratch.memo(("path", task, load_point(load)), plan)
+    return plant.scratch.memo(("path", task, _planned_for(load, task)), plan)

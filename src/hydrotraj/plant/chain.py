@@ -43,7 +43,8 @@ class Body:
 class DHRow:
     """One row of a Denavit-Hartenberg table (SI).
 
-    Revolute: theta = q + offset, d fixed. Prismatic: d = q + offset, theta fixed.
+    Revolute: theta + q + offset about z, d fixed. Prismatic: d + q + offset along z, theta
+    fixed.
     ``limits`` (lower, upper) in the joint variable; None: unlimited.
     """
 
@@ -135,8 +136,9 @@ def chain_from_dh(rows: list[DHRow], convention: str, gravity: np.ndarray) -> Ch
     previous_link = pin.SE3.Identity()
     for k, row in enumerate(rows):
         revolute = row.kind == "revolute"
-        theta = row.offset if revolute else row.theta
-        d = row.d if revolute else row.offset
+        # The joint variable q adds to theta (revolute) or d (prismatic), as does the offset.
+        theta = row.theta + (row.offset if revolute else 0.0)
+        d = row.d + (0.0 if revolute else row.offset)
         if convention == "modified":
             joint_placement = _rot_x(row.alpha) * _trans(x=row.a) * _rot_z(theta) * _trans(z=d)
             link = pin.SE3.Identity()

@@ -89,6 +89,11 @@ def _perp(v: np.ndarray) -> np.ndarray:
     return np.column_stack([-v[:, 1], v[:, 0]])
 
 
+def _short_length(value: float) -> str:
+    """``"0.012 m"``, or ``"0.0034 mm"`` below a millimetre."""
+    return f"{value:.3f} m" if value >= 1e-3 else f"{value * 1e3:.2g} mm"
+
+
 @dataclass(frozen=True, eq=False)
 class FourBarGeometry:
     """A four-bar linkage on a revolute joint, all points in the driven joint's frame.
@@ -141,25 +146,17 @@ class FourBarGeometry:
         distance = np.sqrt(_dot(d, d))
         a = (l1 * l1 - l2 * l2 + distance * distance) / (2.0 * distance)
         h2 = l1 * l1 - a * a
-        if np.any(~(h2 >= 0.0)):
-            i = int(np.argmax(~(h2 >= 0.0)))
-            gap = distance[i] - (l1 + l2) if distance[i] > l1 + l2 else abs(l1 - l2) - distance[i]
-            raise LinkageError(
-                "",
-                i,
-                f"the linkage cannot close: its pivots are {distance[i]:.3f} m apart and the "
-                f"brackets ({l1:.3f} m and {l2:.3f} m) miss each other by {gap:.3f} m",
-            )
-        h = np.sqrt(h2)
+        # Round-off leaves h² a hair below 0 where the brackets lie in line: a dead point,
+        # not a loop that opens.
+        opens = ~(h2 >= -1e-12 * l1 * l1)
+        h = np.sqrt(np.maximum(h2, 0.0))
         c = pb + (a / distance)[:, None] * d + (self.assembly * h / distance)[:, None] * _perp(d)
         u1, v = c - pb, c - pj
         det = _cross(u1, v)
-        sine = np.abs(det) / (l1 * l2)
-        if np.any(sine < DEAD_POINT_SINE):
-            i = int(np.argmax(sine < DEAD_POINT_SINE))
-            raise LinkageError(
-                "", i, "the linkage passes a dead point: its two brackets line up there"
-            )
+        dead = ~opens & (np.abs(det) / (l1 * l2) < DEAD_POINT_SINE)
+        if np.any(opens | dead):
+            i = int(np.argmax(opens | dead))
+            raise LinkageError("", i, self._failure(i, distance[i], bool(opens[i])))
         # (C − P_b)·C' = 0 and (C − P_j)·(C' − P_j') = 0, by Cramer's rule.
         b2 = _dot(v, dpj)
         dc = np.column_stack([-u1[:, 1] * b2, u1[:, 0] * b2]) / det[:, None]
@@ -185,6 +182,17 @@ class FourBarGeometry:
             _cross(v, ddv) / (l2 * l2),
         )
         return FourBarState(length, lever, rocker, coupler)
+
+    def _failure(self, sample: int, distance: float, opens: bool) -> str:
+        """Why the linkage fails at a sample: its loop opens, or its brackets line up."""
+        if not opens:
+            return "the linkage passes a dead point: its two brackets line up there"
+        l1, l2 = self.rocker_length, self.coupler_length
+        gap = distance - (l1 + l2) if distance > l1 + l2 else abs(l1 - l2) - distance
+        return (
+            f"the linkage cannot close: its pivots are {distance:.3f} m apart and the brackets "
+            f"({l1:.3f} m and {l2:.3f} m) miss each other by {_short_length(gap)}"
+        )
 
     def length_and_lever(self, q_joint: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Length L (N,) in m and lever arm r = dL/dq (N,) in m/rad at (N,) joint angles."""

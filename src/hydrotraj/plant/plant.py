@@ -41,7 +41,8 @@ class ActuatorLayout:
     """Where an actuator acts.
 
     Attributes:
-        kind: ``"cylinder"`` (two points), ``"cylinder_table"`` (length table) or ``"motor"``.
+        kind: ``"cylinder"`` (two points), ``"cylinder_table"`` (length table),
+            ``"cylinder_fourbar"`` (four-bar linkage) or ``"motor"``.
         joint: the independent joint it drives; column: that joint's index in q_ind.
         geometry: L(q) and r(q) for cylinders; None for motors.
     """

@@ -36,7 +36,7 @@ machine_top_level_list.yaml: {field: "", contains: mapping}
 machine_unknown_actuator_joint.yaml: {field: "actuators[1].joint", contains: "unknown joint 'swing'"}
 machine_actuator_on_coupled_joint.yaml: {field: "actuators[0].joint", contains: coupled}
 machine_pump_feeds_unknown_actuator.yaml: {field: "pumps[0].feeds[2]", contains: "unknown actuator 'winch'"}
-machine_actuator_fed_by_no_pump.yaml: {field: "actuators[1]", contains: "no pump"}
+machine_actuator_fed_by_no_pump.yaml: {field: "actuators[1].relief_pressure", contains: "no pump"}
 machine_coupling_unknown_joint.yaml: {field: "couplings[0].joint", contains: "unknown joint 'knuckle'"}
 machine_coupling_unknown_master.yaml: {field: "couplings[0].masters.jib", contains: "unknown joint 'jib'"}
 machine_cylinder_not_adjacent.yaml: {field: "actuators[0].base_end.link", contains: "parent body of joint 'boom'"}

@@ -1,0 +1,89 @@
+# Six joints: slew, a vertical telescopic mast (a cylinder along its axis), boom, jib, tilt
+# and rotator, each driven. Test machine for tests/test_machines.py.
+name: six-joint crane on a telescopic mast
+gravity: 9.81 m/s^2
+dh:
+  convention: modified
+  joints:
+    - name: slew
+      d: 1.0 m
+      limits: [-180 deg, 180 deg]
+      body: {name: column, mass: 250 kg, com: [0 m, 0 m, -0.5 m], box: [0.4 m, 0.4 m, 1.0 m]}
+    - name: mast
+      type: prismatic
+      offset: 0.5 m
+      limits: [0 m, 1.0 m]
+      body: {name: tube, mass: 120 kg, com: [0 m, 0 m, -0.2 m], box: [0.3 m, 0.3 m, 1.2 m]}
+    - name: boom
+      a: 0.2 m
+      alpha: 90 deg
+      limits: [-20 deg, 80 deg]
+      body: {name: boom_arm, mass: 300 kg, com: [1.5 m, 0.05 m, 0 m], box: [3.0 m, 0.3 m, 0.3 m]}
+    - name: jib
+      a: 3.0 m
+      limits: [-160 deg, 0 deg]
+      body: {name: jib_arm, mass: 150 kg, com: [1.25 m, 0 m, 0 m], box: [2.5 m, 0.25 m, 0.25 m]}
+    - name: tilt
+      a: 2.5 m
+      limits: [-100 deg, 100 deg]
+      body: {name: head, mass: 50 kg, com: [0 m, -0.15 m, 0 m], box: [0.2 m, 0.3 m, 0.2 m]}
+    - name: rotator
+      alpha: 90 deg
+      d: 0.4 m
+      limits: [-180 deg, 180 deg]
+      body: {name: rotator_body, mass: 60 kg, com: [0 m, 0 m, 0.2 m], box: [0.3 m, 0.3 m, 0.4 m]}
+actuators:
+  - {name: slew_motor, type: motor, joint: slew, displacement: 63 cm3/rev, gear_ratio: 45, eta_m: 0.9, eta_v: 0.95}
+  - name: mast_cylinder
+    type: cylinder
+    joint: mast
+    base_end: {link: column, point: [0.15 m, 0 m, -0.9 m]}
+    rod_end: {link: tube, point: [0.15 m, 0 m, -0.1 m]}     # 1.3 m + q above the base end
+    bore: 100 mm
+    rod: 56 mm
+    closed_length: 1.2 m
+    stroke: 1.1 m
+    eta_m: 0.95
+    eta_v: 0.98
+  - name: lift_cylinder
+    type: cylinder
+    joint: boom
+    base_end: {link: tube, point: [0.35 m, 0 m, -1.0 m]}
+    rod_end: {link: boom_arm, point: [0.5 m, -0.25 m, 0 m]}
+    bore: 110 mm
+    rod: 60 mm
+    closed_length: 0.9 m
+    stroke: 0.7 m
+    eta_m: 0.95
+  - name: jib_cylinder
+    type: cylinder
+    joint: jib
+    base_end: {link: boom_arm, point: [1.5 m, -0.3 m, 0 m]}
+    rod_end: {link: jib_arm, point: [0.4 m, -0.15 m, 0 m]}
+    bore: 90 mm
+    rod: 50 mm
+    closed_length: 1.2 m
+    stroke: 0.8 m
+    eta_m: 0.95
+  - name: tilt_cylinder
+    type: cylinder
+    joint: tilt
+    base_end: {link: jib_arm, point: [1.9 m, 0.2 m, 0 m]}
+    rod_end: {link: head, point: [0 m, 0.25 m, 0 m]}
+    bore: 80 mm
+    rod: 45 mm
+    closed_length: 0.38 m
+    stroke: 0.45 m
+    eta_m: 0.95
+  - {name: rotator_motor, type: motor, joint: rotator, displacement: 20 cm3/rev, gear_ratio: 8, eta_m: 0.9, eta_v: 0.95}
+pumps:
+  - name: main_pump
+    max_flow: 160 L/min
+    relief_pressure: 230 bar
+    max_power: 50 kW
+    eta_total: 0.85
+    feeds: [mast_cylinder, lift_cylinder, jib_cylinder, tilt_cylinder, rotator_motor]
+  - name: slew_pump
+    max_flow: 30 L/min
+    relief_pressure: 200 bar
+    feeds: [slew_motor]
