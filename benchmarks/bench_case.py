@@ -54,7 +54,7 @@ GOAL_MS = 5.0
 # (module, function as that module calls it) -> stage
 STAGES = {
     ("hydrotraj.plant.plant", "attach_load"): "prepare: the load attached to a model copy",
-    ("hydrotraj.motion.path", "solve_path"): "prepare: IK at the path points",
+    ("hydrotraj.motion.path", "solve_path_with_notes"): "prepare: IK at the path points",
     ("hydrotraj.case", "sample"): "trajectory",
     ("hydrotraj.physics.state", "inverse_dynamics"): "dynamics (2 batched RNEA passes)",
     ("hydrotraj.physics.state", "actuator_models"): "hydraulics: actuator models",

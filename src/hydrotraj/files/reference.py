@@ -8,8 +8,12 @@ numbers a study varies, the catalogue's (:mod:`hydrotraj.plant.params`).
 
 from __future__ import annotations
 
+import ast
+import functools
 import inspect
+import itertools
 import math
+import textwrap
 import types
 import typing
 from collections.abc import Iterator
@@ -248,10 +252,34 @@ def _one_line(text: str | None) -> str:
     return " ".join((text or "").split()).replace("``", "`").replace("|", "\\|")
 
 
-def _field_row(name: str, info: FieldInfo) -> str:
+@functools.cache
+def _attribute_docstrings(model: type) -> dict[str, str]:
+    """The docstrings under a model's fields (``bore: ...`` then ``\"\"\"...\"\"\"``), its bases'
+    included. Read from the source here, not by pydantic at every start-up (that costs the
+    command line ~25 ms for text only this reference shows)."""
+    docs: dict[str, str] = {}
+    for cls in reversed(model.__mro__):
+        if not (inspect.isclass(cls) and issubclass(cls, BaseModel)) or cls is BaseModel:
+            continue
+        body = ast.parse(textwrap.dedent(inspect.getsource(cls))).body[0].body
+        for statement, following in itertools.pairwise(body):
+            if (
+                isinstance(statement, ast.AnnAssign)
+                and isinstance(statement.target, ast.Name)
+                and isinstance(following, ast.Expr)
+                and isinstance(following.value, ast.Constant)
+                and isinstance(following.value.value, str)
+            ):
+                docs[statement.target.id] = inspect.cleandoc(following.value.value)
+    return docs
+
+
+def _field_row(model: type[BaseModel], name: str, info: FieldInfo) -> str:
     metadata = list(info.metadata)
     entry = _catalogue_entry(info.annotation, metadata)
-    description = info.description or (entry.description.capitalize() + "." if entry else "")
+    description = _attribute_docstrings(model).get(name) or info.description
+    if not description and entry is not None:
+        description = entry.description.capitalize() + "."
     kind = type_text(info.annotation, metadata)
     return f"| `{name}` | {kind} | {_default_text(info, entry)} | {_one_line(description)} |"
 
@@ -270,7 +298,7 @@ def _section_text(section: _Section) -> str:
     if len(section.paths) > 1:
         lines += [f"Used at {where}.", ""]
     lines += ["| field | type | default | description |", "|---|---|---|---|"]
-    lines += [_field_row(name, info) for name, info in model.model_fields.items()]
+    lines += [_field_row(model, name, info) for name, info in model.model_fields.items()]
     return "\n".join(lines)
 
 

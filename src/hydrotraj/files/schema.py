@@ -143,7 +143,7 @@ Box = tuple[PositiveLength, PositiveLength, PositiveLength]
 class Strict(BaseModel):
     """Unknown fields are errors: a misspelt field must not be silently ignored."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True, use_attribute_docstrings=True)
+    model_config = ConfigDict(extra="forbid", frozen=True)
 
 
 class InertiaSpec(Strict):
