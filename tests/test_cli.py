@@ -243,3 +243,16 @@ def test_a_key_given_twice_is_refused(tmp_path: Path) -> None:
     )
     result = run("check", str(tmp_path / "machine.yaml"), str(tmp_path / "task.yaml"))
     _assert_clean_error(result, ["machine.yaml", "line", "'bore' is given twice"])
+
+
+def test_a_path_point_error_with_duration_given_names_the_task_not_duration(
+    tmp_path: Path,
+) -> None:
+    """--duration given, a path point the crane cannot reach: the error is the path point's,
+    in the task file, not one blamed on the duration."""
+    _edit_example(tmp_path, "task.yaml", "[3.8 m, 0.5 m, 2.4 m]", "[30 m, 0.5 m, 2.4 m]")
+    result = run(
+        "check", str(tmp_path / "machine.yaml"), str(tmp_path / "task.yaml"), "--duration", "7 s"
+    )
+    _assert_clean_error(result, ["task.yaml", "path[1]", "out of reach"])
+    assert "--duration" not in result.stderr

@@ -339,33 +339,25 @@ def _last_frame_at_zero(machine: dict) -> tuple[np.ndarray, float]:
     return position[0], float(angles[0, 0])
 
 
-def test_a_prismatic_joints_d_is_added_to_its_variable_or_refused() -> None:
+def test_a_prismatic_joints_d_is_added_to_its_variable() -> None:
     """The schema documents ``d`` as "for a prismatic joint: added to its variable"; as in
-    DH, d = q + offset there. Either way a ``d`` given must not vanish silently."""
+    DH, the joint slides by d + q + offset there: a ``d`` given must not vanish silently."""
     machine = read("mast_2dof.yaml")
     assert _last_frame_at_zero(machine)[0][2] == pytest.approx(1.5)  # 1.0 m + 0.5 m offset
     machine["dh"]["joints"][1]["d"] = "0.7 m"
-    try:
-        position, _ = _last_frame_at_zero(machine)
-    except InputError as err:
-        assert "dh.joints[1].d" in str(err)
-    else:
-        assert position[2] == pytest.approx(1.5 + 0.7), "d of a prismatic joint was ignored"
+    position, _ = _last_frame_at_zero(machine)
+    assert position[2] == pytest.approx(1.5 + 0.7), "d of a prismatic joint was ignored"
 
 
-def test_a_revolute_joints_theta_is_added_to_its_variable_or_refused() -> None:
+def test_a_revolute_joints_theta_is_added_to_its_variable() -> None:
     """Likewise ``theta`` of a revolute joint ("for a revolute joint: added to its
     variable"): the slew of the three-joint crane given theta = 90 deg points the arm along
-    y at q = 0, or the file is refused."""
+    y at q = 0."""
     machine = read("crane_3dof.yaml")
     assert _last_frame_at_zero(machine)[1] == pytest.approx(0.0, abs=1e-12)
     machine["dh"]["joints"][0]["theta"] = "90 deg"
-    try:
-        _, yaw = _last_frame_at_zero(machine)
-    except InputError as err:
-        assert "dh.joints[0].theta" in str(err)
-    else:
-        assert yaw == pytest.approx(math.pi / 2), "theta of a revolute joint was ignored"
+    _, yaw = _last_frame_at_zero(machine)
+    assert yaw == pytest.approx(math.pi / 2), "theta of a revolute joint was ignored"
 
 
 # --- the most joints a machine may have ----------------------------------------------------

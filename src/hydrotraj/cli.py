@@ -144,8 +144,16 @@ def _out_folder(out: str | None) -> Path | None:
     return Path(out)
 
 
+def _about_the_duration(err: InputError) -> bool:
+    """An error the duration causes (its sampling, its memory), not the machine or the path."""
+    return err.source in ("trajectory", "duration_s") or err.field.startswith(
+        ("trajectory", "timing")
+    )
+
+
 def _check_all(api, case, seconds: list[float] | None, wrenches: bool) -> list:
-    """Check every duration: the command line's if given (errors then name --duration)."""
+    """Check every duration: the command line's if given (errors the duration causes then
+    name --duration; a path point or a linkage is reported as itself)."""
     if seconds is None:
         return [api.check(case, s, wrenches=wrenches) for s in case.task.durations_s]
     runs = []
@@ -153,6 +161,8 @@ def _check_all(api, case, seconds: list[float] | None, wrenches: bool) -> list:
         try:
             runs.append(api.check(case, s, wrenches=wrenches))
         except InputError as err:
+            if not _about_the_duration(err):
+                raise
             problem = f"{err.problem} (with {err.field} of {err.source})"
             raise InputError("command line", "--duration", problem) from None
     return runs

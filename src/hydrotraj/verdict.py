@@ -37,7 +37,8 @@ class Violation:
         spans: [(t_start, t_end)] in s where the ratio is above 1.
         worst_ratio: the largest demand / capacity; t_worst: when (s); sample: its index.
         q_worst: joint positions at t_worst (rad or m), by joint name.
-        load_position: (3,) load centre of mass at t_worst, base frame (m).
+        load_position: (3,) the load point at t_worst, base frame (m): the load's centre of
+            mass, or the load link's origin for the bare machine.
     """
 
     limit: str

@@ -449,3 +449,116 @@ def test_a_point_off_the_arms_plane_is_as_far_as_it_is_off() -> None:
     err = _refused(read("arm_2link.yaml"), task, 4.0)
     distance, half_digit = _number(r"no closer than ([0-9.]+) m", err.problem)
     assert abs(distance - 0.5) <= half_digit
+
+
+# --- review: what a point leaves free, the long way round, angles held off ----------------
+
+
+def test_an_angle_that_sets_no_joint_does_not_count_towards_fixing_the_point() -> None:
+    """The example's pantograph keeps the load level, so a pitch sets nothing: position and
+    pitch fix 3 of its 4 joints, and the rotator is free. Counting the pitch as a fourth
+    equation would solve it anyway (13 solutions at S, one picked at random)."""
+    task = _example("task.yaml")
+    for point in task["path"]:
+        point["pitch"] = "0 deg"
+        del point["yaw"]
+    err = _refused(_example("machine.yaml"), task)
+    assert err.field == "path[0]"
+    assert "fixes 3 of the 4 independent joints" in err.problem
+    assert "its pitch is set by its position" in err.problem
+    assert "also give its yaw, or the joint angles" in err.problem
+
+
+def test_advice_to_give_angles_is_given_only_where_they_would_be_enough() -> None:
+    """Six joints, position and yaw: adding the pitch would still leave a joint free, so the
+    only advice is the joint angles."""
+    machine, task = read("crane_6dof.yaml"), read("crane_6dof_task.yaml")
+    task["path"][1] = {"name": "B", "position": ["4 m", "1 m", "2 m"], "yaw": "10 deg"}
+    err = _refused(machine, task)
+    assert err.field == "path[1]"
+    assert "fixes 4 of the 6 independent joints" in err.problem
+    assert "so the others are free: give the joint angles" in err.problem
+
+
+def test_a_slew_with_more_than_a_turn_of_range_takes_the_short_way() -> None:
+    """Slew limits of ±270 deg: from 170 deg to a point at 200 deg is 30 deg, not the 330 deg
+    back round to -160 deg (both are inside the limits; the pose is the same)."""
+    machine, task = read("crane_3dof.yaml"), read("crane_3dof_task.yaml")
+    machine["dh"]["joints"][0]["limits"] = ["-270 deg", "270 deg"]
+    radius = 4.0
+    task["path"] = [
+        {"name": "A", "position": u.m([radius * math.cos(math.radians(a)),
+                                       radius * math.sin(math.radians(a)), 1.0])}
+        for a in (170.0, 200.0)
+    ]  # fmt: skip
+    task["path"][1]["name"] = "B"
+    task["timing"] = {"times": ["0 s", "8 s"]}
+    waypoints = _case(machine, task).path().waypoints
+    assert math.degrees(waypoints[0, 0]) == pytest.approx(170.0, abs=1e-6)
+    assert math.degrees(waypoints[1, 0]) == pytest.approx(200.0, abs=1e-6)
+
+
+def test_a_pitch_the_machine_cannot_choose_is_named_even_behind_a_matching_yaw() -> None:
+    """The three-joint crane sets neither yaw nor pitch: with the yaw right (atan2) and the
+    pitch wrong, the error names the pitch and the value its position gives, not a distance."""
+    machine, task = read("crane_3dof.yaml"), read("crane_3dof_task.yaml")
+    x, y, _ = si(task["path"][0]["position"])
+    task["path"][0]["yaw"] = f"{math.degrees(math.atan2(y, x))!r} deg"
+    task["path"][0]["pitch"] = "10 deg"
+    err = _refused(machine, task)
+    assert err.field == "path[0]"
+    assert "cannot choose the pitch" in err.problem
+    assert "out of reach" not in err.problem
+
+
+def test_a_yaw_beyond_the_rotators_limit_is_reported_in_degrees_with_the_position_held() -> None:
+    """The example with its rotator held to ±30 deg: M (yaw 45 deg, slew atan2(0.5, 3.8) =
+    7.50 deg) needs the rotator at 7.50 − 45 = −37.50 deg. Its position is reachable; the yaw
+    stays 7.50 deg off, held back by the rotator's limit (no metres and radians added up)."""
+    machine = _example("machine.yaml")
+    machine["dh"]["joints"][4]["limits"] = ["-30 deg", "30 deg"]
+    err = _refused(machine, _example("task.yaml"))
+    assert err.field == "path[1]"
+    assert "its position can be reached, but not with this yaw" in err.problem
+    short, _ = _number(r"no closer than ([0-9.]+) deg of yaw", err.problem)
+    expected = 45.0 - math.degrees(math.atan2(0.5, 3.8)) - 30.0
+    assert short == pytest.approx(expected, abs=0.01)
+    assert "held back by 'rotator' at its lower limit -30.00 deg" in err.problem
+
+
+def test_a_one_joint_machine_reports_a_small_miss_in_millimetres_and_what_to_give() -> None:
+    """The arm reaches a circle: a point 1.732 m up instead of 2 sin 60° = 1.7320508 m misses
+    it by 2·(1.7320508 − 1.732)·… ≈ 0.044 mm along the circle's normal: shown in mm, with the
+    advice to give the joint angle."""
+    machine, task = read("arm_1dof.yaml"), read("arm_1dof_task.yaml")
+    x, y, z = si(task["path"][1]["position"])
+    task["path"][1]["position"] = [f"{x!r} m", f"{y!r} m", "1.732 m"]
+    err = _refused(machine, task)
+    radius = math.hypot(x, z)
+    miss_mm = abs(math.hypot(x, 1.732) - radius) * 1e3
+    value, half = _number(r"no closer than ([0-9.]+) mm", err.problem)
+    assert value == pytest.approx(miss_mm, abs=half + 1e-6)
+    assert "sets 1 of a position's 3 coordinates" in err.problem
+    assert "give the joint angles" in err.problem
+
+
+@pytest.mark.parametrize(
+    ("point", "field", "problem"),
+    [
+        ({"position": ["4 m", "0 m", "1 m"], "pitch": "200 deg"}, "path[0].pitch", "between"),
+        (
+            {"position": ["4 m", "0 m", "1 m"], "pitch": "-90 deg", "yaw": "0 deg"},
+            "path[0].yaw",
+            "no yaw",
+        ),
+    ],
+)
+def test_a_pitch_beyond_vertical_or_a_yaw_of_a_vertical_axis_is_refused(
+    point: dict, field: str, problem: str
+) -> None:
+    task = read("crane_5dof_task.yaml")
+    task["path"][0] = {"name": "S", **point}
+    with pytest.raises(InputError) as caught:
+        task_from_dict(task, "task.yaml")
+    assert caught.value.field == field
+    assert problem in caught.value.problem

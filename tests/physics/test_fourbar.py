@@ -125,7 +125,8 @@ class Loop:
     ``coupler_at(q)`` (turning with the joint about ``axis``), in the parent body's frame.
 
     The brackets' lengths are the drawing's, in the plane perpendicular to the axis; the pin
-    lies in the plane through the rocker's pivot (the schema's LinkageSpec, linkage.py).
+    is a shaft along the axis, so C keeps the drawn pin's height along it (where the rod end
+    acts), whatever the heights of the two pivots (stacked brackets).
     """
 
     def __init__(
@@ -143,7 +144,7 @@ class Loop:
         pivot, _ = coupler_at(q_drawn)
         drawn = np.asarray(pin_drawn, dtype=float)
         self.q_drawn = q_drawn
-        self.pin_drawn = drawn - self.n * (self.n @ (drawn - self.rocker))
+        self.pin_drawn = drawn
         self.l1 = float(np.linalg.norm(self.plane @ (self.pin_drawn - self.rocker)))
         self.l2 = float(np.linalg.norm(self.plane @ (self.pin_drawn - pivot)))
         self.side = self._side(self.pin_drawn, pivot)
@@ -152,11 +153,12 @@ class Loop:
         return float(self.n @ np.cross(pivot - self.rocker, pin - self.rocker))
 
     def residual(self, c: np.ndarray, pivot: np.ndarray) -> np.ndarray:
-        u, w = c - self.rocker, self.plane @ (c - pivot)
-        return np.array([self.n @ u, u @ u - self.l1**2, w @ w - self.l2**2])
+        u, w = self.plane @ (c - self.rocker), self.plane @ (c - pivot)
+        return np.array([self.n @ (c - self.pin_drawn), u @ u - self.l1**2, w @ w - self.l2**2])
 
     def jacobian(self, c: np.ndarray, pivot: np.ndarray) -> np.ndarray:
-        return np.array([self.n, 2.0 * (c - self.rocker), 2.0 * (self.plane @ (c - pivot))])
+        u, w = self.plane @ (c - self.rocker), self.plane @ (c - pivot)
+        return np.array([self.n, 2.0 * u, 2.0 * w])
 
     def pin(self, q: float, guess: np.ndarray) -> np.ndarray:
         """C at joint angle q by MINPACK's hybrj from ``guess``, checked to close the loop and
@@ -168,7 +170,8 @@ class Loop:
         return sol.x
 
     def pin_and_rate(self, q: float, guess: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """C and C' = dC/dq: n·C' = 0, (C − P_b)·C' = 0, w·C' = w·P_j' with w = Π(C − P_j)."""
+        """C and C' = dC/dq: n·C' = 0, u·C' = 0, w·C' = w·P_j' with u = Π(C − P_b) and
+        w = Π(C − P_j)."""
         c = self.pin(q, guess)
         pivot, dpivot = self.coupler_at(q)
         w = self.plane @ (c - pivot)
@@ -1310,3 +1313,58 @@ def test_a_drawing_at_a_dead_point_is_refused_when_built(tmp_path: Path) -> None
     assert err.value.source == str(path)
     assert err.value.field == "actuators[1].linkage"
     assert "dead point" in err.value.problem
+
+
+# --- drawings with no linkage in them, and stacked brackets ---------------------------------
+
+
+@pytest.mark.parametrize(
+    ("edit", "field"),
+    [
+        # The common pin on the rocker's pivot: a rocker of no length.
+        (lambda link, act: link["pin"].update(point=["3.20 m", "-0.10 m", "0 m"]), "linkage.pin"),
+        # The rocker's pivot on the coupler's (drawn at jib 0: boom 3.70 m, 0.10 m).
+        (
+            lambda link, act: link["rocker"]["pivot"].update(point=["3.70 m", "0.10 m", "0 m"]),
+            "linkage.rocker.pivot",
+        ),
+        # The cylinder's base on the common pin: a cylinder of no length.
+        (
+            lambda link, act: act["base_end"].update(point=["3.504 m", "-0.360 m", "0 m"]),
+            "base_end",
+        ),
+        # The coupler's pivot on the jib's axis: turning the jib would not move it.
+        (
+            lambda link, act: link["coupler"]["pivot"].update(point=["0 m", "0 m", "0.1 m"]),
+            "linkage.coupler.pivot",
+        ),
+    ],
+)
+def test_a_drawing_whose_pins_coincide_is_refused_at_the_pin(edit: Any, field: str) -> None:
+    machine, task = _files()
+    act = machine["actuators"][1]
+    edit(act["linkage"], act)
+    with pytest.raises(InputError) as err:
+        _case(machine, task)
+    assert err.value.field == f"actuators[1].{field}"
+
+
+def test_stacked_brackets_act_at_the_drawn_pins_height() -> None:
+    """The rocker's pivot 0.3 m up the jib's axis (the brackets stacked), the pin and the
+    base end where they were: the pin is a shaft, the rod acts at its drawn height, so the
+    cylinder's length as drawn is still |pin − base| of the drawing, and, the axis being
+    horizontal and parallel to the boom's, no static force changes (a mass moved along a
+    horizontal axis turns nothing about it)."""
+    machine, task = _files()
+    flat = _run(machine, task, 6.0)
+    stacked = copy.deepcopy(machine)
+    stacked["actuators"][1]["linkage"]["rocker"]["pivot"]["point"] = ["3.20 m", "-0.10 m", "0.3 m"]
+    raised = _run(stacked, task, 6.0)
+    act = machine["actuators"][1]
+    drawn = np.linalg.norm(vec(act["linkage"]["pin"]["point"]) - vec(act["base_end"]["point"]))
+    geometry = raised.case.plant.linkages[0].geometry
+    assert geometry.solve(np.array([0.0])).length[0] == pytest.approx(drawn, rel=1e-12)
+    for name in ("jib_cylinder", "lift_cylinder"):
+        a = flat.result.actuators[name].force_static
+        b = raised.result.actuators[name].force_static
+        assert _assert_rel(b, a, 1e-9) < 1e-9

@@ -11,10 +11,11 @@ linear solve each), and the brackets' angles, slopes and curvatures from the vec
 P_b → C and P_j → C by the general formulas of a rotating vector. The cylinder's length is
 |C − A| and its lever arm dL/dq = (C − A)·C'/L.
 
-What hydrotraj documents is what is checked: the pin lies in the plane through the rocker's
-pivot, the rocker's angle is relative to the parent and the coupler's relative to the child,
-both bracket body frames have x towards the common pin and z along the joint axis
-(schema.BracketSpec), and ``assembly`` +1 is the side of axis × (P_j − P_b).
+What hydrotraj documents is what is checked: the pin keeps the drawn pin's height along the
+joint axis (a shaft the rod end acts on, whatever the pivots' heights), the rocker's angle is
+relative to the parent and the coupler's relative to the child, both bracket body frames have
+x towards the common pin and z along the joint axis (schema.BracketSpec), and ``assembly`` +1
+is the side of axis × (P_j − P_b).
 """
 
 from __future__ import annotations
@@ -80,7 +81,7 @@ class Loop:
         self.q_drawn = q_drawn
         pivot, _, _ = coupler_at(q_drawn)
         drawn = np.asarray(pin_drawn, dtype=float)
-        self.pin_drawn = drawn - self.n * (self.n @ (drawn - self.rocker))
+        self.pin_drawn = drawn
         self.l1 = float(np.linalg.norm(self.plane @ (self.pin_drawn - self.rocker)))
         self.l2 = float(np.linalg.norm(self.plane @ (self.pin_drawn - pivot)))
         self.side = self._side(self.pin_drawn, pivot)
@@ -89,11 +90,12 @@ class Loop:
         return float(self.n @ np.cross(pivot - self.rocker, pin - self.rocker))
 
     def residual(self, c: np.ndarray, pivot: np.ndarray) -> np.ndarray:
-        u, w = c - self.rocker, self.plane @ (c - pivot)
-        return np.array([self.n @ u, u @ u - self.l1**2, w @ w - self.l2**2])
+        u, w = self.plane @ (c - self.rocker), self.plane @ (c - pivot)
+        return np.array([self.n @ (c - self.pin_drawn), u @ u - self.l1**2, w @ w - self.l2**2])
 
     def jacobian(self, c: np.ndarray, pivot: np.ndarray) -> np.ndarray:
-        return np.array([self.n, 2.0 * (c - self.rocker), 2.0 * (self.plane @ (c - pivot))])
+        u, w = self.plane @ (c - self.rocker), self.plane @ (c - pivot)
+        return np.array([self.n, 2.0 * u, 2.0 * w])
 
     def pin(self, q: float, guess: np.ndarray) -> np.ndarray:
         """The pin at q by the root finder from ``guess``, checked to close the loop."""
@@ -105,8 +107,8 @@ class Loop:
 
     def at(self, q: float, guess: np.ndarray) -> LoopPoint:
         """The pin at q and C', C'' from the constraints differentiated once and twice:
-        n·C' = 0, (C − P_b)·C' = 0, w·C' = w·P_j' (w = Π(C − P_j)); then
-        n·C'' = 0, (C − P_b)·C'' = −|C'|², w·C'' = w·P_j'' − |Π(C' − P_j')|²."""
+        n·C' = 0, u·C' = 0, w·C' = w·P_j' (u, w = Π(C − P_b), Π(C − P_j)); then
+        n·C'' = 0, u·C'' = −|C'|², w·C'' = w·P_j'' − |Π(C' − P_j')|²."""
         c = self.pin(q, guess)
         pivot, dpivot, ddpivot = self.coupler_at(q)
         J = self.jacobian(c, pivot)
@@ -170,7 +172,7 @@ def reference(loop: Loop, base: np.ndarray, qs: np.ndarray) -> Reference:
     for p in loop.track(qs):
         span = p.pin - base
         length = float(np.linalg.norm(span))
-        u = p.pin - loop.rocker
+        u = loop.plane @ (p.pin - loop.rocker)
         v = loop.plane @ (p.pin - p.pivot)
         dv, ddv = loop.plane @ (p.dpin - p.dpivot), loop.plane @ (p.ddpin - p.ddpivot)
         rocker = vector_rates(u, p.dpin, p.ddpin, n)
@@ -234,6 +236,7 @@ class Drawing:
             coupler_length=loop.l2,
             assembly=1 if loop.side > 0 else -1,
             axis=np.asarray(self.axis, dtype=float),
+            pin_height=float(loop.n @ np.asarray(self.pin, dtype=float)),
         )
 
 

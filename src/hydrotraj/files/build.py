@@ -528,6 +528,23 @@ def _fourbar(
     def in_plane(v: np.ndarray) -> float:
         return float(np.linalg.norm(v - (v @ axis) * axis))
 
+    _check_drawing(
+        source,
+        where,
+        {
+            "linkage.pin": ("the rocker's pivot", in_plane(pin_drawn - rocker)),
+            "linkage.coupler.pivot": ("the common pin", in_plane(pin_drawn - coupler_drawn)),
+            "linkage.rocker.pivot": ("the coupler's pivot", in_plane(coupler_drawn - rocker)),
+            "base_end": ("the common pin", float(np.linalg.norm(pin_drawn - base))),
+        },
+    )
+    if in_plane(coupler) < MIN_LINK:
+        raise InputError(
+            source,
+            f"{where}.linkage.coupler.pivot",
+            "lies on the joint's axis: turning the joint would not move it, so the cylinder "
+            "could not turn the joint",
+        )
     geometry = FourBarGeometry(
         base_point=base,
         rocker_pivot=rocker,
@@ -537,6 +554,7 @@ def _fourbar(
         assembly=assembly_of(rocker, coupler_drawn, pin_drawn, axis),
         axis=axis.copy(),
         name=spec.name,
+        pin_height=float(pin_drawn @ axis),
     )
     try:
         geometry.solve(np.array([q]))
@@ -550,6 +568,22 @@ def _fourbar(
                      axis, _inertia(link.coupler.body), frame),
     ]  # fmt: skip
     return geometry, brackets
+
+
+MIN_LINK = 1e-3
+"""Pins of a four-bar closer than this (m, across the joint axis) are one pin: no linkage."""
+
+
+def _check_drawing(source: str, where: str, spans: dict[str, tuple[str, float]]) -> None:
+    """Refuse a drawing whose pins coincide (a bracket of no length, a cylinder of none)."""
+    for field, (other, span) in spans.items():
+        if not span >= MIN_LINK:
+            raise InputError(
+                source,
+                f"{where}.{field}",
+                f"is {span * 1e3:.3g} mm from {other} as drawn: at least {MIN_LINK * 1e3:g} mm "
+                "apart, or the linkage has a bracket (or a cylinder) of no length",
+            )
 
 
 def _inertia(body: MassSpec | None) -> pin.Inertia:

@@ -56,18 +56,23 @@ URDF files keep URDF's own convention (SI numbers, no units).
 
 ## Frames
 
-The base frame has z up; gravity acts along -z unless `gravity` gives a vector. Each link's
-frame is the frame of the joint that moves it: a DH row's centre of mass, box and inertia,
-and every cylinder pin on that link, are in that frame (for the `modified` convention, x along
-the *next* row's `a`, z along the joint axis; for `standard`, x along this row's `a`). A
-cylinder's `base_end` is on the driven joint's parent link and its `rod_end` on the joint's
-own link. The load's centre of mass is in the frame of the load link (the last joint's, unless
-`load_link` says otherwise); its path points are in the base frame.
+The base frame has z up; gravity acts along -z unless `gravity` gives a vector. A DH row's
+centre of mass, box and inertia, and every cylinder pin on that link, are in the row's link
+frame, DH frame i:
+
+- `modified` (Craig): frame i sits on joint i's axis (z along it) after the row's `alpha`
+  and `a`: it is the frame the joint turns, x along the next row's `a`;
+- `standard`: frame i is reached from joint i's axis by the row's `theta`, `d`, `a`, `alpha`:
+  it sits on the *next* joint's axis (z along that axis), x along this row's `a`.
+
+A cylinder's `base_end` is on the driven joint's parent link and its `rod_end` on the joint's
+own link. The load's centre of mass is in the frame of the load link (the last joint's,
+unless `load_link` says otherwise); the path points are in the base frame.
 
 ![The frames of the example crane](figures/frames.svg)
 
-*The example crane at boom 30°, jib -60°: each joint's frame (x red, z blue), the bodies'
-centres of mass (●), the cylinders' pins (○) and the load's centre of mass (■).*
+*The example crane (modified DH) at boom 30°, jib -60°: each link's frame (x red, z blue),
+the bodies' centres of mass (●), the cylinders' pins (○) and the load's centre of mass (■).*
 """
 
 

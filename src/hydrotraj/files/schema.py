@@ -70,6 +70,8 @@ def _quantity(kind: str, bounds: Bounds) -> Any:
 # The bounds of the quantities that are not parameters (those are in plant/params.py).
 ANGLE = Bounds(-20 * math.pi, 20 * math.pi, "deg", "angle")
 """Angles and angle offsets: within ten turns."""
+PITCH = Bounds(-math.pi / 2, math.pi / 2, "deg", "angle")
+"""The load link's x axis above the horizontal: straight down to straight up."""
 DURATION = Bounds(1e-3, 1e5, "s", "time")
 TIME = Bounds(0.0, 1e5, "s", "time")
 SAMPLE_RATE = Bounds(1.0, 1e5, "Hz", "frequency")
@@ -90,6 +92,7 @@ MAX_COMPONENTS = 16
 Length = Annotated[float, _quantity("length", LENGTH)]
 PositiveLength = Annotated[float, _quantity("length", BOX_EDGE)]
 Angle = Annotated[float, _quantity("angle", ANGLE)]
+Pitch = Annotated[float, _quantity("angle", PITCH)]
 Duration = Annotated[float, _quantity("time", DURATION)]
 Time = Annotated[float, _quantity("time", TIME)]
 Frequency = Annotated[float, _quantity("frequency", SAMPLE_RATE)]
@@ -381,9 +384,11 @@ class LinkageSpec(Strict):
     """The bracket pinned to the driven joint's child body."""
     pin: AttachmentSpec
     """The common pin of the brackets, where the rod end acts, on the parent body's link as
-    drawn: it gives the brackets' lengths and the side they assemble on."""
+    drawn: across the joint axis it gives the brackets' lengths and the side they assemble
+    on; along the axis, the height the rod end acts at (the brackets may be stacked)."""
     drawn_at: Angle = 0.0
-    """The joint angle of the drawing."""
+    """The joint variable q at which the drawing's pins are given (as a path point's
+    ``joints`` give it: without the DH offset or theta)."""
 
 
 class FourBarCylinderSpec(CylinderBase):
@@ -511,7 +516,7 @@ class PathPointSpec(Strict):
     """The load's centre of mass [x, y, z] in the base frame (z up)."""
     yaw: Angle | None = None
     """The load link's x axis about the base z axis, from the base x axis."""
-    pitch: Angle | None = None
+    pitch: Pitch | None = None
     """The load link's x axis above the horizontal (a bucket's or fork's tilt)."""
     joints: Annotated[dict[Name, JointValue], Field(max_length=MAX_JOINTS)] | None = None
     """Angle (or length, for a sliding joint) of every independent joint: ``{boom: 20 deg}``."""
@@ -522,6 +527,10 @@ class PathPointSpec(Strict):
             raise ValueError("give either 'position' (with 'yaw', 'pitch') or 'joints'")
         if self.joints is not None and (self.yaw is not None or self.pitch is not None):
             raise ValueError("'joints' fix the yaw and pitch: give them with 'position' only")
+        if self.yaw is not None and self.pitch is not None and abs(self.pitch) >= PITCH.high:
+            raise _FieldProblemError(
+                "yaw", "with a pitch of ±90 deg the load's x axis is vertical: it has no yaw"
+            )
         return self
 
 

@@ -92,7 +92,12 @@ class _Problem:
     """Residual and Jacobian of one target's components in the independent coordinates."""
 
     def __init__(
-        self, plant: Plant, loaded: LoadedModel, target: Target, components: tuple[str, ...]
+        self,
+        plant: Plant,
+        loaded: LoadedModel,
+        target: Target,
+        components: tuple[str, ...],
+        position_weight: float = 1.0,
     ) -> None:
         self.model, self.frame = loaded.model, loaded.load_frame
         self.data = loaded.data
@@ -101,6 +106,8 @@ class _Problem:
         self.angles = {c: float(getattr(target, c)) for c in components}
         self.components = components
         self.size = 3 + len(components)
+        # Where the position must hold while an angle is brought as close as it goes.
+        self.position_weight = position_weight
 
     def residual_and_jacobian(self, q_ind: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Residual (m,) in m and rad and its Jacobian (m, n_ind) at one configuration."""
@@ -134,8 +141,8 @@ class _Problem:
         J6 = J6 @ self.G
         residual = np.empty((count, self.size))
         J = np.empty((count, self.size, J6.shape[2]))
-        residual[:, :3] = origin - self.position
-        J[:, :3] = J6[:, :3]
+        residual[:, :3] = (origin - self.position) * self.position_weight
+        J[:, :3] = J6[:, :3] * self.position_weight
         if not self.components:
             return residual, J
         x0, x1, x2 = x_axis[:, 0:1], x_axis[:, 1:2], x_axis[:, 2:3]
@@ -165,7 +172,10 @@ ITERATIONS = 30
 closest approach to an unreachable one is then refined with POLISH more)."""
 POLISH = 300
 POLISHED = 4
-"""The closest iterates refined for an unreachable target's distance."""
+"""The closest iterates of the first round carried into the wider search."""
+RETRY_SEEDS = 96
+RETRY_SEED = 20261213
+"""The wider search for a point the first round did not solve: this many other seeds."""
 CRAWL = 1e-3
 """A step that lowers the sum of squares by less than this fraction ends the seed's search."""
 STATIONARY = 1e-12
@@ -254,17 +264,23 @@ def _near(q: np.ndarray, known: np.ndarray, turnable: np.ndarray) -> np.ndarray:
     return np.any(np.max(np.abs(d), axis=2) < BASIN, axis=1)
 
 
-def _into_limits(q: np.ndarray, limits: np.ndarray, revolute: np.ndarray) -> np.ndarray:
-    """Shift the ``revolute`` (turnable) angles by whole turns into their limits where possible."""
+def _into_limits(
+    q: np.ndarray, limits: np.ndarray, turnable: np.ndarray, reference: np.ndarray
+) -> np.ndarray:
+    """Each turnable angle moved by whole turns to the one inside its limits nearest the
+    reference (the previous point's solution): a slew with more than a turn of range takes
+    the short way, an unlimited one never spins needlessly. Where no turn fits, the angle
+    is left for the limit check to report."""
     q = q.copy()
-    for j in np.flatnonzero(revolute):
+    for j in np.flatnonzero(turnable):
         lo, hi = limits[j]
-        centre = 0.0 if not (math.isfinite(lo) and math.isfinite(hi)) else 0.5 * (lo + hi)
-        q[j] = centre + wrap_angle(q[j] - centre)
-        for shift in (0.0, 2 * math.pi, -2 * math.pi):
-            if lo - 1e-12 <= q[j] + shift <= hi + 1e-12:
-                q[j] += shift
-                break
+        base = reference[j] + wrap_angle(q[j] - reference[j])
+        low = math.ceil((lo - 1e-12 - base) / (2 * math.pi)) if math.isfinite(lo) else -1
+        high = math.floor((hi + 1e-12 - base) / (2 * math.pi)) if math.isfinite(hi) else 1
+        if low <= 0 <= high:
+            q[j] = base
+        elif low <= high:  # every turn that fits is on one side: the nearest of them
+            q[j] = base + 2 * math.pi * (low if low > 0 else high)
     return q
 
 
@@ -292,12 +308,14 @@ def _seed_box(limits: np.ndarray, branch_sign: np.ndarray) -> np.ndarray:
     return np.column_stack([lo, hi])
 
 
-def _seeds(limits: np.ndarray, branch_sign: np.ndarray, count: int) -> np.ndarray:
+def _seeds(
+    limits: np.ndarray, branch_sign: np.ndarray, count: int, seed: int = 20261212
+) -> np.ndarray:
     """(count, n) deterministic seeds over the limits, on the requested branch: the middle
     of the ranges first, then a fixed pseudo-random spread."""
     box = _seed_box(limits, branch_sign)
     lo, hi = box[:, 0], box[:, 1]
-    rng = np.random.default_rng(20261212)
+    rng = np.random.default_rng(seed)
     spread = lo + (hi - lo) * rng.random((count - 1, len(lo)))
     return np.vstack([0.5 * (lo + hi), spread])
 
@@ -369,70 +387,86 @@ def solve_point_with_note(
     """IK for one target, with a note when several solutions were left to choose from."""
     if target.joints is not None:
         return PointSolution(_joint_space(plant, index, target))
-    n = len(plant.coupling.independent)
+    ranks = _Ranks.of(plant, loaded, target)
+    if ranks.given < ranks.n:
+        raise PathPointError(index, target.name, _underdetermined(plant, target, ranks))
     components = _components(target)
-    if 3 + len(components) < n:
-        raise PathPointError(index, target.name, _underdetermined(plant, loaded, target, n))
-    problem = _Problem(plant, loaded, target, components)
     limits = plant.independent_limits
-    bounds = np.where(np.isfinite(limits), limits, np.array([-np.inf, np.inf]))
-    revolute = _turnable(plant)
-    free = revolute & ~np.isfinite(limits).any(axis=1)
+    box = _seed_box(limits, branch_sign)
+    reference = previous if previous is not None else 0.5 * (box[:, 0] + box[:, 1])
+    search = _Search(plant, _Problem(plant, loaded, target, components), branch_sign, reference)
     candidates = _seeds(limits, branch_sign, seeds)
     if previous is not None:
         candidates = np.vstack([previous, candidates])
-    # Held inside the limits, a seed cannot wander off to whole turns outside them, and where
-    # nothing inside them reaches the point, the iterate is the closest they allow.
-    iterates, errors = _levenberg_marquardt(problem, candidates, bounds, revolute)
-    solutions: list[np.ndarray] = []
-    reasons: list[tuple[str, str]] = []
-    missed: list[np.ndarray] = []  # iterates that stopped short of the target
-    for seed, q, error in zip(candidates, iterates, errors, strict=True):
-        if error >= TOLERANCE:
-            if math.isfinite(error):
-                missed.append(q)
-            continue
-        q = _into_limits(q, limits, revolute)
-        reference = previous if previous is not None else seed
-        # An unlimited joint takes the turn nearest the reference: no needless spin.
-        q[free] = reference[free] + wrap_angle(q[free] - reference[free])
-        reason = _violation(plant, q, branch_sign)
-        if reason is not None:
-            reasons.append(reason)
-        elif all(np.max(np.abs(q - s)) > DISTINCT for s in solutions):
-            solutions.append(q)
-    if solutions:
-        return _chosen(plant, index, target, solutions, previous, limits, branch_sign)
-    if reasons:
+    search.run(candidates, ITERATIONS, CRAWL)
+    if not search.solutions and not search.reasons:
+        # Before calling a point unreachable, a wider search that never gives up early: a
+        # seed can crawl along a limit towards a solution the first round cut short.
+        wider = _seeds(limits, branch_sign, RETRY_SEEDS, seed=RETRY_SEED)
+        search.run(np.vstack([wider, search.best_missed(POLISHED)]), POLISH, 0.0)
+    if search.solutions:
+        return _chosen(plant, index, target, search.solutions, previous, reference, branch_sign)
+    if search.reasons:
         # A solution inside the limits but on the other branch (or beyond a coupled joint's
         # limits) is the more useful news.
-        _, text = min(reasons, key=lambda reason: reason[0] != "branch")
+        _, text = min(search.reasons, key=lambda reason: reason[0] != "branch")
         raise UnreachableError(index, target.name, text)
-    matched = _set_by_position(plant, loaded, index, target, components, branch_sign, previous)
-    if isinstance(matched, PointSolution):
-        return matched
-    if matched:
-        raise PathPointError(index, target.name, matched)
-    closest = _closest(problem, missed, bounds, revolute)
-    raise UnreachableError(index, target.name, _out_of_reach(plant, problem, bounds, closest))
+    for component in components:
+        if not ranks.gain[component]:
+            return _set_by_position(plant, loaded, index, target, component, branch_sign, previous)
+    approach = _Approach.of(plant, loaded, target)
+    if approach.held is not None:
+        # The position held, then the angles brought as close as they go: from there, a
+        # solution the seeds may have missed.
+        search.run(approach.held[None, :], POLISH, 0.0)
+        if search.solutions:
+            return _chosen(plant, index, target, search.solutions, previous, reference, branch_sign)
+        if search.reasons:
+            raise UnreachableError(index, target.name, search.reasons[0][1])
+    raise UnreachableError(index, target.name, approach.text(plant, ranks))
 
 
-def _closest(
-    problem: _Problem, missed: list[np.ndarray], bounds: np.ndarray, turnable: np.ndarray
-) -> np.ndarray | None:
-    """The closest approach inside the bounds: the best few of the seeds' iterates, each
-    followed to its minimum (a seed stopped early may lie in a poorer basin than another
-    one that looked worse when stopped)."""
-    if not missed:
-        return None
-    iterates = np.array(missed)
-    residual, _ = problem.residuals(iterates)
-    best = iterates[np.argsort(np.sum(residual * residual, axis=1))[:POLISHED]]
-    polished, _ = _levenberg_marquardt(
-        problem, best, bounds, turnable, iterations=POLISH, crawl=0.0
-    )
-    residual, _ = problem.residuals(polished)
-    return polished[int(np.argmin(np.sum(residual * residual, axis=1)))]
+class _Search:
+    """The solutions of one target found so far from batches of seeds, and why the others
+    were refused: solved inside the limits and on the branch, or not."""
+
+    def __init__(
+        self, plant: Plant, problem: _Problem, branch_sign: np.ndarray, reference: np.ndarray
+    ) -> None:
+        self.plant, self.problem, self.branch_sign = plant, problem, branch_sign
+        self.reference = reference
+        self.limits = plant.independent_limits
+        self.bounds = np.where(np.isfinite(self.limits), self.limits, [-np.inf, np.inf])
+        self.turnable = _turnable(plant)
+        self.solutions: list[np.ndarray] = []
+        self.reasons: list[tuple[str, str]] = []
+        self.missed: list[np.ndarray] = []  # iterates that stopped short of the target
+
+    def run(self, seeds: np.ndarray, iterations: int, crawl: float) -> None:
+        # Held inside the limits, a seed cannot wander off to whole turns outside them.
+        iterates, errors = _levenberg_marquardt(
+            self.problem, seeds, self.bounds, self.turnable, iterations, crawl
+        )
+        for q, error in zip(iterates, errors, strict=True):
+            if error < TOLERANCE:
+                self._keep(_into_limits(q, self.limits, self.turnable, self.reference))
+            elif math.isfinite(error):
+                self.missed.append(q)
+
+    def _keep(self, q: np.ndarray) -> None:
+        reason = _violation(self.plant, q, self.branch_sign)
+        if reason is not None:
+            self.reasons.append(reason)
+        elif all(np.max(np.abs(q - s)) > DISTINCT for s in self.solutions):
+            self.solutions.append(q)
+
+    def best_missed(self, count: int) -> np.ndarray:
+        """(≤ count, n) the iterates that came closest without meeting the target."""
+        if not self.missed:
+            return np.empty((0, len(self.limits)))
+        iterates = np.array(self.missed)
+        residual, _ = self.problem.residuals(iterates)
+        return iterates[np.argsort(np.sum(residual * residual, axis=1))[:count]]
 
 
 def _chosen(
@@ -441,15 +475,13 @@ def _chosen(
     target: Target,
     solutions: list[np.ndarray],
     previous: np.ndarray | None,
-    limits: np.ndarray,
+    reference: np.ndarray,
     branch_sign: np.ndarray,
 ) -> PointSolution:
     """One solution: the only one, or the one nearest the previous point's (the middle of the
     seed box for the first point), with a note naming the joint where they differ most."""
     if len(solutions) == 1:
         return PointSolution(solutions[0])
-    box = _seed_box(limits, branch_sign)
-    reference = previous if previous is not None else 0.5 * (box[:, 0] + box[:, 1])
     solutions.sort(key=lambda q: float(np.linalg.norm(q - reference)))
     taken, other = solutions[0], solutions[1]
     j = int(np.argmax(np.abs(taken - other)))
@@ -490,33 +522,66 @@ def _joint_space(plant: Plant, index: int, target: Target) -> np.ndarray:
     return q
 
 
-def _ranks(plant: Plant, loaded: LoadedModel, target: Target) -> dict[str, int]:
-    """Ranks of the position rows alone and with each angle, at the middle of the ranges and
-    at two fixed configurations (a component is settable where its row adds to the rank)."""
-    limits = plant.independent_limits
-    probe = Target(target.name, target.position or (0.0, 0.0, 0.0), 0.0, 0.0)
-    problem = _Problem(plant, loaded, probe, ("yaw", "pitch"))
-    ranks = {"position": 0, "yaw": 0, "pitch": 0}
-    _, jacobians = problem.residuals(_seeds(limits, np.zeros(len(limits)), 3))
-    for J in jacobians:
-        if not np.all(np.isfinite(J)):
-            continue
-        position = np.linalg.matrix_rank(J[:3], tol=1e-9)
-        ranks["position"] = max(ranks["position"], position)
-        for row, name in ((3, "yaw"), (4, "pitch")):
-            gain = np.linalg.matrix_rank(J[[0, 1, 2, row]], tol=1e-9) - position
-            ranks[name] = max(ranks[name], gain)
-    return ranks
+RANK_PROBES = 3
+"""Configurations the ranks are taken at (the middle of the ranges and two spread ones): a
+component the joints can set adds to the rank at almost every configuration."""
 
 
-def _underdetermined(plant: Plant, loaded: LoadedModel, target: Target, n: int) -> str:
-    ranks = _ranks(plant, loaded, target)
-    settable = [c for c in ("yaw", "pitch") if ranks[c] and getattr(target, c) is None]
-    also = f"also give its {' and '.join(settable)}, or" if settable else "give"
+@dataclass(frozen=True)
+class _Ranks:
+    """What a machine's joints can set of a target, as ranks of the Jacobian's rows.
+
+    Attributes:
+        n: independent joints; position: rank of the position rows alone; given: with the
+        angles the target gives; gain: per angle, what it adds to the position's rank;
+        settable: position with every angle that adds to it.
+    """
+
+    n: int
+    position: int
+    given: int
+    gain: dict[str, int]
+    settable: int
+
+    @classmethod
+    def of(cls, plant: Plant, loaded: LoadedModel, target: Target) -> _Ranks:
+        limits = plant.independent_limits
+        probe = Target(target.name, target.position or (0.0, 0.0, 0.0), 0.0, 0.0)
+        problem = _Problem(plant, loaded, probe, ("yaw", "pitch"))
+        _, jacobians = problem.residuals(_seeds(limits, np.zeros(len(limits)), RANK_PROBES))
+        jacobians = [J for J in jacobians if np.all(np.isfinite(J))]
+
+        def rank(rows: list[int]) -> int:
+            return max(
+                (int(np.linalg.matrix_rank(J[rows], tol=1e-9)) for J in jacobians), default=0
+            )
+
+        rows = {"yaw": 3, "pitch": 4}
+        position = rank([0, 1, 2])
+        gain = {c: rank([0, 1, 2, rows[c]]) - position for c in rows}
+        given = [rows[c] for c in _components(target)]
+        settable = [rows[c] for c in rows if gain[c]]
+        return cls(
+            n=len(limits),
+            position=position,
+            given=rank([0, 1, 2, *given]),
+            gain=gain,
+            settable=rank([0, 1, 2, *sorted(set(given) | set(settable))]),
+        )
+
+
+def _underdetermined(plant: Plant, target: Target, ranks: _Ranks) -> str:
+    """A point that leaves joints free: what else to give, only if that would be enough."""
+    missing = [c for c in ("yaw", "pitch") if ranks.gain[c] and getattr(target, c) is None]
+    also = f"also give its {' and '.join(missing)}, or" if missing else "give"
+    if ranks.settable < ranks.n:
+        also = "give"  # even every angle it can set would leave joints free
+    idle = [c for c in _components(target) if not ranks.gain[c]]
+    unset = f" (its {' and '.join(idle)} is set by its position)" if idle else ""
     names = ", ".join(plant.independent_names)
     return (
-        f"path point {target.name} fixes {3 + len(_components(target))} of the {n} independent "
-        f"joints ({names}), so the others are free: {also} the joint angles "
+        f"path point {target.name} fixes {ranks.given} of the {ranks.n} independent joints "
+        f"({names}){unset}, so the others are free: {also} the joint angles "
         "(joints: {joint: angle, ...})"
     )
 
@@ -536,83 +601,144 @@ def _set_by_position(
     loaded: LoadedModel,
     index: int,
     target: Target,
-    components: tuple[str, ...],
+    component: str,
     branch_sign: np.ndarray,
     previous: np.ndarray | None,
-) -> PointSolution | str:
-    """For a point that gives more than the machine can set: which angle it cannot choose,
-    and the value of it that the position sets: the solution with a note where the given one
-    is within MATCH of it, else the error's text; "" if that is not the trouble."""
-    ranks = _ranks(plant, loaded, target)
-    for component in components:
-        if ranks[component]:
-            continue
-        rest = tuple(c for c in components if c != component)
-        reduced = Target(target.name, target.position, *(
-            getattr(target, c) if c in rest else None for c in ("yaw", "pitch")
-        ))  # fmt: skip
-        try:
-            solution = solve_point_with_note(plant, loaded, index, reduced, branch_sign, previous)
-        except PathPointError:
-            return ""
-        q = plant.coupling.q0 + plant.coupling.G @ solution.q_ind
-        _, angles = load_poses(loaded, q)
-        value = float(angles[0, 0 if component == "yaw" else 1])
-        asked = float(getattr(target, component))
-        if abs(wrap_angle(value - asked)) <= MATCH:
-            note = (
-                f"path point {target.name} (path[{index}]): this machine cannot choose the "
-                f"{component}; its position sets it to {_degrees(value)} deg (asked "
-                f"{_degrees(asked)} deg)"
-            )
-            return PointSolution(solution.q_ind, "; ".join(n for n in (solution.note, note) if n))
-        return (
+) -> PointSolution:
+    """A point that gives an angle the machine cannot choose: solved without it, accepted
+    with a note where the given one is within MATCH of the one the position sets, else
+    refused with that value. What the point is without the angle (unreachable, another angle
+    it cannot choose) is the error where there is one."""
+    reduced = Target(target.name, target.position, *(
+        None if c == component else getattr(target, c) for c in ("yaw", "pitch")
+    ))  # fmt: skip
+    solution = solve_point_with_note(plant, loaded, index, reduced, branch_sign, previous)
+    q = plant.coupling.q0 + plant.coupling.G @ solution.q_ind
+    _, angles = load_poses(loaded, q)
+    value = float(angles[0, 0 if component == "yaw" else 1])
+    asked = float(getattr(target, component))
+    if abs(wrap_angle(value - asked)) > MATCH:
+        raise PathPointError(
+            index,
+            target.name,
             f"this machine cannot choose the {component} of path point {target.name}: its "
             f"joints set it with the position. Leave the {component} out, or give the one that "
-            f"matches the position ({_degrees(value)} deg)"
+            f"matches the position ({_degrees(value)} deg)",
         )
-    return ""
+    note = (
+        f"path point {target.name} (path[{index}]): this machine cannot choose the "
+        f"{component}; its position sets it to {_degrees(value)} deg (asked "
+        f"{_degrees(asked)} deg)"
+    )
+    return PointSolution(solution.q_ind, "; ".join(n for n in (solution.note, note) if n))
 
 
-def _out_of_reach(
-    plant: Plant,
-    problem: _Problem,
-    bounds: np.ndarray,
-    closest: np.ndarray | None,
-) -> str:
-    """How far the target lies from what the joints reach inside their limits (the closest
-    iterate of the seeds, each held inside them), and which joints hold it back (at a limit,
-    pulled beyond it by the remaining error)."""
-    if closest is None:
-        return "out of reach: no configuration inside the joint limits places the load there"
-    q = closest
+@dataclass(frozen=True)
+class _Approach:
+    """How close the joints come to a target inside their limits: the position first (in
+    metres); where the position itself can be reached, how close the angles come while it is
+    held (in degrees), so that metres and radians are never added up.
+
+    Attributes:
+        position: (n,) the closest configuration for the position; gap: its distance (m);
+        held: (n,) the closest for the angles with the position held, or None;
+        problem: the residual that ``held`` (else ``position``) minimises.
+    """
+
+    position: np.ndarray
+    gap: float
+    held: np.ndarray | None
+    problem: _Problem
+
+    @classmethod
+    def of(cls, plant: Plant, loaded: LoadedModel, target: Target) -> _Approach:
+        position_only = Target(target.name, target.position, None, None)
+        problem = _Problem(plant, loaded, position_only, ())
+        q = _closest_approach(plant, problem)
+        gap = float(np.linalg.norm(problem.residual_and_jacobian(q)[0]))
+        components = _components(target)
+        if gap >= TOLERANCE or not components:
+            return cls(q, gap, None, problem)
+        held = _Problem(plant, loaded, target, components, position_weight=POSITION_WEIGHT)
+        return cls(q, gap, _closest_approach(plant, held, start=q), held)
+
+    def text(self, plant: Plant, ranks: _Ranks) -> str:
+        """Why the target is out of reach, with the joints that hold it back."""
+        if self.held is None:
+            hint = ""
+            if ranks.position < 3:
+                hint = (
+                    f"; this machine sets {ranks.position} of a position's 3 coordinates, so a "
+                    "point must lie exactly where it can reach: give the joint angles"
+                )
+            return (
+                "out of reach: inside the joint limits the load's centre of mass comes no "
+                f"closer than {_distance(self.gap)} to it"
+                f"{_held_back(plant, self.problem, self.position)}{hint}"
+            )
+        residual = self.problem.residual_and_jacobian(self.held)[0]
+        components = self.problem.components
+        short = " and ".join(
+            f"{_small_degrees(abs(v))} deg of {c}"
+            for c, v in zip(components, residual[3:], strict=True)
+        )
+        asked = " and ".join(f"this {c}" for c in components)
+        return (
+            f"its position can be reached, but not with {asked}: inside the joint limits it "
+            f"comes no closer than {short}{_held_back(plant, self.problem, self.held)}"
+        )
+
+
+POSITION_WEIGHT = 1e4
+"""Residual weight of the position (per m) against the angles (per rad) while the angles are
+brought as close as they go with the position held."""
+
+
+def _closest_approach(
+    plant: Plant, problem: _Problem, start: np.ndarray | None = None
+) -> np.ndarray:
+    """(n,) the configuration inside the limits that comes closest to ``problem``'s target:
+    the best of a spread of seeds, each followed to its minimum."""
+    limits = plant.independent_limits
+    bounds = np.where(np.isfinite(limits), limits, [-np.inf, np.inf])
+    seeds = _seeds(limits, np.zeros(len(limits)), RETRY_SEEDS, seed=RETRY_SEED)
+    if start is not None:
+        seeds = np.vstack([start, seeds])
+    iterates, _ = _levenberg_marquardt(problem, seeds, bounds, _turnable(plant), POLISH, 0.0)
+    residual, _ = problem.residuals(iterates)
+    return iterates[int(np.argmin(np.sum(residual * residual, axis=1)))]
+
+
+def _small_degrees(angle: float) -> str:
+    """``"7.50"``, or two significant digits below 0.01 deg (``"5.6e-06"``)."""
+    degrees = math.degrees(angle)
+    return f"{degrees:.2f}" if degrees >= 0.01 else f"{degrees:.2g}"
+
+
+def _distance(metres: float) -> str:
+    """``"0.125 m"``, or in mm below a centimetre (``"0.044 mm"``)."""
+    return f"{metres:.3f} m" if metres >= 0.01 else f"{metres * 1e3:.3g} mm"
+
+
+def _held_back(plant: Plant, problem: _Problem, q: np.ndarray) -> str:
+    """The joints at a limit that the remaining error pulls on (where each joint would move to
+    get closer, as the cosine between its motion and the error: a joint at a limit that barely
+    helps, a stretched arm's knuckle, is no block)."""
     r, J = problem.residual_and_jacobian(q)
-    # Where each joint would move to get closer, as the cosine between its motion and the
-    # remaining error: a joint at a limit that barely helps (a stretched arm's knuckle) is no
-    # block.
     scale = np.linalg.norm(J, axis=0) * np.linalg.norm(r)
     pull = -(J.T @ r) / np.where(scale > 0, scale, 1.0)
+    limits = plant.independent_limits
     blocking = []
     for j, name in enumerate(plant.independent_names):
-        lo, hi = bounds[j]
+        lo, hi = limits[j]
         kind = plant.independent_kinds[j]
         if q[j] >= hi - 1e-9 and pull[j] > 0.01:
             blocking.append(f"'{name}' at its upper limit {_show(hi, kind)}")
         elif q[j] <= lo + 1e-9 and pull[j] < -0.01:
             blocking.append(f"'{name}' at its lower limit {_show(lo, kind)}")
-    angles = [
-        f"{math.degrees(abs(v)):.1f} deg of {c}"
-        for c, v in zip(problem.components, r[3:], strict=True)
-        if math.degrees(abs(v)) >= 0.05
-    ]
-    gap = f"{float(np.linalg.norm(r[:3])):.3f} m" + (f" and {', '.join(angles)}" if angles else "")
-    held = (
-        f"; held back by {' and '.join(blocking)}" if blocking else "; beyond the machine's reach"
-    )
-    return (
-        f"out of reach: inside the joint limits the load's centre of mass comes no closer "
-        f"than {gap} to it{held}"
-    )
+    if not blocking:
+        return "; beyond the machine's reach"
+    return f"; held back by {' and '.join(blocking)}"
 
 
 def branch_signs(plant: Plant, branch: tuple[tuple[str, str], ...]) -> np.ndarray:

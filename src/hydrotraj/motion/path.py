@@ -88,19 +88,6 @@ class JointPath:
         return q, dq, ddq
 
 
-def solve_waypoints(plant: Plant, load: LoadParams | None, task: Task) -> np.ndarray:
-    """(P, n_ind) IK solutions at the task's path points, for a load with this centre of mass.
-
-    Solved once per thread for each (path points, centre of mass, branch); the load's mass
-    and inertia do not move it.
-
-    Raises:
-        UnreachableError: a point the machine cannot reach (field ``path[i]``).
-        DomainError: a branch that names no independent joint (field ``ik.branch.<joint>``).
-    """
-    return _solved(plant, load, task)[0]
-
-
 def _planned_for(load: LoadParams | None, task: Task) -> tuple[float, float, float] | None:
     """The load point the IK depends on: None where every path point gives its joints (a
     joint-space path holds for any load)."""
@@ -112,6 +99,10 @@ def _planned_for(load: LoadParams | None, task: Task) -> tuple[float, float, flo
 def _solved(
     plant: Plant, load: LoadParams | None, task: Task
 ) -> tuple[np.ndarray, tuple[str, ...]]:
+    """(P, n_ind) IK solutions at the task's path points and the notes of the choices made,
+    solved once per thread for each (path points, load centre of mass, branch): the load's
+    mass and inertia do not move them. Failures (:class:`PathPointError`, field ``path[i]``)
+    are remembered too."""
     key = ("ik", task.targets, _planned_for(load, task), task.branch)
 
     def solve() -> tuple[np.ndarray, tuple[str, ...]]:

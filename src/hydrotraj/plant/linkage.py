@@ -9,7 +9,8 @@ P_j(q) (radius l2, turning with the child), on the side the assembly names:
     d = P_j − P_b, D = |d|, a = (l1² − l2² + D²) / (2D), h = √(l1² − a²),
     C = P_b + a d/D + σ h ⊥(d)/D        (σ = +1: the side of axis × d),
 
-in the plane perpendicular to the joint axis, through the rocker's pivot. The derivatives
+in the plane perpendicular to the joint axis; along the axis the pin keeps the height it
+was drawn at (it is a shaft through both brackets, and the rod end acts there). The derivatives
 follow from the two circle constraints, (C − P_b)·C' = 0 and (C − P_j)·(C' − P_j') = 0 (and
 once more for C''), a 2×2 system that is singular exactly at a dead point, where the two
 brackets line up. The cylinder's length is L = |C − A|, its lever arm r = (C − A)·C'/L.
@@ -106,6 +107,9 @@ class FourBarGeometry:
         assembly: +1 or −1, the side of the line P_b → P_j the common pin lies on (+1: the
             side of axis × (P_j − P_b)).
         axis: (3,) unit joint axis.
+        pin_height: the common pin's coordinate along the axis (m): it is a shaft through
+            both brackets, and the rod end acts at the height it was drawn at, whatever the
+            pivots' heights (stacked brackets). None: the rocker pivot's.
     """
 
     base_point: np.ndarray
@@ -116,6 +120,7 @@ class FourBarGeometry:
     assembly: int
     axis: np.ndarray
     name: str = "linkage"
+    pin_height: float | None = None
     _plane: tuple[np.ndarray, np.ndarray] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -133,6 +138,11 @@ class FourBarGeometry:
         Raises:
             LinkageError: at the first sample where it cannot close or passes a dead point.
         """
+        # A loop that opens makes NaNs before it is reported: no warnings on the way.
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return self._solve(q_joint)
+
+    def _solve(self, q_joint: np.ndarray) -> FourBarState:
         q = np.asarray(q_joint, dtype=float)
         e1, e2 = self._plane
         l1, l2 = self.rocker_length, self.coupler_length
@@ -165,8 +175,9 @@ class FourBarGeometry:
         b2 = -_dot(rel, rel) + _dot(v, ddpj)
         ddc = np.column_stack([v[:, 1] * b1 - u1[:, 1] * b2, -v[:, 0] * b1 + u1[:, 0] * b2])
         ddc /= det[:, None]
-        # The common pin in 3D, in the plane through the rocker's pivot.
-        pin = c[:, :1] * e1 + c[:, 1:] * e2 + (self.rocker_pivot @ self.axis) * self.axis
+        # The common pin in 3D, at its drawn height along the axis.
+        height = self.rocker_pivot @ self.axis if self.pin_height is None else self.pin_height
+        pin = c[:, :1] * e1 + c[:, 1:] * e2 + height * self.axis
         dpin = dc[:, :1] * e1 + dc[:, 1:] * e2
         span = pin - self.base_point
         length = np.sqrt(np.sum(span * span, axis=1))

@@ -177,7 +177,7 @@ def _violations_table(run: Result, kinds: dict[str, str]) -> str:
         "capacity",
         "t worst (s)",
         "joints at worst (deg; m if prismatic)",
-        "load position at worst (m)",
+        "load point at worst (m)",
     ]
     rows = [
         _row(

@@ -31,9 +31,10 @@ def _spans_text(v: Violation) -> str:
 
 
 def _where_text(layout: Layout, v: Violation) -> str:
-    """Where the worst instant is: the limited joint's position and the load's."""
+    """Where the worst instant is: the limited joint's position and the load point's (the
+    load's centre of mass; the load link's origin for the bare machine)."""
     x, y, z = v.load_position
-    text = f"load at ({x:.2f}, {y:.2f}, {z:.2f}) m"
+    text = f"load point at ({x:.2f}, {y:.2f}, {z:.2f}) m"
     if v.joint is not None and v.joint in v.q_worst:
         text = f"{v.joint} {joint_value(layout.joint_kind(v.joint), v.q_worst[v.joint])}, {text}"
     return text
