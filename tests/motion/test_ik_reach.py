@@ -65,3 +65,20 @@ def test_every_reachable_pose_is_solved(name: str) -> None:
                 assert abs(error) <= TOLERANCE
         solved += 1
     assert solved >= POSES // 2  # most draws are reachable poses, so the test tests
+
+
+def test_a_pose_the_first_round_of_seeds_misses_is_still_solved() -> None:
+    """tilt_4dof at slew 117.92°, boom 73.41°, jib −6.3°, tilt −25.56° (inside every limit,
+    on the branch): the first 24 seeds all stop short of it (found in review), the wider
+    search and the position-held approach reach it. Its pose comes from forward kinematics."""
+    case = load_case(DATA / "tilt_4dof.yaml", DATA / "tilt_4dof_task.yaml")
+    plant = case.plant
+    loaded = plant.loaded_model(case.params.load)
+    q = np.radians([117.92, 73.41, -6.3, -25.56])
+    position, angles = load_poses(loaded, plant.coupling.full(q[None, :]))
+    target = Target("B", tuple(map(float, position[0])), None, float(angles[0, 1]))
+    signs = branch_signs(plant, case.task.branch)
+    solution = solve_point_with_note(plant, loaded, 1, target, signs)
+    got, got_angles = load_poses(loaded, plant.coupling.full(solution.q_ind[None, :]))
+    assert np.max(np.abs(got - position)) <= TOLERANCE
+    assert abs(got_angles[0, 1] - angles[0, 1]) <= TOLERANCE
