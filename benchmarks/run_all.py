@@ -1,8 +1,8 @@
 """Run every benchmark, each in its own fresh process, then print all goals in one table.
 
 Run: ``.venv/bin/python benchmarks/run_all.py`` (about 1 minute on the 2-core machine;
-``--quick`` for fewer repeats). The order is dynamics, whole case, evaluation core, cold
-start, memory.
+``--quick`` for fewer repeats). The order is dynamics, whole case, evaluation core,
+time-optimal timing, cold start, memory.
 """
 
 from __future__ import annotations
@@ -26,6 +26,7 @@ SCRIPTS = (
     ("bench_dynamics.py", 15, 5),
     ("bench_case.py", 15, 5),
     ("bench_core.py", 15, 5),
+    ("bench_optimize.py", 7, 3),
     ("bench_cold_start.py", 7, 3),
     ("bench_memory.py", 1, 1),
 )

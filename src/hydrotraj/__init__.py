@@ -30,10 +30,12 @@ _API = {
     "Plant": "hydrotraj.plant.plant",
     "Result": "hydrotraj.result",
     "Trajectory": "hydrotraj.motion.trajectory",
+    "GridTimeLaw": "hydrotraj.motion.timelaw",
     "UniformTimeLaw": "hydrotraj.motion.timelaw",
     "check": "hydrotraj.api",
     "evaluate": "hydrotraj.evaluation",
     "load_case": "hydrotraj.files.build",
+    "optimize": "hydrotraj.api",
     "sample": "hydrotraj.motion.trajectory",
     "shortest_duration": "hydrotraj.shortest",
 }

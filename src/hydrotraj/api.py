@@ -17,6 +17,7 @@ import math
 from collections.abc import Iterator
 from contextlib import contextmanager
 from numbers import Real
+from typing import TYPE_CHECKING
 
 from hydrotraj.case import Case
 from hydrotraj.errors import DomainError, InputError
@@ -30,7 +31,10 @@ from hydrotraj.plant.params import ParameterError
 from hydrotraj.result import Result
 from hydrotraj.shortest import shortest_duration
 
-__all__ = ["Case", "Result", "check", "evaluate", "load_case"]
+if TYPE_CHECKING:
+    from hydrotraj.optimal.run import OptimalRun
+
+__all__ = ["Case", "Result", "check", "evaluate", "load_case", "optimize"]
 
 
 @contextmanager
@@ -95,3 +99,25 @@ def check(
                 result.verdict.with_shortest(found.duration_s, found.reason)
             )
     return result
+
+
+def optimize(case: Case, duration_s: float | None = None) -> OptimalRun:
+    """The task's path traversed as fast as every limit allows, confirmed by a dense
+    re-check, beside the task's own profile at ``duration_s`` (default: the task's first
+    duration) and its uniformly scaled shortest duration.
+
+    Raises:
+        InputError: as :func:`check`.
+    """
+    from hydrotraj.optimal.run import optimize_path
+
+    uniform = check(case, case.task.durations_s[0] if duration_s is None else duration_s)
+    with input_errors(case):
+        return optimize_path(
+            case.plant,
+            case.params,
+            case.path(),
+            uniform,
+            case.task.sample_rate_hz,
+            case.plant.chain.max_speeds,
+        )

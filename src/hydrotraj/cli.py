@@ -259,6 +259,64 @@ def demo(
 
 
 @app.command()
+def optimize(
+    machine: Annotated[Path, typer.Argument(help="Machine file (YAML).")],
+    task: Annotated[Path, typer.Argument(help="Task file (YAML).")],
+    out: OutOption = None,
+    json: JsonOption = False,
+    figures: FiguresOption = True,
+    profile: ProfileOption = None,
+) -> None:
+    """The fastest motion along the task's path: time-optimal timing (toppra) under every
+    limit, re-checked densely by the verdict, beside the task's profile uniformly scaled."""
+    try:
+        _check_profile(profile)
+        folder = _out_folder(out)
+        from hydrotraj import api
+
+        case = api.load_case(machine, task)
+        if profile is not None:
+            case = case.with_profile(profile)
+        run = api.optimize(case)
+    except InputError as err:
+        raise _fail(err) from None
+    if folder is not None:
+        _write_optimal(case, run, folder, figures, quiet=json)
+    if json:
+        from hydrotraj.report.files import optimal_document, to_json
+
+        sys.stdout.write(to_json(optimal_document(case, run)) + "\n")
+        return
+    from rich.console import Console
+
+    from hydrotraj.report.terminal import optimal_view
+
+    Console().print(optimal_view(case, run))
+
+
+def _write_optimal(case, run, out: Path, figures: bool, quiet: bool) -> None:
+    from hydrotraj.report import files
+    from hydrotraj.report.html import render_optimal_html
+
+    render = None
+    if figures:
+        from hydrotraj.report.optimal_figures import render_optimal_figures as render
+
+    def progress(message: str) -> None:
+        if not quiet:
+            _say(f"writing {message}", "dim")
+
+    try:
+        files.write_optimal_outputs(case, run, out, render, render_optimal_html, progress)
+    except OSError as err:
+        raise _fail(
+            InputError(str(out), "--out", f"cannot write there ({err.strerror or err})")
+        ) from None
+    if not quiet:
+        _say(f"wrote {out} ({files.OPTIMAL_FOLDER}, report.html)")
+
+
+@app.command()
 def example(
     write: Annotated[
         Path, typer.Option("--write", help="Folder to write machine.yaml and task.yaml into.")

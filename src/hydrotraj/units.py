@@ -43,6 +43,8 @@ KINDS: dict[str, tuple[Dims, str]] = {
     "inertia": ((2, 1, 0, 0), "12 kg m2"),
     "acceleration": ((1, 0, -2, 0), "9.81 m/s^2"),
     "volume": ((3, 0, 0, 0), "80 cm3"),
+    "speed": ((1, 0, -1, 0), "0.2 m/s"),
+    "angular_speed": ((0, 0, -1, 1), "30 deg/s"),
 }
 
 EXAMPLES: dict[str, str] = {
@@ -65,6 +67,8 @@ SI_UNITS: dict[str, str] = {
     "inertia": "kg m2",
     "acceleration": "m/s^2",
     "volume": "m3",
+    "speed": "m/s",
+    "angular_speed": "rad/s",
     "angle": "rad",
     "displacement": "m3/rev",
     "turn_rate": "rev/s",
@@ -85,6 +89,8 @@ DISPLAY: dict[str, tuple[str, float]] = {
     "torque": ("kN·m", 1e-3),
     "power": ("kW", 1e-3),
     "angle": ("deg", 180.0 / math.pi),
+    "angular_speed": ("deg/s", 180.0 / math.pi),
+    "speed": ("m/s", 1.0),
     "length": ("m", 1.0),
     "time": ("s", 1.0),
 }

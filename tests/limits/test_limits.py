@@ -47,6 +47,10 @@ def _boom_limit(data: dict, upper: str) -> None:
     data["dh"]["joints"][1]["limits"] = ["-10 deg", upper]
 
 
+def _max_speed(data: dict, joint: int, speed: str) -> None:
+    data["dh"]["joints"][joint]["max_speed"] = speed
+
+
 CASES: dict[str, Callable[[Case], Case]] = {
     "actuator_pressure": lambda c: c.replace("actuators.lift_cylinder.relief_pressure", "200 bar"),
     "pump_pressure": lambda c: c.replace("pumps.main_pump.load_sensing_margin", "25 bar"),
@@ -57,6 +61,7 @@ CASES: dict[str, Callable[[Case], Case]] = {
         c, lambda d: _lift_as_table(d, 10.0, 80.0, c.plant)
     ),
     "joint_limit": lambda c: _with_machine_edit(c, lambda d: _boom_limit(d, "80 deg")),
+    "joint_speed": lambda c: _with_machine_edit(c, lambda d: _max_speed(d, 0, "10 deg/s")),
 }
 COMPONENT = {
     "actuator_pressure": "lift_cylinder",
@@ -66,6 +71,7 @@ COMPONENT = {
     "stroke": "jib_cylinder",
     "table_range": "lift_cylinder",
     "joint_limit": "boom",
+    "joint_speed": "slew",
 }
 
 
@@ -152,3 +158,28 @@ def test_capacity_limits_give_a_longer_feasible_duration(example_case: Case, kin
     shortest = api.check(case, DURATION).verdict.shortest_duration_s
     assert shortest is not None and shortest > DURATION
     assert api.check(case, shortest, shortest=False).verdict.feasible
+
+
+def test_joint_speed_bounds_the_uniform_duration_in_closed_form(example_case: Case) -> None:
+    """Speeds scale as 1/k: the shortest duration is T · max|q̇| / max speed, with max|q̇|
+    from finite differences of the joint path (not the code's rates)."""
+    case = CASES["joint_speed"](example_case)
+    result = api.check(case, DURATION)
+    path = case.path()
+    s = np.linspace(0.0, 1.0, 200_001)
+    q, _, _ = path.evaluate(s)
+    column = case.plant.independent_names.index("slew")
+    peak = float(np.max(np.abs(np.diff(q[:, column])) / np.diff(s))) / DURATION
+    expected = DURATION * peak / math.radians(10.0)
+    assert result.verdict.shortest_duration_s == pytest.approx(expected, rel=1e-4)
+    assert result.verdict.shortest_reason == "slew speed"
+
+
+def test_a_coupled_joint_speed_is_checked_too(example_case: Case) -> None:
+    """The level joint follows −(boom + jib): its speed is G q̇, limited like any other."""
+    case = _with_machine_edit(example_case, lambda d: _max_speed(d, 3, "5 deg/s"))
+    result = api.check(case, DURATION, shortest=False)
+    assert [(v.limit, v.component) for v in result.verdict.violations] == [("joint_speed", "level")]
+    worst = result.verdict.violations[0].worst_ratio
+    level = case.plant.chain.joint_names.index("level")
+    assert worst == pytest.approx(np.max(np.abs(result.state.qd[:, level])) / math.radians(5))

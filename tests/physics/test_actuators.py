@@ -25,6 +25,7 @@ from hydrotraj.physics.actuators import (
 )
 from hydrotraj.physics.state import PlantState, demand_along
 from hydrotraj.plant.geometry import PointGeometry
+from hydrotraj.plant.params import CylinderParams, MotorParams
 from hydrotraj.plant.plant import ActuatorLayout, Plant
 
 SOURCE = examples.MACHINE_SOURCE
@@ -306,3 +307,33 @@ def test_motor_demand_formula(example_case: Case, motion: dict[str, Any], name: 
     state: PlantState = motion["state"]
     limit = _limit(ActuatorPressure.collect(example_case.plant, state), name)
     np.testing.assert_allclose(limit.ratio, demand.pressure / 230e5, rtol=1e-12)
+
+
+# --- the band as an affine function of the pressure (time-optimal rows) ----------------------
+
+
+@pytest.mark.parametrize("lever", [0.35, -0.2])
+def test_affine_band_is_the_band_where_both_sides_deliver(lever: float) -> None:
+    """lo0 + lo1 p and hi0 + hi1 p equal drive_band at every pressure above p_t A_p / A_r
+    (a return pressure of 5 bar), for a lever of either sign, and lie inside it below."""
+    size = CylinderParams("c", 0.1, 0.06, 1.0, 0.65, eta_m=0.95, p_return_pa=5e5, count=2)
+    model = CylinderModel(ActuatorLayout("c", "cylinder", "j", 0), size, 230e5)
+    levers = np.array([lever])
+    lo0, lo1, hi0, hi1 = model.drive_band_affine(levers)
+    threshold = 5e5 * size.piston_area_m2 / size.annulus_area_m2
+    for p in (threshold * 1.0001, 50e5, 230e5, 400e5):
+        lo, hi = model.drive_band(levers, p)
+        assert lo0 + lo1 * p == pytest.approx(lo, rel=1e-12)
+        assert hi0 + hi1 * p == pytest.approx(hi, rel=1e-12)
+    p = 0.5 * threshold
+    lo, hi = model.drive_band(levers, p)
+    assert lo0 + lo1 * p >= lo[0] - 1e-9 and hi0 + hi1 * p <= hi[0] + 1e-9
+
+
+def test_affine_band_of_a_motor_is_its_torque_per_pressure() -> None:
+    size = MotorParams("m", 80e-6, 40.0, eta_m=0.9)
+    model = MotorModel(ActuatorLayout("m", "motor", "j", 0), size, 230e5)
+    lo0, lo1, hi0, hi1 = model.drive_band_affine(np.zeros(3))
+    per_pa = 80e-6 * 40.0 * 0.9 / (2 * math.pi)
+    assert np.allclose(hi1, per_pa) and np.allclose(lo1, -per_pa)
+    assert np.allclose(lo0, 0.0) and np.allclose(hi0, 0.0)

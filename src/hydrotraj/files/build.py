@@ -284,6 +284,7 @@ def _dh_rows(spec: MachineSpec) -> list[DHRow]:
             offset=row.offset,
             limits=row.limits,
             body=_body(row.body, row.body.name),
+            max_speed=row.max_speed,
         )
         for row in spec.dh.joints
     ]

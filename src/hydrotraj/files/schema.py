@@ -80,6 +80,10 @@ FACTOR = Bounds(-100.0, 100.0)
 """Coupling factors."""
 FRACTION = Bounds(0.0, 1.0)
 TABLE_LENGTH = Bounds(1e-3, 100.0, "m", "length")
+ANGULAR_SPEED = Bounds(1e-4, 100.0, "deg/s", "angular_speed")
+"""Joint speed limits of revolute joints (0.0057 deg/s to 5 730 deg/s)."""
+SPEED = Bounds(1e-5, 100.0, "m/s", "speed")
+"""Joint speed limits of prismatic joints."""
 
 MAX_JOINTS = 16
 """Joints of a chain, coupled ones included (independent ones: MAX_INDEPENDENT_JOINTS)."""
@@ -102,6 +106,7 @@ Number = Annotated[float, _quantity("dimensionless", FACTOR)]
 Fraction = Annotated[float, _quantity("dimensionless", FRACTION)]
 TableLength = Annotated[float, _quantity("length", TABLE_LENGTH)]
 JointValue = Annotated[Any, "a joint variable: an angle, or a length for a prismatic joint"]
+JointSpeed = Annotated[Any, "a joint speed: an angular speed, or a speed for a prismatic joint"]
 """Checked where the joint's type is known (its model, or the build)."""
 Name = Annotated[str, Field(min_length=1, max_length=64, pattern=r"^[A-Za-z_][A-Za-z0-9_\-]*$")]
 Title = Annotated[str, Field(max_length=200)]
@@ -243,6 +248,9 @@ class DHJointSpec(Strict):
     (prismatic)."""
     limits: tuple[JointValue, JointValue] | None = None
     """[lower, upper] of the joint variable q; none: unlimited."""
+    max_speed: JointSpeed | None = None
+    """Largest joint speed, either way (``30 deg/s``, or ``0.2 m/s`` for a prismatic joint): a
+    limit of the verdict and of the time-optimal motion; none: unlimited."""
     body: BodySpec
     """The link's rigid body, in this joint's frame."""
 
@@ -261,6 +269,13 @@ class DHJointSpec(Strict):
                     f"[{shown(self.limits[0])}, {shown(self.limits[1])}]",
                 )
             limits = (lo, hi)
+        if self.max_speed is not None:
+            speed_kind, speed_bounds = (
+                ("angular_speed", ANGULAR_SPEED) if kind == "angle" else ("speed", SPEED)
+            )
+            object.__setattr__(
+                self, "max_speed", _si_at("max_speed", speed_kind, speed_bounds, self.max_speed)
+            )
         object.__setattr__(self, "offset", offset)
         object.__setattr__(self, "limits", limits)
         return self

@@ -9,6 +9,7 @@ from __future__ import annotations
 from hydrotraj.limits.actuator_pressure import ActuatorPressure
 from hydrotraj.limits.base import Limit, ScaleBound
 from hydrotraj.limits.joint_range import JointRange
+from hydrotraj.limits.joint_speed import JointSpeed
 from hydrotraj.limits.pump_flow import PumpFlow
 from hydrotraj.limits.pump_power import PumpPower
 from hydrotraj.limits.pump_pressure import PumpPressure
@@ -25,6 +26,7 @@ LIMIT_KINDS: tuple[type[Limit], ...] = (
     PumpPressure,
     PumpPower,
     JointRange,
+    JointSpeed,
 )
 """In the order their limits are listed when they are equally used."""
 
@@ -42,6 +44,7 @@ __all__ = [
     "TITLES",
     "ActuatorPressure",
     "JointRange",
+    "JointSpeed",
     "Limit",
     "PumpFlow",
     "PumpPower",

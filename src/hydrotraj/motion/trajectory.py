@@ -252,7 +252,7 @@ def sample(
         SamplingError: see :func:`check_sampling`.
     """
     knots = law.instants(path.fractions)
-    jumps = law.instants(path.jumps)
+    jumps = np.union1d(law.instants(path.jumps), law.jump_instants())
     if t is None:
         check_sampling(knots, sample_rate_hz, jumps=len(jumps))
         t = sample_times(knots, sample_rate_hz)

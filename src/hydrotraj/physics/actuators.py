@@ -107,6 +107,21 @@ class CylinderModel:
         high = np.where(scale >= 0, high_force * scale, low_force * scale)
         return low, high
 
+    def drive_band_affine(self, lever: np.ndarray | None) -> tuple[np.ndarray, ...]:
+        """(lo0, lo1, hi0, hi1), each (N,): the band at pressure p is (lo0 + lo1 p,
+        hi0 + hi1 p), exactly :meth:`drive_band` wherever both sides deliver force
+        (p ≥ p_return · A_p / A_r), and inside it below (a side that would deliver a negative
+        capacity is asked to push back instead: conservative)."""
+        s = self.size
+        scale = s.count * s.eta_m * np.asarray(lever, dtype=float)
+        pos = scale >= 0
+        a_p, a_r, p_t = s.piston_area_m2, s.annulus_area_m2, s.p_return_pa
+        hi1 = np.where(pos, a_p * scale, -a_r * scale)
+        hi0 = np.where(pos, -p_t * a_r * scale, p_t * a_p * scale)
+        lo1 = np.where(pos, -a_r * scale, a_p * scale)
+        lo0 = np.where(pos, p_t * a_p * scale, -p_t * a_r * scale)
+        return lo0, lo1, hi0, hi1
+
     def demand(
         self,
         q: np.ndarray,
@@ -161,6 +176,12 @@ class MotorModel:
         (a motor has no lever: any (N,) array gives the shape)."""
         capacity = np.full(np.shape(lever), p_pa * self.size.torque_per_pa)
         return -capacity, capacity
+
+    def drive_band_affine(self, lever: np.ndarray | None) -> tuple[np.ndarray, ...]:
+        """(lo0, lo1, hi0, hi1), each (N,) like ``lever``: the band at pressure p is
+        (lo0 + lo1 p, hi0 + hi1 p), exactly :meth:`drive_band`."""
+        zero = np.zeros(np.shape(lever))
+        return zero, zero - self.size.torque_per_pa, zero, zero + self.size.torque_per_pa
 
     def demand(
         self,

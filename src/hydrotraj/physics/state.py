@@ -7,6 +7,7 @@ arguments and keeps nothing: the same plant, parameters and trajectory give the 
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -48,11 +49,15 @@ class PlantState:
         return self.trajectory.t
 
 
-def _linkage_motion(
+def linkage_motion(
     plant: Plant, trajectory: Trajectory, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray
 ) -> list[tuple[int, int, np.ndarray]]:
-    """Fill in the linkages' bracket joints (in place) from their joints' motion; return
-    (column, bracket index, φ'(q)) for the drive. Raises LinkageError with the time and pose."""
+    """Fill in the linkages' bracket joints of (N, nq) q, qd, qdd in place from the
+    independent joints' motion; return (column, bracket index, φ'(q) (N,)) for the drive.
+
+    Raises:
+        LinkageError: a loop that does not close, with the sample's time and pose.
+    """
     slopes = []
     for linkage in plant.linkages:
         j = linkage.column
@@ -76,6 +81,21 @@ def _linkage_motion(
     return slopes
 
 
+def drive_reduction(
+    plant: Plant, slopes: list[tuple[int, int, np.ndarray]]
+) -> Callable[[np.ndarray], np.ndarray]:
+    """(N, nv) joint forces -> (N, n_ind) drives: the couplings' Gᵀ tau, and by virtual work a
+    bracket's joint force reaching its linkage's joint through φ'(q)."""
+
+    def reduce(tau: np.ndarray) -> np.ndarray:
+        drive = plant.coupling.drive(tau)
+        for column, index, slope in slopes:
+            drive[:, column] += slope * tau[:, index]
+        return drive
+
+    return reduce
+
+
 def demand_along(
     plant: Plant, params: Params, trajectory: Trajectory, wrenches: bool = False
 ) -> PlantState:
@@ -84,15 +104,9 @@ def demand_along(
     q = coupling.full(trajectory.q)
     qd = coupling.full_rate(trajectory.qd)
     qdd = coupling.full_rate(trajectory.qdd)
-    slopes = _linkage_motion(plant, trajectory, q, qd, qdd)
+    slopes = linkage_motion(plant, trajectory, q, qd, qdd)
 
-    def reduce(tau: np.ndarray) -> np.ndarray:
-        # Virtual work: a bracket's joint force reaches its linkage's joint through φ'(q).
-        drive = coupling.drive(tau)
-        for column, index, slope in slopes:
-            drive[:, column] += slope * tau[:, index]
-        return drive
-
+    reduce = drive_reduction(plant, slopes)
     dyn = inverse_dynamics(plant, params.load, q, qd, qdd, wrenches=wrenches, reduce=reduce)
     models = actuator_models(plant, params)
     actuators = {}

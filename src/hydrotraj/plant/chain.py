@@ -45,7 +45,8 @@ class DHRow:
 
     Revolute: theta + q + offset about z, d fixed. Prismatic: d + q + offset along z, theta
     fixed.
-    ``limits`` (lower, upper) in the joint variable; None: unlimited.
+    ``limits`` (lower, upper) in the joint variable; None: unlimited. ``max_speed``: the
+    largest |q̇| (rad/s or m/s); None: unlimited.
     """
 
     name: str
@@ -57,6 +58,7 @@ class DHRow:
     offset: float
     limits: tuple[float, float] | None
     body: Body
+    max_speed: float | None = None
 
 
 @dataclass(frozen=True)
@@ -80,6 +82,7 @@ class Chain:
         limits: (nq, 2) lower/upper in rad or m; ``±inf`` where unlimited.
         links: link name (body or joint name) -> :class:`LinkFrame`.
         default_load_link: the link a load is fixed to unless the machine says otherwise.
+        max_speeds: (nq,) largest |q̇| in rad/s or m/s; inf where unlimited (None: all).
     """
 
     model: pin.Model
@@ -89,11 +92,15 @@ class Chain:
     limits: np.ndarray
     links: dict[str, LinkFrame]
     default_load_link: str
+    max_speeds: np.ndarray | None = None
 
     def __post_init__(self) -> None:
+        if self.max_speeds is None:
+            object.__setattr__(self, "max_speeds", np.full(len(self.joint_names), math.inf))
         # Shared by every thread and memo: the arrays must not change under them.
         self.axes.setflags(write=False)
         self.limits.setflags(write=False)
+        self.max_speeds.setflags(write=False)  # type: ignore[union-attr]
 
     @property
     def nq(self) -> int:
@@ -164,6 +171,7 @@ def chain_from_dh(rows: list[DHRow], convention: str, gravity: np.ndarray) -> Ch
         limits=limits,
         links=links,
         default_load_link=rows[-1].body.name,
+        max_speeds=np.array([math.inf if r.max_speed is None else r.max_speed for r in rows]),
     )
 
 
@@ -267,6 +275,7 @@ def with_brackets(chain: Chain, brackets: list[BracketJoint]) -> Chain:
         limits=np.vstack([chain.limits, np.full((count, 2), [-math.inf, math.inf])]),
         links=chain.links,
         default_load_link=chain.default_load_link,
+        max_speeds=np.concatenate([chain.max_speeds, np.full(count, math.inf)]),
     )
 
 

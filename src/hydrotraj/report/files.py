@@ -11,12 +11,16 @@ import json
 import math
 from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from hydrotraj.case import Case
 from hydrotraj.report.publish import publishing
 from hydrotraj.result import Result
+
+if TYPE_CHECKING:
+    from hydrotraj.optimal.run import OptimalRun
 
 
 def run_folder_name(duration_s: float) -> str:
@@ -115,5 +119,48 @@ def write_outputs(
         if render_html is not None:
             progress("report.html")
             (staging / "report.html").write_text(render_html(case, runs, figures), encoding="utf-8")
+            written.append(out_dir / "report.html")
+    return written
+
+
+OPTIMAL_FOLDER = "time-optimal"
+"""The run folder of ``hydrotraj optimize --out``."""
+
+
+def optimal_document(case: Case, run: OptimalRun) -> dict:
+    """The JSON document of a time-optimal run (``optimize --json``, its verdict.json)."""
+    doc = run.to_dict()
+    doc.update({"machine": case.plant.name, "task": case.task.name})
+    return doc
+
+
+def write_optimal_outputs(
+    case: Case,
+    run: OptimalRun,
+    out_dir: Path,
+    render_figures: Callable[[OptimalRun, Path], list[tuple[str, str]]] | None = None,
+    render_html: Callable[[Case, OptimalRun, list[tuple[str, Path]]], str] | None = None,
+    progress: Callable[[str], None] = lambda message: None,
+) -> list[Path]:
+    """Write the time-optimal run's folder (timeseries.csv, verdict.json, figures) and
+    report.html, published at once like :func:`write_outputs`."""
+    written = []
+    with publishing(out_dir) as staging:
+        folder = staging / OPTIMAL_FOLDER
+        folder.mkdir()
+        figures: list[tuple[str, Path]] = []
+        if run.optimal.result is not None:
+            progress(f"{OPTIMAL_FOLDER}: time series and verdict")
+            write_timeseries_csv(run.result, folder / "timeseries.csv")
+        (folder / "verdict.json").write_text(
+            to_json(optimal_document(case, run)) + "\n", encoding="utf-8"
+        )
+        if render_figures is not None and run.optimal.result is not None:
+            progress(f"{OPTIMAL_FOLDER}: figures")
+            figures = [(title, folder / file) for title, file in render_figures(run, folder)]
+        written.append(out_dir / OPTIMAL_FOLDER)
+        if render_html is not None:
+            progress("report.html")
+            (staging / "report.html").write_text(render_html(case, run, figures), encoding="utf-8")
             written.append(out_dir / "report.html")
     return written

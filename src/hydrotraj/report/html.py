@@ -20,6 +20,7 @@ from hydrotraj.units import DISPLAY
 
 if TYPE_CHECKING:
     from hydrotraj.case import Case
+    from hydrotraj.optimal.run import OptimalRun
     from hydrotraj.result import Result
     from hydrotraj.verdict import Verdict
 
@@ -311,3 +312,69 @@ def _row(
 def _table(head: Sequence[str], rows: Sequence[str]) -> str:
     ths = "".join(f"<th>{escape(h)}</th>" for h in head)
     return f"<table><thead><tr>{ths}</tr></thead><tbody>{''.join(rows)}</tbody></table>"
+
+
+def render_optimal_html(case: Case, run: OptimalRun, figures: Sequence[tuple[str, Path]]) -> str:
+    """The report page of a time-optimal run: its duration beside the task's profile
+    uniformly scaled, where which limit sets the pace, and its verdict and figures."""
+    title = f"hydrotraj time-optimal report: {case.plant.name}, task {case.task.name}"
+    parts = [
+        "<!DOCTYPE html>",
+        '<html lang="en"><head><meta charset="utf-8">',
+        f"<title>{escape(title)}</title>",
+        f"<style>{CSS}</style></head><body>",
+        f"<h1>{escape(title)}</h1>",
+        f'<p class="sub">Machine: {escape(case.machine_source)}. Task: '
+        f"{escape(case.task_source)}, path "
+        f"{escape(' → '.join(t.name for t in case.task.targets))}.</p>",
+    ]
+    uniform = run.uniform.verdict
+    label = run.uniform.trajectory.label
+    rows = [
+        _row(
+            [
+                "time-optimal (toppra, re-checked)",
+                "none" if run.duration_s is None else shortest_display(run.duration_s),
+                "FEASIBLE" if run.feasible else escape(run.reason),
+            ],
+            css="" if run.feasible else "over",
+        ),
+        _row(
+            [
+                f"task's {escape(label)} profile, uniformly time-scaled",
+                "none"
+                if uniform.shortest_duration_s is None
+                else shortest_display(uniform.shortest_duration_s),
+                escape(f"set by {uniform.shortest_reason}" if uniform.shortest_reason else ""),
+            ]
+        ),
+    ]
+    parts.append(_table(["motion", "shortest duration", "verdict"], rows))
+    if run.optimal.result is not None:
+        result = run.result
+        kinds = dict(zip(result.layout.joint_names, result.layout.joint_kinds, strict=True))
+        spans = [
+            _row(
+                [
+                    f"{s.s_start:.3f}–{s.s_end:.3f}",
+                    f"{s.t_start:.2f}–{s.t_end:.2f} s",
+                    escape(s.component),
+                    escape(TITLES.get(s.limit, s.limit)),
+                ]
+            )
+            for s in run.active
+        ]
+        parts += [
+            "<h2>What sets the pace</h2>",
+            '<p class="note">Where a limit is at 99 % of its capacity or more.</p>',
+            _table(["path s", "time", "component", "limit"], spans),
+            _notes_html(result.verdict.notes),
+            "<h2>Verdict of the time-optimal motion</h2>",
+            _violations_table(result, kinds),
+            "<h3>Margins</h3>",
+            _margins_table(result),
+            "<h2>Figures</h2>",
+            _figures_html(figures),
+        ]
+    parts.append("</body></html>")
+    return "\n".join(parts)

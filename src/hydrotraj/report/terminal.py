@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 from rich.console import Group
 from rich.rule import Rule
@@ -17,6 +18,9 @@ from hydrotraj.result import Result
 from hydrotraj.text import printable
 from hydrotraj.units import joint_value
 from hydrotraj.verdict import Margin, Violation
+
+if TYPE_CHECKING:
+    from hydrotraj.optimal.run import OptimalRun
 
 
 def _ratio_text(ratio: float) -> Text:
@@ -130,4 +134,58 @@ def run_view(case: Case, run: Result) -> Group:
     if run.verdict.violations:
         parts += [violations_table(run), worst_instants(run)]
     parts.append(margins_table(run))
+    return Group(*parts)
+
+
+def active_table(run: OptimalRun) -> Table:
+    """Where along the path which limit sets the pace of the time-optimal motion."""
+    table = Table(title="What sets the pace (limit at ≥ 99 % of capacity)", title_style="bold")
+    table.add_column("path s", justify="right", no_wrap=True)
+    table.add_column("time", justify="right", no_wrap=True)
+    table.add_column("component", style="bold", no_wrap=True)
+    table.add_column("limit")
+    for span in run.active:
+        table.add_row(
+            f"{span.s_start:.3f}–{span.s_end:.3f}",
+            f"{span.t_start:.2f}–{span.t_end:.2f} s",
+            span.component,
+            TITLES.get(span.limit, span.limit),
+        )
+    return table
+
+
+def comparison_text(run: OptimalRun) -> Text:
+    """The time-optimal duration against the task's profile uniformly time-scaled."""
+    uniform = run.uniform.verdict
+    label = run.uniform.trajectory.label
+    if uniform.shortest_duration_s is None or run.duration_s is None:
+        return Text(f"The task's {label} profile: {uniform.shortest_reason or 'no duration'}.")
+    saving = 1.0 - run.duration_s / uniform.shortest_duration_s
+    return Text(
+        f"The task's {label} profile, uniformly time-scaled, needs "
+        f"{shortest_display(uniform.shortest_duration_s)} (set by {uniform.shortest_reason}): "
+        f"the time-optimal motion takes {saving:.1%} less."
+    )
+
+
+def optimal_view(case: Case, run: OptimalRun) -> Group:
+    """The terminal view of a time-optimal run."""
+    about = f"   {printable(case.task.name)} · time-optimal along the task's path"
+    if run.duration_s is None:
+        head = Text.assemble(("Time-optimal: ", "bold"), ("NONE", "bold red"))
+        parts = [Rule(Text.assemble(head, (about, "dim")), align="left")]
+        parts.append(Text(f"{printable(run.reason)}.", style="red"))
+        return Group(*parts)
+    samples = len(run.result.t)
+    head = Text.assemble(
+        ("Time-optimal: ", "bold"),
+        (f"{shortest_display(run.duration_s)} ", "bold"),
+        ("FEASIBLE", "bold green"),
+        (f" (re-checked at {samples:,} samples)", "dim"),
+    )
+    parts = [Rule(Text.assemble(head, (about, "dim")), align="left"), comparison_text(run)]
+    parts += [
+        Text(f"Note: {printable(note)}.", style="yellow") for note in run.result.verdict.notes
+    ]
+    parts += [active_table(run), margins_table(run.result)]
     return Group(*parts)

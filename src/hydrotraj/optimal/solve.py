@@ -1,0 +1,225 @@
+"""The time-optimal traversal of a joint path, confirmed by the normal verdict.
+
+1. The path dynamics at the grid points in three batched RNEA passes
+   (:func:`~hydrotraj.physics.phase.path_dynamics`), the limits as rows on (s̈, ṡ²)
+   (:mod:`hydrotraj.optimal.rows`).
+2. TOPP-RA without the pumps' power limits; then with them, linearised at the last profile
+   and solved again until the duration settles (each profile is feasible for the next
+   linearisation, so the duration never rises; the power is exact at the fixed point).
+3. The profile as a time law, sampled densely (every grid segment in
+   :data:`DENSE_PER_SEGMENT` steps, both sides of each grid instant) and judged by
+   :func:`~hydrotraj.evaluation.evaluate`. Where a limit is exceeded between grid points,
+   the law is stretched uniformly by the factor the limits give on those samples
+   (:func:`~hydrotraj.shortest.scale_factor`; a stretched law passes the same path points),
+   and judged again. Only a duration that passed is reported.
+
+Shapes: grid (G,); x (G,) in 1/s².
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from hydrotraj.evaluation import evaluate
+from hydrotraj.motion.path import JointPath
+from hydrotraj.motion.timelaw import GridTimeLaw
+from hydrotraj.motion.trajectory import Trajectory, sample
+from hydrotraj.optimal.grid import path_grid
+from hydrotraj.optimal.rows import (
+    band_rows,
+    power_rows,
+    pressure_bands,
+    speed_bound,
+    stage_rows,
+)
+from hydrotraj.optimal.toppra_solve import solve_toppra
+from hydrotraj.physics.phase import PathDynamics, path_dynamics
+from hydrotraj.plant.params import Params
+from hydrotraj.plant.plant import Plant
+from hydrotraj.result import Result
+from hydrotraj.shortest import scale_factor
+
+DENSE_PER_SEGMENT = 20
+"""Samples per grid segment in the re-check (the issue asks for at least 20× the grid)."""
+
+POWER_ROUNDS = 30
+"""Re-linearisations of the power limits at most."""
+
+POWER_SETTLED = 1e-7
+"""Relative change of the duration below which the power linearisation has settled."""
+
+BACK_OFFS = 6
+"""Uniform stretches tried at most before the re-check gives up."""
+
+
+@dataclass(frozen=True, eq=False)
+class Profile:
+    """The time-optimal ṡ² on the grid before the re-check.
+
+    Attributes:
+        grid: (G,) path parameters; x: (G,) ṡ² (1/s²); None with ``reason`` on failure.
+        limit_x: (G,) the largest ṡ² at which some s̈ satisfies every limit (the limit curve).
+        power_rounds: linearisations of the power limits solved (0 without power limits).
+    """
+
+    grid: np.ndarray
+    x: np.ndarray | None
+    reason: str
+    limit_x: np.ndarray | None = None
+    power_rounds: int = 0
+
+
+@dataclass(frozen=True, eq=False)
+class Optimal:
+    """A confirmed time-optimal traversal, or why there is none.
+
+    Attributes:
+        law: the time law (None on failure); result: its dense re-check, FEASIBLE.
+        profile: what toppra gave before the re-check.
+        stretch: the uniform factor the re-check needed (1.0: none).
+        reason: why there is no traversal (empty on success).
+    """
+
+    law: GridTimeLaw | None
+    result: Result | None
+    profile: Profile
+    stretch: float = 1.0
+    reason: str = ""
+    rechecks: int = field(default=0)
+
+    @property
+    def duration_s(self) -> float | None:
+        return None if self.law is None else self.law.duration_s
+
+
+def _with_sides(grid: np.ndarray, jumps: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(E,) evaluation points with each jump of q'' twice (left limit first), and (G,) indices
+    of each grid point's right and left limits among them."""
+    inner = jumps[(jumps > 0) & (jumps < 1)]
+    points = np.sort(np.concatenate([grid, inner]))
+    left = np.searchsorted(points, grid, side="left")
+    right = np.searchsorted(points, grid, side="right") - 1
+    return points, right, left
+
+
+def time_optimal_profile(
+    plant: Plant,
+    params: Params,
+    path: JointPath,
+    unit_s: float,
+    intervals: int = 300,
+    joint_speed_limits: np.ndarray | None = None,
+    limit_curve: bool = False,
+) -> Profile:
+    """toppra's time-optimal rest-to-rest ṡ² along ``path`` under every speed-dependent limit.
+
+    Args:
+        unit_s: the time unit of the solver (a duration of the order of the answer, e.g.
+            the uniformly scaled shortest one), so that its numbers are of order one.
+        intervals: uniform grid steps (refined towards the ends, see :func:`path_grid`).
+        joint_speed_limits: (nq,) largest joint speeds of the chain, inf where none.
+        limit_curve: also compute the limit curve (the feasible ṡ² at each grid point).
+    """
+    grid = path_grid(path, intervals)
+    points, right, left = _with_sides(grid, path.jumps)
+    q, dq, ddq = path.evaluate(points)
+    pd = path_dynamics(plant, params, points, q, dq, ddq)
+    base = band_rows(pd, pressure_bands(plant, params, pd), unit_s)
+    x_all = speed_bound(plant, params, pd, unit_s, joint_speed_limits)
+    x_max = np.minimum(x_all[right], x_all[left])
+    spans = np.diff(grid)
+
+    def solve(rows, curve=False):
+        return solve_toppra(
+            path, grid, stage_rows(rows.take(right), rows.take(left), spans), x_max, curve
+        )
+
+    solved = solve(base, limit_curve and not _power_limited(params))
+    if solved.x is None:
+        return Profile(grid, None, solved.reason, _limit(solved.feasible, unit_s))
+    x, feasible, rounds = solved.x, solved.feasible, 0
+    if _power_limited(params):
+        x, feasible, rounds, reason = _relinearised(
+            plant, params, pd, base, x, points, grid, unit_s, solve, limit_curve
+        )
+        if x is None:
+            return Profile(grid, None, reason, _limit(feasible, unit_s), rounds)
+    return Profile(grid, x / unit_s**2, "", _limit(feasible, unit_s), rounds)
+
+
+def _limit(feasible: np.ndarray | None, unit_s: float) -> np.ndarray | None:
+    return None if feasible is None else feasible[:, 1] / unit_s**2
+
+
+def _power_limited(params: Params) -> bool:
+    return any(p.max_power_w is not None for p in params.pumps)
+
+
+def _relinearised(
+    plant, params, pd: PathDynamics, base, x, points, grid, unit_s, solve, limit_curve
+):
+    """Solve again with the power limits linearised at the last profile until it settles.
+
+    The first linearisation is at the profile without power limits, which lies above the
+    optimum; if its tangents leave no motion, they are taken at a quarter of it (nearer
+    rest, where the cap is higher), and so on."""
+    x0, best, rounds, shrink = x, None, 0, 1.0
+    feasible = None
+    for rounds in range(1, POWER_ROUNDS + 1):
+        x0_points = np.interp(points, grid, x0) * shrink
+        rows = base + power_rows(plant, params, pd, x0_points, unit_s)
+        solved = solve(rows)
+        if solved.x is None:
+            if best is not None or shrink < 1e-6:
+                return None, None, rounds, solved.reason
+            shrink /= 4.0
+            continue
+        shrink = 1.0
+        duration = GridTimeLaw(grid, solved.x).duration_s
+        settled = best is not None and abs(best - duration) <= POWER_SETTLED * duration
+        x0, best = solved.x, duration
+        if settled:
+            break
+    if limit_curve:
+        feasible = solve(base + power_rows(plant, params, pd, x0, unit_s), curve=True).feasible
+    return x0, feasible, rounds, ""
+
+
+def dense_times(law: GridTimeLaw, per_segment: int = DENSE_PER_SEGMENT) -> np.ndarray:
+    """(N,) instants: each grid segment in ``per_segment`` equal steps, every interior grid
+    instant twice (its left and right limits)."""
+    t = law.grid_instants
+    steps = np.arange(per_segment) / per_segment
+    inner = t[:-1, None] + np.diff(t)[:, None] * steps[None, :]
+    inner = inner.ravel()
+    return np.sort(np.concatenate([inner, t[1:-1], t[-1:]]))
+
+
+def dense_trajectory(path: JointPath, law: GridTimeLaw, sample_rate_hz: float) -> Trajectory:
+    """The path traversed by ``law`` at its dense re-check instants."""
+    return sample(path, law, sample_rate_hz, t=dense_times(law), label="time-optimal")
+
+
+def confirmed(
+    plant: Plant, params: Params, path: JointPath, profile: Profile, sample_rate_hz: float
+) -> Optimal:
+    """The profile's time law judged densely by the verdict, stretched until it passes."""
+    if profile.x is None:
+        return Optimal(None, None, profile, reason=profile.reason)
+    law = GridTimeLaw(profile.grid, profile.x)
+    stretch = 1.0
+    for attempt in range(1, BACK_OFFS + 1):
+        result = evaluate(plant, params, dense_trajectory(path, law, sample_rate_hz))
+        if result.verdict.feasible:
+            return Optimal(law, result, profile, stretch, rechecks=attempt)
+        k, reason = scale_factor(result.limits)
+        if math.isinf(k):
+            return Optimal(None, result, profile, reason=f"{reason} at any speed")
+        k = max(k, 1.0 + 1e-9) * (1.0 + 1e-9 * attempt)
+        law, stretch = law.scaled(k), stretch * k
+    return Optimal(
+        None, result, profile, reason="the time-optimal motion did not pass its dense re-check"
+    )

@@ -1,0 +1,175 @@
+"""An independent time-optimal reference: phase-plane forward-backward integration.
+
+The classical numerical method (Bobrow, Dubowsky & Gibson 1985; Shin & McKay 1985), written
+for the tests without toppra and without hydrotraj's optimal package:
+
+- the drive coefficients come from the verdict's own physics (``demand_along`` on three
+  motions along the path: at rest, at unit path speed, at unit path acceleration), not from
+  hydrotraj.physics.phase;
+- at each grid point and squared path speed x, the admissible path accelerations
+  [u_min, u_max] come from the actuators' force bands at the pressure each may reach, here
+  from the hand formulas: its relief, its pump's relief minus the margin, and the pump's
+  power p·Q/η ≤ P_max, which at a given x is exactly the pressure cap
+  P_max·η / (F(s)·√x) − margin (no linearisation);
+- the maximum velocity curve by bisection; then forward from rest at s = 0 with u_max and
+  backward from rest at s = 1 with u_min, each clipped to that curve (explicit Euler in
+  (s, ṡ²), which is exact for a constant u between grid points); the profile is the smaller
+  of the two, and the duration Σ 2Δ/(ṡ_i + ṡ_{i+1}).
+
+It converges at first order in the grid step; ``reference_duration`` is meant for fine grids
+(10 000 steps and more).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from hydrotraj.case import Case
+from hydrotraj.motion.trajectory import Trajectory
+from hydrotraj.physics.state import demand_along
+from hydrotraj.plant.params import CylinderParams
+
+
+def _force_functions(size):
+    """(push(P), pull(P)): the largest pushing and pulling force (N, all cylinders) or torque
+    (N·m, all motors) at pressure P, from the hand formulas."""
+    if isinstance(size, CylinderParams):
+        a_p = math.pi * size.bore_m**2 / 4
+        a_r = a_p - math.pi * size.rod_m**2 / 4
+        pt, eta, n = size.p_return_pa, size.eta_m, size.count
+        return (
+            lambda p: n * (p * a_p - pt * a_r) * eta,
+            lambda p: n * (p * a_r - pt * a_p) * eta,
+        )
+    per_pa = size.count * size.displacement_m3 * size.gear_ratio * size.eta_m / (2 * math.pi)
+    return (lambda p: p * per_pa), (lambda p: p * per_pa)
+
+
+class PhasePlane:
+    """The admissible (s̈) at (s, ṡ²) along a case's path on a fine grid."""
+
+    def __init__(self, case: Case, steps: int) -> None:
+        plant, params = case.plant, case.params
+        self.s = np.linspace(0.0, 1.0, steps + 1)
+        q, dq, ddq = case.path().evaluate(self.s)
+        zero = np.zeros_like(q)
+
+        def state(qd, qdd):
+            return demand_along(plant, params, Trajectory.from_arrays(self.s, q, qd, qdd))
+
+        rest, speed, accel = state(zero, zero), state(dq, ddq), state(zero, dq)
+        self.x_flow = np.full(len(self.s), np.inf)
+        self.actuators = []
+        self.power = []  # (alpha (G,), margin) per power-limited pump, by actuator index
+        pump_of = {}
+        for layout in plant.pumps:
+            pump = params.pump(layout.name)
+            flow = speed.pumps[layout.name].flow
+            with np.errstate(divide="ignore"):
+                self.x_flow = np.minimum(
+                    self.x_flow, np.where(flow > 0, (pump.capacity_flow_m3s / flow) ** 2, np.inf)
+                )
+            for name in layout.feeds:
+                pump_of[name] = (pump, flow)
+        for layout in plant.actuators:
+            j = layout.column
+            c = rest.dynamics.drive[:, j]
+            size = params.actuator(layout.name)
+            lever = rest.actuators[layout.name].lever
+            caps = [] if size.p_relief_pa is None else [size.p_relief_pa]
+            power = None
+            if layout.name in pump_of:
+                pump, flow = pump_of[layout.name]
+                caps.append(pump.p_relief_pa - pump.margin_pa)
+                if size.p_relief_pa is None:
+                    caps.append(pump.p_relief_pa)
+                if pump.max_power_w is not None:
+                    with np.errstate(divide="ignore"):
+                        alpha = np.where(flow > 0, pump.max_power_w * pump.eta_total / flow, np.inf)
+                    power = (alpha, pump.margin_pa)
+            push, pull = _force_functions(size)
+            if power is not None:
+                power = (power[0].tolist(), power[1])
+            self.actuators.append(
+                (
+                    (speed.dynamics.drive[:, j] - c).tolist(),
+                    (accel.dynamics.drive[:, j] - c).tolist(),
+                    c.tolist(),
+                    (np.ones(len(self.s)) if lever is None else lever).tolist(),
+                    min(caps),
+                    power,
+                    push,
+                    pull,
+                )
+            )
+        self.x_flow = self.x_flow.tolist()
+
+    def u_range(self, k: int, x: float) -> tuple[float, float]:
+        """[u_min, u_max] admissible at grid point k and ṡ² = x; (inf, -inf) if none."""
+        lo_u, hi_u = -math.inf, math.inf
+        if x > self.x_flow[k] * (1 + 1e-12):
+            return math.inf, -math.inf
+        for b, a, c, lever, cap, power, push, pull in self.actuators:
+            p = cap
+            if power is not None and x > 0:
+                alpha, margin = power
+                p = min(p, alpha[k] / math.sqrt(x) - margin)
+            f_hi, f_lo = push(p), -pull(p)
+            if f_hi < 0 and f_lo > 0:
+                return math.inf, -math.inf
+            f_hi, f_lo = max(f_hi, 0.0), min(f_lo, 0.0)
+            r = lever[k]
+            d_lo, d_hi = (f_lo * r, f_hi * r) if r >= 0 else (f_hi * r, f_lo * r)
+            rest = b[k] * x + c[k]
+            if a[k] == 0.0:
+                if not d_lo <= rest <= d_hi:
+                    return math.inf, -math.inf
+                continue
+            u1, u2 = (d_lo - rest) / a[k], (d_hi - rest) / a[k]
+            lo_u, hi_u = max(lo_u, min(u1, u2)), min(hi_u, max(u1, u2))
+        return lo_u, hi_u
+
+    def limit(self, k: int, hi: float) -> float:
+        """The largest ṡ² ≤ ``hi`` at which some s̈ is admissible at k (bisection; the
+        admissible ṡ² at a point form an interval from 0)."""
+        hi = min(hi, self.x_flow[k])
+        if self._feasible(k, hi):
+            return hi
+        lo = 0.0
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if self._feasible(k, mid) else (lo, mid)
+        return lo
+
+    def _feasible(self, k: int, x: float) -> bool:
+        u_lo, u_hi = self.u_range(k, x)
+        return u_lo <= u_hi
+
+    def profile(self) -> np.ndarray:
+        """(G,) the time-optimal ṡ², rest to rest: forward with u_max, backward with u_min,
+        each held below the maximum velocity curve, and the smaller of the two."""
+        n = len(self.s)
+        step = np.diff(self.s).tolist()
+        forward = [0.0] * n
+        for k in range(n - 1):
+            u_hi = self.u_range(k, forward[k])[1]
+            forward[k + 1] = self.limit(k + 1, max(forward[k] + 2 * step[k] * u_hi, 0.0))
+        backward = [0.0] * n
+        for k in range(n - 1, 0, -1):
+            u_lo = self.u_range(k, backward[k])[0]
+            backward[k - 1] = self.limit(k - 1, max(backward[k] - 2 * step[k - 1] * u_lo, 0.0))
+        return np.minimum(forward, backward)
+
+
+def duration_of(s: np.ndarray, x: np.ndarray) -> float:
+    """Σ 2Δ/(ṡ_i + ṡ_{i+1}) over a profile of ṡ² on grid s."""
+    speed = np.sqrt(x)
+    return float(np.sum(2 * np.diff(s) / (speed[:-1] + speed[1:])))
+
+
+def reference_duration(case: Case, steps: int = 20_000) -> float:
+    """The phase-plane time-optimal duration (s) of the case's path, rest to rest."""
+    plane = PhasePlane(case, steps)
+    return duration_of(plane.s, plane.profile())
