@@ -8,7 +8,8 @@
   under 0.3 s, "about 75 plain evaluations".
 - A stage breakdown of one time-optimal computation.
 - Whole processes on the example's files (median after a warm-up): ``hydrotraj check
-  --json`` and ``hydrotraj optimize --json``. Goal: optimize under 2 s.
+  --json``, ``hydrotraj optimize --json`` and ``hydrotraj optimize --free-timing --json``.
+  Goals: optimize under 2 s, with --free-timing under 10 s.
 
 Run: ``.venv/bin/python benchmarks/bench_optimize.py [--repeats 7] [--json out.json]``.
 """
@@ -45,6 +46,7 @@ from hydrotraj.optimal.run import optimize_path
 
 OPTIMAL_GOAL_S = 0.3
 PROCESS_GOAL_S = 2.0
+FREE_GOAL_S = 10.0
 
 
 def _in_process(repeats: int) -> tuple[list[Goal], list[tuple[str, str]]]:
@@ -139,17 +141,29 @@ def _processes(repeats: int) -> tuple[list[Goal], list[tuple[str, str]]]:
         machine, task = (str(p) for p in write_example(Path(tmp), False))
         check = _process_median([hydrotraj, "check", machine, task, "--json"], repeats)
         optimize = _process_median([hydrotraj, "optimize", machine, task, "--json"], repeats)
+        free = _process_median(
+            [hydrotraj, "optimize", machine, task, "--free-timing", "--json"], max(1, repeats // 2)
+        )
     rows = [
         ("hydrotraj check --json (both durations)", f"{check * 1e3:.0f} ms"),
         ("hydrotraj optimize --json", f"{optimize * 1e3:.0f} ms"),
+        ("hydrotraj optimize --free-timing --json", f"{free * 1e3:.0f} ms"),
     ]
-    goal = Goal(
-        "hydrotraj optimize --json, whole process",
-        f"{optimize * 1e3:.0f} ms (check: {check * 1e3:.0f} ms)",
-        f"< {PROCESS_GOAL_S:.0f} s",
-        optimize < PROCESS_GOAL_S,
-    )
-    return [goal], rows
+    goals = [
+        Goal(
+            "hydrotraj optimize --json, whole process",
+            f"{optimize * 1e3:.0f} ms (check: {check * 1e3:.0f} ms)",
+            f"< {PROCESS_GOAL_S:.0f} s",
+            optimize < PROCESS_GOAL_S,
+        ),
+        Goal(
+            "hydrotraj optimize --free-timing --json, whole process",
+            f"{free * 1e3:.0f} ms",
+            f"< {FREE_GOAL_S:.0f} s",
+            free < FREE_GOAL_S,
+        ),
+    ]
+    return goals, rows
 
 
 def main() -> None:

@@ -34,6 +34,7 @@ _API = {
     "UniformTimeLaw": "hydrotraj.motion.timelaw",
     "check": "hydrotraj.api",
     "evaluate": "hydrotraj.evaluation",
+    "free_timing": "hydrotraj.api",
     "load_case": "hydrotraj.files.build",
     "optimize": "hydrotraj.api",
     "sample": "hydrotraj.motion.trajectory",

@@ -32,9 +32,10 @@ from hydrotraj.result import Result
 from hydrotraj.shortest import shortest_duration
 
 if TYPE_CHECKING:
+    from hydrotraj.optimal.free_timing import FreeTiming
     from hydrotraj.optimal.run import OptimalRun
 
-__all__ = ["Case", "Result", "check", "evaluate", "load_case", "optimize"]
+__all__ = ["Case", "Result", "check", "evaluate", "free_timing", "load_case", "optimize"]
 
 
 @contextmanager
@@ -114,6 +115,28 @@ def optimize(case: Case, duration_s: float | None = None) -> OptimalRun:
     uniform = check(case, case.task.durations_s[0] if duration_s is None else duration_s)
     with input_errors(case):
         return optimize_path(
+            case.plant,
+            case.params,
+            case.path(),
+            uniform,
+            case.task.sample_rate_hz,
+            case.plant.chain.max_speeds,
+        )
+
+
+def free_timing(case: Case) -> FreeTiming:
+    """Search the task's via fractions for the shortest uniformly scaled duration of its
+    profile and for the shortest time-optimal traversal, both confirmed; with the task's own
+    timing to compare.
+
+    Raises:
+        InputError: as :func:`check`.
+    """
+    from hydrotraj.optimal import free_timing as search
+
+    uniform = check(case, case.task.durations_s[0])
+    with input_errors(case):
+        return search.free_timing(
             case.plant,
             case.params,
             case.path(),

@@ -266,18 +266,53 @@ def optimize(
     json: JsonOption = False,
     figures: FiguresOption = True,
     profile: ProfileOption = None,
+    free: Annotated[
+        bool,
+        typer.Option(
+            "--free-timing",
+            help="Also search when to pass the via points (5 %–95 % of the duration): the "
+            "shortest uniformly scaled duration of the task's profile and the shortest "
+            "time-optimal one.",
+        ),
+    ] = False,
+    write_task: Annotated[
+        Path | None,
+        typer.Option(
+            "--write-task",
+            help="With --free-timing: write the task with the fractions that give the "
+            "shortest duration of its own profile, and that duration, to this file.",
+        ),
+    ] = None,
+    force: Annotated[
+        bool, typer.Option("--force", help="Overwrite the --write-task file.")
+    ] = False,
 ) -> None:
     """The fastest motion along the task's path: time-optimal timing (toppra) under every
     limit, re-checked densely by the verdict, beside the task's profile uniformly scaled."""
     try:
         _check_profile(profile)
         folder = _out_folder(out)
+        if write_task is not None and not free:
+            raise InputError(
+                "command line", "--write-task", "needs --free-timing (it writes what it finds)"
+            )
+        if (
+            write_task is not None
+            and not force
+            and (write_task.exists() or write_task.is_symlink())
+        ):
+            raise InputError(
+                str(write_task), "--write-task", "exists already; pass --force to overwrite it"
+            )
         from hydrotraj import api
 
         case = api.load_case(machine, task)
         if profile is not None:
             case = case.with_profile(profile)
-        run = api.optimize(case)
+        found = api.free_timing(case) if free else None
+        run = found.optimal if found is not None else api.optimize(case)
+        if write_task is not None and found is not None:
+            _write_found_task(case, found, task, write_task, force, quiet=json)
     except InputError as err:
         raise _fail(err) from None
     if folder is not None:
@@ -285,13 +320,65 @@ def optimize(
     if json:
         from hydrotraj.report.files import optimal_document, to_json
 
-        sys.stdout.write(to_json(optimal_document(case, run)) + "\n")
+        document = optimal_document(case, run)
+        if found is not None:
+            document["free_timing"] = found.to_dict()
+        sys.stdout.write(to_json(document) + "\n")
         return
     from rich.console import Console
 
-    from hydrotraj.report.terminal import optimal_view
+    from hydrotraj.report.terminal import free_timing_view, optimal_view
 
-    Console().print(optimal_view(case, run))
+    view = optimal_view(case, run) if found is None else free_timing_view(case, found)
+    Console().print(view)
+
+
+def _confirmed_duration(case, fractions: list[float], duration_s: float) -> float:
+    """The shortest duration with the fractions as written (rounded to 1e-4), rounded up to
+    0.01 s and checked FEASIBLE at that duration (stretched by the check's own shortest
+    duration if the rounding made it short)."""
+    import dataclasses
+    import math
+
+    from hydrotraj import api
+
+    task = dataclasses.replace(case.task, fractions=tuple(fractions))
+    edited = dataclasses.replace(case, task=task)
+    duration = math.ceil(duration_s * 100 - 1e-9) / 100
+    for _ in range(3):
+        run = api.check(edited, duration)
+        if run.verdict.feasible or run.verdict.shortest_duration_s is None:
+            break
+        duration = math.ceil(run.verdict.shortest_duration_s * 100 - 1e-9) / 100
+    return duration
+
+
+def _write_found_task(case, found, task: Path, target: Path, force: bool, quiet: bool) -> None:
+    """The task file with timing (a): its fractions and its shortest duration (rounded up to
+    0.01 s, as shown), so that ``check`` on it says FEASIBLE at that duration."""
+
+    from hydrotraj import __version__
+    from hydrotraj.files.writing import edited_text, original_text, write_new_file
+
+    timing = found.uniform
+    if timing.duration_s is None:
+        raise InputError(
+            str(target), "--write-task", f"no timing of the task's profile works: {timing.reason}"
+        )
+    fractions = [round(float(f), 4) for f in timing.fractions]
+    duration = _confirmed_duration(case, fractions, timing.duration_s)
+    text, base = original_text(task, "task.yaml")
+    header = (
+        f"Written by hydrotraj {__version__} optimize --free-timing from {task}:\n"
+        f"timing.fractions {fractions} (was {list(found.task.fractions)}), the shortest "
+        f"{case.task.profile} duration {duration:.2f} s (set by {timing.reason})."
+    )
+    edits = {"timing.fractions": fractions, "timing.durations": [f"{duration:.2f} s"]}
+    write_new_file(
+        target, edited_text(text, str(task), edits, header, base, target), "--write-task", force
+    )
+    if not quiet:
+        _say(f"wrote {target}: via points at {fractions[1:-1]}, {duration:.2f} s")
 
 
 def _write_optimal(case, run, out: Path, figures: bool, quiet: bool) -> None:

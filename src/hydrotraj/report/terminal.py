@@ -20,6 +20,7 @@ from hydrotraj.units import joint_value
 from hydrotraj.verdict import Margin, Violation
 
 if TYPE_CHECKING:
+    from hydrotraj.optimal.free_timing import FreeTiming
     from hydrotraj.optimal.run import OptimalRun
 
 
@@ -189,3 +190,46 @@ def optimal_view(case: Case, run: OptimalRun) -> Group:
     ]
     parts += [active_table(run), margins_table(run.result)]
     return Group(*parts)
+
+
+def _fractions_text(fractions: tuple[float, ...]) -> str:
+    return ", ".join(f"{f:.1%}" for f in fractions[1:-1]) or "(no via point)"
+
+
+def _seconds(duration_s: float | None) -> str:
+    return "none" if duration_s is None else shortest_display(duration_s)
+
+
+def free_timing_table(found: FreeTiming) -> Table:
+    """The task's via fractions and the two searched ones, with both durations each."""
+    table = Table(
+        title="Via-point timing (fractions of the duration, 5 %–95 %)", title_style="bold"
+    )
+    table.add_column("timing")
+    table.add_column("via points at", no_wrap=True)
+    table.add_column("uniformly scaled", justify="right")
+    table.add_column("time-optimal", justify="right")
+    table.add_row(
+        "the task's",
+        _fractions_text(found.task.fractions),
+        _seconds(found.task.duration_s),
+        _seconds(found.task_optimal.duration_s),
+    )
+    table.add_row(
+        "(a) best for the task's profile",
+        _fractions_text(found.uniform.fractions),
+        Text(_seconds(found.uniform.duration_s), style="bold"),
+        "",
+    )
+    table.add_row(
+        "(b) best time-optimal",
+        _fractions_text(found.optimal_fractions),
+        _seconds(found.optimal.uniform.verdict.shortest_duration_s),
+        Text(_seconds(found.optimal.duration_s), style="bold"),
+    )
+    return table
+
+
+def free_timing_view(case: Case, found: FreeTiming) -> Group:
+    """The via-point search's table, then the time-optimal run at (b)'s fractions."""
+    return Group(free_timing_table(found), optimal_view(case, found.optimal))
