@@ -1,5 +1,6 @@
-"""Time-optimal timing: the computation in process beside one plain evaluation, and the
-``optimize`` command as a whole process beside ``check``.
+"""Time-optimal timing, free via timing and sizing: the time-optimal computation in process
+beside one plain evaluation, and ``optimize``, ``optimize --free-timing`` and ``size`` as
+whole processes beside ``check``.
 
 - In process, the IK cached (what a study re-optimizing one machine pays): one plain
   evaluation of the example at 6 s (its task's sampling, 1 201 samples), and the whole
@@ -9,7 +10,8 @@
 - A stage breakdown of one time-optimal computation.
 - Whole processes on the example's files (median after a warm-up): ``hydrotraj check
   --json``, ``hydrotraj optimize --json`` and ``hydrotraj optimize --free-timing --json``.
-  Goals: optimize under 2 s, with --free-timing under 10 s.
+  and ``hydrotraj size --duration 6s --json``. Goals: optimize under 2 s, with
+  --free-timing under 10 s, size under 5 s.
 
 Run: ``.venv/bin/python benchmarks/bench_optimize.py [--repeats 7] [--json out.json]``.
 """
@@ -47,6 +49,7 @@ from hydrotraj.optimal.run import optimize_path
 OPTIMAL_GOAL_S = 0.3
 PROCESS_GOAL_S = 2.0
 FREE_GOAL_S = 10.0
+SIZE_GOAL_S = 5.0
 
 
 def _in_process(repeats: int) -> tuple[list[Goal], list[tuple[str, str]]]:
@@ -144,10 +147,14 @@ def _processes(repeats: int) -> tuple[list[Goal], list[tuple[str, str]]]:
         free = _process_median(
             [hydrotraj, "optimize", machine, task, "--free-timing", "--json"], max(1, repeats // 2)
         )
+        size = _process_median(
+            [hydrotraj, "size", machine, task, "--duration", "6s", "--json"], repeats
+        )
     rows = [
         ("hydrotraj check --json (both durations)", f"{check * 1e3:.0f} ms"),
         ("hydrotraj optimize --json", f"{optimize * 1e3:.0f} ms"),
         ("hydrotraj optimize --free-timing --json", f"{free * 1e3:.0f} ms"),
+        ("hydrotraj size --duration 6s --json", f"{size * 1e3:.0f} ms"),
     ]
     goals = [
         Goal(
@@ -161,6 +168,12 @@ def _processes(repeats: int) -> tuple[list[Goal], list[tuple[str, str]]]:
             f"{free * 1e3:.0f} ms",
             f"< {FREE_GOAL_S:.0f} s",
             free < FREE_GOAL_S,
+        ),
+        Goal(
+            "hydrotraj size --duration 6s --json, whole process",
+            f"{size * 1e3:.0f} ms",
+            f"< {SIZE_GOAL_S:.0f} s",
+            size < SIZE_GOAL_S,
         ),
     ]
     return goals, rows

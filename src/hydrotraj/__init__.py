@@ -39,6 +39,7 @@ _API = {
     "optimize": "hydrotraj.api",
     "sample": "hydrotraj.motion.trajectory",
     "shortest_duration": "hydrotraj.shortest",
+    "size": "hydrotraj.api",
 }
 __all__ = sorted(_API)
 

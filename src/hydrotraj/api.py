@@ -34,8 +34,18 @@ from hydrotraj.shortest import shortest_duration
 if TYPE_CHECKING:
     from hydrotraj.optimal.free_timing import FreeTiming
     from hydrotraj.optimal.run import OptimalRun
+    from hydrotraj.sizing import Sizing
 
-__all__ = ["Case", "Result", "check", "evaluate", "free_timing", "load_case", "optimize"]
+__all__ = [
+    "Case",
+    "Result",
+    "check",
+    "evaluate",
+    "free_timing",
+    "load_case",
+    "optimize",
+    "size",
+]
 
 
 @contextmanager
@@ -144,3 +154,46 @@ def free_timing(case: Case) -> FreeTiming:
             case.task.sample_rate_hz,
             case.plant.chain.max_speeds,
         )
+
+
+def size(case: Case, duration_s: float, *, iso_bores: bool = False) -> Sizing:
+    """What would make the task's profile feasible over ``duration_s``: per violation the
+    parameter value that removes it, one combined proposal (verified), and what the machine
+    as it is can do (the largest load in that time, the shortest duration of the task's load).
+
+    Raises:
+        InputError: as :func:`check`; a target no size of pump, cylinder or motor reaches
+            (field ``--duration``).
+    """
+    from hydrotraj import sizing
+    from hydrotraj.optimal.run import optimize_path
+
+    run = check(case, duration_s)
+    plant, params = case.plant, case.params
+    with input_errors(case):
+        needs, _ = sizing.needs_of(params, run)
+        trajectory = run.trajectory
+        proposal = None
+        if not run.verdict.feasible:
+            try:
+                proposal = sizing.combined_proposal(plant, params, trajectory, iso_bores)
+            except sizing.SizingError as err:
+                raise InputError("command line", err.field, err.problem) from None
+        largest, reason = (None, "the task has no load")
+        if params.load is not None:
+            largest, reason = sizing.largest_load(plant, params, trajectory)
+        optimal = optimize_path(
+            plant, params, case.path(), run, case.task.sample_rate_hz, plant.chain.max_speeds
+        )
+    return sizing.Sizing(
+        duration_s,
+        run,
+        tuple(needs),
+        proposal,
+        largest,
+        reason,
+        None if params.load is None else params.load.mass_kg,
+        run.verdict.shortest_duration_s,
+        optimal.duration_s,
+        iso_bores,
+    )

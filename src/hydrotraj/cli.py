@@ -404,6 +404,114 @@ def _write_optimal(case, run, out: Path, figures: bool, quiet: bool) -> None:
 
 
 @app.command()
+def size(
+    machine: Annotated[Path, typer.Argument(help="Machine file (YAML).")],
+    task: Annotated[Path, typer.Argument(help="Task file (YAML).")],
+    duration: Annotated[
+        str, typer.Option("--duration", "-d", help="The target duration, e.g. '6 s'.")
+    ],
+    json: JsonOption = False,
+    profile: ProfileOption = None,
+    iso_bores: Annotated[
+        bool,
+        typer.Option(
+            "--iso-bores", help="Round proposed bores up to the next ISO 3320 size (40, 50, 63 …)."
+        ),
+    ] = False,
+    write_machine: Annotated[
+        Path | None,
+        typer.Option(
+            "--write-machine", help="Write the machine with the combined proposal to this file."
+        ),
+    ] = None,
+    force: Annotated[
+        bool, typer.Option("--force", help="Overwrite the --write-machine file.")
+    ] = False,
+) -> None:
+    """What would make the task feasible in the target duration: per violation the pump,
+    cylinder or motor value that removes it, one combined proposal (checked), and what the
+    machine as it is can do."""
+    try:
+        (seconds,) = _parse_durations([duration]) or [0.0]
+        _check_profile(profile)
+        if (
+            write_machine is not None
+            and not force
+            and (write_machine.exists() or write_machine.is_symlink())
+        ):
+            raise InputError(
+                str(write_machine),
+                "--write-machine",
+                "exists already; pass --force to overwrite it",
+            )
+        from hydrotraj import api
+
+        case = api.load_case(machine, task)
+        if profile is not None:
+            case = case.with_profile(profile)
+        try:
+            found = api.size(case, seconds, iso_bores=iso_bores)
+        except InputError as err:
+            if not _about_the_duration(err):
+                raise
+            raise InputError(
+                "command line", "--duration", f"{err.problem} (with {err.field} of {err.source})"
+            ) from None
+        if write_machine is not None:
+            _write_proposed_machine(case, found, machine, task, write_machine, force, quiet=json)
+    except InputError as err:
+        raise _fail(err) from None
+    if json:
+        from hydrotraj.report.files import to_json
+
+        sys.stdout.write(to_json(found.to_dict()) + "\n")
+        return
+    from rich.console import Console
+
+    from hydrotraj.report.terminal import sizing_view
+
+    Console().print(sizing_view(case, found))
+
+
+def _write_proposed_machine(case, found, machine: Path, task: Path, target: Path, force, quiet):
+    """The machine file with the combined proposal, checked FEASIBLE before it is written."""
+    from hydrotraj import __version__, api
+    from hydrotraj.files.build import case_from_specs, file_field, load_task_spec
+    from hydrotraj.files.reading import parse_yaml
+    from hydrotraj.files.schema import machine_from_dict
+    from hydrotraj.files.writing import edited_text, original_text, write_new_file
+
+    if found.proposal is None:
+        raise InputError(
+            str(target), "--write-machine", f"nothing to change: FEASIBLE at {found.duration_s:g} s"
+        )
+    edits = {
+        file_field(case.plant, path, str(machine), str(task))[1]: value
+        for path, value in found.proposal.changes.items()
+    }
+    text, base = original_text(machine, "machine.yaml")
+    changed = ", ".join(f"{path} = {value}" for path, value in found.proposal.changes.items())
+    header = (
+        f"Written by hydrotraj {__version__} size --duration {found.duration_s:g}s from "
+        f"{machine}:\n{changed}."
+    )
+    edited = edited_text(text, str(machine), edits, header, base, target)
+    spec = machine_from_dict(parse_yaml(edited, str(target)), str(target))
+    written = case_from_specs(
+        spec, load_task_spec(task), str(target), str(task), target.resolve().parent
+    )
+    if case.task.profile != written.task.profile:
+        written = written.with_profile(case.task.profile)
+    if not api.check(written, found.duration_s, shortest=False).verdict.feasible:
+        raise InputError(
+            str(target), "--write-machine", "the written machine did not pass its check"
+        )
+    write_new_file(target, edited, "--write-machine", force)
+    if not quiet:
+        _say(f"wrote {target}: {changed}")
+
+
+@app.command()
 def example(
     write: Annotated[
         Path, typer.Option("--write", help="Folder to write machine.yaml and task.yaml into.")

@@ -48,7 +48,7 @@ DENSE_PER_SEGMENT = 20
 POWER_ROUNDS = 30
 """Re-linearisations of the power limits at most."""
 
-POWER_SETTLED = 1e-7
+POWER_SETTLED = 1e-6
 """Relative change of the duration below which the power linearisation has settled."""
 
 BACK_OFFS = 6

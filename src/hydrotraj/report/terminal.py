@@ -22,6 +22,7 @@ from hydrotraj.verdict import Margin, Violation
 if TYPE_CHECKING:
     from hydrotraj.optimal.free_timing import FreeTiming
     from hydrotraj.optimal.run import OptimalRun
+    from hydrotraj.sizing import Sizing
 
 
 def _ratio_text(ratio: float) -> Text:
@@ -233,3 +234,89 @@ def free_timing_table(found: FreeTiming) -> Table:
 def free_timing_view(case: Case, found: FreeTiming) -> Group:
     """The via-point search's table, then the time-optimal run at (b)'s fractions."""
     return Group(free_timing_table(found), optimal_view(case, found.optimal))
+
+
+_PARAMETER_NAMES = {
+    "relief_pressure": "relief",
+    "max_flow": "max flow",
+    "max_power": "max power",
+    "displacement": "displacement",
+    "bore": "bore",
+}
+
+
+def needs_table(sizing: Sizing) -> Table:
+    """Per exceeded limit, each parameter value that alone removes it."""
+    table = Table(title="What removes each violation, one parameter at a time", title_style="bold")
+    table.add_column("exceeded", style="bold")
+    table.add_column("parameter", no_wrap=True)
+    table.add_column("now", justify="right", no_wrap=True)
+    table.add_column("needed", justify="right", no_wrap=True)
+    table.add_column("change", justify="right", no_wrap=True)
+    for need in sizing.needs:
+        row = need.to_dict()
+        table.add_row(
+            f"{need.component} {TITLES.get(need.limit, need.limit)}",
+            _PARAMETER_NAMES.get(need.parameter.rsplit(".", 1)[-1], need.parameter),
+            row["now"],
+            row["needed"],
+            f"{need.change:+.1%}",
+        )
+    return table
+
+
+def proposal_table(sizing: Sizing) -> Table:
+    """The combined proposal as written, against today's values."""
+    proposal = sizing.proposal
+    assert proposal is not None
+    now = {need.parameter: need.to_dict()["now"] for need in sizing.needs}
+    table = Table(title="Combined proposal (pressures held at their ratings)", title_style="bold")
+    table.add_column("parameter", no_wrap=True)
+    table.add_column("now", justify="right", no_wrap=True)
+    table.add_column("proposed", justify="right", no_wrap=True)
+    for path, value in proposal.changes.items():
+        table.add_row(path, now.get(path, ""), Text(value, style="bold"))
+    return table
+
+
+def sizing_view(case: Case, sizing: Sizing) -> Group:
+    """The terminal view of ``hydrotraj size``."""
+    target = f"{sizing.duration_s:g} s"
+    about = f"   {printable(case.task.name)} · {sizing.result.trajectory.label}"
+    if sizing.result.verdict.feasible:
+        head = Text.assemble((f"{target}: ", "bold"), ("FEASIBLE as it is", "bold green"))
+        parts = [Rule(Text.assemble(head, (about, "dim")), align="left")]
+        parts.append(Text("Nothing to change."))
+    else:
+        head = Text.assemble((f"{target}: ", "bold"), ("NOT FEASIBLE as it is", "bold red"))
+        parts = [Rule(Text.assemble(head, (about, "dim")), align="left"), needs_table(sizing)]
+        if sizing.proposal is not None:
+            worst = max(m.worst_ratio for m in sizing.proposal.result.verdict.margins)
+            parts += [
+                proposal_table(sizing),
+                Text(
+                    f"Checked: FEASIBLE at {target} with the proposal "
+                    f"(worst utilisation {worst:.1%}).",
+                    style="green",
+                ),
+            ]
+    parts.append(_as_it_is_text(sizing))
+    return Group(*parts)
+
+
+def _as_it_is_text(sizing: Sizing) -> Text:
+    lines = ["With the machine as it is:"]
+    target = f"{sizing.duration_s:g} s"
+    if sizing.load_kg is not None:
+        if sizing.largest_load_kg is None:
+            lines.append(f"  the largest load in {target}: {sizing.load_reason}")
+        else:
+            lines.append(
+                f"  the largest load in {target}: {sizing.largest_load_kg:,.1f} kg "
+                f"(the task's: {sizing.load_kg:,.1f} kg)"
+            )
+    lines.append(
+        f"  the task's load needs {_seconds(sizing.shortest_s)} with its "
+        f"{sizing.result.trajectory.label} profile, {_seconds(sizing.optimal_s)} time-optimal"
+    )
+    return Text("\n".join(lines))
