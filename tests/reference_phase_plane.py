@@ -31,6 +31,9 @@ from hydrotraj.motion.trajectory import Trajectory
 from hydrotraj.physics.state import demand_along
 from hydrotraj.plant.params import CylinderParams
 
+X_CEILING = 1e8
+"""ṡ² (1/s²) no motion reaches: the bisection's ceiling where nothing bounds the speed."""
+
 
 def _force_functions(size):
     """(push(P), pull(P)): the largest pushing and pulling force (N, all cylinders) or torque
@@ -134,7 +137,7 @@ class PhasePlane:
     def limit(self, k: int, hi: float) -> float:
         """The largest ṡ² ≤ ``hi`` at which some s̈ is admissible at k (bisection; the
         admissible ṡ² at a point form an interval from 0)."""
-        hi = min(hi, self.x_flow[k])
+        hi = min(hi, self.x_flow[k], X_CEILING)
         if self._feasible(k, hi):
             return hi
         lo = 0.0

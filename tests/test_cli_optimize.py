@@ -35,7 +35,7 @@ def test_json_gives_the_duration_the_active_limits_and_the_verdict(files) -> Non
     assert doc["verdict"]["duration_s"] == doc["duration_s"]
     keys = {"s_start", "s_end", "t_start", "t_end", "component", "limit"}
     assert doc["active"] and all(set(span) == keys for span in doc["active"])
-    assert doc["active"][-1]["t_end"] == pytest.approx(doc["duration_s"])
+    assert doc["active"][-1]["t_end"] == pytest.approx(doc["duration_s"], rel=2e-3)
 
 
 def test_out_writes_the_motion_its_figures_and_a_report(files, tmp_path: Path) -> None:

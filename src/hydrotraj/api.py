@@ -112,10 +112,13 @@ def check(
     return result
 
 
-def optimize(case: Case, duration_s: float | None = None) -> OptimalRun:
+def optimize(
+    case: Case, duration_s: float | None = None, *, limit_curve: bool = False
+) -> OptimalRun:
     """The task's path traversed as fast as every limit allows, confirmed by a dense
     re-check, beside the task's own profile at ``duration_s`` (default: the task's first
-    duration) and its uniformly scaled shortest duration.
+    duration) and its uniformly scaled shortest duration. ``limit_curve``: also compute the
+    limit curve of the path speed (for the figure).
 
     Raises:
         InputError: as :func:`check`.
@@ -131,10 +134,11 @@ def optimize(case: Case, duration_s: float | None = None) -> OptimalRun:
             uniform,
             case.task.sample_rate_hz,
             case.plant.chain.max_speeds,
+            limit_curve=limit_curve,
         )
 
 
-def free_timing(case: Case) -> FreeTiming:
+def free_timing(case: Case, *, limit_curve: bool = False) -> FreeTiming:
     """Search the task's via fractions for the shortest uniformly scaled duration of its
     profile and for the shortest time-optimal traversal, both confirmed; with the task's own
     timing to compare.
@@ -153,6 +157,7 @@ def free_timing(case: Case) -> FreeTiming:
             uniform,
             case.task.sample_rate_hz,
             case.plant.chain.max_speeds,
+            limit_curve,
         )
 
 

@@ -309,8 +309,9 @@ def optimize(
         case = api.load_case(machine, task)
         if profile is not None:
             case = case.with_profile(profile)
-        found = api.free_timing(case) if free else None
-        run = found.optimal if found is not None else api.optimize(case)
+        curve = folder is not None and figures  # the path-speed figure draws the limit curve
+        found = api.free_timing(case, limit_curve=curve) if free else None
+        run = found.optimal if found is not None else api.optimize(case, limit_curve=curve)
         if write_task is not None and found is not None:
             _write_found_task(case, found, task, write_task, force, quiet=json)
     except InputError as err:

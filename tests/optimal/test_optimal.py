@@ -58,8 +58,8 @@ def test_toppra_agrees_with_the_phase_plane_within_0_1_percent(
     assert raw == pytest.approx(example_reference, rel=1e-3)
     assert example_run.duration_s == pytest.approx(example_reference, rel=1e-2)
     assert example_run.duration_s == pytest.approx(example_reference, rel=1e-3)
-    # toppra's constraints are inner (conservative) approximations: it is never faster.
-    assert raw >= example_reference * (1 - 1e-4)
+    # Both converge at first order in their steps, from either side.
+    assert raw >= example_reference * (1 - 1e-3)
 
 
 def test_a_binding_power_limit_agrees_with_the_phase_plane(example_case: Case) -> None:
@@ -104,9 +104,10 @@ def test_the_motion_is_at_rest_at_both_ends_and_passes_every_path_point(
 
 
 def test_active_spans_name_a_limit_at_capacity(example_run: OptimalRun) -> None:
-    """Spans follow each other along the path, and in each the named limit reaches 99 %."""
+    """Spans follow each other along the path, and in each the named limit reaches 99 %
+    (the last 0.1 % of the path keeps a 1 % margin: solve.END_ZONE)."""
     spans = example_run.active
-    assert spans[0].s_start == 0.0 and spans[-1].s_end == pytest.approx(1.0)
+    assert spans[0].s_start == 0.0 and spans[-1].s_end >= 0.998
     for before, after in itertools.pairwise(spans):
         assert before.s_end <= after.s_start + 1e-9 and before.t_end <= after.t_start + 1e-9
     result = example_run.result
@@ -199,3 +200,73 @@ def test_a_toppra_failure_is_reported_not_raised(example_case: Case, monkeypatch
     assert not run.feasible and run.duration_s is None
     assert run.reason == "toppra found no parameterization"
     assert run.to_dict()["feasible"] is False
+
+
+MACHINES = Path(__file__).parents[1] / "data" / "machines"
+SWEEP = {
+    "example quintic": lambda: api.load_case(None, None).with_profile("quintic"),
+    "example trapezoidal": lambda: api.load_case(None, None).with_profile("trapezoidal"),
+    "example, 12 kW main pump": lambda: api.load_case(None, None).replace(
+        "pumps.main_pump.max_power", "12 kW"
+    ),
+    "one joint": lambda: api.load_case(MACHINES / "arm_1dof.yaml", MACHINES / "arm_1dof_task.yaml"),
+    "one joint, 0.5 L/min pump": lambda: api.load_case(
+        MACHINES / "arm_1dof.yaml", MACHINES / "arm_1dof_task.yaml"
+    ).replace("pumps.pump.max_flow", "0.5 L/min"),
+    "prismatic mast, quintic": lambda: api.load_case(
+        MACHINES / "mast_2dof.yaml", MACHINES / "mast_2dof_task.yaml"
+    ),
+    "three joints": lambda: api.load_case(
+        MACHINES / "crane_3dof.yaml", MACHINES / "crane_3dof_task.yaml"
+    ),
+    "four joints": lambda: api.load_case(
+        MACHINES / "tilt_4dof.yaml", MACHINES / "tilt_4dof_task.yaml"
+    ),
+    "six joints, quintic": lambda: api.load_case(
+        MACHINES / "crane_6dof.yaml", MACHINES / "crane_6dof_task.yaml"
+    ),
+    "four-bar jib": lambda: api.load_case(
+        MACHINES.parent / "fourbar" / "machine.yaml", MACHINES.parent / "fourbar" / "task.yaml"
+    ),
+}
+
+
+@pytest.mark.parametrize("name", sorted(SWEEP))
+def test_other_machines_and_profiles_agree_with_the_phase_plane(name: str) -> None:
+    """Every profile, a prismatic joint, a four-bar linkage, one to six joints, a binding
+    power limit, a flow-starved pump: the confirmed duration within 0.15 % of the
+    phase-plane reference (20 000 steps extrapolated; both converge at first order, the
+    quintic's ends most slowly), the re-check's stretch under 0.1 %, never slower than the
+    task's profile uniformly scaled."""
+    case = SWEEP[name]()
+    run = api.optimize(case)
+    assert run.feasible, run.reason
+    reference = _richardson(case, 10_000)
+    assert run.duration_s == pytest.approx(reference, rel=1.5e-3)
+    assert run.optimal.stretch < 1.001
+    assert run.duration_s < run.uniform.verdict.shortest_duration_s
+
+
+def test_a_path_of_many_points_closer_than_a_millisecond_is_fine(tmp_path: Path) -> None:
+    """300 joint-space points along one quarter turn, no pump: the optimum passes them
+    less than 1 ms apart, which a task's own timing may not do (and need not here). The
+    path is the straight quarter turn, so the optimum is bang-bang; the spline through 300
+    knots starts from rest within its first knot interval (0.3 % of the path), where the
+    grid's steps grow by 5 % each and toppra's stage-end rows cost about 1 %."""
+    (tmp_path / "m.yaml").write_text(ONE_JOINT)
+    points = "\n".join(
+        f"  - {{name: P{i}, joints: {{turn: {90 * i / 299:.6f} deg}}}}" for i in range(300)
+    )
+    fractions = ", ".join(f"{i / 299:.10f}" for i in range(300))
+    task = (
+        f"name: many\npath:\n{points}\ntiming:\n  fractions: [{fractions}]\n  durations: [20 s]\n"
+    )
+    (tmp_path / "t.yaml").write_text(task)
+    case = api.load_case(tmp_path / "m.yaml", tmp_path / "t.yaml")
+    run = api.optimize(case)
+    assert run.feasible, run.reason
+    assert float(np.min(np.diff(run.result.trajectory.knots))) < 1e-3
+    inertia = 120 * (2.0**2 + 0.2**2) / 12 + 120 * 1.0**2
+    torque = 50e5 * 80e-6 * 50 * 0.9 / (2 * math.pi)
+    bang_bang = 2 * math.sqrt(math.pi / 2 * inertia / torque)
+    assert bang_bang <= run.duration_s <= bang_bang * 1.012

@@ -337,3 +337,33 @@ def test_affine_band_of_a_motor_is_its_torque_per_pressure() -> None:
     per_pa = 80e-6 * 40.0 * 0.9 / (2 * math.pi)
     assert np.allclose(hi1, per_pa) and np.allclose(lo1, -per_pa)
     assert np.allclose(lo0, 0.0) and np.allclose(hi0, 0.0)
+
+
+def test_a_dead_point_between_samples_is_seen() -> None:
+    """The six-joint test crane with its tilt cylinder pinned as it once was: the lever arm
+    changes sign at 71.6 deg of tilt, between two samples of the path. The verdict sees
+    the dead point (no torque at any pressure there), at any duration."""
+    from pathlib import Path
+
+    from hydrotraj import api
+
+    machines = Path(__file__).parents[1] / "data" / "machines"
+    text = (machines / "crane_6dof.yaml").read_text()
+    old = text.replace("point: [2.1 m, 0.5 m, 0 m]", "point: [1.9 m, 0.2 m, 0 m]").replace(
+        "point: [-0.2 m, 0.25 m, 0 m]", "point: [0 m, 0.25 m, 0 m]"
+    )
+    assert old != text
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        machine = Path(tmp) / "m.yaml"
+        machine.write_text(old)
+        case = api.load_case(machine, machines / "crane_6dof_task.yaml")
+        run = api.check(case, 12.0)
+    lever = run.state.actuators["tilt_cylinder"].lever
+    assert np.any(lever == 0.0)
+    assert ("actuator_pressure", "tilt_cylinder") in {
+        (v.limit, v.component) for v in run.verdict.violations
+    }
+    assert run.verdict.shortest_duration_s is None
+    assert "dead point" in run.verdict.shortest_reason

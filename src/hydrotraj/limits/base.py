@@ -124,6 +124,12 @@ def force_scale_bound(
         )
     if np.any(static > high) or np.any(static < low):
         i = int(np.argmax(np.maximum(static - high, low - static)))
+        if low[i] == 0.0 == high[i]:
+            return ScaleBound(
+                math.inf,
+                f"{component} passes a dead point (its lever arm through zero) at "
+                f"t = {t[i]:.2f} s, where it delivers no torque at any pressure",
+            )
         return ScaleBound(
             math.inf, f"{component} cannot hold the load even at rest (t = {t[i]:.2f} s)"
         )

@@ -205,9 +205,16 @@ def sample_count(knots: np.ndarray, sample_rate_hz: float, jumps: int = 0) -> in
 
 
 def check_sampling(
-    knots: np.ndarray, sample_rate_hz: float, count: int | None = None, jumps: int = 0
+    knots: np.ndarray,
+    sample_rate_hz: float,
+    count: int | None = None,
+    jumps: int = 0,
+    min_segment_s: float = MIN_SEGMENT_S,
 ) -> None:
     """Refuse path-point instants that are degenerate or would need too many samples.
+
+    ``min_segment_s``: the shortest segment allowed (a motion sampled at instants given by a
+    solver may pass path points closer than a task's timing may place them).
 
     Raises:
         SamplingError: a segment shorter than :data:`MIN_SEGMENT_S` (field ``timing``), or
@@ -221,11 +228,11 @@ def check_sampling(
         )
     duration = float(knots[-1] - knots[0])
     shortest = float(np.min(np.diff(knots))) if np.all(np.isfinite(knots)) else math.nan
-    if not shortest >= MIN_SEGMENT_S:
+    if not (shortest >= min_segment_s and shortest > 0):
         raise SamplingError(
             "timing",
             f"a total duration of {duration:g} s leaves a segment of {shortest:.3g} s; "
-            f"each segment needs at least {MIN_SEGMENT_S * 1e3:g} ms",
+            f"each segment needs at least {min_segment_s * 1e3:g} ms",
         )
     counts = segment_sample_counts(knots, sample_rate_hz)
     count = int(np.sum(counts)) + 1 + 2 * jumps if count is None else count
@@ -245,8 +252,10 @@ def sample(
     sample_rate_hz: float = 200.0,
     t: np.ndarray | None = None,
     label: str | None = None,
+    min_segment_s: float = MIN_SEGMENT_S,
 ) -> Trajectory:
-    """The path traversed by the time law, sampled at ``sample_rate_hz`` (or at ``t``).
+    """The path traversed by the time law, sampled at ``sample_rate_hz`` (or at ``t``; then
+    path points may be as close as ``min_segment_s``).
 
     Raises:
         SamplingError: see :func:`check_sampling`.
@@ -266,7 +275,7 @@ def sample(
             raise TrajectoryError(
                 "t", f"instants must lie within [0, {law.duration_s:g}] s, the motion's duration"
             )
-        check_sampling(knots, sample_rate_hz, len(t))
+        check_sampling(knots, sample_rate_hz, len(t), min_segment_s=min_segment_s)
     s, sd, sdd = law.at(t)
     q, dq, ddq = path.evaluate(s)
     qd = dq * sd[:, None]

@@ -218,6 +218,7 @@ def free_timing(
     uniform: Result,
     sample_rate_hz: float,
     joint_speed_limits: np.ndarray | None = None,
+    limit_curve: bool = False,
 ) -> FreeTiming:
     """Search the via fractions of ``path`` for (a) the shortest uniformly scaled duration of
     its profile and (b) the shortest time-optimal traversal; confirm both.
@@ -225,6 +226,7 @@ def free_timing(
     Args:
         uniform: the task's own profile at one of its durations, its shortest duration
             filled in (the reference duration of the search and the task's own timing).
+        limit_curve: also compute the limit curve of (b)'s path speed (for the figure).
     """
     task_fractions = tuple(float(f) for f in path.fractions)
     verdict = uniform.verdict
@@ -252,9 +254,17 @@ def free_timing(
     checked = evaluate(plant, params, sample(optimal_path, law, sample_rate_hz))
     at_b = shortest_duration(plant, params, optimal_path, law, sample_rate_hz, checked.limits)
     comparison = checked.with_verdict(checked.verdict.with_shortest(at_b.duration_s, at_b.reason))
-    run = optimize_path(plant, params, optimal_path, comparison, sample_rate_hz, joint_speed_limits)
+    run = optimize_path(
+        plant,
+        params,
+        optimal_path,
+        comparison,
+        sample_rate_hz,
+        joint_speed_limits,
+        limit_curve=limit_curve,
+    )
     evaluations = (len(by_uniform.seen), len(by_optimal.seen))
-    return FreeTiming(task, uniform_timing, run, tuple(optimal_path.fractions), evaluations, own)
+    return FreeTiming(task, uniform_timing, run, _plain(optimal_path.fractions), evaluations, own)
 
 
 def _plain(fractions: np.ndarray) -> tuple[float, ...]:

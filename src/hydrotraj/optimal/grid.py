@@ -1,32 +1,46 @@
 """The path grid of the time-optimal parameterization.
 
-A rest-to-rest path has q'(s) = 0 at both ends, so the path speed may rise from zero within a
-very short stretch of s: on a uniform grid the first and last steps would jump from rest to a
-high speed between two grid points (TOPP-RA enforces its constraints at grid points only).
-The grid is therefore uniform inside and halved geometrically towards both ends, and it
-contains every path point and every value of s where q'' jumps.
+A rest-to-rest path has q'(s) = 0 at both ends (q' grows like s for a cubic, like s² for a
+quintic), so near them the speed bounds, (capacity / F(s))², fall steeply from infinity while
+ṡ² follows a straight line between grid points (TOPP-RA enforces its constraints at grid
+points only). The grid is therefore graded geometrically towards both ends, each step at most
+:data:`END_RATIO` times the one before, from :data:`END_FIRST` up to where the uniform step
+takes over; inside it is uniform, and it contains every path point and every value of s where
+q'' jumps.
 
 Shapes: the grid (G,), from 0 to 1, strictly increasing.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from hydrotraj.motion.path import JointPath
 
-END_LEVELS = 10
-"""Halvings of the first and last interval: the smallest step is 2^-10 of the uniform one."""
+END_FIRST = 1e-5
+"""The first grid point after 0 (and the last before 1)."""
+END_RATIO = 1.05
+"""Growth of the steps away from the ends, until they reach the uniform step."""
 
 
-def path_grid(path: JointPath, intervals: int = 300) -> np.ndarray:
-    """(G,) grid for ``path``: ``intervals`` uniform steps, refined towards the ends, with the
-    path points and the jumps of q'' included."""
+def _graded(intervals: int) -> np.ndarray:
+    """The graded points near s = 0: s_k = END_FIRST · r^k, whose step s_k (r − 1) grows
+    until it reaches the uniform one."""
     h = 1.0 / intervals
-    ends = h * 0.5 ** np.arange(1, END_LEVELS + 1)
-    points = np.concatenate(
-        [np.linspace(0.0, 1.0, intervals + 1), ends, 1.0 - ends, path.fractions, path.jumps]
-    )
+    count = max(0, math.ceil(math.log(h / (END_FIRST * (END_RATIO - 1.0))) / math.log(END_RATIO)))
+    ends = END_FIRST * END_RATIO ** np.arange(count + 1)
+    return ends[ends < 0.5]
+
+
+def path_grid(path: JointPath, intervals: int = 1000) -> np.ndarray:
+    """(G,) grid for ``path``: ``intervals`` uniform steps, graded towards the ends, with the
+    path points and the jumps of q'' included."""
+    ends = _graded(intervals)
+    uniform = np.linspace(0.0, 1.0, intervals + 1)
+    inner = uniform[(uniform > ends[-1]) & (uniform < 1.0 - ends[-1])] if len(ends) else uniform
+    points = np.concatenate([[0.0, 1.0], ends, 1.0 - ends, inner, path.fractions, path.jumps])
     points = np.unique(np.clip(points, 0.0, 1.0))
     # Points closer than round-off would make zero-length stages.
     keep = np.r_[True, np.diff(points) > 1e-12]

@@ -12,9 +12,10 @@ Every limit of the verdict that depends on the speed becomes, at a grid point:
   linear approximation that is exact at x0 (:func:`power_rows`). Re-linearised at the
   solution, it settles on the exact limit from the feasible side.
 
-Rows are written a·u + b·x + c ≤ 0, scaled so that each is of order one (TOPP-RA's solver
-works with absolute tolerances). ``unit_s`` is the time unit the solver works in: u and x
-are in 1/unit², so that they are of order one whatever the duration.
+Rows are written a·u + b·x + c ≤ 0 and given to the solver with unit normals
+(:meth:`Rows.normalized`; TOPP-RA's solver works with absolute tolerances). ``unit_s`` is
+the time unit the solver works in: u and x are in 1/unit², so that they are of order one
+whatever the duration.
 
 Shapes: (G, m) for G grid points and m rows; bands and bounds (G,).
 """
@@ -59,6 +60,17 @@ class Rows:
         """The rows at the points ``index`` (K,)."""
         return Rows(self.a[index], self.b[index], self.c[index], self.labels)
 
+    def normalized(self) -> Rows:
+        """Each row divided by |(a, b)|, so that its normal is a unit vector: toppra's solver
+        works with absolute tolerances and a bounded search, and a row whose coefficients
+        are tiny (near the ends of a rest-to-rest path, on a slow path) would read as
+        infeasible. A row with a = b = 0 keeps only the sign of c (−1: always met)."""
+        norm = np.hypot(self.a, self.b)
+        flat = norm == 0.0
+        safe = np.where(flat, 1.0, norm)
+        c = np.where(flat, np.where(self.c > 0, 1.0, -1.0), self.c / safe)
+        return Rows(self.a / safe, self.b / safe, c, self.labels)
+
 
 def pressure_bands(
     plant: Plant, params: Params, pd: PathDynamics
@@ -79,15 +91,6 @@ def pressure_bands(
     return bands
 
 
-def _scale(lo: np.ndarray, hi: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """(G,) positive row scales: the band's size, else the static drive's, else 1."""
-    size = np.maximum(
-        np.where(np.isfinite(lo), np.abs(lo), 0.0), np.where(np.isfinite(hi), np.abs(hi), 0.0)
-    )
-    size = np.where(size > 0, size, np.abs(c))
-    return np.where(size > 0, size, 1.0)
-
-
 def band_rows(
     pd: PathDynamics, bands: dict[str, tuple[np.ndarray, np.ndarray]], unit_s: float
 ) -> Rows:
@@ -97,17 +100,15 @@ def band_rows(
         j = model.layout.column
         lo, hi = bands[model.name]
         a, b, c = pd.a[:, j] / unit_s**2, pd.b[:, j] / unit_s**2, pd.c[:, j]
-        scale = _scale(lo, hi, c)
         for sign, bound, label in ((1.0, hi, "upper"), (-1.0, lo, "lower")):
             finite = np.isfinite(bound)
             if not finite.any():
                 continue
             rhs = np.where(finite, bound, 0.0)
-            row_c = np.where(finite, sign * (c - rhs), -1.0)
             rows += Rows(
-                (np.where(finite, sign * a, 0.0) / scale)[:, None],
-                (np.where(finite, sign * b, 0.0) / scale)[:, None],
-                (row_c / np.where(finite, scale, 1.0))[:, None],
+                np.where(finite, sign * a, 0.0)[:, None],
+                np.where(finite, sign * b, 0.0)[:, None],
+                np.where(finite, sign * (c - rhs), -1.0)[:, None],
                 (f"{model.name} {label}",),
             )
     return rows
@@ -119,10 +120,14 @@ def power_rows(
     pd: PathDynamics,
     x0: np.ndarray,
     unit_s: float,
+    x_top: np.ndarray | None = None,
 ) -> Rows:
     """Rows of every power-limited pump's fed actuators, linearised at (G,) ``x0`` (solver
     units): the band at the tangent pressure P(x) = P_t0 − P_t1 x of the pressure cap
-    P_max η / (F √x) − margin. No row where the pump delivers no flow or x0 = 0 (no cap)."""
+    P_max η / (F √x) − margin. No row where the pump delivers no flow or x0 = 0 (no cap),
+    nor where even at ``x_top`` (G,), the largest ṡ² a solution can reach there, the cap is
+    above the pump's relief: the pressure rows bind first, and near the rest-to-rest ends
+    (F → 0) such rows would only make the solver's numbers huge."""
     rows = Rows.empty(len(pd.s))
     for layout in plant.pumps:
         pump = params.pump(layout.name)
@@ -130,6 +135,10 @@ def power_rows(
             continue
         flow = pd.pump_flow[layout.name] / unit_s  # per unit of solver path speed
         active = (flow > 0) & (x0 > 0)
+        if x_top is not None:
+            with np.errstate(divide="ignore"):
+                cap_at_top = pump.max_power_w * pump.eta_total / (flow * np.sqrt(x_top))
+            active &= cap_at_top < pump.p_relief_pa
         safe_x0 = np.where(active, x0, 1.0)
         alpha = np.where(
             active, pump.max_power_w * pump.eta_total / np.where(active, flow, 1.0), 0.0
@@ -144,14 +153,13 @@ def power_rows(
             lever = unit.lever if unit.lever is not None else unit.drive_min
             lo0, lo1, hi0, hi1 = model.drive_band_affine(lever)
             a, b, c = pd.a[:, j] / unit_s**2, pd.b[:, j] / unit_s**2, pd.c[:, j]
-            scale = _scale(unit.drive_min, unit.drive_max, c)
             upper = (a, b + hi1 * p1, c - hi0 - hi1 * p0)
             lower = (-a, -b - lo1 * p1, lo0 + lo1 * p0 - c)
             for (ra, rb, rc), label in ((upper, "upper"), (lower, "lower")):
                 rows += Rows(
-                    (np.where(active, ra, 0.0) / scale)[:, None],
-                    (np.where(active, rb, 0.0) / scale)[:, None],
-                    (np.where(active, rc / scale, -1.0))[:, None],
+                    np.where(active, ra, 0.0)[:, None],
+                    np.where(active, rb, 0.0)[:, None],
+                    np.where(active, rc, -1.0)[:, None],
                     (f"{layout.name} power via {model.name} {label}",),
                 )
     return rows
@@ -160,29 +168,49 @@ def power_rows(
 def speed_bound(
     plant: Plant,
     params: Params,
-    pd: PathDynamics,
+    pump_flow: dict[str, np.ndarray],
+    dq: np.ndarray,
     unit_s: float,
     joint_speed_limits: np.ndarray | None = None,
 ) -> np.ndarray:
     """(G,) the largest x (solver units) every pump's flow and every joint's speed allow.
 
     Args:
+        pump_flow: per pump its flow at ṡ = 1 (G,); dq: (G, n_ind) q'(s).
         joint_speed_limits: (nq,) largest |q̇| of every joint of the chain (rad/s or m/s),
             inf where none is given; coupled joints move with G q̇_ind.
     """
-    x_max = np.full(len(pd.s), NO_BOUND)
+    x_max = np.full(len(dq), NO_BOUND)
     for layout in plant.pumps:
-        flow = pd.pump_flow[layout.name] / unit_s
+        flow = pump_flow[layout.name] / unit_s
         capacity = params.pump(layout.name).capacity_flow_m3s
         with np.errstate(divide="ignore"):
             x_max = np.minimum(x_max, np.where(flow > 0, (capacity / flow) ** 2, NO_BOUND))
     if joint_speed_limits is not None and np.isfinite(joint_speed_limits).any():
-        rate = np.abs(plant.coupling.full_rate(pd.dq))[:, : len(joint_speed_limits)] / unit_s
+        rate = np.abs(plant.coupling.full_rate(dq))[:, : len(joint_speed_limits)] / unit_s
         limits = np.asarray(joint_speed_limits, dtype=float)[None, : rate.shape[1]]
         with np.errstate(divide="ignore", invalid="ignore"):
             bound = np.where((rate > 0) & np.isfinite(limits), (limits / rate) ** 2, NO_BOUND)
         x_max = np.minimum(x_max, np.min(bound, axis=1))
     return x_max
+
+
+def midpoint_rows(spans: np.ndarray, x_mid: np.ndarray) -> Rows:
+    """(G, 1) rows holding each stage's ṡ² within the speed bound at its midpoint as well:
+    x + Δ_i u ≤ x_max(s_i + Δ_i/2). A bound like (capacity / F(s))², convex where F grows
+    from zero at a rest-to-rest end, lies below the straight line ṡ² follows between two
+    grid points; the last point has none."""
+    a = np.r_[spans, 0.0][:, None]
+    b = np.r_[np.ones(len(spans)), 0.0][:, None]
+    c = np.r_[-x_mid, -1.0][:, None]
+    return Rows(a, b, c, ("speed bound at the stage midpoint",))
+
+
+def tightened(rows: Rows, margin: np.ndarray) -> Rows:
+    """Each row at point k tightened by ``margin[k]`` (G,) of what it leaves at rest:
+    c -> c + margin |c|, so a band [lo, hi] around a static drive d becomes
+    [lo + m (d − lo), hi − m (hi − d)]; holding still stays possible."""
+    return Rows(rows.a, rows.b, rows.c + margin[:, None] * np.abs(rows.c), rows.labels)
 
 
 def stage_rows(start: Rows, end: Rows, spans: np.ndarray) -> Rows:
@@ -206,4 +234,4 @@ def stage_rows(start: Rows, end: Rows, spans: np.ndarray) -> Rows:
         np.vstack([shifted.c[:-1], last.c]),
         shifted.labels,
     )
-    return start + shifted
+    return (start + shifted).normalized()

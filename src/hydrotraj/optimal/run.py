@@ -26,6 +26,11 @@ GRID_INTERVALS = 1000
 0.1 % of the converged optimum on the example and with a binding power limit
 (tests/optimal/test_optimal.py)."""
 
+REFINE_ABOVE = 1.01
+"""A re-check that needs a stretch beyond this solves again on a 4× finer grid."""
+REFINEMENTS = 1
+"""Finer grids tried at most."""
+
 
 @dataclass(frozen=True, eq=False)
 class OptimalRun:
@@ -101,9 +106,11 @@ def optimize_path(
     sample_rate_hz: float,
     joint_speed_limits: np.ndarray | None = None,
     intervals: int = GRID_INTERVALS,
+    limit_curve: bool = False,
 ) -> OptimalRun:
     """The time-optimal traversal of ``path``, confirmed, with ``uniform`` (the task's own
-    timing, its shortest duration filled in) to compare with.
+    timing, its shortest duration filled in) to compare with. ``limit_curve``: also compute
+    the limit curve (for the path-speed figure).
 
     Where no speed makes the path feasible (a stroke, a joint limit, a load the machine
     cannot hold), the run says so without solving; so it does where no limit depends on the
@@ -115,10 +122,16 @@ def optimize_path(
         profile = Profile(np.array([0.0, 1.0]), None, reason)
         return OptimalRun(Optimal(None, None, profile, reason=reason), uniform, ())
     unit = uniform.verdict.shortest_duration_s or k * uniform.verdict.duration_s
-    profile = time_optimal_profile(
-        plant, params, path, unit, intervals, joint_speed_limits, limit_curve=True
-    )
-    optimal = confirmed(plant, params, path, profile, sample_rate_hz)
+    for _ in range(REFINEMENTS + 1):
+        profile = time_optimal_profile(
+            plant, params, path, unit, intervals, joint_speed_limits, limit_curve
+        )
+        optimal = confirmed(plant, params, path, profile, sample_rate_hz)
+        if optimal.law is None or optimal.stretch <= REFINE_ABOVE:
+            break
+        # The limits vary faster than the grid between its points: a finer grid, not a
+        # slower motion.
+        intervals *= 4
     active: tuple[ActiveSpan, ...] = ()
     if optimal.law is not None and optimal.result is not None:
         t = optimal.result.t

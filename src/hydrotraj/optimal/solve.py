@@ -30,13 +30,15 @@ from hydrotraj.motion.trajectory import Trajectory, sample
 from hydrotraj.optimal.grid import path_grid
 from hydrotraj.optimal.rows import (
     band_rows,
+    midpoint_rows,
     power_rows,
     pressure_bands,
     speed_bound,
     stage_rows,
+    tightened,
 )
 from hydrotraj.optimal.toppra_solve import solve_toppra
-from hydrotraj.physics.phase import PathDynamics, path_dynamics
+from hydrotraj.physics.phase import PathDynamics, path_dynamics, unit_pump_flows
 from hydrotraj.plant.params import Params
 from hydrotraj.plant.plant import Plant
 from hydrotraj.result import Result
@@ -50,6 +52,15 @@ POWER_ROUNDS = 30
 
 POWER_SETTLED = 1e-6
 """Relative change of the duration below which the power linearisation has settled."""
+
+END_ZONE = 1e-3
+"""How near the ends (in s) the rows keep a margin."""
+END_MARGIN = 0.01
+"""Share of the rest margin the rows keep there: 1 % of the drive between static and
+capacity."""
+
+PRE_STRETCH = 1.0 + 1e-5
+"""Uniform stretch of toppra's profile before its first re-check."""
 
 BACK_OFFS = 6
 """Uniform stretches tried at most before the re-check gives up."""
@@ -117,8 +128,9 @@ def time_optimal_profile(
     """toppra's time-optimal rest-to-rest ṡ² along ``path`` under every speed-dependent limit.
 
     Args:
-        unit_s: the time unit of the solver (a duration of the order of the answer, e.g.
-            the uniformly scaled shortest one), so that its numbers are of order one.
+        unit_s: the time unit of the solver: the uniformly scaled shortest duration (so
+            that its numbers are of order one, and the power limits are first linearised at
+            a speed known to meet them), or another duration of the order of the answer.
         intervals: uniform grid steps (refined towards the ends, see :func:`path_grid`).
         joint_speed_limits: (nq,) largest joint speeds of the chain, inf where none.
         limit_curve: also compute the limit curve (the feasible ṡ² at each grid point).
@@ -128,14 +140,23 @@ def time_optimal_profile(
     q, dq, ddq = path.evaluate(points)
     pd = path_dynamics(plant, params, points, q, dq, ddq)
     base = band_rows(pd, pressure_bands(plant, params, pd), unit_s)
-    x_all = speed_bound(plant, params, pd, unit_s, joint_speed_limits)
+    x_all = speed_bound(plant, params, pd.pump_flow, dq, unit_s, joint_speed_limits)
     x_max = np.minimum(x_all[right], x_all[left])
     spans = np.diff(grid)
+    mids = 0.5 * (grid[:-1] + grid[1:])
+    q_mid, dq_mid, _ = path.evaluate(mids)
+    flows_mid = unit_pump_flows(plant, params, q_mid, dq_mid)
+    x_mid = speed_bound(plant, params, flows_mid, dq_mid, unit_s, joint_speed_limits)
+    mid_rows = midpoint_rows(spans, x_mid)
+    # Within END_ZONE of the rest-to-rest ends the coefficients change by some 10 % from one
+    # grid point to the next, and a limit can be exceeded by ~0.2 % between them; there the
+    # rows leave a margin (the motion spends a negligible share of its time there).
+    margin = np.where((points <= END_ZONE) | (points >= 1.0 - END_ZONE), END_MARGIN, 0.0)
 
     def solve(rows, curve=False):
-        return solve_toppra(
-            path, grid, stage_rows(rows.take(right), rows.take(left), spans), x_max, curve
-        )
+        rows = tightened(rows, margin)
+        staged = stage_rows(rows.take(right), rows.take(left), spans)
+        return solve_toppra(path, grid, (staged + mid_rows).normalized(), x_max, curve)
 
     solved = solve(base, limit_curve and not _power_limited(params))
     if solved.x is None:
@@ -158,67 +179,100 @@ def _power_limited(params: Params) -> bool:
     return any(p.max_power_w is not None for p in params.pumps)
 
 
-def _relinearised(
-    plant, params, pd: PathDynamics, base, x, points, grid, unit_s, solve, limit_curve
-):
+def _relinearised(plant, params, pd: PathDynamics, base, x, points, grid, unit_s, solve, curve):
     """Solve again with the power limits linearised at the last profile until it settles.
 
-    The first linearisation is at the profile without power limits, which lies above the
-    optimum; if its tangents leave no motion, they are taken at a quarter of it (nearer
-    rest, where the cap is higher), and so on."""
-    x0, best, rounds, shrink = x, None, 0, 1.0
-    feasible = None
+    The first linearisation is at the profile without power limits (which lies above the
+    optimum) but no higher than ṡ² = 1 in solver units: the constant path speed of the
+    uniformly scaled shortest duration, which meets every limit at every grid point, so
+    its tangents leave that motion feasible. Should they leave none all the same (a unit
+    that is not that duration), they are taken at a quarter of it, and so on.
+
+    Each profile is feasible for the next linearisation, so in exact arithmetic the
+    duration only falls. toppra's solver works with absolute tolerances and can refuse, or
+    do worse than, a profile that touches every tangent: such a round is solved again with
+    power rows only where the power can bind (where even the profile without power limits,
+    an upper bound of every solution, leaves a cap below the pump's relief); a round that
+    still fails or is slower ends the iteration with the best profile found.
+
+    Returns (x on the grid or None, the limit curve or None, rounds, reason)."""
+    top = np.interp(points, grid, x)
+
+    def rows_at(x_lin: np.ndarray, x_top: np.ndarray | None = None):
+        x_points = np.interp(points, grid, x_lin)
+        return base + power_rows(plant, params, pd, x_points, unit_s, x_top)
+
+    x0, best, best_s, rounds, shrink = np.minimum(x, 1.0), None, math.inf, 0, 1.0
     for rounds in range(1, POWER_ROUNDS + 1):
-        x0_points = np.interp(points, grid, x0) * shrink
-        rows = base + power_rows(plant, params, pd, x0_points, unit_s)
-        solved = solve(rows)
+        solved = solve(rows_at(x0 * shrink))
         if solved.x is None:
-            if best is not None or shrink < 1e-6:
+            solved = solve(rows_at(x0 * shrink, top))
+        if solved.x is None:
+            if best is not None:
+                break
+            if shrink < 1e-6:
                 return None, None, rounds, solved.reason
             shrink /= 4.0
             continue
-        shrink = 1.0
         duration = GridTimeLaw(grid, solved.x).duration_s
-        settled = best is not None and abs(best - duration) <= POWER_SETTLED * duration
-        x0, best = solved.x, duration
+        if duration > best_s * (1 + 1e-9):
+            break
+        settled = best is not None and best_s - duration <= POWER_SETTLED * duration
+        best, best_s, x0, shrink = solved.x, duration, solved.x, 1.0
         if settled:
             break
-    if limit_curve:
-        feasible = solve(base + power_rows(plant, params, pd, x0, unit_s), curve=True).feasible
-    return x0, feasible, rounds, ""
+    feasible = solve(rows_at(best), curve=True).feasible if curve else None
+    return best, feasible, rounds, ""
 
 
-def dense_times(law: GridTimeLaw, per_segment: int = DENSE_PER_SEGMENT) -> np.ndarray:
-    """(N,) instants: each grid segment in ``per_segment`` equal steps, every interior grid
-    instant twice (its left and right limits)."""
+def dense_times(
+    law: GridTimeLaw, per_segment: int = DENSE_PER_SEGMENT, offset: float = 0.0
+) -> np.ndarray:
+    """(N,) instants: each grid segment in ``per_segment`` equal steps (shifted by ``offset``
+    of a step), both ends of the motion, and with no offset every interior grid instant
+    twice (its left and right limits)."""
     t = law.grid_instants
-    steps = np.arange(per_segment) / per_segment
-    inner = t[:-1, None] + np.diff(t)[:, None] * steps[None, :]
-    inner = inner.ravel()
-    return np.sort(np.concatenate([inner, t[1:-1], t[-1:]]))
+    steps = (np.arange(per_segment) + offset) / per_segment
+    inner = (t[:-1, None] + np.diff(t)[:, None] * steps[None, :]).ravel()
+    if offset == 0.0:  # inner holds each segment's start: add its end, the left limit
+        return np.sort(np.concatenate([inner, t[1:-1], t[-1:]]))
+    return np.concatenate([t[:1], inner, t[-1:]])
 
 
-def dense_trajectory(path: JointPath, law: GridTimeLaw, sample_rate_hz: float) -> Trajectory:
+def dense_trajectory(
+    path: JointPath, law: GridTimeLaw, sample_rate_hz: float, offset: float = 0.0
+) -> Trajectory:
     """The path traversed by ``law`` at its dense re-check instants."""
-    return sample(path, law, sample_rate_hz, t=dense_times(law), label="time-optimal")
+    # The optimum may pass path points closer than the 1 ms a task's timing may give them.
+    t = dense_times(law, offset=offset)
+    return sample(path, law, sample_rate_hz, t=t, label="time-optimal", min_segment_s=0.0)
 
 
 def confirmed(
     plant: Plant, params: Params, path: JointPath, profile: Profile, sample_rate_hz: float
 ) -> Optimal:
-    """The profile's time law judged densely by the verdict, stretched until it passes."""
+    """The profile's time law judged by the verdict at two sets of instants, stretched
+    uniformly until both pass: :data:`DENSE_PER_SEGMENT` per grid segment with both sides of
+    every grid instant (the result reported), and as many again half a step later."""
     if profile.x is None:
         return Optimal(None, None, profile, reason=profile.reason)
-    law = GridTimeLaw(profile.grid, profile.x)
-    stretch = 1.0
-    for attempt in range(1, BACK_OFFS + 1):
+    # toppra leaves its limits at equality at the grid points; the samples between them sit
+    # within ~1e-6 of it either way: a 1e-5 stretch spares most runs a second round.
+    law = GridTimeLaw(profile.grid, profile.x).scaled(PRE_STRETCH)
+    stretch, rechecks = PRE_STRETCH, 0
+    for _ in range(BACK_OFFS):
         result = evaluate(plant, params, dense_trajectory(path, law, sample_rate_hz))
+        rechecks += 1
+        judged = result
         if result.verdict.feasible:
-            return Optimal(law, result, profile, stretch, rechecks=attempt)
-        k, reason = scale_factor(result.limits)
+            judged = evaluate(plant, params, dense_trajectory(path, law, sample_rate_hz, 0.5))
+            rechecks += 1
+            if judged.verdict.feasible:
+                return Optimal(law, result, profile, stretch, rechecks=rechecks)
+        k, reason = scale_factor(judged.limits)
         if math.isinf(k):
-            return Optimal(None, result, profile, reason=f"{reason} at any speed")
-        k = max(k, 1.0 + 1e-9) * (1.0 + 1e-9 * attempt)
+            return Optimal(None, result, profile, reason=f"infeasible at any speed: {reason}")
+        k = max(k, 1.0 + 1e-9) * (1.0 + 1e-9 * rechecks)
         law, stretch = law.scaled(k), stretch * k
     return Optimal(
         None, result, profile, reason="the time-optimal motion did not pass its dense re-check"

@@ -128,12 +128,17 @@ class CylinderModel:
         qd: np.ndarray,
         drive: np.ndarray,
         drive_static: np.ndarray | None = None,
+        along_motion: bool = False,
     ) -> ActuatorDemand:
         """Force, pressure and flow from the joint's (N,) position, rate and drive force (and
-        its static part, if given)."""
+        its static part, if given). ``along_motion``: the samples follow each other along a
+        motion or path, so a dead point between two of them is put on one
+        (:func:`with_dead_points`)."""
         s = self.size
         assert self.layout.geometry is not None
         length, lever = self.layout.geometry.length_and_lever(q)
+        if along_motion:
+            lever = with_dead_points(lever)
         with np.errstate(divide="ignore", invalid="ignore"):
             force = drive / (lever * s.count)
             force_static = None if drive_static is None else drive_static / (lever * s.count)
@@ -189,8 +194,10 @@ class MotorModel:
         qd: np.ndarray,
         drive: np.ndarray,
         drive_static: np.ndarray | None = None,
+        along_motion: bool = False,
     ) -> ActuatorDemand:
-        """Pressure difference and flow from the joint's (N,) rate and drive torque."""
+        """Pressure difference and flow from the joint's (N,) rate and drive torque (a motor
+        has no dead point: ``along_motion`` changes nothing)."""
         m = self.size
         flow = m.count * np.abs(qd) * m.gear_ratio * m.displacement_m3 / (2.0 * math.pi) / m.eta_v
         low, high = self.drive_band(drive, self.p_relief_pa)
@@ -206,6 +213,26 @@ class MotorModel:
 
 
 ActuatorModel = CylinderModel | MotorModel
+
+
+def with_dead_points(lever: np.ndarray) -> np.ndarray:
+    """(N,) lever arms with every dead point between two samples put on a sample.
+
+    A lever arm that changes sign between consecutive samples passes through zero between
+    them: there the cylinder delivers no torque at any pressure, which samples on either side
+    would never show. The sample nearer the crossing is moved onto it (its lever arm set to
+    0), so that the verdict sees the dead point (an infinite pressure, unless no drive is
+    needed there).
+    """
+    crossing = np.flatnonzero(lever[:-1] * lever[1:] < 0)
+    if crossing.size == 0:
+        return lever
+    lever = np.array(lever, dtype=float)
+    nearer = np.where(
+        np.abs(lever[crossing]) <= np.abs(lever[crossing + 1]), crossing, crossing + 1
+    )
+    lever[nearer] = 0.0
+    return lever
 
 
 def actuator_models(plant: Plant, params: Params) -> tuple[ActuatorModel, ...]:

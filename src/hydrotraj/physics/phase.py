@@ -81,7 +81,9 @@ def path_dynamics(
     unit = {}
     for model in models:
         j = model.layout.column
-        unit[model.name] = model.demand(q[:, j], dq[:, j], speed[:, j] + static[:, j])
+        unit[model.name] = model.demand(
+            q[:, j], dq[:, j], speed[:, j] + static[:, j], along_motion=True
+        )
     flows = {
         layout.name: pump_flow(np.array([unit[name].flow for name in layout.feeds]))
         for layout in plant.pumps
@@ -100,3 +102,20 @@ def _drives(
     slopes = linkage_motion(plant, motion, q_all, qd_all, qdd_all)
     tau = dynamics_of(plant, params.load).rnea(q_all, qd_all, qdd_all)
     return drive_reduction(plant, slopes)(tau)
+
+
+def unit_pump_flows(
+    plant: Plant, params: Params, q: np.ndarray, dq: np.ndarray
+) -> dict[str, np.ndarray]:
+    """Per pump its flow at ṡ = 1 (m³/s per 1/s), (G,), from (G, n_ind) q and q'(s): flows
+    need no dynamics."""
+    flows = {}
+    models = {model.name: model for model in actuator_models(plant, params)}
+    zero = np.zeros(len(q))
+    for layout in plant.pumps:
+        fed = []
+        for name in layout.feeds:
+            j = models[name].layout.column
+            fed.append(models[name].demand(q[:, j], dq[:, j], zero).flow)
+        flows[layout.name] = pump_flow(np.array(fed))
+    return flows

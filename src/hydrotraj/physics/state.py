@@ -113,7 +113,11 @@ def demand_along(
     for model in models:
         j = model.layout.column
         actuators[model.name] = model.demand(
-            trajectory.q[:, j], trajectory.qd[:, j], dyn.drive[:, j], dyn.drive_static[:, j]
+            trajectory.q[:, j],
+            trajectory.qd[:, j],
+            dyn.drive[:, j],
+            dyn.drive_static[:, j],
+            along_motion=True,
         )
     pumps = {
         layout.name: pump_demand(params.pump(layout.name), layout.feeds, actuators)

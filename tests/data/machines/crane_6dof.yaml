@@ -68,11 +68,13 @@ actuators:
   - name: tilt_cylinder
     type: cylinder
     joint: tilt
-    base_end: {link: jib_arm, point: [1.9 m, 0.2 m, 0 m]}
-    rod_end: {link: head, point: [0 m, 0.25 m, 0 m]}
+    # Pins placed so that the lever arm keeps its sign over the tilt's path range (28–80 deg):
+    # a dead point on the path would leave the cylinder no torque there at any pressure.
+    base_end: {link: jib_arm, point: [2.1 m, 0.5 m, 0 m]}
+    rod_end: {link: head, point: [-0.2 m, 0.25 m, 0 m]}
     bore: 80 mm
     rod: 45 mm
-    closed_length: 0.38 m
+    closed_length: 0.33 m
     stroke: 0.45 m
     eta_m: 0.95
   - {name: rotator_motor, type: motor, joint: rotator, displacement: 20 cm3/rev, gear_ratio: 8, eta_m: 0.9, eta_v: 0.95}
