@@ -29,6 +29,7 @@ from hydrotraj.motion.timelaw import GridTimeLaw
 from hydrotraj.motion.trajectory import Trajectory, sample
 from hydrotraj.optimal.grid import path_grid
 from hydrotraj.optimal.rows import (
+    Rows,
     band_rows,
     midpoint_rows,
     power_rows,
@@ -37,7 +38,7 @@ from hydrotraj.optimal.rows import (
     stage_rows,
     tightened,
 )
-from hydrotraj.optimal.toppra_solve import solve_toppra
+from hydrotraj.optimal.toppra_solve import Solved, solve_toppra
 from hydrotraj.physics.phase import PathDynamics, path_dynamics, unit_pump_flows
 from hydrotraj.plant.params import Params
 from hydrotraj.plant.plant import Plant
@@ -116,6 +117,90 @@ def _with_sides(grid: np.ndarray, jumps: np.ndarray) -> tuple[np.ndarray, np.nda
     return points, right, left
 
 
+@dataclass(frozen=True, eq=False)
+class _Problem:
+    """One path's limits on its grid as toppra's rows (solver units), and how to solve them.
+
+    Attributes:
+        grid: (G,); points: (E,) the grid with each q'' jump twice; right, left: (G,) indices
+            of each grid point's right and left limits in ``points``.
+        pd: the path dynamics at ``points``; base: the pressure rows there.
+        x_max: (G,) speed bounds; mid_rows: the speed bounds at the stage midpoints;
+        margin: (E,) the share of its rest margin each point's rows keep.
+    """
+
+    plant: Plant
+    params: Params
+    path: JointPath
+    unit_s: float
+    grid: np.ndarray
+    points: np.ndarray
+    right: np.ndarray
+    left: np.ndarray
+    pd: PathDynamics
+    base: Rows
+    x_max: np.ndarray
+    mid_rows: Rows
+    margin: np.ndarray
+
+    def solve(self, rows: Rows, curve: bool = False) -> Solved:
+        """toppra on ``rows`` (at ``points``), with the speed bounds."""
+        rows = tightened(rows, self.margin)
+        spans = np.diff(self.grid)
+        staged = stage_rows(rows.take(self.right), rows.take(self.left), spans)
+        rows = (staged + self.mid_rows).normalized()
+        return solve_toppra(self.path, self.grid, rows, self.x_max, curve)
+
+    def with_power(self, x_lin: np.ndarray, x_top: np.ndarray | None = None) -> Rows:
+        """The pressure rows and the power rows linearised at (G,) ``x_lin``."""
+        at = np.interp(self.points, self.grid, x_lin)
+        top = None if x_top is None else np.interp(self.points, self.grid, x_top)
+        return self.base + power_rows(self.plant, self.params, self.pd, at, self.unit_s, top)
+
+    def duration(self, x: np.ndarray) -> float:
+        """The duration of a profile (G,), in solver units."""
+        return GridTimeLaw(self.grid, x).duration_s
+
+
+def _problem(
+    plant: Plant,
+    params: Params,
+    path: JointPath,
+    unit_s: float,
+    intervals: int,
+    joint_speed_limits: np.ndarray | None,
+) -> _Problem:
+    grid = path_grid(path, intervals)
+    points, right, left = _with_sides(grid, path.jumps)
+    q, dq, ddq = path.evaluate(points)
+    pd = path_dynamics(plant, params, points, q, dq, ddq)
+    base = band_rows(pd, pressure_bands(plant, params, pd), unit_s)
+    x_all = speed_bound(plant, params, pd.pump_flow, dq, unit_s, joint_speed_limits)
+    mids = 0.5 * (grid[:-1] + grid[1:])
+    q_mid, dq_mid, _ = path.evaluate(mids)
+    flows_mid = unit_pump_flows(plant, params, q_mid, dq_mid)
+    x_mid = speed_bound(plant, params, flows_mid, dq_mid, unit_s, joint_speed_limits)
+    # Within END_ZONE of the rest-to-rest ends the coefficients change by some 5 % from one
+    # grid point to the next, and a limit can be exceeded by ~0.2 % between them; there the
+    # rows leave a margin (the motion spends a small share of its time there).
+    margin = np.where((points <= END_ZONE) | (points >= 1.0 - END_ZONE), END_MARGIN, 0.0)
+    return _Problem(
+        plant,
+        params,
+        path,
+        unit_s,
+        grid,
+        points,
+        right,
+        left,
+        pd,
+        base,
+        np.minimum(x_all[right], x_all[left]),
+        midpoint_rows(np.diff(grid), x_mid),
+        margin,
+    )
+
+
 def time_optimal_profile(
     plant: Plant,
     params: Params,
@@ -135,37 +220,15 @@ def time_optimal_profile(
         joint_speed_limits: (nq,) largest joint speeds of the chain, inf where none.
         limit_curve: also compute the limit curve (the feasible ṡ² at each grid point).
     """
-    grid = path_grid(path, intervals)
-    points, right, left = _with_sides(grid, path.jumps)
-    q, dq, ddq = path.evaluate(points)
-    pd = path_dynamics(plant, params, points, q, dq, ddq)
-    base = band_rows(pd, pressure_bands(plant, params, pd), unit_s)
-    x_all = speed_bound(plant, params, pd.pump_flow, dq, unit_s, joint_speed_limits)
-    x_max = np.minimum(x_all[right], x_all[left])
-    spans = np.diff(grid)
-    mids = 0.5 * (grid[:-1] + grid[1:])
-    q_mid, dq_mid, _ = path.evaluate(mids)
-    flows_mid = unit_pump_flows(plant, params, q_mid, dq_mid)
-    x_mid = speed_bound(plant, params, flows_mid, dq_mid, unit_s, joint_speed_limits)
-    mid_rows = midpoint_rows(spans, x_mid)
-    # Within END_ZONE of the rest-to-rest ends the coefficients change by some 10 % from one
-    # grid point to the next, and a limit can be exceeded by ~0.2 % between them; there the
-    # rows leave a margin (the motion spends a negligible share of its time there).
-    margin = np.where((points <= END_ZONE) | (points >= 1.0 - END_ZONE), END_MARGIN, 0.0)
-
-    def solve(rows, curve=False):
-        rows = tightened(rows, margin)
-        staged = stage_rows(rows.take(right), rows.take(left), spans)
-        return solve_toppra(path, grid, (staged + mid_rows).normalized(), x_max, curve)
-
-    solved = solve(base, limit_curve and not _power_limited(params))
+    problem = _problem(plant, params, path, unit_s, intervals, joint_speed_limits)
+    grid = problem.grid
+    power = _power_limited(params)
+    solved = problem.solve(problem.base, limit_curve and not power)
     if solved.x is None:
         return Profile(grid, None, solved.reason, _limit(solved.feasible, unit_s))
     x, feasible, rounds = solved.x, solved.feasible, 0
-    if _power_limited(params):
-        x, feasible, rounds, reason = _relinearised(
-            plant, params, pd, base, x, points, grid, unit_s, solve, limit_curve
-        )
+    if power:
+        x, feasible, rounds, reason = _relinearised(problem, x, limit_curve)
         if x is None:
             return Profile(grid, None, reason, _limit(feasible, unit_s), rounds)
     return Profile(grid, x / unit_s**2, "", _limit(feasible, unit_s), rounds)
@@ -179,34 +242,30 @@ def _power_limited(params: Params) -> bool:
     return any(p.max_power_w is not None for p in params.pumps)
 
 
-def _relinearised(plant, params, pd: PathDynamics, base, x, points, grid, unit_s, solve, curve):
+def _relinearised(
+    problem: _Problem, free: np.ndarray, curve: bool
+) -> tuple[np.ndarray | None, np.ndarray | None, int, str]:
     """Solve again with the power limits linearised at the last profile until it settles.
 
-    The first linearisation is at the profile without power limits (which lies above the
-    optimum) but no higher than ṡ² = 1 in solver units: the constant path speed of the
-    uniformly scaled shortest duration, which meets every limit at every grid point, so
-    its tangents leave that motion feasible. Should they leave none all the same (a unit
-    that is not that duration), they are taken at a quarter of it, and so on.
+    The first linearisation is at the profile without power limits, ``free`` (which lies
+    above the optimum), but no higher than ṡ² = 1 in solver units: the constant path speed
+    of the uniformly scaled shortest duration, which meets every limit at every grid point,
+    so its tangents leave that motion feasible. Should they leave none all the same (a
+    unit that is not that duration), they are taken at a quarter of it, and so on.
 
     Each profile is feasible for the next linearisation, so in exact arithmetic the
     duration only falls. toppra's solver works with absolute tolerances and can refuse, or
     do worse than, a profile that touches every tangent: such a round is solved again with
-    power rows only where the power can bind (where even the profile without power limits,
-    an upper bound of every solution, leaves a cap below the pump's relief); a round that
-    still fails or is slower ends the iteration with the best profile found.
+    power rows only where the power can bind (where even ``free``, an upper bound of every
+    solution, leaves a cap below the pump's relief); a round that still fails or is slower
+    ends the iteration with the best profile found.
 
     Returns (x on the grid or None, the limit curve or None, rounds, reason)."""
-    top = np.interp(points, grid, x)
-
-    def rows_at(x_lin: np.ndarray, x_top: np.ndarray | None = None):
-        x_points = np.interp(points, grid, x_lin)
-        return base + power_rows(plant, params, pd, x_points, unit_s, x_top)
-
-    x0, best, best_s, rounds, shrink = np.minimum(x, 1.0), None, math.inf, 0, 1.0
+    x0, best, best_s, rounds, shrink = np.minimum(free, 1.0), None, math.inf, 0, 1.0
     for rounds in range(1, POWER_ROUNDS + 1):
-        solved = solve(rows_at(x0 * shrink))
+        solved = problem.solve(problem.with_power(x0 * shrink))
         if solved.x is None:
-            solved = solve(rows_at(x0 * shrink, top))
+            solved = problem.solve(problem.with_power(x0 * shrink, free))
         if solved.x is None:
             if best is not None:
                 break
@@ -214,14 +273,14 @@ def _relinearised(plant, params, pd: PathDynamics, base, x, points, grid, unit_s
                 return None, None, rounds, solved.reason
             shrink /= 4.0
             continue
-        duration = GridTimeLaw(grid, solved.x).duration_s
+        duration = problem.duration(solved.x)
         if duration > best_s * (1 + 1e-9):
             break
         settled = best is not None and best_s - duration <= POWER_SETTLED * duration
         best, best_s, x0, shrink = solved.x, duration, solved.x, 1.0
         if settled:
             break
-    feasible = solve(rows_at(best), curve=True).feasible if curve else None
+    feasible = problem.solve(problem.with_power(best), curve=True).feasible if curve else None
     return best, feasible, rounds, ""
 
 
