@@ -167,3 +167,36 @@ def test_bad_sizing_input_exits_2(tmp_path: Path) -> None:
         cwd=tmp_path,
     )
     assert feasible.returncode == 2 and "nothing to change" in feasible.stderr
+
+
+def test_a_violation_no_size_removes_is_said_and_the_rest_still_given(example_case: Case) -> None:
+    """A boom speed limit of 10 deg/s at 6 s: the pump and cylinder values are still
+    given, the joint speed is said to be no matter of size, and no proposal is made."""
+    from hydrotraj.files import build, examples
+    from hydrotraj.files.reading import parse_yaml
+    from hydrotraj.files.schema import machine_from_dict
+
+    data = parse_yaml(examples.example_text("machine.yaml"), "m.yaml")
+    data["dh"]["joints"][1]["max_speed"] = "10 deg/s"
+    case = build.case_from_specs(machine_from_dict(data, "m.yaml"), build.example_task_spec())
+    sizing = api.size(case, TARGET)
+    assert sizing.proposal is None
+    assert len(sizing.unresolved) == 1 and sizing.unresolved[0].startswith("boom joint speed")
+    assert {n.parameter for n in sizing.needs} >= {"pumps.main_pump.max_flow"}
+    assert sizing.to_dict()["unresolved"] == list(sizing.unresolved)
+
+
+def test_iso_bores_beyond_the_series_round_up(example_case: Case) -> None:
+    """At 1 s the lift cylinder needs more than ISO 3320's largest bore (320 mm): the bore
+    is rounded up to 0.1 mm instead, and the proposal still passes."""
+    sizing = api.size(example_case, 1.0, iso_bores=True)
+    assert sizing.proposal is not None and sizing.proposal.result.verdict.feasible
+    bore = sizing.proposal.params.actuator("lift_cylinder").bore_m
+    assert bore > 0.320 and round(bore * 1e4) == pytest.approx(bore * 1e4, abs=1e-6)
+    assert sizing.proposal.now["actuators.lift_cylinder.bore"] == "100.0 mm"
+
+
+def test_a_need_beyond_any_component_says_so(example_case: Case) -> None:
+    sizing = api.size(example_case, 1.0)
+    relief = next(n for n in sizing.needs if n.parameter.endswith("lift_cylinder.relief_pressure"))
+    assert relief.needed_si > 2e8 and relief.method.startswith("beyond any component")

@@ -176,7 +176,7 @@ def size(case: Case, duration_s: float, *, iso_bores: bool = False) -> Sizing:
     run = check(case, duration_s)
     plant, params = case.plant, case.params
     with input_errors(case):
-        needs, _ = sizing.needs_of(params, run)
+        needs, unresolved = sizing.needs_of(params, run)
         trajectory = run.trajectory
         proposal = None
         if not run.verdict.feasible:
@@ -201,4 +201,5 @@ def size(case: Case, duration_s: float, *, iso_bores: bool = False) -> Sizing:
         run.verdict.shortest_duration_s,
         optimal.duration_s,
         iso_bores,
+        tuple(unresolved),
     )

@@ -348,10 +348,14 @@ def _confirmed_duration(case, fractions: list[float], duration_s: float) -> floa
     duration = math.ceil(duration_s * 100 - 1e-9) / 100
     for _ in range(3):
         run = api.check(edited, duration)
-        if run.verdict.feasible or run.verdict.shortest_duration_s is None:
+        if run.verdict.feasible:
+            return duration
+        if run.verdict.shortest_duration_s is None:
             break
         duration = math.ceil(run.verdict.shortest_duration_s * 100 - 1e-9) / 100
-    return duration
+    raise InputError(
+        "command line", "--write-task", "the timing found did not pass its check once written"
+    )
 
 
 def _write_found_task(case, found, task: Path, target: Path, force: bool, quiet: bool) -> None:
@@ -374,7 +378,10 @@ def _write_found_task(case, found, task: Path, target: Path, force: bool, quiet:
         f"timing.fractions {fractions} (was {list(found.task.fractions)}), the shortest "
         f"{case.task.profile} duration {duration:.2f} s (set by {timing.reason})."
     )
-    edits = {"timing.fractions": fractions, "timing.durations": [f"{duration:.2f} s"]}
+    edits = {
+        "timing": {"fractions": fractions, "durations": [f"{duration:.2f} s"]},
+        "trajectory.profile": case.task.profile,
+    }
     write_new_file(
         target, edited_text(text, str(task), edits, header, base, target), "--write-task", force
     )
@@ -433,7 +440,7 @@ def size(
     cylinder or motor value that removes it, one combined proposal (checked), and what the
     machine as it is can do."""
     try:
-        (seconds,) = _parse_durations([duration]) or [0.0]
+        (seconds,) = _parse_durations([duration])
         _check_profile(profile)
         if (
             write_machine is not None
@@ -483,9 +490,12 @@ def _write_proposed_machine(case, found, machine: Path, task: Path, target: Path
     from hydrotraj.files.writing import edited_text, original_text, write_new_file
 
     if found.proposal is None:
-        raise InputError(
-            str(target), "--write-machine", f"nothing to change: FEASIBLE at {found.duration_s:g} s"
+        problem = (
+            f"no machine to write: not a matter of size: {'; '.join(found.unresolved)}"
+            if found.unresolved
+            else f"nothing to change: FEASIBLE at {found.duration_s:g} s"
         )
+        raise InputError(str(target), "--write-machine", problem)
     edits = {
         file_field(case.plant, path, str(machine), str(task))[1]: value
         for path, value in found.proposal.changes.items()

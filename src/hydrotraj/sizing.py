@@ -37,7 +37,7 @@ from hydrotraj.evaluation import evaluate
 from hydrotraj.limits import Limit
 from hydrotraj.motion.trajectory import Trajectory
 from hydrotraj.physics.actuators import CylinderModel, MotorModel
-from hydrotraj.plant.params import BORE, Params
+from hydrotraj.plant.params import BORE, DISPLACEMENT, FLOW, POWER, PRESSURE, Params
 from hydrotraj.plant.plant import Plant
 from hydrotraj.result import Result
 
@@ -51,7 +51,6 @@ UNITS = {
     "flow": ("L/min", 6e4, 1),
     "power": ("kW", 1e-3, 1),
     "displacement": ("cm3/rev", 1e6, 2),
-    "mass": ("kg", 1.0, 1),
 }
 """How a proposed value is written: unit, SI -> unit factor, decimals (rounded up)."""
 
@@ -207,9 +206,18 @@ def _actuator_needs(limit: Limit) -> list[Need]:
     return needs
 
 
+UNRESOLVED_WHY = {
+    "stroke": "the path leaves the cylinder's stroke at any speed",
+    "table_range": "the path leaves the cylinder's length table at any speed",
+    "joint_limit": "the path leaves the joint's range at any speed",
+    "joint_speed": "a joint's speed limit of the design, which only a longer duration meets",
+}
+"""Why a violation of each kind is not a matter of pump, cylinder or motor size."""
+
+
 def needs_of(params: Params, result: Result) -> tuple[list[Need], list[str]]:
     """Per violation of ``result``, the parameter values that remove it one at a time; and
-    the violations no parameter of the list removes (geometric ones, joint speeds), said."""
+    the violations no size removes (strokes, joint ranges, joint speeds), each said why."""
     needs: list[Need] = []
     unresolved: list[str] = []
     for violation in result.verdict.violations:
@@ -220,8 +228,41 @@ def needs_of(params: Params, result: Result) -> tuple[list[Need], list[str]]:
         elif limit.kind == "actuator_pressure":
             needs += _actuator_needs(limit)
         else:
-            unresolved.append(f"{violation.component} {limit.title}")
-    return needs, unresolved
+            why = UNRESOLVED_WHY.get(limit.kind, "not a matter of size")
+            unresolved.append(f"{violation.component} {limit.title} ({why})")
+    return [_bounded(need) for need in needs], unresolved
+
+
+PARAMETER_BOUNDS = {
+    "max_flow": FLOW,
+    "max_power": POWER,
+    "relief_pressure": PRESSURE,
+    "displacement": DISPLACEMENT,
+    "bore": BORE,
+}
+
+
+def _bounded(need: Need) -> Need:
+    """The need, its method saying so where the value lies beyond any component."""
+    bounds = PARAMETER_BOUNDS.get(need.parameter.rsplit(".", 1)[-1])
+    if bounds is None or bounds.contains(need.needed_si):
+        return need
+    return dataclasses.replace(need, method=f"beyond any component ({bounds.text()})")
+
+
+def current_value(params: Params, path: str) -> str:
+    """A parameter's value now, as a file writes it (``"100.0 mm"``), by its path."""
+    group, name, field = path.split(".")
+    component = params.actuator(name) if group == "actuators" else params.pump(name)
+    attribute, kind = {
+        "bore": ("bore_m", "length"),
+        "displacement": ("displacement_m3", "displacement"),
+        "max_flow": ("capacity_flow_m3s", "flow"),
+        "max_power": ("max_power_w", "power"),
+        "relief_pressure": ("p_relief_pa", "pressure"),
+    }[field]
+    value = getattr(component, attribute)
+    return "none" if value is None else written(kind, value, up=False)
 
 
 @dataclass(frozen=True, eq=False)
@@ -229,7 +270,8 @@ class Proposal:
     """A combined change that makes the verdict FEASIBLE, verified by a full evaluation.
 
     Attributes:
-        changes: parameter path -> the value as written (``"125.3 mm"``).
+        changes: parameter path -> the value as written (``"125.3 mm"``); now: its value
+            before, as written.
         params: the parameters with the changes; result: their evaluation (FEASIBLE).
         rounds: proposals evaluated.
     """
@@ -238,6 +280,7 @@ class Proposal:
     params: Params
     result: Result
     rounds: int
+    now: dict[str, str] = dataclasses.field(default_factory=dict)
 
 
 def _cap_pa(plant: Plant, params: Params, model) -> float:
@@ -249,11 +292,12 @@ def _cap_pa(plant: Plant, params: Params, model) -> float:
     return min(model.p_relief_pa, p.p_relief_pa - p.margin_pa)
 
 
-def _iso_bore(bore_m: float) -> float:
+def _iso_bore(bore_m: float) -> str:
+    """The next ISO 3320 bore, or beyond the series the bore rounded up to 0.1 mm."""
     for size in ISO_3320_BORES_MM:
         if size / 1e3 >= bore_m * (1 - 1e-12):
-            return size / 1e3
-    return bore_m
+            return f"{size} mm"
+    return written("length", bore_m)
 
 
 def _actuator_change(
@@ -279,32 +323,29 @@ def _actuator_change(
     if bore <= model.size.bore_m:
         return None
     if iso:
-        return f"actuators.{name}.bore", f"{_iso_bore(bore) * 1e3:g} mm"
+        return f"actuators.{name}.bore", _iso_bore(bore)
     return f"actuators.{name}.bore", written("length", bore)
 
 
 def combined_proposal(
     plant: Plant, params: Params, trajectory: Trajectory, iso_bores: bool = False
-) -> Proposal:
-    """The least change (pressures held) that makes ``trajectory`` FEASIBLE, verified.
+) -> Proposal | None:
+    """The least change (pressures held) that makes ``trajectory`` FEASIBLE, verified; None
+    when a violation is not a matter of size (a stroke, a joint range or speed).
 
     Raises:
-        SizingError: a violation no parameter of the list removes, or a value beyond any
-            component's bounds.
+        SizingError: a value beyond any component's bounds, or no proposal that passed.
     """
     changes: dict[str, str] = {}
     current = params
     for rounds in range(1, ROUNDS + 1):
         result = evaluate(plant, current, trajectory)
         if result.verdict.feasible:
-            return Proposal(changes, current, result, rounds)
+            now = {path: current_value(params, path) for path in changes}
+            return Proposal(changes, current, result, rounds, now)
         _, unresolved = needs_of(current, result)
         if unresolved:
-            raise SizingError(
-                "--duration",
-                f"no size of pump, cylinder or motor removes: {', '.join(unresolved)} "
-                "(a property of the path or the machine's geometry)",
-            )
+            return None
         step: dict[str, str] = {}
         for model in result.state.models:
             change = _actuator_change(plant, current, result, model.name, iso_bores)
@@ -318,10 +359,12 @@ def combined_proposal(
                     for need in _pump_needs(current, limit):
                         step[need.parameter] = written(need.kind, need.needed_si)
         if not step:
-            break
+            raise SizingError(
+                "--duration", "the proposal leaves a violation that no size it changes removes"
+            )
         changes |= step
         current = _replaced(current, step)
-    raise SizingError("--duration", "no combined proposal passed its re-check")
+    raise SizingError("--duration", f"no combined proposal passed its check in {ROUNDS} rounds")
 
 
 def _replaced(params: Params, changes: dict[str, str]) -> Params:
@@ -383,7 +426,8 @@ class Sizing:
     Attributes:
         duration_s: the target; result: the task's profile over it, as the machine is.
         needs: per violation, the parameter values that remove it one at a time.
-        proposal: the combined change, verified (None if already FEASIBLE).
+        proposal: the combined change, verified (None if already FEASIBLE, or if a
+            violation is not a matter of size: ``unresolved`` says which).
         largest_load_kg: the heaviest load carried in the target duration (None: none),
             with ``load_reason``; shortest_s: the task's load uniformly scaled (s);
             optimal_s: its time-optimal duration (s).
@@ -399,12 +443,14 @@ class Sizing:
     shortest_s: float | None
     optimal_s: float | None
     iso_bores: bool = False
+    unresolved: tuple[str, ...] = ()
 
     def to_dict(self) -> dict:
         proposal = None
         if self.proposal is not None:
             proposal = {
                 "changes": self.proposal.changes,
+                "now": self.proposal.now,
                 "feasible": self.proposal.result.verdict.feasible,
                 "rounds": self.proposal.rounds,
                 "worst_ratio": max(m.worst_ratio for m in self.proposal.result.verdict.margins),
@@ -414,6 +460,7 @@ class Sizing:
             "duration_s": self.duration_s,
             "feasible": self.result.verdict.feasible,
             "needs": [need.to_dict() for need in self.needs],
+            "unresolved": list(self.unresolved),
             "proposal": proposal,
             "as_it_is": {
                 "load_kg": self.load_kg,

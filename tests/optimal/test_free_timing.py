@@ -92,3 +92,102 @@ def test_write_task_needs_free_timing(tmp_path: Path) -> None:
     result = subprocess.run([*HYDROTRAJ, *args], capture_output=True, text=True)
     assert result.returncode == 2 and "--free-timing" in result.stderr
     assert "Traceback" not in result.stderr
+
+
+FOUR_POINTS = """
+name: four points
+load: {name: pallet, mass: 800 kg, com: [0 m, 0 m, 0.9 m], box: [1.2 m, 0.8 m, 1.0 m]}
+path:
+  - {name: S, position: [5.5 m, -2.0 m, -0.8 m], yaw: 0 deg}
+  - {name: M, position: [3.8 m, 0.5 m, 2.4 m], yaw: 45 deg}
+  - {name: N, position: [3.0 m, 2.0 m, 2.0 m], yaw: 70 deg}
+  - {name: E, position: [2.0 m, 3.2 m, 1.0 m], yaw: 90 deg}
+timing: {fractions: [0, 0.01, 0.03, 1], durations: [10 s]}
+ik: {branch: {jib: negative}}
+"""
+
+
+@pytest.fixture(scope="module")
+def four(tmp_path_factory: pytest.TempPathFactory) -> tuple[Case, FreeTiming]:
+    """Two via points, both given closer to S than the search's 5 % and 2 % apart."""
+    folder = tmp_path_factory.mktemp("four")
+    machine, _ = write_example(folder, False)
+    (folder / "task4.yaml").write_text(FOUR_POINTS)
+    case = api.load_case(machine, folder / "task4.yaml")
+    return case, api.free_timing(case)
+
+
+def _at2(case: Case, first: float, second: float) -> Case:
+    task = dataclasses.replace(case.task, fractions=(0, first, second, 1))
+    return dataclasses.replace(case, task=task)
+
+
+def test_two_via_points_against_grids_of_full_runs(four) -> None:
+    """(a) no worse than every pair on a 2.5 % grid (checked through api.check); (b), a
+    local search from several starts, within 1 % of the best pair on a 10 % grid of full
+    time-optimal runs (the landscape is flat: 4.40–4.43 s)."""
+    case, found = four
+    assert found.task.duration_s is None  # 1 % and 3 %: the path leaves the boom's range
+    grid = np.arange(0.05, 0.951, 0.025)
+    best_a = min(
+        api.check(_at2(case, f1, f2), 10.0).verdict.shortest_duration_s or np.inf
+        for f1 in grid
+        for f2 in grid
+        if f2 >= f1 + 0.02
+    )
+    assert found.uniform.duration_s <= best_a * (1 + 1e-3)
+    coarse = np.arange(0.1, 0.91, 0.1)
+    best_b = min(
+        api.optimize(_at2(case, f1, f2)).duration_s or np.inf
+        for f1 in coarse
+        for f2 in coarse
+        if f2 > f1 + 0.05
+    )
+    assert found.optimal.duration_s <= best_b * 1.01
+
+
+def test_more_via_points_than_searched_are_refused(tmp_path: Path) -> None:
+    machine, _ = write_example(tmp_path, False)
+    points = "\n".join(
+        f"  - {{name: P{i}, position: [{5.5 - 3.5 * i / 10:.3f} m, {-2 + 5.2 * i / 10:.3f} m,"
+        f" 1.0 m], yaw: {9 * i} deg}}"
+        for i in range(11)
+    )
+    fractions = ", ".join(f"{i / 10:g}" for i in range(11))
+    task = tmp_path / "many.yaml"
+    task.write_text(
+        "name: many\nload: {name: l, mass: 100 kg, com: [0 m, 0 m, 0.5 m], box: [1 m, 1 m, "
+        f"1 m]}}\npath:\n{points}\ntiming: {{fractions: [{fractions}], durations: [30 s]}}\n"
+        "ik: {branch: {jib: negative}}\n"
+    )
+    result = subprocess.run(
+        [*HYDROTRAJ, "optimize", str(machine), str(task), "--free-timing"],
+        capture_output=True,
+        text=True,
+    )
+    assert result.returncode == 2, result.stderr
+    assert "at most 8 via points" in result.stderr and "Traceback" not in result.stderr
+
+
+def test_the_written_task_keeps_the_profile_it_was_found_for(tmp_path: Path) -> None:
+    machine, task = write_example(tmp_path, False)
+    written = tmp_path / "quintic.yaml"
+    args = ["optimize", str(machine), str(task), "--free-timing", "--profile", "quintic"]
+    result = subprocess.run(
+        [*HYDROTRAJ, *args, "--write-task", str(written)], capture_output=True, text=True
+    )
+    assert result.returncode == 0, result.stderr
+    assert oct(written.stat().st_mode & 0o777) == oct(0o666 & ~_umask())
+    check = subprocess.run(
+        [*HYDROTRAJ, "check", str(machine), str(written), "--json"], capture_output=True, text=True
+    )
+    (run,) = json.loads(check.stdout)["runs"]
+    assert run["profile"] == "quintic" and run["feasible"] is True
+
+
+def _umask() -> int:
+    import os
+
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask

@@ -89,6 +89,7 @@ def write_new_file(target: Path, text: str, option: str, force: bool = False) ->
     try:
         fd, temporary = tempfile.mkstemp(prefix=f".{target.name}.", dir=folder)
         try:
+            os.fchmod(fd, _mode_for(target))
             with os.fdopen(fd, "w", encoding="utf-8") as handle:
                 handle.write(text)
             os.replace(temporary, target)
@@ -100,3 +101,14 @@ def write_new_file(target: Path, text: str, option: str, force: bool = False) ->
         raise InputError(
             str(target), option, f"cannot write there ({err.strerror or err})"
         ) from None
+
+
+def _mode_for(target: Path) -> int:
+    """The permissions a file written at ``target`` gets: the old file's when it is replaced,
+    else what ``open`` would give (0666 less the umask; mkstemp's own are 0600)."""
+    try:
+        return target.stat().st_mode & 0o777
+    except OSError:
+        mask = os.umask(0)
+        os.umask(mask)
+        return 0o666 & ~mask

@@ -10,8 +10,12 @@ the curve itself. Two searches over the interior fractions, each within
 (b) the shortest time-optimal traversal: toppra's profile on a coarser grid per candidate
     (:data:`SEARCH_INTERVALS`), seeded from (a) and from the task's own fractions.
 
-Each search scans the single via point's range on a grid, then refines by bounded Brent
-minimisation one via point at a time until a sweep improves by less than 1e-5. The best of
+With a single via point each search scans its range on a grid, then refines by bounded
+Brent minimisation; with several (at most :data:`MAX_VIA_POINTS`), (a) evaluates evenly
+spaced and seeded random fractions besides the task's and refines one via point at a time
+from its three best until a sweep improves by less than 1e-5, and (b) evaluates (a)'s best
+ones, the task's and ten evenly spaced and random ones and refines from the best in two
+sweeps: local searches from several starts, not a global optimum. The best of
 each is then confirmed like any run: (a) by :func:`~hydrotraj.shortest.shortest_duration`'s
 re-check, (b) by the full time-optimal solve and its dense re-check.
 
@@ -27,6 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hydrotraj.errors import DomainError
 from hydrotraj.evaluation import evaluate
 from hydrotraj.motion.path import JointPath
 from hydrotraj.motion.timelaw import GridTimeLaw, UniformTimeLaw
@@ -46,12 +51,20 @@ SCAN_POINTS = 19
 """Grid of the first scan of a single via point (5 % steps over 5 %–95 %)."""
 SEARCH_INTERVALS = 300
 """Grid steps of toppra's profile while searching (the confirmed run uses the full grid)."""
+SEARCH_END_RATIO = 1.3
+"""Growth of the search grid's steps near the ends (the confirmed run's: 1.05)."""
 SETTLED = 1e-5
 """Relative improvement of a sweep below which the search stops."""
 SWEEPS = 6
 """Sweeps over the via points at most."""
 PENALTY = 1e12
 """Duration standing for none (a fraction where no speed works)."""
+MAX_VIA_POINTS = 8
+"""Via points the search times at most (its cost grows with their number)."""
+
+
+class FreeTimingError(DomainError):
+    """A task the via-point search does not take (too many via points)."""
 
 
 @dataclass(frozen=True)
@@ -140,8 +153,9 @@ def _optimal_objective(
         if uniform(interior) >= PENALTY:
             return PENALTY
         profile = time_optimal_profile(
-            plant, params, _with(path, interior), unit_s, SEARCH_INTERVALS, speeds
-        )
+            plant, params, _with(path, interior), unit_s, SEARCH_INTERVALS, speeds,
+            end_ratio=SEARCH_END_RATIO,
+        )  # fmt: skip
         if profile.x is None:
             return PENALTY
         return GridTimeLaw(profile.grid, profile.x).duration_s
@@ -166,6 +180,30 @@ class _Counted:
         key = min(self.seen, key=self.seen.__getitem__)
         return np.asarray(key), self.seen[key]
 
+    def best_k(self, k: int) -> list[np.ndarray]:
+        """The k candidates with the shortest durations so far, shortest first."""
+        keys = sorted(self.seen, key=self.seen.__getitem__)[:k]
+        return [np.asarray(key) for key in keys]
+
+
+def spread(interior: np.ndarray) -> np.ndarray:
+    """Interior fractions moved into [LOWEST, HIGHEST] and at least MIN_GAP apart (the
+    task's own may lie closer to the ends or to each other than the search allows)."""
+    n = len(interior)
+    room = LOWEST + MIN_GAP * np.arange(n), HIGHEST - MIN_GAP * np.arange(n)[::-1]
+    fractions = np.clip(np.asarray(interior, dtype=float), *room)
+    for i in range(1, n):
+        fractions[i] = max(fractions[i], fractions[i - 1] + MIN_GAP)
+    return fractions
+
+
+def _candidates(count: int, points: int) -> list[np.ndarray]:
+    """Evenly spaced fractions and ``count`` more drawn at random (seeded), all spread."""
+    rng = np.random.default_rng(0)
+    even = np.linspace(LOWEST, HIGHEST, points + 2)[1:-1]
+    drawn = [spread(np.sort(rng.uniform(LOWEST, HIGHEST, points))) for _ in range(count)]
+    return [spread(even), *drawn]
+
 
 def _scan(objective: _Counted, points: int) -> None:
     """A single via point: its whole range on a grid."""
@@ -173,13 +211,13 @@ def _scan(objective: _Counted, points: int) -> None:
         objective(np.array([f]))
 
 
-def _refine(objective: _Counted, start: np.ndarray, xatol: float) -> None:
+def _refine(objective: _Counted, start: np.ndarray, xatol: float, sweeps: int) -> None:
     """Bounded Brent minimisation of one via point at a time, neighbours held, in sweeps."""
     from scipy.optimize import minimize_scalar
 
     interior = start.copy()
     value = objective(interior)
-    for _ in range(SWEEPS):
+    for _ in range(sweeps):
         before = value
         for i in range(len(interior)):
             lo = max(LOWEST, interior[i - 1] + MIN_GAP) if i > 0 else LOWEST
@@ -201,13 +239,26 @@ def _refine(objective: _Counted, start: np.ndarray, xatol: float) -> None:
             break
 
 
-def _search(objective: _Counted, seeds: list[np.ndarray], points: int, xatol: float) -> np.ndarray:
+def _search(
+    objective: _Counted,
+    seeds: list[np.ndarray],
+    points: int,
+    xatol: float,
+    starts: int,
+    sweeps: int = SWEEPS,
+) -> np.ndarray:
+    """A single via point: a scan of ``points``, then Brent from the best. Several: the
+    seeds and ``points`` evenly spaced and random fractions, then sweeps of Brent from the
+    ``starts`` best: a local search from several starts."""
     if len(seeds[0]) == 1:
         _scan(objective, points)
+    else:
+        for candidate in _candidates(points, len(seeds[0])):
+            objective(candidate)
     for seed in seeds:
         objective(seed)
-    start, _ = objective.best()
-    _refine(objective, start, xatol)
+    for start in objective.best_k(1 if len(seeds[0]) == 1 else starts):
+        _refine(objective, start, xatol, sweeps)
     return objective.best()[0]
 
 
@@ -235,10 +286,16 @@ def free_timing(
     own = optimize_path(plant, params, path, uniform, sample_rate_hz, joint_speed_limits)
     if len(interior) == 0:
         return FreeTiming(task, task, own, task_fractions, (0, 0), own)
+    if len(interior) > MAX_VIA_POINTS:
+        raise FreeTimingError(
+            "path",
+            f"the free timing searches at most {MAX_VIA_POINTS} via points; this task has "
+            f"{len(interior)}",
+        )
     reference = verdict.duration_s
-    seeds = [np.clip(interior, LOWEST, HIGHEST)]
+    seeds = [spread(interior)]
     by_uniform = _Counted(_uniform_objective(plant, params, path, sample_rate_hz, reference))
-    best_uniform = _search(by_uniform, seeds, SCAN_POINTS, 1e-4)
+    best_uniform = _search(by_uniform, seeds, SCAN_POINTS, 1e-4, starts=3)
     uniform_path = _with(path, best_uniform)
     law = UniformTimeLaw(reference)
     checked = evaluate(plant, params, sample(uniform_path, law, sample_rate_hz))
@@ -249,7 +306,9 @@ def free_timing(
     by_optimal = _Counted(
         _optimal_objective(plant, params, path, unit, joint_speed_limits, by_uniform)
     )
-    best_optimal = _search(by_optimal, [best_uniform, *seeds], 10, 1e-3)
+    seeds = [best_uniform, *seeds, *by_uniform.best_k(4)]
+    # A time-optimal candidate costs ~0.1 s: fewer random starts and sweeps than (a).
+    best_optimal = _search(by_optimal, seeds, 10, 2e-3, starts=1, sweeps=2)
     optimal_path = _with(path, best_optimal)
     checked = evaluate(plant, params, sample(optimal_path, law, sample_rate_hz))
     at_b = shortest_duration(plant, params, optimal_path, law, sample_rate_hz, checked.limits)

@@ -25,19 +25,20 @@ END_RATIO = 1.05
 """Growth of the steps away from the ends, until they reach the uniform step."""
 
 
-def _graded(intervals: int) -> np.ndarray:
+def _graded(intervals: int, ratio: float) -> np.ndarray:
     """The graded points near s = 0: s_k = END_FIRST · r^k, whose step s_k (r − 1) grows
     until it reaches the uniform one."""
     h = 1.0 / intervals
-    count = max(0, math.ceil(math.log(h / (END_FIRST * (END_RATIO - 1.0))) / math.log(END_RATIO)))
-    ends = END_FIRST * END_RATIO ** np.arange(count + 1)
+    count = max(0, math.ceil(math.log(h / (END_FIRST * (ratio - 1.0))) / math.log(ratio)))
+    ends = END_FIRST * ratio ** np.arange(count + 1)
     return ends[ends < 0.5]
 
 
-def path_grid(path: JointPath, intervals: int = 1000) -> np.ndarray:
-    """(G,) grid for ``path``: ``intervals`` uniform steps, graded towards the ends, with the
-    path points and the jumps of q'' included."""
-    ends = _graded(intervals)
+def path_grid(path: JointPath, intervals: int = 1000, end_ratio: float = END_RATIO) -> np.ndarray:
+    """(G,) grid for ``path``: ``intervals`` uniform steps, graded towards the ends (each
+    step ``end_ratio`` times the one before), with the path points and the jumps of q''
+    included."""
+    ends = _graded(intervals, end_ratio)
     uniform = np.linspace(0.0, 1.0, intervals + 1)
     inner = uniform[(uniform > ends[-1]) & (uniform < 1.0 - ends[-1])] if len(ends) else uniform
     points = np.concatenate([[0.0, 1.0], ends, 1.0 - ends, inner, path.fractions, path.jumps])

@@ -27,7 +27,7 @@ from hydrotraj.evaluation import evaluate
 from hydrotraj.motion.path import JointPath
 from hydrotraj.motion.timelaw import GridTimeLaw
 from hydrotraj.motion.trajectory import Trajectory, sample
-from hydrotraj.optimal.grid import path_grid
+from hydrotraj.optimal.grid import END_RATIO, path_grid
 from hydrotraj.optimal.rows import (
     Rows,
     band_rows,
@@ -169,8 +169,9 @@ def _problem(
     unit_s: float,
     intervals: int,
     joint_speed_limits: np.ndarray | None,
+    end_ratio: float,
 ) -> _Problem:
-    grid = path_grid(path, intervals)
+    grid = path_grid(path, intervals, end_ratio)
     points, right, left = _with_sides(grid, path.jumps)
     q, dq, ddq = path.evaluate(points)
     pd = path_dynamics(plant, params, points, q, dq, ddq)
@@ -209,6 +210,7 @@ def time_optimal_profile(
     intervals: int = 300,
     joint_speed_limits: np.ndarray | None = None,
     limit_curve: bool = False,
+    end_ratio: float = END_RATIO,
 ) -> Profile:
     """toppra's time-optimal rest-to-rest ṡ² along ``path`` under every speed-dependent limit.
 
@@ -219,8 +221,10 @@ def time_optimal_profile(
         intervals: uniform grid steps (refined towards the ends, see :func:`path_grid`).
         joint_speed_limits: (nq,) largest joint speeds of the chain, inf where none.
         limit_curve: also compute the limit curve (the feasible ṡ² at each grid point).
+        end_ratio: growth of the grid's steps away from the ends (coarser: faster, less
+            accurate near the ends).
     """
-    problem = _problem(plant, params, path, unit_s, intervals, joint_speed_limits)
+    problem = _problem(plant, params, path, unit_s, intervals, joint_speed_limits, end_ratio)
     grid = problem.grid
     power = _power_limited(params)
     solved = problem.solve(problem.base, limit_curve and not power)

@@ -218,13 +218,13 @@ def free_timing_table(found: FreeTiming) -> Table:
     )
     table.add_row(
         "(a) best for the task's profile",
-        _fractions_text(found.uniform.fractions),
+        _fractions_text(found.uniform.fractions) if found.uniform.duration_s else "none works",
         Text(_seconds(found.uniform.duration_s), style="bold"),
         "",
     )
     table.add_row(
         "(b) best time-optimal",
-        _fractions_text(found.optimal_fractions),
+        _fractions_text(found.optimal_fractions) if found.optimal.duration_s else "none works",
         _seconds(found.optimal.uniform.verdict.shortest_duration_s),
         Text(_seconds(found.optimal.duration_s), style="bold"),
     )
@@ -269,7 +269,7 @@ def proposal_table(sizing: Sizing) -> Table:
     """The combined proposal as written, against today's values."""
     proposal = sizing.proposal
     assert proposal is not None
-    now = {need.parameter: need.to_dict()["now"] for need in sizing.needs}
+    now = proposal.now
     table = Table(title="Combined proposal (pressures held at their ratings)", title_style="bold")
     table.add_column("parameter", no_wrap=True)
     table.add_column("now", justify="right", no_wrap=True)
@@ -290,6 +290,15 @@ def sizing_view(case: Case, sizing: Sizing) -> Group:
     else:
         head = Text.assemble((f"{target}: ", "bold"), ("NOT FEASIBLE as it is", "bold red"))
         parts = [Rule(Text.assemble(head, (about, "dim")), align="left"), needs_table(sizing)]
+        if sizing.unresolved:
+            parts.append(
+                Text(
+                    "No combined proposal: not a matter of size: "
+                    + "; ".join(printable(u) for u in sizing.unresolved)
+                    + ".",
+                    style="red",
+                )
+            )
         if sizing.proposal is not None:
             worst = max(m.worst_ratio for m in sizing.proposal.result.verdict.margins)
             parts += [
@@ -315,8 +324,9 @@ def _as_it_is_text(sizing: Sizing) -> Text:
                 f"  the largest load in {target}: {sizing.largest_load_kg:,.1f} kg "
                 f"(the task's: {sizing.load_kg:,.1f} kg)"
             )
+    what = "the task's load needs" if sizing.load_kg is not None else "the task needs"
     lines.append(
-        f"  the task's load needs {_seconds(sizing.shortest_s)} with its "
+        f"  {what} {_seconds(sizing.shortest_s)} with its "
         f"{sizing.result.trajectory.label} profile, {_seconds(sizing.optimal_s)} time-optimal"
     )
     return Text("\n".join(lines))
