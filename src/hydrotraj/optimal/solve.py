@@ -252,10 +252,11 @@ def _relinearised(
     """Solve again with the power limits linearised at the last profile until it settles.
 
     The first linearisation is at the profile without power limits, ``free`` (which lies
-    above the optimum), but no higher than ṡ² = 1 in solver units: the constant path speed
-    of the uniformly scaled shortest duration, which meets every limit at every grid point,
-    so its tangents leave that motion feasible. Should they leave none all the same (a
-    unit that is not that duration), they are taken at a quarter of it, and so on.
+    above the optimum: from there it converges in the fewest rounds); should its tangents
+    leave no motion, at ``free`` but no higher than ṡ² = 1 in solver units: the constant
+    path speed of the uniformly scaled shortest duration, which meets every limit at every
+    grid point, so its tangents leave that motion feasible. Should they leave none all the
+    same (a unit that is not that duration), they are taken at a quarter of it, and so on.
 
     Each profile is feasible for the next linearisation, so in exact arithmetic the
     duration only falls. toppra's solver works with absolute tolerances and can refuse, or
@@ -265,9 +266,13 @@ def _relinearised(
     ends the iteration with the best profile found.
 
     Returns (x on the grid or None, the limit curve or None, rounds, reason)."""
-    x0, best, best_s, rounds, shrink = np.minimum(free, 1.0), None, math.inf, 0, 1.0
+    starts = [free, np.minimum(free, 1.0)]
+    x0, best, best_s, rounds, shrink = starts.pop(0), None, math.inf, 0, 1.0
     for rounds in range(1, POWER_ROUNDS + 1):
         solved = problem.solve(problem.with_power(x0 * shrink))
+        if solved.x is None and best is None and starts:
+            x0 = starts.pop(0)
+            solved = problem.solve(problem.with_power(x0))
         if solved.x is None:
             solved = problem.solve(problem.with_power(x0 * shrink, free))
         if solved.x is None:
