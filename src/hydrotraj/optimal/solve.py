@@ -48,6 +48,9 @@ from hydrotraj.shortest import scale_factor
 DENSE_PER_SEGMENT = 20
 """Samples per grid segment in the re-check (the issue asks for at least 20× the grid)."""
 
+OFFSET_PER_SEGMENT = 10
+"""Samples per grid segment of the second re-check, at instants the first has not."""
+
 POWER_ROUNDS = 30
 """Re-linearisations of the power limits at most."""
 
@@ -308,11 +311,15 @@ def dense_times(
 
 
 def dense_trajectory(
-    path: JointPath, law: GridTimeLaw, sample_rate_hz: float, offset: float = 0.0
+    path: JointPath,
+    law: GridTimeLaw,
+    sample_rate_hz: float,
+    offset: float = 0.0,
+    per_segment: int = DENSE_PER_SEGMENT,
 ) -> Trajectory:
     """The path traversed by ``law`` at its dense re-check instants."""
     # The optimum may pass path points closer than the 1 ms a task's timing may give them.
-    t = dense_times(law, offset=offset)
+    t = dense_times(law, per_segment, offset)
     return sample(path, law, sample_rate_hz, t=t, label="time-optimal", min_segment_s=0.0)
 
 
@@ -321,7 +328,8 @@ def confirmed(
 ) -> Optimal:
     """The profile's time law judged by the verdict at two sets of instants, stretched
     uniformly until both pass: :data:`DENSE_PER_SEGMENT` per grid segment with both sides of
-    every grid instant (the result reported), and as many again half a step later."""
+    every grid instant (the result reported), and :data:`OFFSET_PER_SEGMENT` per segment at
+    other instants (a quarter of their step later)."""
     if profile.x is None:
         return Optimal(None, None, profile, reason=profile.reason)
     # toppra leaves its limits at equality at the grid points; the samples between them sit
@@ -333,7 +341,8 @@ def confirmed(
         rechecks += 1
         judged = result
         if result.verdict.feasible:
-            judged = evaluate(plant, params, dense_trajectory(path, law, sample_rate_hz, 0.5))
+            second = dense_trajectory(path, law, sample_rate_hz, 0.25, OFFSET_PER_SEGMENT)
+            judged = evaluate(plant, params, second)
             rechecks += 1
             if judged.verdict.feasible:
                 return Optimal(law, result, profile, stretch, rechecks=rechecks)
