@@ -141,7 +141,7 @@ def _process_median(cmd: list[str], repeats: int) -> float:
 def _processes(repeats: int) -> tuple[list[Goal], list[tuple[str, str]]]:
     hydrotraj = str(Path(sys.executable).with_name("hydrotraj"))
     with tempfile.TemporaryDirectory() as tmp:
-        machine, task = (str(p) for p in write_example(Path(tmp), False))
+        machine, task = (str(p) for p in write_example(Path(tmp), False)[:2])
         check = _process_median([hydrotraj, "check", machine, task, "--json"], repeats)
         optimize = _process_median([hydrotraj, "optimize", machine, task, "--json"], repeats)
         free = _process_median(

@@ -27,6 +27,7 @@ SCRIPTS = (
     ("bench_case.py", 15, 5),
     ("bench_core.py", 15, 5),
     ("bench_optimize.py", 7, 3),
+    ("bench_sweep.py", 1, 1),
     ("bench_cold_start.py", 7, 3),
     ("bench_memory.py", 1, 1),
 )

@@ -21,7 +21,7 @@ def run(*args: str) -> subprocess.CompletedProcess[str]:
 
 @pytest.fixture(scope="module")
 def files(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
-    machine, task = write_example(tmp_path_factory.mktemp("example"), False)
+    machine, task, _ = write_example(tmp_path_factory.mktemp("example"), False)
     return machine, task
 
 

@@ -130,7 +130,7 @@ def test_a_target_beyond_any_component_is_bad_input(example_case: Case) -> None:
 
 
 def test_the_written_machine_passes_check_at_the_target(tmp_path: Path) -> None:
-    machine, task = write_example(tmp_path, False)
+    machine, task, _ = write_example(tmp_path, False)
     written = tmp_path / "bigger.yaml"
     args = ["size", str(machine), str(task), "--duration", "6s", "--write-machine", str(written)]
     result = subprocess.run([*HYDROTRAJ, *args, "--json"], capture_output=True, text=True)
@@ -151,7 +151,7 @@ def test_the_written_machine_passes_check_at_the_target(tmp_path: Path) -> None:
 
 
 def test_bad_sizing_input_exits_2(tmp_path: Path) -> None:
-    machine, task = write_example(tmp_path, False)
+    machine, task, _ = write_example(tmp_path, False)
     for duration in ("0.001s", "0.05s", "fast"):
         result = subprocess.run(
             [*HYDROTRAJ, "size", str(machine), str(task), "--duration", duration],

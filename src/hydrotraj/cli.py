@@ -523,20 +523,123 @@ def _write_proposed_machine(case, found, machine: Path, task: Path, target: Path
 
 
 @app.command()
+def sweep(
+    study: Annotated[Path, typer.Argument(help="Study file (YAML): base files and axes.")],
+    out: Annotated[
+        str, typer.Option("--out", "-o", help="Folder of the results (a Parquet dataset).")
+    ],
+    scheduler: Annotated[
+        str | None,
+        typer.Option("--scheduler", help="An existing Dask scheduler, e.g. tcp://host:8786."),
+    ] = None,
+    workers: Annotated[
+        int | None,
+        typer.Option("--workers", min=1, max=256, help="Workers of the local cluster (default 2)."),
+    ] = None,
+) -> None:
+    """Run every case of a study on Dask (a local cluster, or --scheduler), writing each
+    finished batch to OUT/cases/ as it finishes; rerun the same command to resume."""
+    try:
+        folder = _out_folder(out)
+        assert folder is not None
+        from hydrotraj.study.spec import load_study
+        from hydrotraj.study.store import Store
+        from hydrotraj.study.sweep import run_sweep
+
+        checked = load_study(study)
+        store = Store(folder, checked)
+        summary = _with_progress(
+            lambda progress: run_sweep(checked, store, scheduler, workers, progress)
+        )
+    except InputError as err:
+        raise _fail(err) from None
+    frame = store.frame()
+    _write_study_report(checked, frame, folder)
+    from rich.console import Console
+
+    from hydrotraj.report.terminal import sweep_summary
+
+    Console().print(sweep_summary(checked, frame, summary, folder))
+
+
+def _write_study_report(study, frame, folder: Path) -> None:
+    """The maps (PNG) and report.html of a sweep, each moved into place when complete."""
+    from hydrotraj.report.html import render_study_html
+    from hydrotraj.report.study_figures import render_study_figures
+    from hydrotraj.study.store import publish_report
+
+    def render(staging: Path) -> list[str]:
+        figures = render_study_figures(study, frame, staging)
+        shown = [(title, staging / name) for title, name in figures]
+        (staging / "report.html").write_text(
+            render_study_html(study, frame, shown), encoding="utf-8"
+        )
+        return [name for _, name in figures] + ["report.html"]
+
+    try:
+        publish_report(folder, render)
+    except OSError as err:
+        raise _fail(
+            InputError(str(folder), "--out", f"cannot write there ({err.strerror or err})")
+        ) from None
+
+
+def _with_progress(work):
+    """Run ``work(progress)`` under a rich progress bar (cases done, rate, time left) on
+    stderr."""
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeRemainingColumn,
+    )
+
+    columns = (
+        TextColumn("cases"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("{task.fields[rate]}"),
+        TimeRemainingColumn(),
+    )
+    import time
+
+    with Progress(*columns, console=_stderr(), transient=False) as bar:
+        task = bar.add_task("sweep", total=None, rate="")
+        start, first = time.perf_counter(), [None]
+
+        def progress(done: int, total: int) -> None:
+            if first[0] is None:
+                first[0] = done
+            elapsed = time.perf_counter() - start
+            rate = (done - first[0]) / elapsed if elapsed > 0 else 0.0
+            bar.update(task, completed=done, total=total, rate=f"{rate:,.0f} cases/s")
+
+        return work(progress)
+
+
+@app.command()
 def example(
     write: Annotated[
-        Path, typer.Option("--write", help="Folder to write machine.yaml and task.yaml into.")
+        Path,
+        typer.Option(
+            "--write", help="Folder to write machine.yaml, task.yaml and study.yaml into."
+        ),
     ],
     force: Annotated[bool, typer.Option("--force", help="Overwrite existing files.")] = False,
 ) -> None:
-    """Write the built-in example's machine.yaml and task.yaml to start from."""
+    """Write the built-in example's machine.yaml, task.yaml and study.yaml to start from."""
     from hydrotraj.files.examples import write_example
 
     try:
         targets = write_example(write, force)
     except InputError as err:
         raise _fail(err) from None
-    _say(f"wrote {targets[0]} and {targets[1]}; run: hydrotraj check {targets[0]} {targets[1]}")
+    machine, task, study = targets
+    _say(
+        f"wrote {machine}, {task} and {study}; run: hydrotraj check {machine} {task}, "
+        f"or: hydrotraj sweep {study} --out {study.parent / 'study-out'}"
+    )
 
 
 @app.command("file-format")

@@ -68,7 +68,7 @@ def test_a_task_without_via_points_keeps_its_timing(tmp_path: Path) -> None:
 
 
 def test_the_written_task_reproduces_its_duration_through_check(tmp_path: Path) -> None:
-    machine, task = write_example(tmp_path, False)
+    machine, task, _ = write_example(tmp_path, False)
     written = tmp_path / "faster.yaml"
     args = ["optimize", str(machine), str(task), "--free-timing", "--write-task", str(written)]
     result = subprocess.run([*HYDROTRAJ, *args, "--json"], capture_output=True, text=True)
@@ -87,7 +87,7 @@ def test_the_written_task_reproduces_its_duration_through_check(tmp_path: Path) 
 
 
 def test_write_task_needs_free_timing(tmp_path: Path) -> None:
-    machine, task = write_example(tmp_path, False)
+    machine, task, _ = write_example(tmp_path, False)
     args = ["optimize", str(machine), str(task), "--write-task", str(tmp_path / "t.yaml")]
     result = subprocess.run([*HYDROTRAJ, *args], capture_output=True, text=True)
     assert result.returncode == 2 and "--free-timing" in result.stderr
@@ -111,7 +111,7 @@ ik: {branch: {jib: negative}}
 def four(tmp_path_factory: pytest.TempPathFactory) -> tuple[Case, FreeTiming]:
     """Two via points, both given closer to S than the search's 5 % and 2 % apart."""
     folder = tmp_path_factory.mktemp("four")
-    machine, _ = write_example(folder, False)
+    machine, _, _ = write_example(folder, False)
     (folder / "task4.yaml").write_text(FOUR_POINTS)
     case = api.load_case(machine, folder / "task4.yaml")
     return case, api.free_timing(case)
@@ -147,7 +147,7 @@ def test_two_via_points_against_grids_of_full_runs(four) -> None:
 
 
 def test_more_via_points_than_searched_are_refused(tmp_path: Path) -> None:
-    machine, _ = write_example(tmp_path, False)
+    machine, _, _ = write_example(tmp_path, False)
     points = "\n".join(
         f"  - {{name: P{i}, position: [{5.5 - 3.5 * i / 10:.3f} m, {-2 + 5.2 * i / 10:.3f} m,"
         f" 1.0 m], yaw: {9 * i} deg}}"
@@ -170,7 +170,7 @@ def test_more_via_points_than_searched_are_refused(tmp_path: Path) -> None:
 
 
 def test_the_written_task_keeps_the_profile_it_was_found_for(tmp_path: Path) -> None:
-    machine, task = write_example(tmp_path, False)
+    machine, task, _ = write_example(tmp_path, False)
     written = tmp_path / "quintic.yaml"
     args = ["optimize", str(machine), str(task), "--free-timing", "--profile", "quintic"]
     result = subprocess.run(

@@ -21,7 +21,8 @@ def example_text(name: str) -> str:
 
 
 def write_example(folder: Path, force: bool = False) -> list[Path]:
-    """Write the example's ``machine.yaml`` and ``task.yaml`` into ``folder``.
+    """Write the example's ``machine.yaml``, ``task.yaml`` and ``study.yaml`` (a small sweep
+    of load mass × duration) into ``folder``; returns their paths in that order.
 
     Each file is written to a fresh temporary file in the folder (created exclusively, so a
     planted file or link at a predictable name is never followed) and then renamed over the
@@ -30,7 +31,7 @@ def write_example(folder: Path, force: bool = False) -> list[Path]:
     Raises:
         InputError: the files exist (without ``force``), or the folder cannot be written.
     """
-    targets = [folder / "machine.yaml", folder / "task.yaml"]
+    targets = [folder / "machine.yaml", folder / "task.yaml", folder / "study.yaml"]
     existing = [str(p) for p in targets if p.exists() or p.is_symlink()]
     if existing and not force:
         raise InputError(

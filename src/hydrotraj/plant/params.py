@@ -548,6 +548,15 @@ class Params:
             paths += ["load.inertia", *(f"load.inertia.{k}" for k in INERTIA_FIELDS)]
         return paths
 
+    def field(self, path: str) -> ParamField:
+        """The catalogue entry (kind, bounds) of the field at a dotted path.
+
+        Raises:
+            ParameterError: an unknown path.
+        """
+        component, field = self._locate(path)
+        return component.FIELDS[field.split(".")[0]]
+
     def get(self, path: str) -> Any:
         """The SI value at a dotted path (None where a field is not given)."""
         component, field = self._locate(path)

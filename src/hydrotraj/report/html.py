@@ -378,3 +378,27 @@ def render_optimal_html(case: Case, run: OptimalRun, figures: Sequence[tuple[str
         ]
     parts.append("</body></html>")
     return "\n".join(parts)
+
+
+def render_study_html(study, frame, figures: Sequence[tuple[str, Path]]) -> str:
+    """The report page of a sweep: the study's axes, the results in numbers, the maps."""
+    title = f"hydrotraj sweep: {study.case.plant.name}, task {study.case.task.name}"
+    axes = [
+        _row([escape(a.path), f"{len(a.values):,}", f"{min(a.values):g} … {max(a.values):g} (SI)"])
+        for a in study.axes
+    ]
+    feasible = int(frame["feasible"].sum()) if len(frame) else 0
+    parts = [
+        "<!DOCTYPE html>",
+        '<html lang="en"><head><meta charset="utf-8">',
+        f"<title>{escape(title)}</title>",
+        f"<style>{CSS}</style></head><body>",
+        f"<h1>{escape(title)}</h1>",
+        f'<p class="sub">Study: {escape(study.source)}. {len(frame):,} of {study.count:,} '
+        f"cases done, {feasible:,} feasible. One row per case in cases/ (Parquet).</p>",
+        _table(["axis", "values", "range"], axes),
+        "<h2>Maps</h2>",
+        _figures_html(figures),
+        "</body></html>",
+    ]
+    return "\n".join(parts)

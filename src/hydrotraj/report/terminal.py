@@ -330,3 +330,28 @@ def _as_it_is_text(sizing: Sizing) -> Text:
         f"{sizing.result.trajectory.label} profile, {_seconds(sizing.optimal_s)} time-optimal"
     )
     return Text("\n".join(lines))
+
+
+def sweep_summary(study, frame, summary, folder) -> Group:
+    """The end of a sweep: what ran, and the results in a few numbers."""
+    table = Table(title="Sweep", title_style="bold", show_header=False)
+    table.add_column(style="bold")
+    table.add_column(justify="right")
+    table.add_row("cases", f"{summary.total:,}")
+    table.add_row("computed now", f"{summary.computed:,}")
+    table.add_row("found done before", f"{summary.resumed:,}")
+    if len(frame):
+        feasible = int(frame["feasible"].sum())
+        table.add_row("feasible", f"{feasible:,} ({feasible / len(frame):.0%})")
+        errors = int((frame["error"] != "").sum())
+        if errors:
+            table.add_row("refused (bad input for that case)", f"{errors:,}")
+        shortest = frame["shortest_duration_s"].dropna()
+        if len(shortest):
+            table.add_row("shortest duration", f"{shortest.min():.2f} s … {shortest.max():.2f} s")
+        limits = frame[~frame["feasible"]]["worst_component"] + " " + frame["worst_limit"]
+        if len(limits):
+            top = limits.value_counts().head(3)
+            table.add_row("most often exceeded", ", ".join(f"{k} ({v})" for k, v in top.items()))
+    where = Text(f"results: {printable(str(folder))}/cases (Parquet, one row per case)")
+    return Group(table, where)

@@ -1,0 +1,235 @@
+"""The study file: a base machine and task, and the axes to vary; its cases.
+
+```yaml
+machine: machine.yaml            # relative to the study file
+task: task.yaml
+axes:
+  - path: task.load.mass         # a load field, a machine parameter, or task.duration
+    grid: {from: 200 kg, to: 1600 kg, steps: 15}
+  - path: task.duration
+    values: [5 s, 6 s, 8 s, 10 s]
+  - path: pumps.main_pump.max_flow
+    random: {from: 100 L/min, to: 200 L/min, count: 20, seed: 1}
+batch: 50                        # cases per Dask task
+```
+
+Every axis is checked before any case runs: its path exists, every value it gives passes
+the same validation as the files (bounds, units), and it is not empty. The cases are the
+product of the axes, numbered in order (the last axis fastest); a case is its number and
+its values, SI.
+
+Shapes: an axis's values (K,); cases (C,) = the product of the K.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Annotated, Any
+
+import numpy as np
+from pydantic import Field, ValidationError, model_validator
+
+from hydrotraj.case import Case
+from hydrotraj.errors import InputError
+from hydrotraj.files.build import load_case
+from hydrotraj.files.reading import parse_yaml, read_text
+from hydrotraj.files.schema import Strict
+from hydrotraj.plant.params import ParameterError
+from hydrotraj.units import UnitError, bounded_si
+
+MAX_CASES = 1_000_000
+"""Cases one study may have."""
+MAX_AXIS_VALUES = 100_000
+DURATION = "task.duration"
+"""The axis path of the total duration."""
+
+
+class GridSpec(Strict):
+    """Equally spaced values from ``from`` to ``to``, both included."""
+
+    start: Any = Field(alias="from")
+    """The first value, with its unit (``200 kg``)."""
+    stop: Any = Field(alias="to")
+    """The last value."""
+    steps: Annotated[int, Field(ge=1, le=MAX_AXIS_VALUES)]
+    """How many values."""
+
+
+class RandomSpec(Strict):
+    """Values drawn uniformly between ``from`` and ``to`` with a seed (reproducible)."""
+
+    start: Any = Field(alias="from")
+    """The lowest value, with its unit."""
+    stop: Any = Field(alias="to")
+    """The highest value."""
+    count: Annotated[int, Field(ge=1, le=MAX_AXIS_VALUES)]
+    """How many values."""
+    seed: Annotated[int, Field(ge=0)] = 0
+    """The random generator's seed."""
+
+
+class AxisSpec(Strict):
+    """One varied quantity: its path and exactly one of values, grid or random."""
+
+    path: Annotated[str, Field(min_length=1, max_length=200)]
+    """``task.duration``, ``task.load.<field>`` or a machine parameter
+    (``actuators.<name>.<field>``, ``pumps.<name>.<field>``)."""
+    values: list[Any] | None = Field(default=None, max_length=MAX_AXIS_VALUES)
+    """The values, each with its unit."""
+    grid: GridSpec | None = None
+    """Equally spaced values."""
+    random: RandomSpec | None = None
+    """Random values."""
+
+    @model_validator(mode="after")
+    def _one_kind(self) -> AxisSpec:
+        given = [k for k in ("values", "grid", "random") if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise ValueError("give exactly one of 'values', 'grid' or 'random'")
+        if self.values is not None and not self.values:
+            raise ValueError("'values' is empty: give at least one value")
+        return self
+
+
+class StudySpec(Strict):
+    """A study file."""
+
+    machine: str
+    """The machine file, relative to the study file."""
+    task: str
+    """The task file, relative to the study file."""
+    axes: list[AxisSpec] = Field(min_length=1, max_length=8)
+    """The quantities to vary; the cases are their product."""
+    batch: Annotated[int, Field(ge=1, le=10_000)] = 50
+    """Cases per Dask task."""
+
+
+@dataclass(frozen=True)
+class Axis:
+    """A checked axis: its path (as the study names it), the parameter path it sets (None
+    for the duration), and its (K,) values in SI."""
+
+    path: str
+    parameter: str | None
+    values: tuple[float, ...]
+
+    @property
+    def column(self) -> str:
+        """Its column in the results (``task.load.mass`` -> ``load.mass``)."""
+        return self.parameter or "duration_s"
+
+
+@dataclass(frozen=True, eq=False)
+class Study:
+    """A checked study: the base case, the axes, the batch size, where it came from."""
+
+    case: Case
+    axes: tuple[Axis, ...]
+    batch: int
+    source: str
+
+    @property
+    def count(self) -> int:
+        return math.prod(len(a.values) for a in self.axes)
+
+    def case_values(self, number: int) -> tuple[float, ...]:
+        """The axes' values of case ``number`` (the last axis fastest)."""
+        values = []
+        for axis in reversed(self.axes):
+            number, i = divmod(number, len(axis.values))
+            values.append(axis.values[i])
+        return tuple(reversed(values))
+
+    def duration_of(self, values: tuple[float, ...]) -> float:
+        """The case's total duration (s): its duration axis, else the task's first."""
+        for axis, value in zip(self.axes, values, strict=True):
+            if axis.parameter is None:
+                return value
+        return self.case.task.durations_s[0]
+
+
+def _si(value: Any, kind: str, bounds, where: str, source: str) -> float:
+    try:
+        return bounded_si(value, kind, bounds, unit_required=True)
+    except UnitError as err:
+        raise InputError(source, where, str(err)) from None
+
+
+def _axis(spec: AxisSpec, index: int, case: Case, source: str) -> Axis:
+    where = f"axes[{index}]"
+    if spec.path in (DURATION, "task.durations"):
+        from hydrotraj.files.schema import DURATION as DURATION_BOUNDS
+
+        kind, bounds, parameter = "time", DURATION_BOUNDS, None
+    else:
+        parameter = spec.path.removeprefix("task.")
+        if spec.path.startswith("load."):
+            raise InputError(source, f"{where}.path", "a load field is 'task.load.<field>'")
+        try:
+            entry = case.params.field(parameter)
+        except ParameterError as err:
+            raise InputError(source, f"{where}.path", err.problem) from None
+        except KeyError:
+            raise InputError(
+                source, f"{where}.path", f"{spec.path} is not a number a study can vary"
+            ) from None
+        if entry.kind in ("count",) or parameter.startswith(("load.com", "load.box")):
+            raise InputError(source, f"{where}.path", f"{spec.path} is not a number to sweep")
+        kind, bounds = entry.kind, entry.bounds
+    if spec.values is not None:
+        values = [
+            _si(v, kind, bounds, f"{where}.values[{i}]", source) for i, v in enumerate(spec.values)
+        ]
+    else:
+        ranged = spec.grid or spec.random
+        assert ranged is not None
+        name = "grid" if spec.grid is not None else "random"
+        lo = _si(ranged.start, kind, bounds, f"{where}.{name}.from", source)
+        hi = _si(ranged.stop, kind, bounds, f"{where}.{name}.to", source)
+        if spec.grid is not None:
+            values = list(np.linspace(lo, hi, spec.grid.steps))
+        else:
+            assert spec.random is not None
+            rng = np.random.default_rng(spec.random.seed)
+            values = list(rng.uniform(min(lo, hi), max(lo, hi), spec.random.count))
+    if parameter is not None:
+        for i, value in enumerate(values):
+            try:
+                case.params.replace(parameter, float(value))
+            except ParameterError as err:
+                raise InputError(source, f"{where}.values[{i}]", err.problem) from None
+    return Axis(spec.path, parameter, tuple(float(v) for v in values))
+
+
+def load_study(path: Path) -> Study:
+    """Read and check a study file, its machine and its task.
+
+    Raises:
+        InputError: the file, a field and what was expected (before any case runs).
+    """
+    source = str(path)
+    data = parse_yaml(read_text(path), source)
+    try:
+        spec = StudySpec.model_validate(data)
+    except ValidationError as err:
+        first = err.errors()[0]
+        field = ".".join(str(p) for p in first["loc"])
+        raise InputError(source, field, first["msg"]) from None
+    base = path.resolve().parent
+    case = load_case(base / spec.machine, base / spec.task)
+    axes = tuple(_axis(a, i, case, source) for i, a in enumerate(spec.axes))
+    if sum(a.parameter is None for a in axes) > 1:
+        raise InputError(source, "axes", "the duration is varied by one axis at most")
+    if len({a.path for a in axes}) != len(axes):
+        raise InputError(source, "axes", "each path is varied by one axis only")
+    count = math.prod(len(a.values) for a in axes)
+    if count > MAX_CASES:
+        raise InputError(source, "axes", f"{count:,} cases; a study runs at most {MAX_CASES:,}")
+    return Study(case, axes, spec.batch, source)
+
+
+def batches(numbers: list[int], size: int) -> list[list[int]]:
+    """``numbers`` in runs of ``size``."""
+    return [numbers[i : i + size] for i in range(0, len(numbers), size)]

@@ -1,0 +1,132 @@
+"""A sweep's results on disk: a Parquet dataset written one batch at a time.
+
+``DIR/cases/part-<first case>.parquet`` holds one finished batch, one row per case; it is
+written to a hidden temporary file in the same folder and renamed into place, so a part is
+complete or absent, whatever kills the sweep. ``DIR/study.json`` identifies the study (its
+files and axes); a folder holding another study's results is refused rather than mixed.
+Resuming reads which cases the parts hold and computes only the others.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import json
+import os
+import tempfile
+from pathlib import Path
+
+from hydrotraj.errors import InputError
+from hydrotraj.study.spec import Study
+
+
+def fingerprint(study: Study) -> dict:
+    """What makes two runs the same study: its files' contents and its axes' values."""
+    case = study.case
+    axes = [{"path": a.path, "values": list(a.values)} for a in study.axes]
+    digest = hashlib.sha256(
+        json.dumps(
+            {
+                "plant": repr(case.plant.layout),
+                "params": repr(case.params),
+                "task": repr(case.task),
+                "axes": axes,
+            },
+            sort_keys=True,
+        ).encode()
+    ).hexdigest()
+    return {"study": study.source, "cases": study.count, "sha256": digest}
+
+
+class Store:
+    """The result folder of one study (see the module docstring)."""
+
+    def __init__(self, folder: Path, study: Study) -> None:
+        self.folder = folder
+        self.parts = folder / "cases"
+        identity = fingerprint(study)
+        marker = folder / "study.json"
+        try:
+            self.parts.mkdir(parents=True, exist_ok=True)
+            if marker.exists():
+                known = json.loads(marker.read_text(encoding="utf-8"))
+                if known.get("sha256") != identity["sha256"]:
+                    raise InputError(
+                        str(folder),
+                        "--out",
+                        "holds the results of another study (or of these files before they "
+                        "changed); choose another folder or remove it",
+                    )
+            else:
+                _write_atomically(marker, json.dumps(identity, indent=2) + "\n")
+        except OSError as err:
+            raise InputError(
+                str(folder), "--out", f"cannot write there ({err.strerror or err})"
+            ) from None
+        for stale in self.parts.glob(".part-*"):
+            stale.unlink(missing_ok=True)
+
+    def done(self) -> set[int]:
+        """The case numbers the finished parts hold."""
+        import pyarrow.parquet as pq
+
+        numbers: set[int] = set()
+        for part in sorted(self.parts.glob("part-*.parquet")):
+            numbers.update(pq.read_table(part, columns=["case"]).column("case").to_pylist())
+        return numbers
+
+    def write(self, rows: list[dict]) -> Path:
+        """One finished batch as a part, complete or not at all."""
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        first = min(row["case"] for row in rows)
+        target = self.parts / f"part-{first:08d}.parquet"
+        fd, temporary = tempfile.mkstemp(prefix=".part-", dir=self.parts)
+        os.close(fd)
+        try:
+            pq.write_table(pa.Table.from_pylist(rows), temporary)
+            os.replace(temporary, target)
+        except BaseException:
+            with contextlib.suppress(OSError):
+                os.unlink(temporary)
+            raise
+        return target
+
+    def frame(self):
+        """Every finished case as a pandas DataFrame, ordered by case number."""
+        import pandas as pd
+
+        parts = sorted(self.parts.glob("part-*.parquet"))
+        if not parts:
+            return pd.DataFrame()
+        frame = pd.concat([pd.read_parquet(p) for p in parts], ignore_index=True)
+        return frame.sort_values("case", ignore_index=True)
+
+
+def _write_atomically(path: Path, text: str) -> None:
+    fd, temporary = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as handle:
+            handle.write(text)
+        os.replace(temporary, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(temporary)
+        raise
+
+
+def publish_report(folder: Path, render) -> list[Path]:
+    """Draw the figures and the report into a hidden folder beside the results, then move
+    each into place (a reader never sees half a figure). ``render(folder)`` writes them and
+    returns their names."""
+    import shutil
+
+    staging = Path(tempfile.mkdtemp(prefix=".report-", dir=folder))
+    try:
+        names = render(staging)
+        for name in names:
+            os.replace(staging / name, folder / name)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+    return [folder / name for name in names]
