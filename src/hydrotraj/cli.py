@@ -536,6 +536,10 @@ def sweep(
         int | None,
         typer.Option("--workers", min=1, max=256, help="Workers of the local cluster (default 2)."),
     ] = None,
+    optimal: Annotated[
+        bool,
+        typer.Option("--optimal", help="Also the time-optimal duration of every case (slower)."),
+    ] = False,
 ) -> None:
     """Run every case of a study on Dask (a local cluster, or --scheduler), writing each
     finished batch to OUT/cases/ as it finishes; rerun the same command to resume."""
@@ -547,9 +551,11 @@ def sweep(
         from hydrotraj.study.sweep import run_sweep
 
         checked = load_study(study)
-        store = Store(folder, checked)
+        store = Store(folder, checked, optimal)
         summary = _with_progress(
-            lambda progress: run_sweep(checked, store, scheduler, workers, progress)
+            lambda progress: run_sweep(
+                checked, store, scheduler, workers, progress, optimal=optimal
+            )
         )
     except InputError as err:
         raise _fail(err) from None

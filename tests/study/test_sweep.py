@@ -210,3 +210,86 @@ def test_the_sweep_command_writes_maps_and_a_report(folder: Path) -> None:
         capture_output=True, text=True,
     )  # fmt: skip
     assert refused.returncode == 2 and "another study" in refused.stderr
+
+
+def test_a_workspace_map_moves_a_path_point(folder: Path) -> None:
+    """Positions of E on a grid: each row equals a check of the task file with E written
+    there (its IK solved anew); a position out of reach is a row with its error, not a
+    failed sweep; the top view is drawn."""
+    (folder / "ws.yaml").write_text(
+        "machine: machine.yaml\ntask: task.yaml\naxes:\n  - path: task.path.E.position\n"
+        "    positions:\n      x: {from: 2 m, to: 9 m, steps: 3}\n"
+        "      y: {from: 1 m, to: 3.2 m, steps: 2}\nbatch: 2\n"
+    )
+    study = load_study(folder / "ws.yaml")
+    assert study.count == 6 and study.axes[0].columns == ("E.x", "E.y", "E.z")
+    store = Store(folder / "ws-out", study)
+    run_sweep(study, store, workers=1)
+    frame = store.frame()
+    task_text = (folder / "task.yaml").read_text()
+    unreachable = 0
+    for row in frame.itertuples():
+        moved = task_text.replace(
+            "position: [2.0 m, 3.2 m, 1.0 m]", f"position: [{row._2!r} m, {row._3!r} m, 1.0 m]"
+        )
+        (folder / "moved.yaml").write_text(moved)
+        try:
+            run = api.check(api.load_case(folder / "machine.yaml", folder / "moved.yaml"), 6.0)
+        except InputError as err:
+            assert "path point E is unreachable" in row.error
+            assert "path point E is unreachable" in str(err)
+            unreachable += 1
+            continue
+        assert row.error == ""
+        assert run.verdict.feasible == row.feasible
+        assert max(m.worst_ratio for m in run.verdict.margins) == pytest.approx(row.worst_ratio)
+    assert unreachable == 2  # 9 m is beyond the crane's reach
+    from hydrotraj.report.study_figures import render_study_figures
+
+    assert [n for _, n in render_study_figures(study, frame, folder)] == ["workspace_E_top.png"]
+
+
+def test_optimal_adds_the_time_optimal_duration(folder: Path) -> None:
+    (folder / "one.yaml").write_text(STUDY.replace("steps: 4", "steps: 1").replace(
+        "values: [6 s, 10 s, 12 s]", "values: [6 s]"
+    ))  # fmt: skip
+    study = load_study(folder / "one.yaml")
+    store = Store(folder / "opt", study, optimal=True)
+    run_sweep(study, store, workers=1, optimal=True)
+    (row,) = store.frame().itertuples()
+    case = api.load_case(folder / "machine.yaml", folder / "task.yaml")
+    expected = api.optimize(case.replace("load.mass", "200 kg"), 6.0).duration_s
+    assert row.optimal_duration_s == pytest.approx(expected, rel=1e-12)
+    with pytest.raises(InputError):
+        Store(folder / "opt", study)  # the same folder without --optimal is another study
+
+
+def test_a_killed_sweep_process_resumes_to_the_same_dataset(folder: Path) -> None:
+    """SIGKILL the sweep command once two batches are written; the same command again
+    finishes it, and the dataset equals an uninterrupted run's (no part half written)."""
+    bigger = STUDY.replace("steps: 4", "steps: 10").replace("batch: 2", "batch: 3")
+    (folder / "study.yaml").write_text(bigger)
+    command = [*HYDROTRAJ, "sweep", str(folder / "study.yaml"), "--workers", "1"]
+    sweep = subprocess.Popen(
+        [*command, "--out", str(folder / "killed")],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True,
+    )  # fmt: skip
+    parts = folder / "killed" / "cases"
+    deadline = time.time() + 120
+    while time.time() < deadline and len(list(parts.glob("part-*"))) < 2:
+        time.sleep(0.02)
+    os.killpg(sweep.pid, signal.SIGKILL)
+    sweep.wait()
+    study = load_study(folder / "study.yaml")
+    assert 0 < len(Store(folder / "killed", study).done()) < study.count
+    again = subprocess.run(
+        [*command, "--out", str(folder / "killed")], capture_output=True, text=True
+    )
+    assert again.returncode == 0, again.stderr
+    whole = subprocess.run(
+        [*command, "--out", str(folder / "whole")], capture_output=True, text=True
+    )
+    assert whole.returncode == 0, whole.stderr
+    resumed = Store(folder / "killed", study).frame()
+    pd.testing.assert_frame_equal(resumed, Store(folder / "whole", study).frame())
+    assert not list(parts.glob(".part-*"))

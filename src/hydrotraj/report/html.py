@@ -384,8 +384,7 @@ def render_study_html(study, frame, figures: Sequence[tuple[str, Path]]) -> str:
     """The report page of a sweep: the study's axes, the results in numbers, the maps."""
     title = f"hydrotraj sweep: {study.case.plant.name}, task {study.case.task.name}"
     axes = [
-        _row([escape(a.path), f"{len(a.values):,}", f"{min(a.values):g} … {max(a.values):g} (SI)"])
-        for a in study.axes
+        _row([escape(a.path), f"{len(a.values):,}", escape(_axis_range(a))]) for a in study.axes
     ]
     feasible = int(frame["feasible"].sum()) if len(frame) else 0
     parts = [
@@ -402,3 +401,11 @@ def render_study_html(study, frame, figures: Sequence[tuple[str, Path]]) -> str:
         "</body></html>",
     ]
     return "\n".join(parts)
+
+
+def _axis_range(axis) -> str:
+    """``200 … 1600 (SI)``, or per coordinate for a grid of positions."""
+    if axis.target is None:
+        return f"{min(axis.values):g} … {max(axis.values):g} (SI)"
+    spans = zip(*axis.values, strict=True)
+    return ", ".join(f"{c} {min(v):g} … {max(v):g} m" for c, v in zip("xyz", spans, strict=True))

@@ -47,12 +47,16 @@ def _grid(frame: pd.DataFrame, x: str, y: str, value: str, reduce: str) -> tuple
 
 
 def render_study_figures(study: Study, frame: pd.DataFrame, out_dir: Path) -> list[tuple[str, str]]:
-    """Write the maps as PNG into ``out_dir``; return [(title, file name)] (none for a
-    one-axis study)."""
-    if len(study.axes) < 2 or frame.empty:
+    """Write the maps as PNG into ``out_dir``; return [(title, file name)]."""
+    if frame.empty:
         return []
-    x, y = study.axes[0].column, study.axes[1].column
     written = []
+    for axis in study.axes:
+        if axis.target is not None:
+            written += _workspace_maps(axis.target, frame, out_dir)
+    if len(study.axes) < 2 or any(a.target is not None for a in study.axes[:2]):
+        return written
+    x, y = study.axes[0].column, study.axes[1].column
     ratio = frame.assign(worst_ratio=frame["worst_ratio"].fillna(np.inf))
     xs, ys, worst = _grid(ratio, x, y, "worst_ratio", "max")
     written.append(
@@ -85,3 +89,34 @@ def _map(xs, ys, values, x, y, what, title, path: Path, contour: float | None = 
     fig.savefig(path, dpi=DPI)
     fig.clear()
     return title, path.name
+
+
+def _workspace_maps(target: str, frame: pd.DataFrame, out_dir: Path) -> list[tuple[str, str]]:
+    """The shortest duration over a grid of positions of one path point: a top view (x, y;
+    the shortest over the heights and the other axes) and a side view (x, z), contoured.
+    Positions the machine cannot reach, or no duration makes feasible, stay blank."""
+    x, y, z = (f"{target}.{c}" for c in "xyz")
+    written = []
+    for (across, up), name, view in (((x, y), "top", "top view"), ((x, z), "side", "side view")):
+        if frame[across].nunique() < 2 or frame[up].nunique() < 2:
+            continue
+        xs, ys, shortest = _grid(frame, across, up, "shortest_duration_s", "min")
+        fig = Figure(figsize=(7.0, 5.5), dpi=DPI, layout="constrained")
+        FigureCanvasAgg(fig)
+        ax = fig.add_subplot()
+        shown = np.where(np.isfinite(shortest), shortest, np.nan)
+        if np.isfinite(shown).sum() >= 4:
+            filled = ax.contourf(xs, ys, shown, levels=12, cmap="viridis")
+            fig.colorbar(filled, ax=ax, label="shortest duration (s)")
+            ax.contour(xs, ys, shown, levels=12, colors="white", linewidths=0.4)
+        ax.plot(*np.meshgrid(xs, ys), ".", color="0.6", ms=2)
+        ax.set_aspect("equal")
+        ax.set_xlabel(f"{across} (m)")
+        ax.set_ylabel(f"{up} (m)")
+        title = f"Shortest duration with {target} here ({view})"
+        ax.set_title(title, fontsize=11, loc="left")
+        path = out_dir / f"workspace_{target}_{name}.png"
+        fig.savefig(path, dpi=DPI)
+        fig.clear()
+        written.append((title, path.name))
+    return written

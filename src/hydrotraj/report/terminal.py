@@ -345,11 +345,12 @@ def sweep_summary(study, frame, summary, folder) -> Group:
         table.add_row("feasible", f"{feasible:,} ({feasible / len(frame):.0%})")
         errors = int((frame["error"] != "").sum())
         if errors:
-            table.add_row("refused (bad input for that case)", f"{errors:,}")
+            table.add_row("not evaluated (e.g. a path point out of reach)", f"{errors:,}")
         shortest = frame["shortest_duration_s"].dropna()
         if len(shortest):
             table.add_row("shortest duration", f"{shortest.min():.2f} s … {shortest.max():.2f} s")
-        limits = frame[~frame["feasible"]]["worst_component"] + " " + frame["worst_limit"]
+        judged = frame[~frame["feasible"] & (frame["error"] == "")]
+        limits = judged["worst_component"] + " " + judged["worst_limit"]
         if len(limits):
             top = limits.value_counts().head(3)
             table.add_row("most often exceeded", ", ".join(f"{k} ({v})" for k, v in top.items()))

@@ -70,8 +70,19 @@ class RandomSpec(Strict):
     """The random generator's seed."""
 
 
+class PositionsSpec(Strict):
+    """A grid of positions of one path point (the load's centre of mass, base frame)."""
+
+    x: GridSpec
+    """Along the base x axis."""
+    y: GridSpec
+    """Along the base y axis."""
+    z: GridSpec | None = None
+    """Along the base z axis; none: the path point's own height."""
+
+
 class AxisSpec(Strict):
-    """One varied quantity: its path and exactly one of values, grid or random."""
+    """One varied quantity: its path and exactly one of values, grid, random or positions."""
 
     path: Annotated[str, Field(min_length=1, max_length=200)]
     """``task.duration``, ``task.load.<field>`` or a machine parameter
@@ -82,12 +93,15 @@ class AxisSpec(Strict):
     """Equally spaced values."""
     random: RandomSpec | None = None
     """Random values."""
+    positions: PositionsSpec | None = None
+    """A grid of positions, for ``task.path.<point>.position`` (a workspace map)."""
 
     @model_validator(mode="after")
     def _one_kind(self) -> AxisSpec:
-        given = [k for k in ("values", "grid", "random") if getattr(self, k) is not None]
+        kinds = ("values", "grid", "random", "positions")
+        given = [k for k in kinds if getattr(self, k) is not None]
         if len(given) != 1:
-            raise ValueError("give exactly one of 'values', 'grid' or 'random'")
+            raise ValueError("give exactly one of 'values', 'grid', 'random' or 'positions'")
         if self.values is not None and not self.values:
             raise ValueError("'values' is empty: give at least one value")
         return self
@@ -109,16 +123,29 @@ class StudySpec(Strict):
 @dataclass(frozen=True)
 class Axis:
     """A checked axis: its path (as the study names it), the parameter path it sets (None
-    for the duration), and its (K,) values in SI."""
+    for the duration and for positions), the path point whose position it sets (None
+    otherwise), and its (K,) values in SI (positions: (x, y, z) in m)."""
 
     path: str
     parameter: str | None
-    values: tuple[float, ...]
+    values: tuple
+    target: str | None = None
 
     @property
     def column(self) -> str:
-        """Its column in the results (``task.load.mass`` -> ``load.mass``)."""
-        return self.parameter or "duration_s"
+        """Its column in the results (``task.load.mass`` -> ``load.mass``); a position
+        axis has three (:attr:`columns`), this is the first."""
+        return self.columns[0]
+
+    @property
+    def columns(self) -> tuple[str, ...]:
+        if self.target is not None:
+            return tuple(f"{self.target}.{c}" for c in "xyz")
+        return (self.parameter or "duration_s",)
+
+    @property
+    def is_duration(self) -> bool:
+        return self.parameter is None and self.target is None
 
 
 @dataclass(frozen=True, eq=False)
@@ -142,13 +169,6 @@ class Study:
             values.append(axis.values[i])
         return tuple(reversed(values))
 
-    def duration_of(self, values: tuple[float, ...]) -> float:
-        """The case's total duration (s): its duration axis, else the task's first."""
-        for axis, value in zip(self.axes, values, strict=True):
-            if axis.parameter is None:
-                return value
-        return self.case.task.durations_s[0]
-
 
 def _si(value: Any, kind: str, bounds, where: str, source: str) -> float:
     try:
@@ -157,8 +177,53 @@ def _si(value: Any, kind: str, bounds, where: str, source: str) -> float:
         raise InputError(source, where, str(err)) from None
 
 
+def _position_axis(spec: AxisSpec, index: int, case: Case, source: str) -> Axis:
+    """``task.path.<point>.position`` over a grid of positions."""
+    from hydrotraj.plant.params import LENGTH as LENGTH_BOUNDS
+
+    where = f"axes[{index}]"
+    parts = spec.path.split(".")
+    names = [t.name for t in case.task.targets]
+    if len(parts) != 4 or parts[:2] != ["task", "path"] or parts[3] != "position":
+        raise InputError(source, f"{where}.path", "positions are for task.path.<point>.position")
+    if parts[2] not in names:
+        raise InputError(
+            source, f"{where}.path", f"no path point {parts[2]!r}; the task has {', '.join(names)}"
+        )
+    target = case.task.targets[names.index(parts[2])]
+    if target.position is None:
+        raise InputError(source, f"{where}.path", f"path point {target.name} gives joint angles")
+    assert spec.positions is not None
+    coordinates = []
+    for axis, grid in zip(
+        "xyz", (spec.positions.x, spec.positions.y, spec.positions.z), strict=True
+    ):
+        if grid is None:
+            coordinates.append([target.position[2]])
+            continue
+        at = f"{where}.positions.{axis}"
+        lo = _si(grid.start, "length", LENGTH_BOUNDS, f"{at}.from", source)
+        hi = _si(grid.stop, "length", LENGTH_BOUNDS, f"{at}.to", source)
+        coordinates.append(list(np.linspace(lo, hi, grid.steps)))
+    values = tuple(
+        (float(x), float(y), float(z))
+        for x in coordinates[0]
+        for y in coordinates[1]
+        for z in coordinates[2]
+    )
+    if len(values) > MAX_AXIS_VALUES:
+        raise InputError(
+            source, f"{where}.positions", f"{len(values):,} positions; at most {MAX_AXIS_VALUES:,}"
+        )
+    return Axis(spec.path, None, values, target.name)
+
+
 def _axis(spec: AxisSpec, index: int, case: Case, source: str) -> Axis:
     where = f"axes[{index}]"
+    if spec.positions is not None:
+        return _position_axis(spec, index, case, source)
+    if spec.path.endswith(".position"):
+        raise InputError(source, f"{where}", "a path point's position is varied by 'positions'")
     if spec.path in (DURATION, "task.durations"):
         from hydrotraj.files.schema import DURATION as DURATION_BOUNDS
 
@@ -220,7 +285,7 @@ def load_study(path: Path) -> Study:
     base = path.resolve().parent
     case = load_case(base / spec.machine, base / spec.task)
     axes = tuple(_axis(a, i, case, source) for i, a in enumerate(spec.axes))
-    if sum(a.parameter is None for a in axes) > 1:
+    if sum(a.is_duration for a in axes) > 1:
         raise InputError(source, "axes", "the duration is varied by one axis at most")
     if len({a.path for a in axes}) != len(axes):
         raise InputError(source, "axes", "each path is varied by one axis only")

@@ -20,8 +20,9 @@ from hydrotraj.errors import InputError
 from hydrotraj.study.spec import Study
 
 
-def fingerprint(study: Study) -> dict:
-    """What makes two runs the same study: its files' contents and its axes' values."""
+def fingerprint(study: Study, optimal: bool = False) -> dict:
+    """What makes two runs the same study: its files' contents, its axes' values and
+    whether the time-optimal duration is computed."""
     case = study.case
     axes = [{"path": a.path, "values": list(a.values)} for a in study.axes]
     digest = hashlib.sha256(
@@ -31,6 +32,7 @@ def fingerprint(study: Study) -> dict:
                 "params": repr(case.params),
                 "task": repr(case.task),
                 "axes": axes,
+                "optimal": optimal,
             },
             sort_keys=True,
         ).encode()
@@ -41,10 +43,10 @@ def fingerprint(study: Study) -> dict:
 class Store:
     """The result folder of one study (see the module docstring)."""
 
-    def __init__(self, folder: Path, study: Study) -> None:
+    def __init__(self, folder: Path, study: Study, optimal: bool = False) -> None:
         self.folder = folder
         self.parts = folder / "cases"
-        identity = fingerprint(study)
+        identity = fingerprint(study, optimal)
         marker = folder / "study.json"
         try:
             self.parts.mkdir(parents=True, exist_ok=True)

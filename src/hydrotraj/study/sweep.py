@@ -22,23 +22,38 @@ from hydrotraj.study.spec import Axis, Study, batches
 from hydrotraj.study.store import Store
 
 
-def case_row(case: Case, axes: tuple[Axis, ...], number: int, values: tuple[float, ...]) -> dict:
-    """The result row of one case: its number, its values, and the check's answer."""
+def case_row(
+    case: Case,
+    axes: tuple[Axis, ...],
+    number: int,
+    values: tuple[float, ...],
+    optimal: bool = False,
+) -> dict:
+    """The result row of one case: its number, its values, and the check's answer (with
+    ``optimal``, also the time-optimal duration along the case's path)."""
     from hydrotraj import api
 
-    changes = {a.parameter: v for a, v in zip(axes, values, strict=True) if a.parameter}
-    duration = next((v for a, v in zip(axes, values, strict=True) if a.parameter is None), None)
-    duration = case.task.durations_s[0] if duration is None else duration
+    pairs = list(zip(axes, values, strict=True))
+    changes = {a.parameter: v for a, v in pairs if a.parameter}
+    duration = next((v for a, v in pairs if a.is_duration), case.task.durations_s[0])
     row: dict = {"case": number}
-    row |= {a.column: v for a, v in zip(axes, values, strict=True)}
+    for axis, value in pairs:
+        row |= dict(zip(axis.columns, value if axis.target else (value,), strict=True))
     row["duration_s"] = duration
     try:
-        run = api.check(case.replace_many(changes) if changes else case, duration)
+        changed = case.replace_many(changes) if changes else case
+        moved = {a.target: v for a, v in pairs if a.target}
+        if moved:
+            changed = _with_positions(changed, moved)
+        run = api.check(changed, duration)
     except InputError as err:
         return row | _failed(str(err))
     verdict = run.verdict
     worst = max(verdict.margins, key=lambda m: m.worst_ratio)
     shortest = verdict.shortest_duration_s
+    if optimal:
+        fastest = api.optimize(changed, duration).duration_s
+        row["optimal_duration_s"] = math.nan if fastest is None else fastest
     return row | {
         "feasible": verdict.feasible,
         "worst_ratio": float(worst.worst_ratio) if math.isfinite(worst.worst_ratio) else math.inf,
@@ -48,6 +63,17 @@ def case_row(case: Case, axes: tuple[Axis, ...], number: int, values: tuple[floa
         "shortest_reason": verdict.shortest_reason,
         "error": "",
     }
+
+
+def _with_positions(case: Case, moved: dict[str, tuple[float, float, float]]) -> Case:
+    """The case with some path points at other positions (their IK solved anew)."""
+    import dataclasses
+
+    targets = tuple(
+        dataclasses.replace(t, position=moved[t.name]) if t.name in moved else t
+        for t in case.task.targets
+    )
+    return dataclasses.replace(case, task=dataclasses.replace(case.task, targets=targets))
 
 
 def _failed(message: str) -> dict:
@@ -63,10 +89,10 @@ def _failed(message: str) -> dict:
 
 
 def evaluate_batch(
-    case: Case, axes: tuple[Axis, ...], batch: list[tuple[int, tuple]]
+    case: Case, axes: tuple[Axis, ...], batch: list[tuple[int, tuple]], optimal: bool = False
 ) -> list[dict]:
     """The rows of a batch of (case number, values): what a Dask task computes."""
-    return [case_row(case, axes, number, values) for number, values in batch]
+    return [case_row(case, axes, number, values, optimal) for number, values in batch]
 
 
 @dataclass(frozen=True)
@@ -109,6 +135,7 @@ def run_sweep(
     workers: int | None = None,
     progress: Callable[[int, int], None] = lambda done, total: None,
     client=None,
+    optimal: bool = False,
 ) -> SweepSummary:
     """Every case of ``study`` not yet in ``store``, computed on Dask and stored batch by
     batch as they finish (an interrupted sweep resumes where it stopped).
@@ -117,6 +144,7 @@ def run_sweep(
         scheduler: an existing scheduler's address; else a local cluster of ``workers``
             worker processes (default 2), one thread each, started and stopped here.
         client: an existing ``distributed.Client`` to use instead (not closed here).
+        optimal: also the time-optimal duration of each case (~0.2 s a case more).
     """
     done = store.done()
     todo = [n for n in range(study.count) if n not in done]
@@ -134,6 +162,7 @@ def run_sweep(
                 base,
                 study.axes,
                 [(n, study.case_values(n)) for n in chunk],
+                optimal,
                 pure=False,
                 retries=2,
             )
