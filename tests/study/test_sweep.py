@@ -98,8 +98,20 @@ def test_an_interrupted_sweep_resumes_and_ends_as_an_uninterrupted_one(folder: P
     [
         (("path: task.load.mass", "path: task.load.weight"), "axes[0].path"),
         (("from: 200 kg", "from: -200 kg"), "axes[0].grid.from"),
-        (("values: [6 s, 10 s, 12 s]", "values: []"), "axes.1"),
+        (("values: [6 s, 10 s, 12 s]", "values: []"), "axes[1]"),
         (("path: task.load.mass", "path: pumps.main_pump.max_flows"), "axes[0].path"),
+        (("values: [6 s, 10 s, 12 s]", "values: [6 s, 6 s]"), "axes[1]"),
+        (("steps: 4", "steps: '4'"), "axes[0].grid.steps"),
+        (("machine: machine.yaml", "machine: nope.yaml"), "machine"),
+        (
+            (
+                "grid: {from: 200 kg, to: 1600 kg, steps: 4}",
+                "values: [200 kg]\n  - path: "
+                "task.path.E.position\n    positions: {x: {from: 1 m, to: 2 m, steps: 100000}, "
+                "y: {from: 1 m, to: 2 m, steps: 100000}}",
+            ),
+            "axes[1].positions",
+        ),
     ],
 )
 def test_bad_study_files_are_refused_before_any_case(folder: Path, edit, field: str) -> None:
@@ -293,3 +305,25 @@ def test_a_killed_sweep_process_resumes_to_the_same_dataset(folder: Path) -> Non
     resumed = Store(folder / "killed", study).frame()
     pd.testing.assert_frame_equal(resumed, Store(folder / "whole", study).frame())
     assert not list(parts.glob(".part-*"))
+
+
+def test_a_bad_scheduler_or_a_damaged_part_is_a_clean_error(folder: Path) -> None:
+    out = folder / "out"
+    bad = subprocess.run(
+        [*HYDROTRAJ, "sweep", str(folder / "study.yaml"), "--out", str(out),
+         "--scheduler", "bogus://x"],
+        capture_output=True, text=True,
+    )  # fmt: skip
+    assert bad.returncode == 2 and "--scheduler" in bad.stderr and "Traceback" not in bad.stderr
+    assert not out.exists()
+    study = load_study(folder / "study.yaml")
+    run_sweep(study, Store(out, study), workers=1)
+    part = sorted((out / "cases").glob("part-*"))[0]
+    part.write_bytes(part.read_bytes()[:100])
+    damaged = subprocess.run(
+        [*HYDROTRAJ, "sweep", str(folder / "study.yaml"), "--out", str(out)],
+        capture_output=True, text=True,
+    )  # fmt: skip
+    assert (
+        damaged.returncode == 2 and "is damaged" in damaged.stderr and part.name in damaged.stderr
+    )

@@ -53,7 +53,7 @@ class GridSpec(Strict):
     """The first value, with its unit (``200 kg``)."""
     stop: Any = Field(alias="to")
     """The last value."""
-    steps: Annotated[int, Field(ge=1, le=MAX_AXIS_VALUES)]
+    steps: Annotated[int, Field(ge=1, le=MAX_AXIS_VALUES, strict=True)]
     """How many values."""
 
 
@@ -64,9 +64,9 @@ class RandomSpec(Strict):
     """The lowest value, with its unit."""
     stop: Any = Field(alias="to")
     """The highest value."""
-    count: Annotated[int, Field(ge=1, le=MAX_AXIS_VALUES)]
+    count: Annotated[int, Field(ge=1, le=MAX_AXIS_VALUES, strict=True)]
     """How many values."""
-    seed: Annotated[int, Field(ge=0)] = 0
+    seed: Annotated[int, Field(ge=0, strict=True)] = 0
     """The random generator's seed."""
 
 
@@ -116,7 +116,7 @@ class StudySpec(Strict):
     """The task file, relative to the study file."""
     axes: list[AxisSpec] = Field(min_length=1, max_length=8)
     """The quantities to vary; the cases are their product."""
-    batch: Annotated[int, Field(ge=1, le=10_000)] = 50
+    batch: Annotated[int, Field(ge=1, le=10_000, strict=True)] = 50
     """Cases per Dask task."""
 
 
@@ -194,6 +194,12 @@ def _position_axis(spec: AxisSpec, index: int, case: Case, source: str) -> Axis:
     if target.position is None:
         raise InputError(source, f"{where}.path", f"path point {target.name} gives joint angles")
     assert spec.positions is not None
+    grids = [g for g in (spec.positions.x, spec.positions.y, spec.positions.z) if g is not None]
+    count = math.prod(g.steps for g in grids)
+    if count > MAX_AXIS_VALUES:
+        raise InputError(
+            source, f"{where}.positions", f"{count:,} positions; at most {MAX_AXIS_VALUES:,}"
+        )
     coordinates = []
     for axis, grid in zip(
         "xyz", (spec.positions.x, spec.positions.y, spec.positions.z), strict=True
@@ -211,10 +217,7 @@ def _position_axis(spec: AxisSpec, index: int, case: Case, source: str) -> Axis:
         for y in coordinates[1]
         for z in coordinates[2]
     )
-    if len(values) > MAX_AXIS_VALUES:
-        raise InputError(
-            source, f"{where}.positions", f"{len(values):,} positions; at most {MAX_AXIS_VALUES:,}"
-        )
+    _distinct(values, f"{where}.positions", source)
     return Axis(spec.path, None, values, target.name)
 
 
@@ -259,6 +262,7 @@ def _axis(spec: AxisSpec, index: int, case: Case, source: str) -> Axis:
             assert spec.random is not None
             rng = np.random.default_rng(spec.random.seed)
             values = list(rng.uniform(min(lo, hi), max(lo, hi), spec.random.count))
+    _distinct(tuple(values), where, source)
     if parameter is not None:
         for i, value in enumerate(values):
             try:
@@ -266,6 +270,20 @@ def _axis(spec: AxisSpec, index: int, case: Case, source: str) -> Axis:
             except ParameterError as err:
                 raise InputError(source, f"{where}.values[{i}]", err.problem) from None
     return Axis(spec.path, parameter, tuple(float(v) for v in values))
+
+
+def _distinct(values: tuple, where: str, source: str) -> None:
+    """An axis whose values repeat would run the same cases twice."""
+    if len(set(values)) != len(values):
+        raise InputError(source, where, "its values repeat; give each value once")
+
+
+def _field(loc: tuple) -> str:
+    """pydantic's location as the project writes fields: ``axes[0].grid.steps``."""
+    text = ""
+    for part in loc:
+        text += f"[{part}]" if isinstance(part, int) else (f".{part}" if text else str(part))
+    return text
 
 
 def load_study(path: Path) -> Study:
@@ -280,9 +298,12 @@ def load_study(path: Path) -> Study:
         spec = StudySpec.model_validate(data)
     except ValidationError as err:
         first = err.errors()[0]
-        field = ".".join(str(p) for p in first["loc"])
-        raise InputError(source, field, first["msg"]) from None
+        raise InputError(source, _field(first["loc"]), first["msg"]) from None
     base = path.resolve().parent
+    for field in ("machine", "task"):
+        given = base / getattr(spec, field)
+        if not given.is_file():
+            raise InputError(source, field, f"expected a {field} file, found no file {given}")
     case = load_case(base / spec.machine, base / spec.task)
     axes = tuple(_axis(a, i, case, source) for i, a in enumerate(spec.axes))
     if sum(a.is_duration for a in axes) > 1:

@@ -46,27 +46,36 @@ class Store:
     def __init__(self, folder: Path, study: Study, optimal: bool = False) -> None:
         self.folder = folder
         self.parts = folder / "cases"
-        identity = fingerprint(study, optimal)
-        marker = folder / "study.json"
+        self.identity = fingerprint(study, optimal)
+        self.marker = folder / "study.json"
+        if folder.exists() and not folder.is_dir():
+            raise InputError(str(folder), "--out", "expected a folder, found a file")
         try:
-            self.parts.mkdir(parents=True, exist_ok=True)
-            if marker.exists():
-                known = json.loads(marker.read_text(encoding="utf-8"))
-                if known.get("sha256") != identity["sha256"]:
+            if self.marker.exists():
+                known = json.loads(self.marker.read_text(encoding="utf-8"))
+                if known.get("sha256") != self.identity["sha256"]:
                     raise InputError(
                         str(folder),
                         "--out",
                         "holds the results of another study (or of these files before they "
                         "changed); choose another folder or remove it",
                     )
-            else:
-                _write_atomically(marker, json.dumps(identity, indent=2) + "\n")
+            for stale in self.parts.glob(".part-*"):
+                stale.unlink(missing_ok=True)
+        except (OSError, ValueError) as err:
+            raise InputError(str(folder), "--out", f"cannot use it ({err})") from None
+
+    def _prepare(self) -> None:
+        """The folders and the study's fingerprint, written with the first results (so a
+        sweep that never starts leaves nothing behind)."""
+        try:
+            self.parts.mkdir(parents=True, exist_ok=True)
+            if not self.marker.exists():
+                _write_atomically(self.marker, json.dumps(self.identity, indent=2) + "\n")
         except OSError as err:
             raise InputError(
-                str(folder), "--out", f"cannot write there ({err.strerror or err})"
+                str(self.folder), "--out", f"cannot write there ({err.strerror or err})"
             ) from None
-        for stale in self.parts.glob(".part-*"):
-            stale.unlink(missing_ok=True)
 
     def done(self) -> set[int]:
         """The case numbers the finished parts hold."""
@@ -74,7 +83,14 @@ class Store:
 
         numbers: set[int] = set()
         for part in sorted(self.parts.glob("part-*.parquet")):
-            numbers.update(pq.read_table(part, columns=["case"]).column("case").to_pylist())
+            try:
+                numbers.update(pq.read_table(part, columns=["case"]).column("case").to_pylist())
+            except (OSError, ValueError) as err:
+                raise InputError(
+                    str(part),
+                    "",
+                    f"is damaged ({err}); remove it and its cases are computed again",
+                ) from None
         return numbers
 
     def write(self, rows: list[dict]) -> Path:
@@ -82,6 +98,7 @@ class Store:
         import pyarrow as pa
         import pyarrow.parquet as pq
 
+        self._prepare()
         first = min(row["case"] for row in rows)
         target = self.parts / f"part-{first:08d}.parquet"
         fd, temporary = tempfile.mkstemp(prefix=".part-", dir=self.parts)
@@ -124,6 +141,7 @@ def publish_report(folder: Path, render) -> list[Path]:
     returns their names."""
     import shutil
 
+    folder.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(prefix=".report-", dir=folder))
     try:
         names = render(staging)

@@ -114,7 +114,7 @@ def _client(scheduler: str | None, workers: int | None, given=None) -> Iterator:
     if scheduler is not None:
         try:
             client = Client(scheduler, timeout=10)
-        except (OSError, TimeoutError) as err:
+        except (OSError, TimeoutError, ValueError) as err:
             raise InputError(
                 "command line", "--scheduler", f"cannot reach {scheduler} ({err})"
             ) from None
