@@ -1,6 +1,6 @@
 """Run every benchmark, each in its own fresh process, then print all goals in one table.
 
-Run: ``.venv/bin/python benchmarks/run_all.py`` (about 1 minute on the 2-core machine;
+Run: ``.venv/bin/python benchmarks/run_all.py`` (about 4 minutes on the 2-core machine;
 ``--quick`` for fewer repeats). The order is dynamics, whole case, evaluation core,
 time-optimal timing, cold start, memory.
 """
