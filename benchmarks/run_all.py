@@ -2,7 +2,7 @@
 
 Run: ``.venv/bin/python benchmarks/run_all.py`` (about 4 minutes on the 2-core machine;
 ``--quick`` for fewer repeats). The order is dynamics, whole case, evaluation core,
-time-optimal timing, cold start, memory.
+time-optimal timing, sweeps, cold start, memory.
 """
 
 from __future__ import annotations
