@@ -202,19 +202,33 @@ def _write(case, runs, out: Path, figures: bool, quiet: bool) -> None:
     if figures:
         from hydrotraj.report.figures import render_figures
 
+    folders = ", ".join(files.run_folder_name(r.duration_s) for r in runs)
+    _publish(
+        out,
+        quiet,
+        lambda progress: files.write_outputs(
+            case, runs, out, render_figures, render_html, progress
+        ),
+        f"{folders}, report.html",
+    )
+
+
+def _publish(out: Path, quiet: bool, write, what: str) -> None:
+    """``write(progress)`` the --out folder, saying what it writes unless ``quiet``; a folder
+    that cannot be written is bad input."""
+
     def progress(message: str) -> None:
         if not quiet:
             _say(f"writing {message}", "dim")
 
     try:
-        files.write_outputs(case, runs, out, render_figures, render_html, progress)
+        write(progress)
     except OSError as err:
         raise _fail(
             InputError(str(out), "--out", f"cannot write there ({err.strerror or err})")
         ) from None
     if not quiet:
-        folders = ", ".join(files.run_folder_name(r.duration_s) for r in runs)
-        _say(f"wrote {out} ({folders}, report.html)")
+        _say(f"wrote {out} ({what})")
 
 
 def _show(case, runs, as_json: bool) -> None:
@@ -397,18 +411,14 @@ def _write_optimal(case, run, out: Path, figures: bool, quiet: bool) -> None:
     if figures:
         from hydrotraj.report.optimal_figures import render_optimal_figures as render
 
-    def progress(message: str) -> None:
-        if not quiet:
-            _say(f"writing {message}", "dim")
-
-    try:
-        files.write_optimal_outputs(case, run, out, render, render_optimal_html, progress)
-    except OSError as err:
-        raise _fail(
-            InputError(str(out), "--out", f"cannot write there ({err.strerror or err})")
-        ) from None
-    if not quiet:
-        _say(f"wrote {out} ({files.OPTIMAL_FOLDER}, report.html)")
+    _publish(
+        out,
+        quiet,
+        lambda progress: files.write_optimal_outputs(
+            case, run, out, render, render_optimal_html, progress
+        ),
+        f"{files.OPTIMAL_FOLDER}, report.html",
+    )
 
 
 @app.command()

@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
-import contextlib
-import os
-import tempfile
 from importlib import resources
 from pathlib import Path
 
 from hydrotraj.errors import InputError
+from hydrotraj.files.atomic import write_text_atomically
 
 EXAMPLE = "loader_crane"
 MACHINE_SOURCE = "example machine.yaml"
@@ -24,9 +22,8 @@ def write_example(folder: Path, force: bool = False) -> list[Path]:
     """Write the example's ``machine.yaml``, ``task.yaml`` and ``study.yaml`` (a small sweep
     of load mass × duration) into ``folder``; returns their paths in that order.
 
-    Each file is written to a fresh temporary file in the folder (created exclusively, so a
-    planted file or link at a predictable name is never followed) and then renamed over the
-    target. Existing files are replaced only with ``force``.
+    Each file is written at once (:func:`~hydrotraj.files.atomic.write_text_atomically`).
+    Existing files are replaced only with ``force``.
 
     Raises:
         InputError: the files exist (without ``force``), or the folder cannot be written.
@@ -42,15 +39,7 @@ def write_example(folder: Path, force: bool = False) -> list[Path]:
     try:
         folder.mkdir(parents=True, exist_ok=True)
         for path in targets:
-            fd, temporary = tempfile.mkstemp(prefix=f".{path.name}.", dir=folder)
-            try:
-                with os.fdopen(fd, "w", encoding="utf-8") as handle:
-                    handle.write(example_text(path.name))
-                os.replace(temporary, path)
-            except BaseException:
-                with contextlib.suppress(OSError):
-                    os.unlink(temporary)
-                raise
+            write_text_atomically(path, example_text(path.name))
     except OSError as err:
         raise InputError(
             str(folder), "--write", f"cannot write there ({err.strerror or err})"

@@ -11,10 +11,8 @@ relative to the new file's folder.
 
 from __future__ import annotations
 
-import contextlib
 import os
 import re
-import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -22,6 +20,7 @@ import yaml
 
 from hydrotraj.errors import InputError
 from hydrotraj.files import examples
+from hydrotraj.files.atomic import write_text_atomically
 from hydrotraj.files.reading import parse_yaml, read_text
 
 _STEP = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)(?:\[(\d+)\])?")
@@ -85,30 +84,9 @@ def write_new_file(target: Path, text: str, option: str, force: bool = False) ->
     """
     if (target.exists() or target.is_symlink()) and not force:
         raise InputError(str(target), option, "exists already; pass --force to overwrite it")
-    folder = target.parent if str(target.parent) else Path(".")
     try:
-        fd, temporary = tempfile.mkstemp(prefix=f".{target.name}.", dir=folder)
-        try:
-            os.fchmod(fd, _mode_for(target))
-            with os.fdopen(fd, "w", encoding="utf-8") as handle:
-                handle.write(text)
-            os.replace(temporary, target)
-        except BaseException:
-            with contextlib.suppress(OSError):
-                os.unlink(temporary)
-            raise
+        write_text_atomically(target, text)
     except OSError as err:
         raise InputError(
             str(target), option, f"cannot write there ({err.strerror or err})"
         ) from None
-
-
-def _mode_for(target: Path) -> int:
-    """The permissions a file written at ``target`` gets: the old file's when it is replaced,
-    else what ``open`` would give (0666 less the umask; mkstemp's own are 0600)."""
-    try:
-        return target.stat().st_mode & 0o777
-    except OSError:
-        mask = os.umask(0)
-        os.umask(mask)
-        return 0o666 & ~mask

@@ -80,17 +80,22 @@ def render_html(
     [(title, PNG path)]."""
     title = _page_title(case)
     parts = [
-        "<!DOCTYPE html>",
-        '<html lang="en"><head><meta charset="utf-8">',
-        f"<title>{escape(title)}</title>",
-        f"<style>{CSS}</style></head><body>",
-        f"<h1>{escape(title)}</h1>",
+        _page_head(title),
         _intro(case, runs),
         _summary_table(runs),
     ]
     parts += [_run_section(run, _figures_for(figures, run.duration_s)) for run in runs]
     parts.append("</body></html>")
     return "\n".join(parts)
+
+
+def _page_head(title: str) -> str:
+    """The page's head, its style and its title heading (the body's first line)."""
+    return (
+        '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">\n'
+        f"<title>{escape(title)}</title>\n<style>{CSS}</style></head><body>\n"
+        f"<h1>{escape(title)}</h1>"
+    )
 
 
 def _page_title(case: Case) -> str:
@@ -319,11 +324,7 @@ def render_optimal_html(case: Case, run: OptimalRun, figures: Sequence[tuple[str
     uniformly scaled, where which limit sets the pace, and its verdict and figures."""
     title = f"hydrotraj time-optimal report: {case.plant.name}, task {case.task.name}"
     parts = [
-        "<!DOCTYPE html>",
-        '<html lang="en"><head><meta charset="utf-8">',
-        f"<title>{escape(title)}</title>",
-        f"<style>{CSS}</style></head><body>",
-        f"<h1>{escape(title)}</h1>",
+        _page_head(title),
         f'<p class="sub">Machine: {escape(case.machine_source)}. Task: '
         f"{escape(case.task_source)}, path "
         f"{escape(' → '.join(t.name for t in case.task.targets))}.</p>",
@@ -388,11 +389,7 @@ def render_study_html(study, frame, figures: Sequence[tuple[str, Path]]) -> str:
     ]
     feasible = int(frame["feasible"].sum()) if len(frame) else 0
     parts = [
-        "<!DOCTYPE html>",
-        '<html lang="en"><head><meta charset="utf-8">',
-        f"<title>{escape(title)}</title>",
-        f"<style>{CSS}</style></head><body>",
-        f"<h1>{escape(title)}</h1>",
+        _page_head(title),
         f'<p class="sub">Study: {escape(study.source)}. {len(frame):,} of {study.count:,} '
         f"cases done, {feasible:,} feasible. One row per case in cases/ (Parquet).</p>",
         _table(["axis", "values", "range"], axes),

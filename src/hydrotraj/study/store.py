@@ -17,6 +17,7 @@ import tempfile
 from pathlib import Path
 
 from hydrotraj.errors import InputError
+from hydrotraj.files.atomic import write_text_atomically
 from hydrotraj.study.spec import Study
 
 
@@ -71,7 +72,7 @@ class Store:
         try:
             self.parts.mkdir(parents=True, exist_ok=True)
             if not self.marker.exists():
-                _write_atomically(self.marker, json.dumps(self.identity, indent=2) + "\n")
+                write_text_atomically(self.marker, json.dumps(self.identity, indent=2) + "\n")
         except OSError as err:
             raise InputError(
                 str(self.folder), "--out", f"cannot write there ({err.strerror or err})"
@@ -121,18 +122,6 @@ class Store:
             return pd.DataFrame()
         frame = pd.concat([pd.read_parquet(p) for p in parts], ignore_index=True)
         return frame.sort_values("case", ignore_index=True)
-
-
-def _write_atomically(path: Path, text: str) -> None:
-    fd, temporary = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            handle.write(text)
-        os.replace(temporary, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(temporary)
-        raise
 
 
 def publish_report(folder: Path, render) -> list[Path]:
