@@ -223,3 +223,202 @@ def test_an_unreachable_point_is_solved_once(
         with pytest.raises(UnreachableError):
             case.path()
     assert len(calls) == 1
+
+
+# --- hydrotraj in a notebook: cases from dicts and from the core's objects, _repr_html_ -----
+
+
+def _example_dicts() -> tuple[dict[str, Any], dict[str, Any]]:
+    """The built-in example's machine and task files as the dicts ``yaml.safe_load`` gives."""
+    machine = parse_yaml(examples.example_text("machine.yaml"), "machine")
+    task = parse_yaml(examples.example_text("task.yaml"), "task")
+    return machine, task
+
+
+def test_a_case_from_dicts_checks_exactly_as_the_files(dh_case: Case) -> None:
+    machine, task = _example_dicts()
+    case = hydrotraj.case_from_dicts(machine, task)
+    assert (case.machine_source, case.task_source) == ("<machine dict>", "<task dict>")
+    assert case.params == dh_case.params and case.task == dh_case.task
+    for duration in (6.0, 10.0):
+        ours, theirs = api.check(case, duration), api.check(dh_case, duration)
+        assert ours.verdict.feasible == theirs.verdict.feasible
+        assert [(m.limit, m.component, m.worst_ratio) for m in ours.verdict.margins] == [
+            (m.limit, m.component, m.worst_ratio) for m in theirs.verdict.margins
+        ]
+        assert ours.verdict.shortest_duration_s == theirs.verdict.shortest_duration_s
+    assert not api.check(case, 6.0).verdict.feasible
+    # Only read: changing the dicts afterwards changes nothing.
+    task["load"]["mass"] = "2000 kg"
+    assert case.params.load.mass_kg == 800.0
+
+
+@pytest.mark.parametrize(
+    ("which", "edit", "field", "problem"),
+    [
+        ("machine", lambda m, t: m["actuators"][0].update(etam=m["actuators"][0].pop("eta_m")),
+         "actuators[0].etam", "unknown field 'etam'; did you mean 'eta_m'?"),
+        # A required field misspelt: missing, and the misspelling named beside it.
+        ("machine", lambda m, t: m["actuators"][0].update(boer=m["actuators"][0].pop("bore")),
+         "actuators[0].bore", "Also: actuators[0].boer: unknown field 'boer'; did you mean"),
+        ("task", lambda m, t: t["load"].update(mass="-800 kg"), "load.mass", "-800 kg"),
+        ("task", lambda m, t: t["load"].update(mass=800), "load.mass", "has no unit"),
+        ("machine", lambda m, t: m["pumps"][0].update(feeds=["lift_cylinder", "nobody"]),
+         "pumps[0].feeds[1]", "nobody"),
+        ("task", lambda m, t: t["path"][1].update(name="S"), "path[1].name", "used twice"),
+    ],
+)  # fmt: skip
+def test_a_dict_is_refused_as_its_file_would_be(
+    which: str, edit: Any, field: str, problem: str
+) -> None:
+    machine, task = _example_dicts()
+    edit(machine, task)
+    with pytest.raises(InputError) as caught:
+        hydrotraj.case_from_dicts(machine, task)
+    assert caught.value.source == f"<{which} dict>"
+    assert caught.value.field == field
+    assert problem in caught.value.problem
+    # The same edit in a file is refused with the same field and problem.
+    with pytest.raises(InputError) as from_file:
+        spec = machine_from_dict(machine, "machine.yaml")
+        build.case_from_specs(spec, task_from_dict(task, "task.yaml"), "machine.yaml", "task.yaml")
+    assert (from_file.value.field, from_file.value.problem) == (field, caught.value.problem)
+
+
+def test_a_urdf_named_in_a_dict_is_read_from_base_dir(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    machine = parse_yaml((DATA / "loader_crane_urdf.yaml").read_text("utf-8"), "machine")
+    _, task = _example_dicts()
+    from_file = api.load_case(DATA / "loader_crane_urdf.yaml", EXAMPLE / "task.yaml")
+    case = hydrotraj.case_from_dicts(machine, task, base_dir=DATA)
+    assert case.plant.layout.joint_names == from_file.plant.layout.joint_names
+    np.testing.assert_array_equal(case.path().waypoints, from_file.path().waypoints)
+    monkeypatch.chdir(tmp_path)  # default: the working directory, where there is no URDF
+    with pytest.raises(InputError) as caught:
+        hydrotraj.case_from_dicts(machine, task)
+    assert caught.value.source == "<machine dict>" and "loader_crane.urdf" in str(caught.value)
+
+
+def test_a_dict_that_is_not_a_mapping_or_contains_itself_is_refused() -> None:
+    machine, task = _example_dicts()
+    with pytest.raises(InputError, match="expected a mapping"):
+        hydrotraj.case_from_dicts([machine], task)  # type: ignore[arg-type]
+    task["load"]["box"] = task["load"]
+    with pytest.raises(InputError) as caught:
+        hydrotraj.case_from_dicts(machine, task)
+    assert caught.value.source == "<task dict>"
+
+
+def test_a_case_from_the_core_objects_is_checked_when_made(dh_case: Case) -> None:
+    import dataclasses
+
+    from hydrotraj.plant.params import ParameterError
+
+    case = hydrotraj.Case(dh_case.plant, dh_case.params, dh_case.task)
+    run, expected = api.check(case, 6.0), api.check(dh_case, 6.0)
+    assert [m.worst_ratio for m in run.verdict.margins] == [
+        m.worst_ratio for m in expected.verdict.margins
+    ]
+    # Another task for the same machine, as plain values (m, rad).
+    points = (
+        hydrotraj.Target("S", (5.5, -2.0, -0.8), yaw=0.0),
+        hydrotraj.Target("E", (2.0, 3.2, 1.0), yaw=np.pi / 2),
+    )
+    task = hydrotraj.Task("S-E", points, (0.0, 1.0), (8.0,), branch=(("jib", "negative"),))
+    direct = hydrotraj.Case(dh_case.plant, dh_case.params, task)
+    assert api.check(direct, 8.0).verdict.duration_s == 8.0
+    # Parameters that do not fit the plant are refused at once, naming the field.
+    params = dh_case.params
+    fewer = dataclasses.replace(params, actuators=params.actuators[:-1])
+    with pytest.raises(ParameterError, match="actuator"):
+        hydrotraj.Case(dh_case.plant, fewer, task)
+    lift = dataclasses.replace(params.actuator("lift_cylinder"), rod_m=0.2)
+    wide_rod = dataclasses.replace(params, actuators=(lift, *params.actuators[1:]))
+    with pytest.raises(ParameterError) as caught:
+        hydrotraj.Case(dh_case.plant, wide_rod, task)
+    assert caught.value.field == "actuators.lift_cylinder.rod"
+    with pytest.raises(TypeError, match="Case params: expected a Params, found dict"):
+        hydrotraj.Case(dh_case.plant, {}, task)  # type: ignore[arg-type]
+
+
+def test_repr_html_shows_the_verdict_summary_escaped(dh_case: Case) -> None:
+    import re
+
+    from hydrotraj.report.common import shortest_display
+
+    machine, task = _example_dicts()
+    machine["name"] = "<b>x</b> & 'y'"
+    case = hydrotraj.case_from_dicts(machine, task)
+    slow, fast = api.check(case, 10.0), api.check(case, 6.0)
+    html = fast._repr_html_()
+    assert "NOT FEASIBLE" in html and "&lt;b&gt;x&lt;/b&gt; &amp; &#x27;y&#x27;" in html
+    assert "<b>" not in html and "<script" not in html and "<style" not in html
+    # One row per violation, worst first, with its spans and worst ratio.
+    rows = re.findall(r"<tr>(.*?)</tr>", html.split("<tbody>")[1])
+    assert len(rows) == len(fast.verdict.violations) > 0
+    for row, v in zip(rows, fast.verdict.violations, strict=True):
+        assert f"<td>{v.component}</td>" in row
+        assert f"{v.spans[0][0]:.2f}–{v.spans[0][1]:.2f}" in row
+        assert f"{v.worst_ratio * 100:.1f} %" in row
+    assert f"{shortest_display(fast.verdict.shortest_duration_s)}, set by" in html
+    html = slow._repr_html_()
+    assert "FEASIBLE" in html and "NOT FEASIBLE" not in html and "<table" not in html
+    # Not computed: evaluate judges one trajectory.
+    core = api.evaluate(case.plant, case.params, case.trajectory(10.0))
+    assert "not computed" in core._repr_html_()
+
+
+def test_result_docstring_lists_only_attributes_that_exist(dh_case: Case) -> None:
+    from hydrotraj.result import Result
+
+    run = api.check(dh_case, 6.0)
+    names = _documented_attributes(Result.__doc__ or "")
+    assert {"verdict", "t", "duration_s", "load_position", "load_speed"} <= names
+    assert [n for n in sorted(names) if not hasattr(run, n)] == []
+    assert run.load_position.shape == (len(run.t), 3)
+    assert run.load_speed.shape == (len(run.t),)
+
+
+def _documented_attributes(doc: str) -> set[str]:
+    """Names in a Google-style "Attributes:" section (``a, b: text`` entries)."""
+    lines = doc.expandtabs().splitlines()
+    start = next(i for i, line in enumerate(lines) if line.strip() == "Attributes:")
+    indent = len(lines[start]) - len(lines[start].lstrip()) + 4
+    names: set[str] = set()
+    for line in lines[start + 1 :]:
+        if line.strip() and len(line) - len(line.lstrip()) < indent:
+            break  # the next section
+        if line.strip() and len(line) - len(line.lstrip()) == indent:
+            names.update(n.strip() for n in line.split(":", 1)[0].split(","))
+    return names
+
+
+def test_repr_html_says_why_there_is_no_shortest_duration(dh_case: Case) -> None:
+    short = dh_case.replace("actuators.lift_cylinder.stroke", "0.3 m")
+    run = api.check(short, 10.0)
+    assert run.verdict.shortest_duration_s is None
+    reason = run.verdict.shortest_reason
+    assert reason == "the path leaves the stroke of lift_cylinder at any speed"
+    html = run._repr_html_()
+    assert "NOT FEASIBLE" in html and f"none: {reason}" in html
+    optimal = api.optimize(short, 10.0)
+    assert not optimal.feasible
+    assert f"no time-optimal motion: infeasible at any speed: {reason}" in optimal._repr_html_()
+
+
+def test_an_optimal_run_shows_its_duration_and_what_sets_the_pace(dh_case: Case) -> None:
+    import re
+
+    from hydrotraj.report.common import shortest_display
+
+    run = api.optimize(dh_case)
+    html = run._repr_html_()
+    assert f"FEASIBLE</span> <strong>{dh_case.plant.name}</strong>, time-optimal in " in html
+    assert f"time-optimal in {shortest_display(run.duration_s)}" in html
+    uniform = shortest_display(run.uniform.verdict.shortest_duration_s)
+    assert f"uniformly time-scaled: {uniform}, set by" in html
+    pace = html.split("What sets the pace")[1].split("</table>")[0]
+    rows = re.findall(r"<tr>(.*?)</tr>", pace.split("<tbody>")[1])
+    assert len(rows) == len(run.active) > 0
+    assert all(f"<td>{s.component}</td>" in row for s, row in zip(run.active, rows, strict=True))

@@ -2,13 +2,16 @@
 
 The Python API is thin over the evaluation core (see docs/architecture.md)::
 
-    from hydrotraj import load_case, check, evaluate
+    from hydrotraj import Case, Task, case_from_dicts, check, evaluate, load_case
     case = load_case("machine.yaml", "task.yaml")      # None, None: the built-in example
     run = check(case, 6.0)                             # the task's profile over 6 s
     run.verdict.feasible, run.verdict.violations, run.to_pandas()
 
     heavier = case.params.replace("load.mass", "1600 kg")
     run = evaluate(case.plant, heavier, case.trajectory(10.0))   # the pure core
+
+    case = case_from_dicts(machine, task)   # dicts with the files' content, checked alike
+    case = Case(case.plant, heavier, Task(...))   # or the core's objects, checked at once
 
 The names below are imported on first use, so that ``hydrotraj --help`` and other light
 commands do not pay for Pinocchio, matplotlib or pandas.
@@ -29,15 +32,19 @@ _API = {
     "Params": "hydrotraj.plant.params",
     "Plant": "hydrotraj.plant.plant",
     "Result": "hydrotraj.result",
+    "Target": "hydrotraj.motion.task",
+    "Task": "hydrotraj.motion.task",
     "Trajectory": "hydrotraj.motion.trajectory",
     "GridTimeLaw": "hydrotraj.motion.timelaw",
     "UniformTimeLaw": "hydrotraj.motion.timelaw",
+    "case_from_dicts": "hydrotraj.files.build",
     "check": "hydrotraj.api",
     "evaluate": "hydrotraj.evaluation",
     "free_timing": "hydrotraj.api",
     "load_case": "hydrotraj.files.build",
     "optimize": "hydrotraj.api",
     "sample": "hydrotraj.motion.trajectory",
+    "scan_durations": "hydrotraj.api",
     "shortest_duration": "hydrotraj.shortest",
     "size": "hydrotraj.api",
 }

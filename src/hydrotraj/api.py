@@ -1,7 +1,9 @@
 """The Python API: thin drivers over the one pure evaluation.
 
 - :func:`load_case` reads a machine and a task file (or the built-in example) into a
-  :class:`~hydrotraj.case.Case`: a plant, its parameters and a task.
+  :class:`~hydrotraj.case.Case`: a plant, its parameters and a task;
+  :func:`case_from_dicts` builds one from the same content given as Python dicts, with the
+  same checks, and ``Case(plant, params, task)`` from the evaluation core's objects.
 - :func:`evaluate` judges a plant at its parameters along any trajectory: the pure core.
 - :func:`check` is the task's question for one duration: the task's profile over that
   duration, evaluated, with the shortest feasible duration under uniform time scaling.
@@ -14,7 +16,7 @@ field here, at the edge.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from numbers import Real
 from typing import TYPE_CHECKING
@@ -22,7 +24,7 @@ from typing import TYPE_CHECKING
 from hydrotraj.case import Case
 from hydrotraj.errors import DomainError, InputError
 from hydrotraj.evaluation import NumericalError, evaluate
-from hydrotraj.files.build import file_field, load_case
+from hydrotraj.files.build import case_from_dicts, file_field, load_case
 from hydrotraj.motion.ik import PathPointError
 from hydrotraj.motion.timelaw import UniformTimeLaw
 from hydrotraj.motion.trajectory import SamplingError, TrajectoryError, sample
@@ -32,6 +34,7 @@ from hydrotraj.result import Result
 from hydrotraj.shortest import shortest_duration
 
 if TYPE_CHECKING:
+    from hydrotraj.durations import DurationScan
     from hydrotraj.optimal.free_timing import FreeTiming
     from hydrotraj.optimal.run import OptimalRun
     from hydrotraj.sizing import Sizing
@@ -39,11 +42,13 @@ if TYPE_CHECKING:
 __all__ = [
     "Case",
     "Result",
+    "case_from_dicts",
     "check",
     "evaluate",
     "free_timing",
     "load_case",
     "optimize",
+    "scan_durations",
     "size",
 ]
 
@@ -88,6 +93,14 @@ def check(
         shortest: also find the shortest feasible duration of this path and profile under
             uniform time scaling, confirmed by a fresh check at the task's sampling.
 
+    Returns:
+        The run's :class:`~hydrotraj.result.Result`. Its ``verdict.shortest_duration_s`` is
+        None (see :class:`~hydrotraj.verdict.Verdict`) with ``shortest=False`` (and
+        ``shortest_reason`` empty), or, with ``verdict.shortest_reason`` saying why, when no
+        duration is feasible (the path leaves a stroke, a length table or a joint's range;
+        an actuator or pump overloaded even at rest), when nothing depends on the speed (a
+        path that does not move), or when no stretched duration passed the re-check.
+
     Raises:
         InputError: an unreachable path point, a duration that cannot be sampled, parameters
             that break a rule; naming the file and the field.
@@ -110,6 +123,32 @@ def check(
                 result.verdict.with_shortest(found.duration_s, found.reason)
             )
     return result
+
+
+def scan_durations(case: Case, durations_s: Sequence[float]) -> DurationScan:
+    """Each limit's worst ratio over a range of durations around ``durations_s`` (15 % below
+    the shortest of them and of the shortest feasible duration, to 15 % above the longest):
+    the task's profile uniformly time-scaled, evaluated at the task's sampling.
+
+    Raises:
+        InputError: as :func:`check`; no duration given.
+    """
+    from hydrotraj import durations
+
+    if not durations_s:
+        raise InputError("durations_s", "", "expected at least one duration")
+    asked = [check_duration(d) for d in durations_s]
+    verdict = check(case, asked[0]).verdict
+    with input_errors(case):
+        return durations.scan_durations(
+            case.plant,
+            case.params,
+            case.path(),
+            case.task.sample_rate_hz,
+            asked,
+            verdict.shortest_duration_s,
+            verdict.shortest_reason,
+        )
 
 
 def optimize(

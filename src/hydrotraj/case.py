@@ -10,7 +10,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -22,10 +22,25 @@ from hydrotraj.plant.params import Params
 from hydrotraj.plant.plant import Plant
 from hydrotraj.text import shown
 
+if TYPE_CHECKING:  # files/ comes after the case in the pipeline: the type only
+    from hydrotraj.files.provenance import InputFile
+
 
 @dataclass(frozen=True, eq=False)
 class Case:
     """A machine (plant and parameters) and a task.
+
+    Made by :func:`~hydrotraj.files.build.load_case` (files),
+    :func:`~hydrotraj.files.build.case_from_dicts` (the same content as Python dicts), or
+    directly from the evaluation core's objects, e.g. another task for a loaded machine::
+
+        points = (Target("A", (5.5, -2.0, -0.8), yaw=0.0), Target("B", (3.8, 0.5, 2.4), yaw=0.8))
+        task = Task("lift", points, fractions=(0.0, 1.0), durations_s=(6.0,))
+        case = Case(loaded.plant, loaded.params.replace("load.mass", "1200 kg"), task)
+
+    Made directly, the parameters are checked against the plant at once (names, counts,
+    bounds, the plant's rules); the task's joint names and branch are checked against the
+    plant when the path is planned (:meth:`path`).
 
     Attributes:
         plant: the machine's structure, built once.
@@ -33,6 +48,13 @@ class Case:
         task: the path points, their timing and the profile.
         machine_source, task_source: where the machine and the task came from (file paths),
             for messages and reports.
+        inputs: the files read (machine, its URDF, task) with their sizes and hashes, kept
+            by :meth:`replace` (its changes are noted in the sources); () if not from files.
+
+    Raises:
+        TypeError: a plant, params or task of another type (a dict: see ``case_from_dicts``).
+        ParameterError: parameters that do not fit the plant (another actuator or pump, a
+            value out of bounds, a return pressure its relief cannot overcome).
     """
 
     plant: Plant
@@ -40,6 +62,18 @@ class Case:
     task: Task
     machine_source: str = "<machine>"
     task_source: str = "<task>"
+    inputs: tuple[InputFile, ...] = ()
+
+    def __post_init__(self) -> None:
+        for name, kind in (("plant", Plant), ("params", Params), ("task", Task)):
+            value = getattr(self, name)
+            if not isinstance(value, kind):
+                raise TypeError(
+                    f"Case {name}: expected a {kind.__name__}, found {type(value).__name__}"
+                )
+        # Memoised per thread on the (hashable) parameters: a copy of a checked case with
+        # another task costs nothing here.
+        self.plant.check(self.params)
 
     def path(self) -> JointPath:
         """The joint path through the IK solutions at the path points (memoised).

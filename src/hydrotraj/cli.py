@@ -198,16 +198,16 @@ def _write(case, runs, out: Path, figures: bool, quiet: bool) -> None:
     from hydrotraj.report import files
     from hydrotraj.report.html import render_html
 
-    render_figures = None
+    render_figures = render_comparison = None
     if figures:
-        from hydrotraj.report.figures import render_figures
+        from hydrotraj.report.figures import render_comparison, render_figures
 
     folders = ", ".join(files.run_folder_name(r.duration_s) for r in runs)
     _publish(
         out,
         quiet,
         lambda progress: files.write_outputs(
-            case, runs, out, render_figures, render_html, progress
+            case, runs, out, render_figures, render_html, progress, render_comparison
         ),
         f"{folders}, report.html",
     )

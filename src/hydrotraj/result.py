@@ -24,17 +24,31 @@ from hydrotraj.verdict import Verdict
 
 if TYPE_CHECKING:
     import pandas
+    from matplotlib.figure import Figure
 
 
 @dataclass(frozen=True, eq=False)
 class Result:
     """Everything computed along one trajectory (N samples) and the verdict.
 
+    In Jupyter a result shows its verdict summary (``_repr_html_``); ``to_pandas()`` gives
+    the time series, ``columns()`` the same as arrays.
+
     Attributes:
         state: motion, joint forces and demand (see :class:`~hydrotraj.physics.state.PlantState`).
         limits: every limit checked, with its ratio series.
         verdict: feasible or not, violations, margins, shortest duration if computed.
         layout: the names and structure of the machine.
+        trajectory: the independent joints' motion (t, q, qd, qdd (N, n_ind), path points).
+        t, duration_s: (N,) the sample instants and the run's total duration (s).
+        q, qd, qdd: (N, nq) every joint's position, velocity, acceleration (rad, rad/s,
+            rad/s²; m, m/s, m/s² for prismatic joints), coupled ones filled in.
+        dynamics: tau, tau_static (N, nv), drive, drive_static (N, n_ind), wrenches if asked.
+        actuators, pumps: demand per actuator and per pump, by name (pressure, flow (N,), ...).
+        params: the parameters evaluated (SI).
+        load_position: (N, 3) the load point in the base frame (m): the load's centre of
+            mass, or the load link's origin for the bare machine.
+        load_velocity, load_speed: (N, 3) its velocity and (N,) its speed (m/s).
     """
 
     state: PlantState
@@ -85,6 +99,22 @@ class Result:
     def params(self) -> Params:
         return self.state.params
 
+    @property
+    def load_position(self) -> np.ndarray:
+        """(N, 3) the load point in the base frame (m): the load's centre of mass, or the load
+        link's origin for the bare machine."""
+        return self.state.load_position
+
+    @property
+    def load_velocity(self) -> np.ndarray:
+        """(N, 3) the load point's velocity in the base frame (m/s)."""
+        return self.state.load_velocity
+
+    @property
+    def load_speed(self) -> np.ndarray:
+        """(N,) the load point's speed (m/s)."""
+        return np.linalg.norm(self.state.load_velocity, axis=1)
+
     def limit(self, kind: str, component: str) -> Limit | None:
         """The limit of this kind on this component, or None if it is not checked."""
         return next((x for x in self.limits if x.kind == kind and x.component == component), None)
@@ -102,13 +132,49 @@ class Result:
 
         return pd.DataFrame(self.columns())
 
+    def figure_kinds(self) -> list[tuple[str, str | None]]:
+        """The figures :meth:`plot` draws for this run, as (kind, component), in the report's
+        order: ``("machine_side", None)``, ``("joint_motion", "boom")``,
+        ``("drive_vs_time", "lift_cylinder")``, ``("pump_flow", "main_pump")``, ..."""
+        from hydrotraj.report.figures import figure_kinds
+
+        return figure_kinds(self)
+
+    def plot(self, kind: str, component: str | None = None) -> Figure:
+        """One of the report's figures of this run as a matplotlib Figure (not attached to
+        pyplot: Jupyter shows it; ``fig.savefig(...)`` writes it).
+
+        Args:
+            kind: ``machine_side``, ``machine_top``, ``load_motion``, ``joint_motion``,
+                ``drive_vs_time``, ``drive_vs_angle``, ``pump_flow``, ``pump_pressure`` or
+                ``pump_power``.
+            component: the joint, actuator or pump the figure is about (None for the
+                machine and the load); :meth:`figure_kinds` lists them.
+
+        Raises:
+            ValueError: an unknown kind or component, naming what there is.
+        """
+        from hydrotraj.report.figures import draw
+
+        return draw(self, kind, component).figure
+
+    def _repr_html_(self) -> str:
+        """The verdict summary Jupyter shows for a result (see :mod:`hydrotraj.report.notebook`)."""
+        from hydrotraj.report.notebook import result_html
+
+        return result_html(self)
+
 
 def timeseries_columns(result: Result) -> dict[str, np.ndarray]:
-    """Columns of ``timeseries.csv``: t, q/qd/qdd/tau/tau_static per joint, drives, wrenches,
+    """Columns of ``timeseries.csv``: t, load.x/y/z (m) and load.speed (m/s) of the load
+    point, q/qd/qdd/tau/tau_static per joint, drives, wrenches,
     per actuator length/lever/force/force_static/pressure/pressure_static/flow/ratio, per pump
     flow/pressure/power (SI)."""
     layout, dyn = result.layout, result.dynamics
     cols: dict[str, np.ndarray] = {"t": result.t}
+    for c, axis in enumerate("xyz"):
+        cols[f"load.{axis}"] = result.load_position[:, c]
+    cols["load.speed"] = result.load_speed
     for prefix, values in (
         ("q", result.q),
         ("qd", result.qd),

@@ -90,11 +90,21 @@ class Verdict:
         violations: exceeded limits, worst first.
         margins: every (limit, component), worst first.
         shortest_duration_s: the shortest duration feasible under uniform time scaling of this
-            path (s), from which every longer one is feasible too; None when it was not
-            computed (``shortest_reason`` empty) or when no duration is feasible (a path
-            outside a stroke, a length table or a joint limit, or a static overload; the
-            reason says which).
-        shortest_reason: what sets the shortest duration, or why there is none.
+            path and profile (s), from which every longer one is feasible too. None when
+
+            - it was not computed (``shortest_reason`` empty): ``check(..., shortest=False)``,
+              ``evaluate`` (the core judges one trajectory), a time-optimal run's re-check;
+            - no duration is feasible: the path leaves a cylinder's stroke, a length table or
+              a joint's range (no speed helps), or an actuator or pump is overloaded even at
+              rest (the load's weight alone; a lever arm that vanishes);
+            - no limit depends on the speed along the path (a path that does not move):
+              every duration is feasible;
+            - no stretched duration passed the re-check at the task's sampling (8 rounds).
+
+            ``shortest_reason`` says which.
+        shortest_reason: what sets the shortest duration (``"main_pump flow"``), or why there
+            is none (``"the path leaves the stroke of lift_cylinder at any speed"``); empty
+            when it was not computed.
         notes: what a reader must know to read the verdict right: limits that were not
             checked (no pump), a path point that had several solutions.
     """

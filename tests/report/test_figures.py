@@ -16,6 +16,10 @@ MIN_PNG_BYTES = 10_000
 """A real plot at 8 x 4.5 in and 110 dpi is tens of kB; an empty canvas is a few kB."""
 EXPECTED_SIZE_PX = (880, 495)
 """8 x 4.5 in at 110 dpi."""
+TALL_SIZE_PX = {"machine_side": (880, 605), "machine_top": (880, 605), "load_motion": (880, 605)}
+"""8 x 5.5 in: the machine's views and the load's two panels."""
+JOINT_MOTION_PX = (880, 770)
+"""8 x 7 in: a joint's three panels."""
 
 
 @pytest.fixture(scope="module")
@@ -34,7 +38,8 @@ def _png_size(data: bytes) -> tuple[int, int]:
 def _expected_names(run: Result) -> set[str]:
     layout = run.layout
     prefix = f"T{run.duration_s:g}s"
-    names = set()
+    names = {f"{prefix}_{what}.png" for what in TALL_SIZE_PX}
+    names |= {f"{prefix}_{joint}_motion.png" for joint in layout.independent_names}
     for act in layout.actuators:
         names |= {f"{prefix}_{act.name}_drive_time.png", f"{prefix}_{act.name}_drive_angle.png"}
     for pump in layout.pumps:
@@ -42,19 +47,29 @@ def _expected_names(run: Result) -> set[str]:
     return names
 
 
+def _expected_size(run: Result, name: str) -> tuple[int, int]:
+    what = name.removeprefix(f"T{run.duration_s:g}s_").removesuffix(".png")
+    if what in TALL_SIZE_PX:
+        return TALL_SIZE_PX[what]
+    if what.removesuffix("_motion") in run.layout.independent_names:
+        return JOINT_MOTION_PX
+    return EXPECTED_SIZE_PX
+
+
 @pytest.mark.parametrize("duration", [6.0, 10.0])
 def test_every_figure_is_a_png(runs: dict[float, Result], tmp_path: Path, duration: float) -> None:
     run = runs[duration]
     written = render_figures(run, tmp_path)
     layout = run.layout
-    assert len(written) == 2 * len(layout.actuators) + 3 * len(layout.pumps)
+    figures = 3 + len(layout.independent_names) + 2 * len(layout.actuators) + 3 * len(layout.pumps)
+    assert len(written) == figures
     assert {name for _, name in written} == _expected_names(run)
     assert {p.name for p in tmp_path.iterdir()} == _expected_names(run)
     for title, name in written:
         data = (tmp_path / name).read_bytes()
         assert data.startswith(PNG_MAGIC), name
         assert len(data) > MIN_PNG_BYTES, name
-        assert _png_size(data) == EXPECTED_SIZE_PX, name
+        assert _png_size(data) == _expected_size(run, name), name
         assert f"T = {duration:g} s" in title
 
 

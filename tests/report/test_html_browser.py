@@ -14,7 +14,7 @@ import pytest
 
 from hydrotraj import api
 from hydrotraj.case import Case
-from hydrotraj.report.figures import render_figures
+from hydrotraj.report.figures import limits_vs_duration, render_figures, save_png
 from hydrotraj.report.html import render_html
 from hydrotraj.result import Result
 
@@ -29,6 +29,16 @@ CHROMIUM_ARGS = [
 ]
 SCREENSHOT_COPY = Path("/tmp/hydrotraj_report.png")
 DURATIONS = (6.0, 10.0)
+WIDTHS = (1280, 420)
+"""A desktop window and a phone held upright (CSS px)."""
+CANVAS_INK = (
+    "(() => { const c = document.getElementById('machine3d');"
+    " const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;"
+    " let ink = 0; for (let i = 0; i < d.length; i += 4) {"
+    " if (d[i] < 200 || d[i + 1] < 200 || d[i + 2] < 200) ink++; } return ink; })()"
+)
+"""How many pixels of the 3D canvas are not (near) white."""
+CANVAS_PIXELS = "document.getElementById('machine3d').toDataURL()"
 
 
 class Report(NamedTuple):
@@ -39,6 +49,7 @@ class Report(NamedTuple):
     n_png: int
     runs: list[Result]
     figures: dict[float, list[tuple[str, Path]]]
+    comparison: str
 
 
 def _require(condition: bool, reason: str) -> None:
@@ -60,12 +71,19 @@ def report(tmp_path_factory: pytest.TempPathFactory) -> Report:
     for run in runs:
         out = root / f"T{run.duration_s:g}s"
         figures[run.duration_s] = [(t, out / n) for t, n in render_figures(run, out)]
+    comparison = limits_vs_duration(api.scan_durations(case, DURATIONS))
+    save_png(comparison, root)
     page = root / "report.html"
-    page.write_text(render_html(case, runs, figures), encoding="utf-8")
-    return Report(case, page, len(list(root.glob("*/*.png"))), runs, figures)
+    text = render_html(
+        case, runs, figures, comparison=(comparison.title, root / comparison.file_name)
+    )
+    page.write_text(text, encoding="utf-8")
+    n_png = len(list(root.glob("*/*.png"))) + len(list(root.glob("*.png")))
+    return Report(case, page, n_png, runs, figures, comparison.title)
 
 
-def test_report_in_browser(report: Report, tmp_path: Path) -> None:
+@pytest.mark.parametrize("width", WIDTHS)
+def test_report_in_browser(report: Report, tmp_path: Path, width: int) -> None:
     _require(CHROMIUM.exists(), f"{CHROMIUM} not found: install Debian's chromium")
     try:
         from playwright.sync_api import sync_playwright
@@ -77,7 +95,7 @@ def test_report_in_browser(report: Report, tmp_path: Path) -> None:
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
         try:
-            page = browser.new_page(viewport={"width": 1280, "height": 900})
+            page = browser.new_page(viewport={"width": width, "height": 900})
             page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
             page.on("pageerror", lambda e: errors.append(str(e)))
             page.on("request", lambda r: requests.append(r.url))
@@ -91,18 +109,40 @@ def test_report_in_browser(report: Report, tmp_path: Path) -> None:
             alts = page.evaluate(
                 "Array.from(document.querySelectorAll('img.figure')).map(i => i.alt)"
             )
+            page_width = page.evaluate("document.documentElement.scrollWidth")
+            wide = page.evaluate(
+                f"Array.from(document.body.querySelectorAll('*'))"
+                f".filter(e => e.getBoundingClientRect().right > {width} + 1"
+                f" && !e.closest('.scroll')).map(e => e.tagName + '.' + e.className)"
+            )
+            ink = page.evaluate(CANVAS_INK)
+            before = page.evaluate(CANVAS_PIXELS)
+            page.locator("#machine3d").scroll_into_view_if_needed()
+            box = page.locator("#machine3d").bounding_box()
+            assert box is not None
+            page.mouse.move(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
+            page.mouse.down()
+            page.mouse.move(box["x"] + box["width"] / 2 + 80, box["y"] + box["height"] / 2 + 30)
+            page.mouse.up()
+            after = page.evaluate(CANVAS_PIXELS)
             shot = tmp_path / "report.png"
             page.screenshot(path=str(shot), full_page=True)
         finally:
             browser.close()
-    shutil.copyfile(shot, SCREENSHOT_COPY)
+    shutil.copyfile(shot, SCREENSHOT_COPY.with_stem(f"{SCREENSHOT_COPY.stem}_{width}"))
+
+    assert page_width <= width, f"the page scrolls sideways at {width} px"
+    assert wide == [], "elements reach beyond the window outside a scrolling box"
+    assert ink > 2000, "the 3D view drew (almost) nothing"
+    assert after != before, "dragging did not turn the 3D view"
 
     assert errors == []
     assert "NOT FEASIBLE" in verdict_6
     assert "FEASIBLE" in verdict_10 and "NOT" not in verdict_10
     assert len(loaded) == n_png > 0
     assert all(loaded)
-    assert alts == [title for run in report.runs for title, _ in report.figures[run.duration_s]]
+    titles = [title for run in report.runs for title, _ in report.figures[run.duration_s]]
+    assert alts == [report.comparison, *titles]
     external = [u for u in requests if not u.startswith(("file:", "data:"))]
     assert external == [], "the page must be self-contained"
     assert shot.stat().st_size > 0
@@ -115,7 +155,10 @@ def test_report_text_is_escaped(report: Report) -> None:
     title = 'flow <b>"Q"</b> & more'
     text = render_html(report.case, runs[:1], {runs[0].duration_s: [(title, png)]})
     assert text.startswith("<!DOCTYPE html>")
-    assert "<script" not in text and "<b>" not in text
+    # The only scripts are the 3D view's data and its code.
+    assert text.count("<script") == 2
+    assert '<script type="application/json" id="machine3d-data">' in text
+    assert "<b>" not in text
     assert "flow &lt;b&gt;&quot;Q&quot;&lt;/b&gt; &amp; more" in text
     assert 'alt="flow &lt;b&gt;&quot;Q&quot;&lt;/b&gt; &amp; more"' in text
     shortest = runs[0].verdict.shortest_duration_s

@@ -8,7 +8,9 @@ stages below get plain objects and never see a file name.
 from __future__ import annotations
 
 import itertools
+from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -16,7 +18,8 @@ import pinocchio as pin
 from hydrotraj.case import Case
 from hydrotraj.errors import DomainError, InputError
 from hydrotraj.files import examples
-from hydrotraj.files.reading import parse_yaml, read_text
+from hydrotraj.files.provenance import InputFile, example_input, in_order
+from hydrotraj.files.reading import check_size, parse_yaml, read_input
 from hydrotraj.files.schema import (
     ANGLE,
     LENGTH,
@@ -55,8 +58,14 @@ MAX_INDEPENDENT_JOINTS = 8
 """Driven joints of a machine: loader, forestry and excavator arms have up to six."""
 
 
-def build_plant(spec: MachineSpec, source: str, base_dir: Path | None = None) -> Plant:
-    """Resolve a validated machine spec into a :class:`Plant`; ``base_dir`` anchors a URDF."""
+def build_plant(
+    spec: MachineSpec,
+    source: str,
+    base_dir: Path | None = None,
+    record: list[InputFile] | None = None,
+) -> Plant:
+    """Resolve a validated machine spec into a :class:`Plant`; ``base_dir`` anchors a URDF,
+    whose record (path, size, hash) is appended to ``record`` if given."""
     gravity = spec.gravity_vector()
     if spec.dh is not None:
         _check_unique_dh_names(spec, source)
@@ -73,7 +82,7 @@ def build_plant(spec: MachineSpec, source: str, base_dir: Path | None = None) ->
     else:
         assert spec.urdf is not None
         urdf_path = (base_dir or Path(".")) / spec.urdf.file
-        model, mimic = read_urdf(urdf_path, source)
+        model, mimic = read_urdf(urdf_path, source, record)
         try:
             chain = chain_from_model(model, gravity)
         except DomainError as err:
@@ -194,42 +203,123 @@ def case_from_specs(
     machine_source: str = "<machine>",
     task_source: str = "<task>",
     base_dir: Path | None = None,
+    inputs: Sequence[InputFile] = (),
 ) -> Case:
-    """A case from validated specs; its parameters are checked against the plant."""
-    plant = build_plant(machine, machine_source, base_dir)
+    """A case from validated specs; its parameters are checked against the plant.
+
+    ``inputs``: the records of the files the specs were read from; the URDF a machine
+    refers to is recorded here, as it is read.
+    """
+    urdf: list[InputFile] = []
+    plant = build_plant(machine, machine_source, base_dir, urdf)
     params = build_params(machine, task)
     try:
         plant.check(params)
     except ParameterError as err:
         source, field = file_field(plant, err.field, machine_source, task_source)
         raise InputError(source, field, err.problem) from None
-    return Case(plant, params, build_task(task, plant, task_source), machine_source, task_source)
+    built = build_task(task, plant, task_source)
+    read = in_order([*inputs, *urdf])
+    return Case(plant, params, built, machine_source, task_source, read)
 
 
 def load_machine_spec(path: str | Path) -> MachineSpec:
-    path = Path(path)
-    return machine_from_dict(parse_yaml(read_text(path), str(path)), str(path))
+    return _read_machine(path)[0]
 
 
 def load_task_spec(path: str | Path) -> TaskSpec:
-    path = Path(path)
-    return task_from_dict(parse_yaml(read_text(path), str(path)), str(path))
+    return _read_task(path)[0]
+
+
+def _read_machine(path: str | Path) -> tuple[MachineSpec, InputFile]:
+    """The machine file's spec and its record (the path as given, the bytes parsed)."""
+    text, read = read_input(path, "machine")
+    source = str(Path(path))
+    return machine_from_dict(parse_yaml(text, source), source), read
+
+
+def _read_task(path: str | Path) -> tuple[TaskSpec, InputFile]:
+    text, read = read_input(path, "task")
+    source = str(Path(path))
+    return task_from_dict(parse_yaml(text, source), source), read
 
 
 def example_machine_spec() -> MachineSpec:
-    source = examples.MACHINE_SOURCE
-    return machine_from_dict(parse_yaml(examples.example_text("machine.yaml"), source), source)
+    return _example_machine()[0]
 
 
 def example_task_spec() -> TaskSpec:
-    source = examples.TASK_SOURCE
-    return task_from_dict(parse_yaml(examples.example_text("task.yaml"), source), source)
+    return _example_task()[0]
+
+
+def _example_machine() -> tuple[MachineSpec, InputFile]:
+    """The built-in example's machine spec and the record of the text it was parsed from."""
+    source, text = examples.MACHINE_SOURCE, examples.example_text("machine.yaml")
+    spec = machine_from_dict(parse_yaml(text, source), source)
+    return spec, example_input("machine", "machine.yaml", text)
+
+
+def _example_task() -> tuple[TaskSpec, InputFile]:
+    source, text = examples.TASK_SOURCE, examples.example_text("task.yaml")
+    spec = task_from_dict(parse_yaml(text, source), source)
+    return spec, example_input("task", "task.yaml", text)
 
 
 def load_plant(path: str | Path) -> Plant:
     """Read, validate and build a machine file's plant."""
     path = Path(path)
     return build_plant(load_machine_spec(path), str(path), path.parent)
+
+
+MACHINE_DICT_SOURCE = "<machine dict>"
+TASK_DICT_SOURCE = "<task dict>"
+
+
+def case_from_dicts(
+    machine: Mapping[str, Any],
+    task: Mapping[str, Any],
+    *,
+    base_dir: str | Path | None = None,
+    machine_source: str = MACHINE_DICT_SOURCE,
+    task_source: str = TASK_DICT_SOURCE,
+) -> Case:
+    """A case from a machine and a task given as Python dicts, as in a notebook.
+
+    The dicts hold what the YAML files hold, with the same schema and the same checks:
+    quantities as strings with their unit (``"100 mm"``, ``"230 bar"``), unknown or misspelt
+    fields refused, every value within its bounds, cross-references resolved. So
+    ``yaml.safe_load`` of a file's text gives a dict this accepts exactly when
+    :func:`load_case` accepts the file. The dicts are only read: changing them afterwards
+    does not change the case.
+
+    Args:
+        machine: a machine file's content (``name``, ``dh`` or ``urdf``, ``actuators``,
+            ``pumps``, ...).
+        task: a task file's content (``name``, ``load``, ``path``, ``timing``, ...).
+        base_dir: the folder a relative ``urdf.file`` is read from (default: the working
+            directory).
+        machine_source, task_source: how errors and reports name the two inputs.
+
+    Raises:
+        InputError: naming ``machine_source`` or ``task_source`` and the field, as for the
+            files (``<machine dict>: actuators[0].bore: ...``).
+    """
+    machine_spec = machine_from_dict(_top_mapping(machine, machine_source), machine_source)
+    task_spec = task_from_dict(_top_mapping(task, task_source), task_source)
+    anchor = None if base_dir is None else Path(base_dir)
+    return case_from_specs(machine_spec, task_spec, machine_source, task_source, anchor)
+
+
+def _top_mapping(data: object, source: str) -> dict[str, Any]:
+    """``data`` as a parsed file's top-level mapping, within the files' size and depth bounds
+    (a dict that contains itself is refused, not followed forever)."""
+    if not isinstance(data, Mapping):
+        raise InputError(
+            source, "", f"expected a mapping (a dict) at the top, found {type(data).__name__}"
+        )
+    data = dict(data)
+    check_size(data, source)
+    return data
 
 
 def load_case(machine_path: str | Path | None, task_path: str | Path | None) -> Case:
@@ -239,15 +329,17 @@ def load_case(machine_path: str | Path | None, task_path: str | Path | None) -> 
         InputError: naming the file and the field of anything wrong.
     """
     if machine_path is None:
-        machine, machine_source, base_dir = example_machine_spec(), examples.MACHINE_SOURCE, None
+        (machine, machine_read), base_dir = _example_machine(), None
+        machine_source = examples.MACHINE_SOURCE
     else:
         machine_source, base_dir = str(machine_path), Path(machine_path).parent
-        machine = load_machine_spec(machine_path)
+        machine, machine_read = _read_machine(machine_path)
     if task_path is None:
-        task, task_source = example_task_spec(), examples.TASK_SOURCE
+        (task, task_read), task_source = _example_task(), examples.TASK_SOURCE
     else:
-        task, task_source = load_task_spec(task_path), str(task_path)
-    return case_from_specs(machine, task, machine_source, task_source, base_dir)
+        (task, task_read), task_source = _read_task(task_path), str(task_path)
+    inputs = (machine_read, task_read)
+    return case_from_specs(machine, task, machine_source, task_source, base_dir, inputs)
 
 
 def file_field(plant: Plant, path: str, machine_source: str, task_source: str) -> tuple[str, str]:

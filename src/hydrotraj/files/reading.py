@@ -18,6 +18,7 @@ from typing import Any
 import yaml
 
 from hydrotraj.errors import InputError
+from hydrotraj.files.provenance import InputFile, input_file
 from hydrotraj.text import shown
 
 MAX_FILE_BYTES = 4_000_000
@@ -113,6 +114,19 @@ def read_text(path: Path) -> str:
     A missing, unreadable, special (FIFO, device) or too large file is an InputError; nothing
     is read from a file before it is known to be regular.
     """
+    return decode_text(read_bytes(path), path)
+
+
+def read_input(path: str | Path, role: str) -> tuple[str, InputFile]:
+    """The file's text (as :func:`read_text`) and its record: the path as given, the size
+    and the SHA-256 of exactly the bytes decoded, so a report names what was parsed."""
+    raw = read_bytes(path)
+    return decode_text(raw, path), input_file(role, str(path), raw)
+
+
+def read_bytes(path: str | Path) -> bytes:
+    """The file's bytes, if it is a regular file of at most MAX_FILE_BYTES (InputError
+    otherwise, see :func:`read_text`)."""
     try:
         info = os.stat(path)
     except FileNotFoundError:
@@ -134,6 +148,11 @@ def read_text(path: Path) -> str:
         raise InputError(str(path), "", f"cannot be read ({err.strerror or err})") from None
     if len(raw) > MAX_FILE_BYTES:
         raise InputError(str(path), "", f"is larger than {MAX_FILE_BYTES / 1e6:g} MB")
+    return raw
+
+
+def decode_text(raw: bytes, path: str | Path) -> str:
+    """``raw`` as UTF-8 text; InputError naming ``path`` if it is not."""
     try:
         return raw.decode("utf-8")
     except UnicodeDecodeError as err:

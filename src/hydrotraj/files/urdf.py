@@ -26,7 +26,8 @@ import numpy as np
 import pinocchio as pin
 
 from hydrotraj.errors import InputError
-from hydrotraj.files.reading import read_text
+from hydrotraj.files.provenance import InputFile
+from hydrotraj.files.reading import read_input
 from hydrotraj.plant.chain import UNLIMITED
 from hydrotraj.plant.coupling import CouplingRow
 from hydrotraj.plant.params import INERTIA, LENGTH, MASS, check_inertia
@@ -158,13 +159,17 @@ def _captured_stderr() -> Iterator[list[str]]:
             lines.extend(" ".join(line.split()) for line in text.splitlines() if line.strip())
 
 
-def read_urdf(path: Path, source: str) -> tuple[pin.Model, list[CouplingRow]]:
+def read_urdf(
+    path: Path, source: str, record: list[InputFile] | None = None
+) -> tuple[pin.Model, list[CouplingRow]]:
     """The Pinocchio model of a URDF file and its ``<mimic>`` tags as couplings.
 
-    Errors name ``source`` (the machine file) and its field ``urdf.file``.
+    Errors name ``source`` (the machine file) and its field ``urdf.file``. ``record``, if
+    given, gets the file's :class:`~hydrotraj.files.provenance.InputFile` (role ``urdf``),
+    once the model is read from it.
     """
     try:
-        text = read_text(path)
+        text, read = read_input(path, "urdf")
     except InputError as err:
         raise InputError(source, "urdf.file", f"{path} {err.problem}") from None
     try:
@@ -199,4 +204,6 @@ def read_urdf(path: Path, source: str) -> tuple[pin.Model, list[CouplingRow]]:
             f"{path}: the model carries {modelled:g} kg but the links' <inertial> give "
             f"{expected:g} kg; a link's <inertial> was not read",
         )
+    if record is not None:
+        record.append(read)
     return model, couplings

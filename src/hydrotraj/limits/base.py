@@ -10,7 +10,9 @@ with:
   accelerations / k², so drive = static + dynamic / k² and flow / k), the smallest k ≥ floor
   from which the limit holds for every slower k; inf with the reason if none;
 - ``demand_text(i)`` and ``capacity_text(i)`` at sample i, in the units engineers read;
-- its title, and whether it is geometric (a property of the path that no duration changes).
+- its title, and whether it is geometric (a property of the path that no duration changes);
+  a geometric limit also says how far the path is from its nearer end stop
+  (``stop_distance``, ``stop_text``), the words engineers use for a stroke or a range.
 
 The verdict, the time scaling and the reports all ask the limit; nothing dispatches on the
 kind's name.
@@ -78,10 +80,72 @@ class Limit(ABC):
         """The capacity it is compared with at a sample, in display units."""
 
 
+@dataclass(frozen=True)
+class StopDistance:
+    """How far a geometric limit is from its nearer end stop at one sample.
+
+    Attributes:
+        distance: signed, SI (m; rad for a revolute joint's range), negative beyond the stop.
+        unit: the SI unit of ``distance``: ``"m"`` or ``"rad"``.
+        end: which end stop is nearer (``"retracted"``, ``"extended"``, ``"lower"``,
+            ``"upper"``, ``"table's lower"``, ``"table's upper"``).
+        text: for people, e.g. ``"41.0 mm to the retracted end"``,
+            ``"12.3 mm beyond the extended end"``, ``"5.0° to the upper end"``.
+    """
+
+    distance: float
+    unit: str
+    end: str
+    text: str
+
+    def to_dict(self) -> dict:
+        return {"distance": self.distance, "unit": self.unit, "end": self.end, "text": self.text}
+
+
+def stop_amount(quantity: str, distance: float) -> str:
+    """``"41.0 mm"`` or ``"5.0°"``: a distance's magnitude (SI: m, or rad when ``quantity`` is
+    ``"revolute"``) in the unit read at an end stop: millimetres, or degrees for a revolute
+    joint (metres would show a few millimetres to the stop as 0.00 m)."""
+    if quantity == "revolute":
+        return f"{math.degrees(abs(distance)):.1f}°"
+    return f"{abs(distance) * 1e3:.1f} mm"
+
+
 class GeometricLimit(Limit):
-    """A limit of the path itself: held at every duration or at none."""
+    """A limit of the path itself: held at every duration or at none.
+
+    Each is a position between two end stops, so beside its ratio it says how far it is from
+    the nearer one (:meth:`stop_distance`, :meth:`stop_text`).
+    """
 
     geometric: ClassVar[bool] = True
+
+    @property
+    @abstractmethod
+    def stop_quantity(self) -> str:
+        """``"revolute"`` if the distance to the end stops is an angle (rad), else
+        ``"prismatic"`` (a length, m)."""
+
+    @abstractmethod
+    def stop_distance(self, sample: int) -> tuple[float, str]:
+        """(distance, end) at a sample: the signed distance to the nearer end stop, SI (m, or
+        rad when :attr:`stop_quantity` is revolute), negative beyond it; which end that is
+        (``"retracted"``, ``"upper"``; see :class:`StopDistance`)."""
+
+    def stop_text(self, sample: int) -> str:
+        """``"41.0 mm to the retracted end"``, ``"12.3 mm beyond the extended end"``,
+        ``"5.0° to the upper end"``: the nearer end stop at a sample, in words."""
+        distance, end = self.stop_distance(sample)
+        if not math.isfinite(distance):
+            return "undefined"
+        where = "beyond" if distance < 0 else "to"
+        return f"{stop_amount(self.stop_quantity, distance)} {where} the {end} end"
+
+    def stop(self, sample: int) -> StopDistance:
+        """Everything :meth:`stop_distance` and :meth:`stop_text` say, as one value."""
+        distance, end = self.stop_distance(sample)
+        unit = "rad" if self.stop_quantity == "revolute" else "m"
+        return StopDistance(float(distance), unit, end, self.stop_text(sample))
 
     def scale_bound(self, floor: float) -> ScaleBound:
         if float(np.max(np.where(np.isnan(self.ratio), np.inf, self.ratio))) > 1 + RATIO_TOLERANCE:
@@ -144,3 +208,13 @@ def force_scale_bound(
     if u_star <= 0.0:
         return ScaleBound(math.inf, f"{component} is at its limit even at rest (t = {t[i]:.2f} s)")
     return ScaleBound(0.0 if math.isinf(u_star) else 1.0 / math.sqrt(u_star), "")
+
+
+def nearer_stop(
+    value: float, lower: float, upper: float, ends: tuple[str, str]
+) -> tuple[float, str]:
+    """(value − lower, ends[0]) or (upper − value, ends[1]), whichever distance is smaller:
+    the signed distance (negative beyond it) to the nearer of two end stops, in the value's
+    unit. A value exactly in the middle is said against the upper end."""
+    to_lower, to_upper = value - lower, upper - value
+    return (to_lower, ends[0]) if to_lower < to_upper else (to_upper, ends[1])

@@ -8,7 +8,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from hydrotraj.limits.base import GeometricLimit, Limit
+from hydrotraj.limits.base import GeometricLimit, Limit, nearer_stop
 from hydrotraj.physics.state import PlantState
 from hydrotraj.plant.plant import Plant
 from hydrotraj.units import joint_value
@@ -47,3 +47,11 @@ class JointRange(GeometricLimit):
         return (
             f"{joint_value(self.joint_kind, self.lower)}…{joint_value(self.joint_kind, self.upper)}"
         )
+
+    @property
+    def stop_quantity(self) -> str:
+        return self.joint_kind
+
+    def stop_distance(self, sample: int) -> tuple[float, str]:
+        """Signed distance (rad, or m for a prismatic joint) to the nearer joint limit."""
+        return nearer_stop(float(self.position[sample]), self.lower, self.upper, ("lower", "upper"))

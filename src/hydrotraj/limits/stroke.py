@@ -7,7 +7,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from hydrotraj.limits.base import GeometricLimit, Limit
+from hydrotraj.limits.base import GeometricLimit, Limit, nearer_stop
 from hydrotraj.physics.state import PlantState
 from hydrotraj.plant.params import CylinderParams
 from hydrotraj.plant.plant import Plant
@@ -41,3 +41,18 @@ class Stroke(GeometricLimit):
     def capacity_text(self, sample: int) -> str:
         lo = self.size.closed_length_m
         return f"{lo:.3f}–{lo + self.size.stroke_m:.3f} m"
+
+    @property
+    def stop_quantity(self) -> str:
+        return "prismatic"
+
+    def stop_distance(self, sample: int) -> tuple[float, str]:
+        """Signed length (m) to the nearer end: fully retracted at the closed length, fully
+        extended a stroke beyond it."""
+        closed = self.size.closed_length_m
+        return nearer_stop(
+            float(self.length[sample]),
+            closed,
+            closed + self.size.stroke_m,
+            ("retracted", "extended"),
+        )

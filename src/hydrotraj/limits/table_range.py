@@ -7,7 +7,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from hydrotraj.limits.base import GeometricLimit, Limit
+from hydrotraj.limits.base import GeometricLimit, Limit, nearer_stop
 from hydrotraj.physics.state import PlantState
 from hydrotraj.plant.geometry import TableGeometry
 from hydrotraj.plant.plant import Plant
@@ -48,3 +48,17 @@ class TableRange(GeometricLimit):
         lo = joint_value(self.joint_kind, float(self.table.angle[0]))
         hi = joint_value(self.joint_kind, float(self.table.angle[-1]))
         return f"table {lo}…{hi}"
+
+    @property
+    def stop_quantity(self) -> str:
+        return self.joint_kind
+
+    def stop_distance(self, sample: int) -> tuple[float, str]:
+        """Signed distance (rad, or m for a prismatic joint) to the nearer end of the table's
+        joint column: beyond it the length would be extrapolated."""
+        return nearer_stop(
+            float(self.position[sample]),
+            float(self.table.angle[0]),
+            float(self.table.angle[-1]),
+            ("table's lower", "table's upper"),
+        )

@@ -97,6 +97,12 @@ class OptimalRun:
             doc["verdict"] = verdict
         return doc
 
+    def _repr_html_(self) -> str:
+        """The summary Jupyter shows for a run (see :mod:`hydrotraj.report.notebook`)."""
+        from hydrotraj.report.notebook import optimal_html
+
+        return optimal_html(self)
+
 
 def optimize_path(
     plant: Plant,

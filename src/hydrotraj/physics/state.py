@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -16,8 +17,9 @@ from hydrotraj.motion.trajectory import Trajectory
 from hydrotraj.physics.actuators import ActuatorDemand, ActuatorModel, actuator_models
 from hydrotraj.physics.dynamics import DynamicsResult, inverse_dynamics
 from hydrotraj.physics.pumps import PumpDemand, pump_demand
+from hydrotraj.plant.kinematics import BodyPoint
 from hydrotraj.plant.linkage import LinkageError
-from hydrotraj.plant.params import Params
+from hydrotraj.plant.params import Params, load_point
 from hydrotraj.plant.plant import Plant
 
 
@@ -32,6 +34,9 @@ class PlantState:
         models: the actuators at their parameters, relief pressures resolved.
         actuators, pumps: demand series by name.
         params: the parameters the state was computed with.
+        load_point: the load point on its link (the load's centre of mass, or the load
+            link's origin for the bare machine: what the path points are for); its position
+            and velocity are computed when first asked for (they cost ~40 % of an evaluation).
     """
 
     trajectory: Trajectory
@@ -43,10 +48,32 @@ class PlantState:
     actuators: dict[str, ActuatorDemand]
     pumps: dict[str, PumpDemand]
     params: Params
+    load_point: BodyPoint
 
     @property
     def t(self) -> np.ndarray:
         return self.trajectory.t
+
+    @cached_property
+    def _load_motion(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.load_point.motion(self.q, self.qd)
+
+    @property
+    def load_position(self) -> np.ndarray:
+        """(N, 3) the load point in the base frame (m)."""
+        return self._load_motion[0]
+
+    @property
+    def load_velocity(self) -> np.ndarray:
+        """(N, 3) the load point's velocity in the base frame (m/s)."""
+        return self._load_motion[1]
+
+
+def load_body_point(plant: Plant, params: Params) -> BodyPoint:
+    """The load point (the load's centre of mass, or the load link's origin) on its joint."""
+    link = plant.chain.links[plant.load_link]
+    local = link.placement.act(np.asarray(load_point(params.load), dtype=float))
+    return BodyPoint(plant.fixed_chain, link.joint, local, np.array(link.placement.translation))
 
 
 def linkage_motion(
@@ -123,4 +150,5 @@ def demand_along(
         layout.name: pump_demand(params.pump(layout.name), layout.feeds, actuators)
         for layout in plant.pumps
     }
-    return PlantState(trajectory, q, qd, qdd, dyn, models, actuators, pumps, params)
+    point = load_body_point(plant, params)
+    return PlantState(trajectory, q, qd, qdd, dyn, models, actuators, pumps, params, point)

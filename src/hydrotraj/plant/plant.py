@@ -15,6 +15,7 @@ import threading
 from collections import OrderedDict
 from collections.abc import Callable, Hashable
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any, ClassVar, TypeVar
 
 import numpy as np
@@ -22,6 +23,7 @@ import numpy as np
 from hydrotraj.plant.chain import Chain, LoadedModel, attach_load
 from hydrotraj.plant.coupling import Coupling
 from hydrotraj.plant.geometry import Geometry
+from hydrotraj.plant.kinematics import FixedChain
 from hydrotraj.plant.linkage import FourBarGeometry
 from hydrotraj.plant.params import (
     NO_LOAD_POINT,
@@ -209,6 +211,11 @@ class Plant:
             actuators=self.actuators,
             pumps=self.pumps,
         )
+
+    @cached_property
+    def fixed_chain(self) -> FixedChain:
+        """The chain's fixed kinematics as plain arrays (batched forward kinematics)."""
+        return FixedChain.of(self.chain)
 
     @property
     def independent_limits(self) -> np.ndarray:

@@ -1,11 +1,12 @@
 """Formatting shared by the terminal view and the HTML report: demand and capacity at the
-worst instant (asked of the limit), the shortest duration as people read it. Computes nothing
-new and prints nothing."""
+worst instant and the distance to the nearer end stop (asked of the limit), the shortest
+duration as people read it. Computes nothing new and prints nothing."""
 
 from __future__ import annotations
 
 import math
 
+from hydrotraj.limits.base import GeometricLimit, StopDistance
 from hydrotraj.result import Result
 
 
@@ -15,6 +16,22 @@ def demand_and_capacity(result: Result, kind: str, component: str, sample: int) 
     if limit is None:
         return "", ""
     return limit.demand_text(sample), limit.capacity_text(sample)
+
+
+def end_stop(result: Result, kind: str, component: str, sample: int) -> StopDistance | None:
+    """The distance to the nearer end stop at a sample (SI, and in words), or None for a limit
+    that has no end stops (pressures, flows, power, speeds) or is not checked."""
+    limit = result.limit(kind, component)
+    if not isinstance(limit, GeometricLimit):
+        return None
+    return limit.stop(sample)
+
+
+def end_stop_text(result: Result, kind: str, component: str, sample: int) -> str:
+    """``"41.0 mm to the retracted end"``, ``"12.3 mm beyond the extended end"``,
+    ``"5.0° to the upper end"``; empty for a limit without end stops."""
+    stop = end_stop(result, kind, component, sample)
+    return "" if stop is None else stop.text
 
 
 def shortest_display(duration_s: float) -> str:

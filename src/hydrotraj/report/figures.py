@@ -30,6 +30,8 @@ from hydrotraj.limits import ActuatorPressure, PumpFlow, PumpPower, PumpPressure
 from hydrotraj.units import DISPLAY
 
 if TYPE_CHECKING:
+    from hydrotraj.case import Case
+    from hydrotraj.durations import DurationScan
     from hydrotraj.plant.plant import ActuatorLayout as Actuator
     from hydrotraj.plant.plant import PumpLayout as Pump
     from hydrotraj.result import Result
@@ -80,27 +82,106 @@ def limit_status(run: Result, limit: str, component: str) -> LimitStatus | None:
     return LimitStatus(spans, margin.worst_ratio, margin.t_worst)
 
 
-def render_figures(run: Result, out_dir: Path) -> list[tuple[str, str]]:
-    """Write every figure of ``run`` as PNG into ``out_dir``; return [(title, file name)].
+@dataclass(frozen=True, eq=False)
+class Drawn:
+    """A figure drawn, with its title and the PNG file name it is saved under."""
 
-    Two figures per actuator (drive vs time, drive vs joint angle), three per pump (flow,
-    pressure, power), in the machine's order.
+    figure: Figure
+    title: str
+    file_name: str
+
+
+def figure_kinds(run: Result) -> list[tuple[str, str | None]]:
+    """Every figure of a run as (kind, component), in the report's order: the machine at the
+    path points (side, top), the load's motion, per independent joint its motion, per actuator
+    drive vs time and vs joint angle, per pump flow, pressure and power."""
+    kinds: list[tuple[str, str | None]] = [("machine_side", None), ("machine_top", None)]
+    kinds.append(("load_motion", None))
+    kinds += [("joint_motion", name) for name in run.layout.independent_names]
+    for act in run.layout.actuators:
+        kinds += [("drive_vs_time", act.name), ("drive_vs_angle", act.name)]
+    for pump in run.layout.pumps:
+        kinds += [("pump_flow", pump.name), ("pump_pressure", pump.name), ("pump_power", pump.name)]
+    return kinds
+
+
+def draw(run: Result, kind: str, component: str | None = None) -> Drawn:
+    """One figure of ``run``: ``kind`` one of :data:`FIGURE_KINDS`; ``component`` the
+    actuator, pump or joint it is about (None for the machine and the load).
+
+    Raises:
+        ValueError: an unknown kind, or a component the run has none of (the message lists
+            what there is).
     """
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    written: list[tuple[str, str]] = []
+    from hydrotraj.report import motion_figures
+
+    if kind not in FIGURE_KINDS:
+        raise ValueError(f"unknown figure {kind!r}: expected one of {', '.join(FIGURE_KINDS)}")
+    options = [c for k, c in figure_kinds(run) if k == kind]
+    if component not in options:
+        shown = ", ".join(repr(c) for c in options)
+        raise ValueError(f"figure {kind!r} is drawn for {shown}, not {component!r}")
     with warnings.catch_warnings():
         # matplotlib's layout and limit warnings (a flat curve, a crowded legend) are about
         # the drawing, not the machine; the figures are drawn all the same.
         warnings.simplefilter("ignore", UserWarning)
-        for act in run.layout.actuators:
-            written.append(drive_vs_time(run, act, out_dir))
-            written.append(drive_vs_angle(run, act, out_dir))
-        for pump in run.layout.pumps:
-            written.append(pump_flow(run, pump, out_dir))
-            written.append(pump_pressure(run, pump, out_dir))
-            written.append(pump_power(run, pump, out_dir))
+        if kind in ("drive_vs_time", "drive_vs_angle"):
+            act = next(a for a in run.layout.actuators if a.name == component)
+            return (drive_vs_time if kind == "drive_vs_time" else drive_vs_angle)(run, act)
+        if kind.startswith("pump_"):
+            pump = next(p for p in run.layout.pumps if p.name == component)
+            return {"pump_flow": pump_flow, "pump_pressure": pump_pressure}.get(kind, pump_power)(
+                run, pump
+            )
+        if kind == "joint_motion":
+            assert component is not None
+            return motion_figures.joint_motion(run, component)
+        if kind == "load_motion":
+            return motion_figures.load_motion(run)
+        return motion_figures.machine_view(run, "side" if kind == "machine_side" else "top")
+
+
+FIGURE_KINDS = (
+    "machine_side",
+    "machine_top",
+    "load_motion",
+    "joint_motion",
+    "drive_vs_time",
+    "drive_vs_angle",
+    "pump_flow",
+    "pump_pressure",
+    "pump_power",
+)
+"""What :func:`draw` (and ``Result.plot``) can draw."""
+
+
+def render_figures(run: Result, out_dir: Path) -> list[tuple[str, str]]:
+    """Write every figure of ``run`` (:func:`figure_kinds`) as PNG into ``out_dir``; return
+    [(title, file name)]."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written: list[tuple[str, str]] = []
+    for kind, component in figure_kinds(run):
+        drawn = draw(run, kind, component)
+        save_png(drawn, out_dir)
+        written.append((drawn.title, drawn.file_name))
     return written
+
+
+def render_comparison(case: Case, runs: list[Result], out_dir: Path) -> tuple[str, str]:
+    """Write the figure of each limit's worst ratio against the duration, over the runs'
+    durations (:func:`hydrotraj.api.scan_durations`); return (title, file name)."""
+    from hydrotraj import api
+
+    drawn = limits_vs_duration(api.scan_durations(case, [r.duration_s for r in runs]))
+    save_png(drawn, out_dir)
+    return drawn.title, drawn.file_name
+
+
+def save_png(drawn: Drawn, out_dir: Path) -> None:
+    """Save the figure as ``out_dir / drawn.file_name`` and free its memory."""
+    drawn.figure.savefig(Path(out_dir) / drawn.file_name, dpi=DPI)
+    drawn.figure.clear()
 
 
 # --- actuators -----------------------------------------------------------------------------
@@ -151,7 +232,7 @@ def _geometry_note(run: Result, act: Actuator) -> str:
     return f"; {', '.join(notes)}" if notes else ""
 
 
-def drive_vs_time(run: Result, act: Actuator, out_dir: Path) -> tuple[str, str]:
+def drive_vs_time(run: Result, act: Actuator) -> Drawn:
     """Figure 2 (a): drive demand, static part and capacity band (kN·m or kN) vs time (s)."""
     s = _drive_series(run, act)
     status = limit_status(run, ActuatorPressure.kind, act.name)
@@ -169,10 +250,10 @@ def drive_vs_time(run: Result, act: Actuator, out_dir: Path) -> tuple[str, str]:
     ax.set_ylabel(s.force_label)
     title = _title(f"{act.name} ({act.joint}): drive vs time", run.duration_s, status)
     title += _geometry_note(run, act)
-    return _save(fig, ax, title, status, out_dir / _file_name(run, act.name, "drive_time"))
+    return _finish(fig, ax, title, status, _file_name(run, act.name, "drive_time"))
 
 
-def drive_vs_angle(run: Result, act: Actuator, out_dir: Path) -> tuple[str, str]:
+def drive_vs_angle(run: Result, act: Actuator) -> Drawn:
     """Figure 2 (b): drive demand, static part and capacity band vs the joint angle (deg)."""
     s = _drive_series(run, act)
     status = limit_status(run, ActuatorPressure.kind, act.name)
@@ -195,7 +276,7 @@ def drive_vs_angle(run: Result, act: Actuator, out_dir: Path) -> tuple[str, str]
     ax.set_ylabel(s.force_label)
     subject = f"{act.name} ({act.joint}): drive vs {s.position_word}"
     title = _title(subject, run.duration_s, status) + _geometry_note(run, act)
-    return _save(fig, ax, title, status, out_dir / _file_name(run, act.name, "drive_angle"))
+    return _finish(fig, ax, title, status, _file_name(run, act.name, "drive_angle"))
 
 
 def _capacity_band(ax: Axes, x: np.ndarray, low: np.ndarray, high: np.ndarray) -> None:
@@ -208,7 +289,7 @@ def _capacity_band(ax: Axes, x: np.ndarray, low: np.ndarray, high: np.ndarray) -
 # --- pumps ---------------------------------------------------------------------------------
 
 
-def pump_flow(run: Result, pump: Pump, out_dir: Path) -> tuple[str, str]:
+def pump_flow(run: Result, pump: Pump) -> Drawn:
     """Figure 3: the pump's demanded flow (L/min), its actuators' shares and its maximum flow."""
     unit, k = DISPLAY["flow"]
     status = limit_status(run, PumpFlow.kind, pump.name)
@@ -221,10 +302,10 @@ def pump_flow(run: Result, pump: Pump, out_dir: Path) -> tuple[str, str]:
     ax.plot(t, total, color=DEMAND_COLOR, lw=2.2, label="demanded flow (sum)")
     max_flow = run.params.pump(pump.name).capacity_flow_m3s
     ax.axhline(max_flow * k, color=LIMIT_COLOR, ls="--", lw=1.4, label="max flow")
-    return _finish_pump(run, fig, ax, status, total, f"flow ({unit})", pump.name, "flow", out_dir)
+    return _finish_pump(run, fig, ax, status, total, f"flow ({unit})", pump.name, "flow")
 
 
-def pump_pressure(run: Result, pump: Pump, out_dir: Path) -> tuple[str, str]:
+def pump_pressure(run: Result, pump: Pump) -> Drawn:
     """The pump's pressure (bar): what its most loaded actuator needs, against the relief."""
     unit, k = DISPLAY["pressure"]
     status = limit_status(run, PumpPressure.kind, pump.name)
@@ -237,10 +318,10 @@ def pump_pressure(run: Result, pump: Pump, out_dir: Path) -> tuple[str, str]:
     ax.plot(run.t, pressure, color=DEMAND_COLOR, lw=2.0, label=what)
     ax.axhline(params.p_relief_pa * k, color=LIMIT_COLOR, ls="--", lw=1.4, label="relief pressure")
     label = f"pressure ({unit})"
-    return _finish_pump(run, fig, ax, status, pressure, label, pump.name, "pressure", out_dir)
+    return _finish_pump(run, fig, ax, status, pressure, label, pump.name, "pressure")
 
 
-def pump_power(run: Result, pump: Pump, out_dir: Path) -> tuple[str, str]:
+def pump_power(run: Result, pump: Pump) -> Drawn:
     """The pump's input (shaft) power p·Q/η (kW) against the prime mover's maximum power."""
     unit, k = DISPLAY["power"]
     status = limit_status(run, PumpPower.kind, pump.name)
@@ -251,7 +332,7 @@ def pump_power(run: Result, pump: Pump, out_dir: Path) -> tuple[str, str]:
     if math.isfinite(max_power):
         ax.axhline(max_power * k, color=LIMIT_COLOR, ls="--", lw=1.4, label="max power")
     label = f"input power ({unit})"
-    return _finish_pump(run, fig, ax, status, power, label, pump.name, "power", out_dir)
+    return _finish_pump(run, fig, ax, status, power, label, pump.name, "power")
 
 
 def _finish_pump(
@@ -263,9 +344,8 @@ def _finish_pump(
     ylabel: str,
     pump: str,
     what: str,
-    out_dir: Path,
-) -> tuple[str, str]:
-    """Shading, worst point, labels and title shared by the pump figures; saves the PNG."""
+) -> Drawn:
+    """Shading, worst point, labels and title shared by the pump figures."""
     t = run.t
     ax.set_xlim(t[0], t[-1])
     ax.set_ylim(bottom=0.0)
@@ -276,7 +356,7 @@ def _finish_pump(
     ax.set_xlabel("time (s)")
     ax.set_ylabel(ylabel)
     title = _title(f"{pump}: {what} vs time", run.duration_s, status)
-    return _save(fig, ax, title, status, out_dir / _file_name(run, pump, what))
+    return _finish(fig, ax, title, status, _file_name(run, pump, what))
 
 
 # --- shared pieces -------------------------------------------------------------------------
@@ -291,16 +371,12 @@ def _new_axes() -> tuple[Figure, Axes]:
     return fig, ax
 
 
-def _save(
-    fig: Figure, ax: Axes, title: str, status: LimitStatus | None, path: Path
-) -> tuple[str, str]:
-    """Title (red when exceeded), legend outside on the right, PNG file; returns (title, name)."""
+def _finish(fig: Figure, ax: Axes, title: str, status: LimitStatus | None, file_name: str) -> Drawn:
+    """Title (red when exceeded) and the legend outside on the right."""
     color = LIMIT_COLOR if status is not None and status.exceeded else OK_COLOR
     ax.set_title(title, color=color, fontsize=11, loc="left")
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8.5, framealpha=0.95)
-    fig.savefig(path, dpi=DPI)
-    fig.clear()
-    return title, path.name
+    return Drawn(fig, title, file_name)
 
 
 def _title(subject: str, duration_s: float, status: LimitStatus | None) -> str:
@@ -382,3 +458,52 @@ def _file_name(run: Result, component: str, what: str) -> str:
     """``T6s_lift_cylinder_drive_time.png``: safe for any component name."""
     slug = re.sub(r"[^A-Za-z0-9_-]+", "_", component).strip("_") or "component"
     return f"T{run.duration_s:.10g}s_{slug}_{what}.png"
+
+
+# --- several durations -----------------------------------------------------------------------
+
+COMPARED_LIMITS = 8
+"""Limits drawn in the comparison of durations: the worst ones at the shortest duration."""
+
+
+def limits_vs_duration(scan: DurationScan) -> Drawn:
+    """Each limit's worst ratio (%) against the duration (s), 100 % dashed, the shortest
+    feasible duration marked, the durations asked for dotted; the limits most utilised at
+    the shortest duration of the scan, at most :data:`COMPARED_LIMITS`."""
+    from hydrotraj.limits import TITLES
+
+    fig, ax = _new_axes()
+    d = scan.durations_s
+    finite = np.where(np.isfinite(scan.worst_ratio), scan.worst_ratio, np.nan)
+    order = np.argsort(-np.nan_to_num(finite[0], nan=-1.0), kind="stable")[:COMPARED_LIMITS]
+    for n, j in enumerate(order):
+        kind, component = scan.limits[j]
+        # Limits fed by one pump often overlap: a second line style tells them apart.
+        ax.plot(d, finite[:, j] * 100.0, lw=1.8, ls="-" if n < 4 else "-.",
+                label=f"{TITLES.get(kind, kind)}: {component}")  # fmt: skip
+    ax.axhline(100.0, color=LIMIT_COLOR, ls="--", lw=1.3, label="capacity (100 %)")
+    for asked in scan.asked_s:
+        ax.axvline(asked, color="0.5", ls=":", lw=1.0)
+        ax.text(asked, 0.98, f" {asked:g} s", transform=ax.get_xaxis_transform(), va="top",
+                fontsize=8.5)  # fmt: skip
+    if scan.shortest_s is not None:
+        ax.axvline(scan.shortest_s, color=OK_COLOR, lw=2.0, label="shortest feasible")
+        ax.annotate(f"shortest feasible\n{scan.shortest_s:.2f} s", (scan.shortest_s, 100.0),
+                    xytext=(8, 18), textcoords="offset points", color=OK_COLOR, fontsize=9,
+                    arrowprops={"arrowstyle": "->", "color": OK_COLOR})  # fmt: skip
+    ax.set_xlim(d[0], d[-1])
+    top = float(np.nanmax(finite[:, order])) * 100.0 if len(order) else 150.0
+    ax.set_ylim(0.0, min(max(top * 1.05, 110.0), 400.0))
+    ax.set_xlabel("duration (s)")
+    ax.set_ylabel("worst ratio (% of capacity)")
+    if scan.shortest_s is None:
+        title = (
+            "worst ratio of each limit against the duration: none feasible "
+            f"({scan.shortest_reason})"
+        )
+    else:
+        title = (
+            f"worst ratio of each limit against the duration: shortest feasible "
+            f"{scan.shortest_s:.2f} s ({scan.shortest_reason})"
+        )
+    return _finish(fig, ax, title, None, "durations_worst_ratio.png")

@@ -16,6 +16,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from hydrotraj.case import Case
+from hydrotraj.files.provenance import now_utc, provenance_document
+from hydrotraj.report.common import end_stop
 from hydrotraj.report.publish import publishing
 from hydrotraj.result import Result
 
@@ -28,9 +30,13 @@ def run_folder_name(duration_s: float) -> str:
     return f"{duration_s:.10g}s"
 
 
-def run_document(case: Case, run: Result) -> dict:
-    """The JSON description of one run (verdict plus what was run)."""
-    doc = run.verdict.to_dict()
+def run_document(
+    case: Case, run: Result, created: str | None = None, *, provenance: bool = True
+) -> dict:
+    """The JSON description of one run (verdict plus what was run); with ``provenance``,
+    what produced it (:func:`~hydrotraj.files.provenance.provenance_document`, dated
+    ``created`` or now)."""
+    doc = with_end_stops(run.verdict.to_dict(), run)
     traj = run.trajectory
     names = run.layout.independent_names
     doc.update(
@@ -45,12 +51,36 @@ def run_document(case: Case, run: Result) -> dict:
             },
         }
     )
+    if provenance:
+        doc["provenance"] = provenance_document(case, created)
     return doc
 
 
-def verdicts_document(case: Case, runs: list[Result]) -> dict:
-    """``{"runs": [...]}`` as printed by ``--json``."""
-    return {"runs": [run_document(case, r) for r in runs]}
+def with_end_stops(verdict_doc: dict, run: Result) -> dict:
+    """A verdict's JSON (:meth:`Verdict.to_dict`) with ``end_stop`` on every violation and
+    every entry of ``limits``: the distance to the nearer end stop at the worst instant
+    (``{"distance": SI, "unit": "m" | "rad", "end": ..., "text": ...}``, negative beyond
+    the stop), or null for limits without end stops. Only adds fields."""
+    verdict = run.verdict
+    for entry, v in zip(verdict_doc["violations"], verdict.violations, strict=True):
+        entry["end_stop"] = _end_stop_dict(run, v.limit, v.component, v.sample)
+    for entry, m in zip(verdict_doc["limits"], verdict.margins, strict=True):
+        entry["end_stop"] = _end_stop_dict(run, m.limit, m.component, m.sample)
+    return verdict_doc
+
+
+def _end_stop_dict(run: Result, kind: str, component: str, sample: int) -> dict | None:
+    stop = end_stop(run, kind, component, sample)
+    return None if stop is None else stop.to_dict()
+
+
+def verdicts_document(case: Case, runs: list[Result], created: str | None = None) -> dict:
+    """``{"runs": [...], "provenance": {...}}`` as printed by ``--json`` (the provenance
+    once, for every run)."""
+    return {
+        "runs": [run_document(case, r, provenance=False) for r in runs],
+        "provenance": provenance_document(case, created),
+    }
 
 
 def to_json(document: dict) -> str:
@@ -83,7 +113,7 @@ def write_timeseries_csv(run: Result, path: Path) -> None:
 
 
 FigureRenderer = Callable[[Result, Path], list[tuple[str, str]]]
-HtmlRenderer = Callable[[Case, list[Result], dict[float, list[tuple[str, Path]]]], str]
+ComparisonRenderer = Callable[[Case, list[Result], Path], tuple[str, str]]
 
 
 def write_outputs(
@@ -91,13 +121,17 @@ def write_outputs(
     runs: list[Result],
     out_dir: Path,
     render_figures: FigureRenderer | None = None,
-    render_html: HtmlRenderer | None = None,
+    render_html: Callable[..., str] | None = None,
     progress: Callable[[str], None] = lambda message: None,
+    render_comparison: ComparisonRenderer | None = None,
 ) -> list[Path]:
-    """Write each run's folder (timeseries.csv, verdict.json, figures) and report.html.
+    """Write each run's folder (timeseries.csv, verdict.json, figures), with several runs the
+    comparison of the durations (``durations_worst_ratio.png``), and report.html; every
+    document dated alike.
 
     Returns the paths written, as they are after the move into ``out_dir``.
     """
+    created = now_utc()
     written = []
     with publishing(out_dir) as staging:
         figures: dict[float, list[tuple[str, Path]]] = {}
@@ -108,7 +142,7 @@ def write_outputs(
             progress(f"{name}: time series and verdict")
             write_timeseries_csv(run, folder / "timeseries.csv")
             (folder / "verdict.json").write_text(
-                to_json(run_document(case, run)) + "\n", encoding="utf-8"
+                to_json(run_document(case, run, created)) + "\n", encoding="utf-8"
             )
             if render_figures is not None:
                 progress(f"{name}: figures")
@@ -116,9 +150,16 @@ def write_outputs(
                     (title, folder / file) for title, file in render_figures(run, folder)
                 ]
             written.append(out_dir / name)
+        comparison = None
+        if render_comparison is not None and len(runs) >= 2:
+            progress("the durations compared")
+            title, file = render_comparison(case, runs, staging)
+            comparison = (title, staging / file)
+            written.append(out_dir / file)
         if render_html is not None:
             progress("report.html")
-            (staging / "report.html").write_text(render_html(case, runs, figures), encoding="utf-8")
+            page = render_html(case, runs, figures, comparison=comparison, created=created)
+            (staging / "report.html").write_text(page, encoding="utf-8")
             written.append(out_dir / "report.html")
     return written
 
@@ -127,10 +168,14 @@ OPTIMAL_FOLDER = "time-optimal"
 """The run folder of ``hydrotraj optimize --out``."""
 
 
-def optimal_document(case: Case, run: OptimalRun) -> dict:
-    """The JSON document of a time-optimal run (``optimize --json``, its verdict.json)."""
+def optimal_document(case: Case, run: OptimalRun, created: str | None = None) -> dict:
+    """The JSON document of a time-optimal run (``optimize --json``, its verdict.json), with
+    its provenance (dated ``created`` or now)."""
     doc = run.to_dict()
+    if "verdict" in doc:
+        with_end_stops(doc["verdict"], run.result)
     doc.update({"machine": case.plant.name, "task": case.task.name})
+    doc["provenance"] = provenance_document(case, created)
     return doc
 
 
@@ -139,11 +184,12 @@ def write_optimal_outputs(
     run: OptimalRun,
     out_dir: Path,
     render_figures: Callable[[OptimalRun, Path], list[tuple[str, str]]] | None = None,
-    render_html: Callable[[Case, OptimalRun, list[tuple[str, Path]]], str] | None = None,
+    render_html: Callable[..., str] | None = None,
     progress: Callable[[str], None] = lambda message: None,
 ) -> list[Path]:
     """Write the time-optimal run's folder (timeseries.csv, verdict.json, figures) and
-    report.html, published at once like :func:`write_outputs`."""
+    report.html, published at once like :func:`write_outputs`, dated alike."""
+    created = now_utc()
     written = []
     with publishing(out_dir) as staging:
         folder = staging / OPTIMAL_FOLDER
@@ -153,7 +199,7 @@ def write_optimal_outputs(
             progress(f"{OPTIMAL_FOLDER}: time series and verdict")
             write_timeseries_csv(run.result, folder / "timeseries.csv")
         (folder / "verdict.json").write_text(
-            to_json(optimal_document(case, run)) + "\n", encoding="utf-8"
+            to_json(optimal_document(case, run, created)) + "\n", encoding="utf-8"
         )
         if render_figures is not None and run.optimal.result is not None:
             progress(f"{OPTIMAL_FOLDER}: figures")
@@ -161,6 +207,7 @@ def write_optimal_outputs(
         written.append(out_dir / OPTIMAL_FOLDER)
         if render_html is not None:
             progress("report.html")
-            (staging / "report.html").write_text(render_html(case, run, figures), encoding="utf-8")
+            page = render_html(case, run, figures, created=created)
+            (staging / "report.html").write_text(page, encoding="utf-8")
             written.append(out_dir / "report.html")
     return written

@@ -1,8 +1,11 @@
-"""One self-contained HTML page for one or more runs: verdicts, violations, margins, figures.
+"""One self-contained HTML page for one or more runs: verdicts, violations, margins, figures,
+the machine in 3D and the inputs it was computed from.
 
-The page needs nothing but itself: CSS inline, figures embedded as base64 ``data:`` URIs, no
-scripts, no fonts or styles from elsewhere. Every piece of text from the inputs is escaped.
-Units shown: s, %, deg (m for prismatic joints), m for the load position.
+The page needs nothing but itself: CSS inline, figures embedded as base64 ``data:`` URIs, the
+3D view's one script inlined (:mod:`hydrotraj.report.viewer3d`), no fonts or styles from
+elsewhere. Every piece of text from the inputs is escaped. Tables scroll sideways inside
+their box on a narrow screen, so the page itself never does. Units shown: s, %, deg (m for
+prismatic joints), m for the load position.
 """
 
 from __future__ import annotations
@@ -15,7 +18,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from hydrotraj.limits import TITLES
-from hydrotraj.report.common import demand_and_capacity, shortest_display
+from hydrotraj.report.common import demand_and_capacity, end_stop_text, shortest_display
 from hydrotraj.units import DISPLAY
 
 if TYPE_CHECKING:
@@ -64,6 +67,19 @@ figure { margin: 1.2rem 0; }
 figcaption { font-weight: 600; margin-bottom: 0.3rem; }
 img.figure { max-width: 100%; height: auto; border: 1px solid var(--line); }
 .note { color: var(--muted); font-size: 0.9rem; }
+.scroll { overflow-x: auto; max-width: 100%; }
+.scroll table { margin: 0; }
+.scroll { margin: 0.5rem 0 1rem; }
+figure.viewer canvas { display: block; width: 100%; height: 26rem; border: 1px solid var(--line);
+                       touch-action: none; cursor: grab; }
+@media (max-width: 640px) {
+  body { padding: 0.8rem 0.7rem 3rem; }
+  h1 { font-size: 1.3rem; }
+  .verdict { font-size: 1.4rem; }
+  table { font-size: 0.82rem; }
+  .bar { width: 5rem; }
+  figure.viewer canvas { height: 18rem; }
+}
 ul.notes { background: var(--warn-bg); border-left: 4px solid #f9a825; padding: 0.4rem 1.8rem; }
 """
 
@@ -74,19 +90,53 @@ NEAR_LIMIT = 0.9
 
 
 def render_html(
-    case: Case, runs: list[Result], figures: dict[float, list[tuple[str, Path]]]
+    case: Case,
+    runs: list[Result],
+    figures: dict[float, list[tuple[str, Path]]],
+    *,
+    comparison: tuple[str, Path] | None = None,
+    created: str | None = None,
 ) -> str:
     """The report page for ``runs`` of ``case``; ``figures`` maps a duration (s) to
-    [(title, PNG path)]."""
+    [(title, PNG path)]; ``comparison`` is the figure of the limits against the duration
+    (with several runs); ``created`` the report's date (ISO 8601; None: now)."""
+    from hydrotraj.files.provenance import now_utc
+    from hydrotraj.report.html_inputs import inputs_html
+
     title = _page_title(case)
     parts = [
         _page_head(title),
         _intro(case, runs),
         _summary_table(runs),
     ]
+    if comparison is not None:
+        parts.append(_figures_html([comparison]))
+    if runs:
+        parts.append(_machine_section(_drawn_run(runs)))
     parts += [_run_section(run, _figures_for(figures, run.duration_s)) for run in runs]
+    parts.append(inputs_html(case, created or now_utc()))
     parts.append("</body></html>")
     return "\n".join(parts)
+
+
+def _drawn_run(runs: Sequence[Result]) -> Result:
+    """The run the 3D view shows: the shortest that fails (its worst instant is drawn), or
+    the first."""
+    failing = [r for r in runs if not r.verdict.feasible]
+    return min(failing, key=lambda r: r.duration_s) if failing else runs[0]
+
+
+def _machine_section(run: Result) -> str:
+    """The machine in 3D at the path points (and the worst instant) of one run."""
+    from hydrotraj.report.machine_drawing import machine_drawing
+    from hydrotraj.report.viewer3d import viewer_html
+
+    drawing = machine_drawing(run)
+    worst = next((p.label for p in drawing.poses if p.worst), "no limit exceeded")
+    caption = f"The machine in 3D, T = {run.duration_s:g} s: {worst}"
+    notes = _notes_html(drawing.notes)
+    view = viewer_html(drawing, caption)
+    return f'<section id="machine"><h2>The machine</h2>{view}{notes}</section>'
 
 
 def _page_head(title: str) -> str:
@@ -181,6 +231,7 @@ def _violations_table(run: Result, kinds: dict[str, str]) -> str:
         "worst ratio",
         "demand",
         "capacity",
+        "end stop",
         "t worst (s)",
         "joints at worst (deg; m if prismatic)",
         "load point at worst (m)",
@@ -194,12 +245,13 @@ def _violations_table(run: Result, kinds: dict[str, str]) -> str:
                 ", ".join(f"{t0:.2f}–{t1:.2f}" for t0, t1 in v.spans),
                 _percent(v.worst_ratio),
                 *demand_and_capacity(run, v.limit, v.component, v.sample),
+                end_stop_text(run, v.limit, v.component, v.sample) or "—",
                 f"{v.t_worst:.3f}",
                 _joints_text(v.q_worst, kinds),
                 _vector_text(v.load_position),
             ],
             css="over",
-            numeric={4, 5, 6, 7},
+            numeric={4, 5, 6, 8},
         )
         for v in violations
     ]
@@ -219,17 +271,18 @@ def _margins_table(run: Result) -> str:
                 m.joint or "—",
                 _percent(m.worst_ratio),
                 *demand_and_capacity(run, m.limit, m.component, m.sample),
+                end_stop_text(run, m.limit, m.component, m.sample) or "—",
                 f"{m.t_worst:.3f}",
             ],
             css=_ratio_css(m.worst_ratio),
-            numeric={3, 4, 5, 6},
+            numeric={3, 4, 5, 7},
             extra=_bar(m.worst_ratio),
         )
         for m in margins
     ]
     head = [
-        "limit", "component", "joint", "worst ratio", "demand", "capacity", "t worst (s)",
-        "utilisation (| = 100 %)",
+        "limit", "component", "joint", "worst ratio", "demand", "capacity", "end stop",
+        "t worst (s)", "utilisation (| = 100 %)",
     ]  # fmt: skip
     return _table(head, rows)
 
@@ -315,13 +368,27 @@ def _row(
 
 
 def _table(head: Sequence[str], rows: Sequence[str]) -> str:
+    """A table in a box that scrolls sideways when the page is narrower than the table."""
     ths = "".join(f"<th>{escape(h)}</th>" for h in head)
-    return f"<table><thead><tr>{ths}</tr></thead><tbody>{''.join(rows)}</tbody></table>"
+    return (
+        f'<div class="scroll"><table><thead><tr>{ths}</tr></thead>'
+        f"<tbody>{''.join(rows)}</tbody></table></div>"
+    )
 
 
-def render_optimal_html(case: Case, run: OptimalRun, figures: Sequence[tuple[str, Path]]) -> str:
+def render_optimal_html(
+    case: Case,
+    run: OptimalRun,
+    figures: Sequence[tuple[str, Path]],
+    *,
+    created: str | None = None,
+) -> str:
     """The report page of a time-optimal run: its duration beside the task's profile
-    uniformly scaled, where which limit sets the pace, and its verdict and figures."""
+    uniformly scaled, where which limit sets the pace, its verdict, the machine in 3D, its
+    figures and the inputs (dated ``created``, ISO 8601; None: now)."""
+    from hydrotraj.files.provenance import now_utc
+    from hydrotraj.report.html_inputs import inputs_html
+
     title = f"hydrotraj time-optimal report: {case.plant.name}, task {case.task.name}"
     parts = [
         _page_head(title),
@@ -374,15 +441,22 @@ def render_optimal_html(case: Case, run: OptimalRun, figures: Sequence[tuple[str
             _violations_table(result, kinds),
             "<h3>Margins</h3>",
             _margins_table(result),
+            _machine_section(result),
             "<h2>Figures</h2>",
             _figures_html(figures),
         ]
-    parts.append("</body></html>")
+    parts += [inputs_html(case, created or now_utc()), "</body></html>"]
     return "\n".join(parts)
 
 
-def render_study_html(study, frame, figures: Sequence[tuple[str, Path]]) -> str:
-    """The report page of a sweep: the study's axes, the results in numbers, the maps."""
+def render_study_html(
+    study, frame, figures: Sequence[tuple[str, Path]], *, created: str | None = None
+) -> str:
+    """The report page of a sweep: the study's axes, the results in numbers, the maps, and
+    the base machine and task it varies (dated ``created``, ISO 8601; None: now)."""
+    from hydrotraj.files.provenance import now_utc
+    from hydrotraj.report.html_inputs import inputs_html
+
     title = f"hydrotraj sweep: {study.case.plant.name}, task {study.case.task.name}"
     axes = [
         _row([escape(a.path), f"{len(a.values):,}", escape(_axis_range(a))]) for a in study.axes
@@ -395,6 +469,7 @@ def render_study_html(study, frame, figures: Sequence[tuple[str, Path]]) -> str:
         _table(["axis", "values", "range"], axes),
         "<h2>Maps</h2>",
         _figures_html(figures),
+        inputs_html(study.case, created or now_utc()),
         "</body></html>",
     ]
     return "\n".join(parts)

@@ -1,11 +1,22 @@
-"""Terminal view of verdicts: rich renderables in the units engineers read. Prints nothing."""
+"""Terminal view of verdicts: rich renderables in the units engineers read. Prints nothing.
+
+Everything fits the width it is rendered at, 80 columns too (rich's width when the output is
+piped): paragraphs wrap between words but never between a number and its unit
+(:class:`Wrapped`); a table with many columns has a compact layout, taken only where its wide
+one would not fit (:class:`Fitted`), so a wide terminal keeps one line per row.
+"""
 
 from __future__ import annotations
 
 import math
+import re
+import textwrap
+from collections.abc import Iterator
 from typing import TYPE_CHECKING
 
-from rich.console import Group
+from rich.cells import cell_len
+from rich.console import Console, ConsoleOptions, Group, RenderableType
+from rich.measure import Measurement
 from rich.rule import Rule
 from rich.table import Table
 from rich.text import Text
@@ -13,7 +24,7 @@ from rich.text import Text
 from hydrotraj.case import Case
 from hydrotraj.limits import TITLES
 from hydrotraj.plant.plant import Layout
-from hydrotraj.report.common import demand_and_capacity, shortest_display
+from hydrotraj.report.common import demand_and_capacity, end_stop_text, shortest_display
 from hydrotraj.result import Result
 from hydrotraj.text import printable
 from hydrotraj.units import joint_value
@@ -23,6 +34,95 @@ if TYPE_CHECKING:
     from hydrotraj.optimal.free_timing import FreeTiming
     from hydrotraj.optimal.run import OptimalRun
     from hydrotraj.sizing import Sizing
+
+_NBSP = "\u00a0"
+"""Joins what must stay on one line; textwrap breaks at ASCII whitespace only, so it holds."""
+_AFTER_NUMBER = re.compile(r"(?<=\d) (?=[^\s\d(])")
+"""The space between a number and the word after it: its unit (``8.23 s``, ``1 g``)."""
+_BREAKS = re.compile(r"[ \n]+")
+_UNBOUNDED = 100_000
+"""A width (columns) at which any of these tables has its natural width."""
+
+
+def _glued(text: str) -> str:
+    """``text`` with every number joined to its unit by a no-break space."""
+    return _AFTER_NUMBER.sub(_NBSP, text)
+
+
+class Wrapped:
+    """Text wrapped at spaces to the width it is rendered at, never between a number and its
+    unit nor inside a :func:`_vector_text`; continuation lines start with ``indent``. In a
+    table cell it narrows down to its longest unbreakable piece."""
+
+    def __init__(self, text: str, style: str = "", indent: str = "") -> None:
+        self.text = _glued(text)
+        self.style = style
+        self.indent = indent
+
+    def lines(self, width: int) -> list[str]:
+        """The lines at ``width`` columns, no-break spaces shown as spaces."""
+        lines: list[str] = []
+        for paragraph in self.text.split("\n"):
+            wrapped = textwrap.wrap(
+                paragraph,
+                width=max(width, 1),
+                subsequent_indent=self.indent,
+                break_long_words=False,
+                break_on_hyphens=False,
+            )
+            lines += [line.replace(_NBSP, " ") for line in wrapped] or [""]
+        return lines
+
+    def __rich_console__(self, console: Console, options: ConsoleOptions) -> Iterator[Text]:
+        for line in self.lines(options.max_width):
+            # A piece longer than the whole width (a very long name) is folded: never cut off.
+            yield Text(line, style=self.style, overflow="fold")
+
+    def __rich_measure__(self, console: Console, options: ConsoleOptions) -> Measurement:
+        pieces = [p for p in _BREAKS.split(self.text) if p]
+        longest = max((cell_len(p) for p in pieces), default=0) + cell_len(self.indent)
+        widest = max(cell_len(line) for line in self.text.split("\n"))
+        return Measurement(min(longest, widest), widest).with_maximum(options.max_width)
+
+
+class Fitted:
+    """The first of several layouts of one thing (widest first) whose natural width fits the
+    width it is rendered at; the last one where none does."""
+
+    def __init__(self, *layouts: RenderableType) -> None:
+        self.layouts = layouts
+
+    def chosen(self, console: Console, options: ConsoleOptions) -> RenderableType:
+        """The layout shown at ``options.max_width``."""
+        wide = options.update_width(_UNBOUNDED)
+        for layout in self.layouts[:-1]:
+            if Measurement.get(console, wide, layout).maximum <= options.max_width:
+                return layout
+        return self.layouts[-1]
+
+    def __rich_console__(self, console: Console, options: ConsoleOptions) -> Iterator:
+        yield self.chosen(console, options)
+
+    def __rich_measure__(self, console: Console, options: ConsoleOptions) -> Measurement:
+        return Measurement.get(console, options, self.chosen(console, options))
+
+
+class Headline:
+    """A rule titled by a headline and what was run; where both do not fit on the rule, the
+    headline stays on it and what was run follows on its own lines."""
+
+    def __init__(self, head: Text, about: str) -> None:
+        self.head = head
+        self.about = about
+
+    def __rich_console__(self, console: Console, options: ConsoleOptions) -> Iterator:
+        full = Text.assemble(self.head, (f"   {self.about}", "dim"))
+        # A rule shows its title whole when four columns are left for its line.
+        if full.cell_len + 4 <= options.max_width:
+            yield Rule(full, align="left")
+            return
+        yield Rule(self.head, align="left")
+        yield Wrapped(self.about, style="dim")
 
 
 def _ratio_text(ratio: float) -> Text:
@@ -36,26 +136,48 @@ def _spans_text(v: Violation) -> str:
     return "\n".join(f"{a:.2f}–{b:.2f} s" for a, b in v.spans)
 
 
+def _vector_text(position: tuple[float, float, float]) -> str:
+    """``(5.50, -2.00, -0.80) m``, joined by no-break spaces: a vector is read whole."""
+    x, y, z = position
+    return _NBSP.join((f"({x:.2f},", f"{y:.2f},", f"{z:.2f})", "m"))
+
+
 def _where_text(layout: Layout, v: Violation) -> str:
     """Where the worst instant is: the limited joint's position and the load point's (the
     load's centre of mass; the load link's origin for the bare machine)."""
-    x, y, z = v.load_position
-    text = f"load point at ({x:.2f}, {y:.2f}, {z:.2f}) m"
+    text = f"load point at {_vector_text(v.load_position)}"
     if v.joint is not None and v.joint in v.q_worst:
         text = f"{v.joint} {joint_value(layout.joint_kind(v.joint), v.q_worst[v.joint])}, {text}"
     return text
 
 
-def violations_table(run: Result) -> Table:
-    """Every exceeded limit, worst first: what, when, by how much."""
-    table = Table(title="Limits exceeded (worst first)", title_style="bold red")
-    table.add_column("limit")
+def _table(title: str, style: str) -> Table:
+    return Table(title=title, title_style=style)
+
+
+def _what_cell(component: str, limit: str) -> Text:
+    """Compact layouts: the component over the limit's title, in one cell."""
+    return Text.assemble((component, "bold"), "\n", TITLES[limit])
+
+
+def _worst_cell(ratio: float, t_worst: float) -> Text:
+    """Compact layouts: the worst ratio over its instant, in one cell."""
+    return Text.assemble(_ratio_text(ratio), "\n", f"at {t_worst:.2f} s")
+
+
+def violations_table(run: Result) -> Fitted:
+    """Every exceeded limit, worst first: what, when, by how much. Where one line per limit
+    does not fit, each row shows its component over its limit, its worst ratio over when."""
+    return Fitted(_violations_wide(run), _violations_compact(run))
+
+
+def _violations_wide(run: Result) -> Table:
+    table = _table("Limits exceeded (worst first)", "bold red")
+    table.add_column("limit", no_wrap=True)
     table.add_column("component", style="bold", no_wrap=True)
     table.add_column("exceeded", no_wrap=True)
-    table.add_column("worst", justify="right")
-    table.add_column("demand", justify="right")
-    table.add_column("capacity", justify="right")
-    table.add_column("at", justify="right")
+    for name in ("worst", "demand", "capacity", "at"):
+        table.add_column(name, justify="right", no_wrap=True)
     for v in run.verdict.violations:
         demand, capacity = demand_and_capacity(run, v.limit, v.component, v.sample)
         table.add_row(
@@ -70,39 +192,95 @@ def violations_table(run: Result) -> Table:
     return table
 
 
-def worst_instants(run: Result) -> Text:
-    """One line per violation: where the machine and the load are at its worst instant."""
-    lines = [
-        f"  {v.component} {TITLES[v.limit]} at {v.t_worst:.2f} s: {_where_text(run.layout, v)}"
-        for v in run.verdict.violations
-    ]
-    return Text("Worst instants:\n" + "\n".join(lines), style="dim")
-
-
-def margins_table(run: Result) -> Table:
-    """Worst utilisation of every limit, worst first (100 % means at the limit)."""
-    table = Table(title="Utilisation of every limit", title_style="bold")
-    table.add_column("limit")
-    table.add_column("component", no_wrap=True)
-    table.add_column("worst", justify="right")
-    table.add_column("demand", justify="right")
-    table.add_column("capacity", justify="right")
-    table.add_column("at", justify="right")
-    for m in run.verdict.margins:
-        table.add_row(*_margin_cells(run, m))
+def _violations_compact(run: Result) -> Table:
+    table = _table("Limits exceeded (worst first)", "bold red")
+    table.add_column("limit", overflow="fold")
+    table.add_column("exceeded", no_wrap=True)
+    for name in ("worst", "demand", "capacity"):
+        table.add_column(name, justify="right", no_wrap=True)
+    for v in run.verdict.violations:
+        demand, capacity = demand_and_capacity(run, v.limit, v.component, v.sample)
+        table.add_row(
+            _what_cell(v.component, v.limit),
+            _spans_text(v),
+            _worst_cell(v.worst_ratio, v.t_worst),
+            demand,
+            capacity,
+        )
     return table
 
 
-def _margin_cells(run: Result, m: Margin) -> tuple:
-    demand, capacity = demand_and_capacity(run, m.limit, m.component, m.sample)
+def worst_instants(run: Result) -> Group:
+    """One line per violation: where the machine and the load are at its worst instant, and
+    how far beyond its end stop a stroke or a range goes there."""
+    lines: list[RenderableType] = [Text("Worst instants:", style="dim")]
+    for v in run.verdict.violations:
+        stop = end_stop_text(run, v.limit, v.component, v.sample)
+        where = f"{stop}; {_where_text(run.layout, v)}" if stop else _where_text(run.layout, v)
+        text = f"  {v.component} {TITLES[v.limit]} at {v.t_worst:.2f} s: {where}"
+        lines.append(Wrapped(text, style="dim", indent="    "))
+    return Group(*lines)
+
+
+def margins_table(run: Result) -> Fitted:
+    """Worst utilisation of every limit, worst first (100 % means at the limit), and for a
+    stroke or a range the distance to its nearer end stop then. Where one line per limit does
+    not fit, each row shows its component over its limit, its worst ratio over when."""
+    return Fitted(_margins_wide(run), _margins_compact(run))
+
+
+_TITLE_MARGINS = "Utilisation of every limit"
+
+
+def _margins_wide(run: Result) -> Table:
+    table = _table(_TITLE_MARGINS, "bold")
+    table.add_column("limit", no_wrap=True)
+    table.add_column("component", no_wrap=True)
+    for name in ("worst", "demand", "capacity"):
+        table.add_column(name, justify="right", no_wrap=True)
+    table.add_column("end stop", no_wrap=True)
+    table.add_column("at", justify="right", no_wrap=True)
+    for m in run.verdict.margins:
+        demand, capacity = demand_and_capacity(run, m.limit, m.component, m.sample)
+        table.add_row(
+            TITLES[m.limit],
+            m.component,
+            _ratio_text(m.worst_ratio),
+            demand,
+            capacity,
+            end_stop_text(run, m.limit, m.component, m.sample),
+            f"{m.t_worst:.2f} s",
+        )
+    return table
+
+
+def _margins_compact(run: Result) -> Table:
+    table = _table(_TITLE_MARGINS, "bold")
+    table.add_column("limit", overflow="fold")
+    for name in ("worst", "demand", "capacity"):
+        table.add_column(name, justify="right", no_wrap=True)
+    table.add_column("end stop", overflow="fold")
+    for m in run.verdict.margins:
+        demand, capacity = demand_and_capacity(run, m.limit, m.component, m.sample)
+        table.add_row(*_compact_margin_cells(run, m, demand, capacity))
+    return table
+
+
+def _compact_margin_cells(run: Result, m: Margin, demand: str, capacity: str) -> tuple:
+    stop = end_stop_text(run, m.limit, m.component, m.sample)
     return (
-        TITLES[m.limit],
-        m.component,
-        _ratio_text(m.worst_ratio),
+        _what_cell(m.component, m.limit),
+        _worst_cell(m.worst_ratio, m.t_worst),
         demand,
         capacity,
-        f"{m.t_worst:.2f} s",
+        Wrapped(_stop_lines(stop)) if stop else "",
     )
+
+
+def _stop_lines(stop: str) -> str:
+    """An end stop's words joined so that, where they need two lines, they break before "the"
+    only: ``61.2 mm to`` over ``the retracted end``."""
+    return re.sub(r" (?!the )", _NBSP, stop)
 
 
 def verdict_headline(run: Result) -> Text:
@@ -112,27 +290,29 @@ def verdict_headline(run: Result) -> Text:
     return Text.assemble((f"{v.duration_s:g} s: ", "bold"), (word, style))
 
 
-def shortest_text(run: Result) -> Text:
+def shortest_text(run: Result) -> Wrapped:
     """The shortest feasible duration under uniform time scaling, and what sets it."""
     v = run.verdict
     if v.shortest_duration_s is None:
         if not v.shortest_reason:
-            return Text("Shortest feasible duration: not computed.", style="dim")
+            return Wrapped("Shortest feasible duration: not computed.", style="dim")
         if v.feasible:
-            return Text(f"No shortest duration: {v.shortest_reason}.")
-        return Text(f"No duration makes this path feasible: {v.shortest_reason}.", style="red")
-    return Text(
+            return Wrapped(f"No shortest duration: {v.shortest_reason}.")
+        return Wrapped(f"No duration makes this path feasible: {v.shortest_reason}.", style="red")
+    return Wrapped(
         f"Shortest feasible duration (this path and profile, uniformly time-scaled): "
         f"{shortest_display(v.shortest_duration_s)}, set by {v.shortest_reason}."
     )
 
 
+def _notes(notes: tuple[str, ...]) -> list[RenderableType]:
+    return [Wrapped(f"Note: {printable(note)}.", style="yellow") for note in notes]
+
+
 def run_view(case: Case, run: Result) -> Group:
     """The whole terminal view of one run of a case."""
-    about = f"   {printable(case.task.name)} · {run.trajectory.label} · {len(run.t)} samples"
-    parts = [Rule(Text.assemble(verdict_headline(run), (about, "dim")), align="left")]
-    parts.append(shortest_text(run))
-    parts += [Text(f"Note: {printable(note)}.", style="yellow") for note in run.verdict.notes]
+    about = f"{printable(case.task.name)} · {run.trajectory.label} · {len(run.t)} samples"
+    parts = [Headline(verdict_headline(run), about), shortest_text(run), *_notes(run.verdict.notes)]
     if run.verdict.violations:
         parts += [violations_table(run), worst_instants(run)]
     parts.append(margins_table(run))
@@ -141,11 +321,11 @@ def run_view(case: Case, run: Result) -> Group:
 
 def active_table(run: OptimalRun) -> Table:
     """Where along the path which limit sets the pace of the time-optimal motion."""
-    table = Table(title="What sets the pace (limit at ≥ 99 % of capacity)", title_style="bold")
+    table = _table("What sets the pace (limit at ≥ 99 % of capacity)", "bold")
     table.add_column("path s", justify="right", no_wrap=True)
     table.add_column("time", justify="right", no_wrap=True)
-    table.add_column("component", style="bold", no_wrap=True)
-    table.add_column("limit")
+    table.add_column("component", style="bold", overflow="fold")
+    table.add_column("limit", overflow="fold")
     for span in run.active:
         table.add_row(
             f"{span.s_start:.3f}–{span.s_end:.3f}",
@@ -156,14 +336,14 @@ def active_table(run: OptimalRun) -> Table:
     return table
 
 
-def comparison_text(run: OptimalRun) -> Text:
+def comparison_text(run: OptimalRun) -> Wrapped:
     """The time-optimal duration against the task's profile uniformly time-scaled."""
     uniform = run.uniform.verdict
     label = run.uniform.trajectory.label
     if uniform.shortest_duration_s is None or run.duration_s is None:
-        return Text(f"The task's {label} profile: {uniform.shortest_reason or 'no duration'}.")
+        return Wrapped(f"The task's {label} profile: {uniform.shortest_reason or 'no duration'}.")
     saving = 1.0 - run.duration_s / uniform.shortest_duration_s
-    return Text(
+    return Wrapped(
         f"The task's {label} profile, uniformly time-scaled, needs "
         f"{shortest_display(uniform.shortest_duration_s)} (set by {uniform.shortest_reason}): "
         f"the time-optimal motion takes {saving:.1%} less."
@@ -172,12 +352,10 @@ def comparison_text(run: OptimalRun) -> Text:
 
 def optimal_view(case: Case, run: OptimalRun) -> Group:
     """The terminal view of a time-optimal run."""
-    about = f"   {printable(case.task.name)} · time-optimal along the task's path"
+    about = f"{printable(case.task.name)} · time-optimal along the task's path"
     if run.duration_s is None:
         head = Text.assemble(("Time-optimal: ", "bold"), ("NONE", "bold red"))
-        parts = [Rule(Text.assemble(head, (about, "dim")), align="left")]
-        parts.append(Text(f"{printable(run.reason)}.", style="red"))
-        return Group(*parts)
+        return Group(Headline(head, about), Wrapped(f"{printable(run.reason)}.", style="red"))
     samples = len(run.result.t)
     head = Text.assemble(
         ("Time-optimal: ", "bold"),
@@ -185,12 +363,13 @@ def optimal_view(case: Case, run: OptimalRun) -> Group:
         ("FEASIBLE", "bold green"),
         (f" (re-checked at {samples:,} samples)", "dim"),
     )
-    parts = [Rule(Text.assemble(head, (about, "dim")), align="left"), comparison_text(run)]
-    parts += [
-        Text(f"Note: {printable(note)}.", style="yellow") for note in run.result.verdict.notes
-    ]
-    parts += [active_table(run), margins_table(run.result)]
-    return Group(*parts)
+    return Group(
+        Headline(head, about),
+        comparison_text(run),
+        *_notes(run.result.verdict.notes),
+        active_table(run),
+        margins_table(run.result),
+    )
 
 
 def _fractions_text(fractions: tuple[float, ...]) -> str:
@@ -203,13 +382,12 @@ def _seconds(duration_s: float | None) -> str:
 
 def free_timing_table(found: FreeTiming) -> Table:
     """The task's via fractions and the two searched ones, with both durations each."""
-    table = Table(
-        title="Via-point timing (fractions of the duration, 5 %–95 %)", title_style="bold"
-    )
+    table = _table("Via-point timing (fractions of the duration, 5 %–95 %)", "bold")
     table.add_column("timing")
-    table.add_column("via points at", no_wrap=True)
-    table.add_column("uniformly scaled", justify="right")
-    table.add_column("time-optimal", justify="right")
+    # One fraction per via point: a long list wraps between fractions.
+    table.add_column("via points at")
+    table.add_column("uniformly scaled", justify="right", no_wrap=True)
+    table.add_column("time-optimal", justify="right", no_wrap=True)
     table.add_row(
         "the task's",
         _fractions_text(found.task.fractions),
@@ -247,12 +425,11 @@ _PARAMETER_NAMES = {
 
 def needs_table(sizing: Sizing) -> Table:
     """Per exceeded limit, each parameter value that alone removes it."""
-    table = Table(title="What removes each violation, one parameter at a time", title_style="bold")
+    table = _table("What removes each violation, one parameter at a time", "bold")
     table.add_column("exceeded", style="bold")
     table.add_column("parameter", no_wrap=True)
-    table.add_column("now", justify="right", no_wrap=True)
-    table.add_column("needed", justify="right", no_wrap=True)
-    table.add_column("change", justify="right", no_wrap=True)
+    for name in ("now", "needed", "change"):
+        table.add_column(name, justify="right", no_wrap=True)
     for need in sizing.needs:
         row = need.to_dict()
         table.add_row(
@@ -270,8 +447,9 @@ def proposal_table(sizing: Sizing) -> Table:
     proposal = sizing.proposal
     assert proposal is not None
     now = proposal.now
-    table = Table(title="Combined proposal (pressures held at their ratings)", title_style="bold")
-    table.add_column("parameter", no_wrap=True)
+    table = _table("Combined proposal (pressures held at their ratings)", "bold")
+    # A dotted path has no space to wrap at: folded only if it cannot fit at all.
+    table.add_column("parameter", overflow="fold")
     table.add_column("now", justify="right", no_wrap=True)
     table.add_column("proposed", justify="right", no_wrap=True)
     for path, value in proposal.changes.items():
@@ -282,17 +460,16 @@ def proposal_table(sizing: Sizing) -> Table:
 def sizing_view(case: Case, sizing: Sizing) -> Group:
     """The terminal view of ``hydrotraj size``."""
     target = f"{sizing.duration_s:g} s"
-    about = f"   {printable(case.task.name)} · {sizing.result.trajectory.label}"
+    about = f"{printable(case.task.name)} · {sizing.result.trajectory.label}"
     if sizing.result.verdict.feasible:
         head = Text.assemble((f"{target}: ", "bold"), ("FEASIBLE as it is", "bold green"))
-        parts = [Rule(Text.assemble(head, (about, "dim")), align="left")]
-        parts.append(Text("Nothing to change."))
+        parts: list[RenderableType] = [Headline(head, about), Wrapped("Nothing to change.")]
     else:
         head = Text.assemble((f"{target}: ", "bold"), ("NOT FEASIBLE as it is", "bold red"))
-        parts = [Rule(Text.assemble(head, (about, "dim")), align="left"), needs_table(sizing)]
+        parts = [Headline(head, about), needs_table(sizing)]
         if sizing.unresolved:
             parts.append(
-                Text(
+                Wrapped(
                     "No combined proposal: not a matter of size: "
                     + "; ".join(printable(u) for u in sizing.unresolved)
                     + ".",
@@ -303,7 +480,7 @@ def sizing_view(case: Case, sizing: Sizing) -> Group:
             worst = max(m.worst_ratio for m in sizing.proposal.result.verdict.margins)
             parts += [
                 proposal_table(sizing),
-                Text(
+                Wrapped(
                     f"Checked: FEASIBLE at {target} with the proposal "
                     f"(worst utilisation {worst:.1%}).",
                     style="green",
@@ -313,7 +490,7 @@ def sizing_view(case: Case, sizing: Sizing) -> Group:
     return Group(*parts)
 
 
-def _as_it_is_text(sizing: Sizing) -> Text:
+def _as_it_is_text(sizing: Sizing) -> Wrapped:
     lines = ["With the machine as it is:"]
     target = f"{sizing.duration_s:g} s"
     if sizing.load_kg is not None:
@@ -329,13 +506,14 @@ def _as_it_is_text(sizing: Sizing) -> Text:
         f"  {what} {_seconds(sizing.shortest_s)} with its "
         f"{sizing.result.trajectory.label} profile, {_seconds(sizing.optimal_s)} time-optimal"
     )
-    return Text("\n".join(lines))
+    return Wrapped("\n".join(lines), indent="    ")
 
 
 def sweep_summary(study, frame, summary, folder) -> Group:
     """The end of a sweep: what ran, and the results in a few numbers."""
     table = Table(title="Sweep", title_style="bold", show_header=False)
-    table.add_column(style="bold")
+    table.add_column(style="bold", no_wrap=True)
+    # Values wrap between words (a list of limits), never inside a number and its unit.
     table.add_column(justify="right")
     table.add_row("cases", f"{summary.total:,}")
     table.add_row("computed now", f"{summary.computed:,}")
@@ -348,11 +526,15 @@ def sweep_summary(study, frame, summary, folder) -> Group:
             table.add_row("not evaluated (e.g. a path point out of reach)", f"{errors:,}")
         shortest = frame["shortest_duration_s"].dropna()
         if len(shortest):
-            table.add_row("shortest duration", f"{shortest.min():.2f} s … {shortest.max():.2f} s")
+            table.add_row(
+                "shortest duration", Wrapped(f"{shortest.min():.2f} s … {shortest.max():.2f} s")
+            )
         judged = frame[~frame["feasible"] & (frame["error"] == "")]
         limits = judged["worst_component"] + " " + judged["worst_limit"]
         if len(limits):
             top = limits.value_counts().head(3)
-            table.add_row("most often exceeded", ", ".join(f"{k} ({v})" for k, v in top.items()))
-    where = Text(f"results: {printable(str(folder))}/cases (Parquet, one row per case)")
+            table.add_row(
+                "most often exceeded", Wrapped(", ".join(f"{k} ({v})" for k, v in top.items()))
+            )
+    where = Wrapped(f"results: {printable(str(folder))}/cases (Parquet, one row per case)")
     return Group(table, where)

@@ -3,7 +3,8 @@
 ``DIR/cases/part-<first case>.parquet`` holds one finished batch, one row per case; it is
 written to a hidden temporary file in the same folder and renamed into place, so a part is
 complete or absent, whatever kills the sweep. ``DIR/study.json`` identifies the study (its
-files and axes); a folder holding another study's results is refused rather than mixed.
+files and axes) and says what produced it (hydrotraj's version, the date, the machine and
+task files' hashes); a folder holding another study's results is refused rather than mixed.
 Resuming reads which cases the parts hold and computes only the others.
 """
 
@@ -18,6 +19,7 @@ from pathlib import Path
 
 from hydrotraj.errors import InputError
 from hydrotraj.files.atomic import write_text_atomically
+from hydrotraj.files.provenance import provenance_document
 from hydrotraj.study.spec import Study
 
 
@@ -48,6 +50,8 @@ class Store:
         self.folder = folder
         self.parts = folder / "cases"
         self.identity = fingerprint(study, optimal)
+        # Beside the fingerprint, not in it: the date differs between a run and its resume.
+        self.provenance = provenance_document(study.case)
         self.marker = folder / "study.json"
         if folder.exists() and not folder.is_dir():
             raise InputError(str(folder), "--out", "expected a folder, found a file")
@@ -72,7 +76,8 @@ class Store:
         try:
             self.parts.mkdir(parents=True, exist_ok=True)
             if not self.marker.exists():
-                write_text_atomically(self.marker, json.dumps(self.identity, indent=2) + "\n")
+                marker = {**self.identity, "provenance": self.provenance}
+                write_text_atomically(self.marker, json.dumps(marker, indent=2) + "\n")
         except OSError as err:
             raise InputError(
                 str(self.folder), "--out", f"cannot write there ({err.strerror or err})"

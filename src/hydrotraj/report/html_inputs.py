@@ -1,0 +1,80 @@
+"""The report's "Inputs" section: what produced it, and the machine and the task as read.
+
+An HTML fragment for the report pages (:mod:`hydrotraj.report.html`): first the provenance
+(hydrotraj's version, the date, each input file with its SHA-256 and size, the parameters
+changed from the files), then the tables of :mod:`hydrotraj.report.inputs`. Every piece of
+text is escaped; each table sits in the report's ``<div class="scroll">`` (``_table``) that
+scrolls sideways on its own, so a wide table never widens a phone's page.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from html import escape
+from typing import TYPE_CHECKING
+
+from hydrotraj.files.provenance import provenance_document
+from hydrotraj.report.html import _row, _table
+from hydrotraj.report.inputs import InputTable, input_tables
+
+if TYPE_CHECKING:
+    from hydrotraj.case import Case
+
+def inputs_html(case: Case, created: str) -> str:
+    """The ``<section id="inputs">`` of a report on ``case``; ``created``: the report's date
+    (ISO 8601, UTC), as in its JSON's provenance."""
+    document = provenance_document(case, created)
+    parts = [
+        '<section id="inputs"><h2>Inputs</h2>',
+        "<h3>Provenance</h3>",
+        _table(["item", "value"], _about_rows(document)),
+        _files_table(document["inputs"]),
+    ]
+    parts += [_input_table_html(table) for table in input_tables(case)]
+    parts.append("</section>")
+    return "\n".join(parts)
+
+
+def _about_rows(document: dict) -> list[str]:
+    """Version, date and the parameters changed from the files (one row each)."""
+    rows = [
+        _row(["hydrotraj version", document["hydrotraj_version"]]),
+        _row(["created (UTC)", document["created"]]),
+    ]
+    rows += [
+        _row([f"changed in the {change['file']}", change["change"]])
+        for change in document["changes"]
+    ]
+    return rows
+
+
+def _files_table(inputs: Sequence[dict]) -> str:
+    if not inputs:
+        return '<p class="note">Not read from files: no input file to trace.</p>'
+    rows = [
+        _row([f["role"], f["path"], f["sha256"], f"{f['size_bytes']:,}"], numeric={3})
+        for f in inputs
+    ]
+    return _table(["input", "file", "sha256", "size (bytes)"], rows)
+
+
+def _input_table_html(table: InputTable) -> str:
+    numeric = _numeric_columns(table.rows)
+    rows = [_row(list(cells), numeric=numeric) for cells in table.rows]
+    note = f'<p class="note">{escape(table.note)}</p>' if table.note else ""
+    return f"<h3>{escape(table.title)}</h3>{note}{_table(table.head, rows)}"
+
+
+def _numeric_columns(rows: Sequence[Sequence[str]]) -> set[int]:
+    """The columns whose every cell is a plain number: right-aligned like the report's."""
+    if not rows:
+        return set()
+    return {i for i in range(len(rows[0])) if all(_is_number(row[i]) for row in rows)}
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True

@@ -1,0 +1,70 @@
+"""Worst ratios over durations: the scaling laws of uniform time scaling, the shortest
+duration marked where the checks put it."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hydrotraj import api
+from hydrotraj.case import Case
+from hydrotraj.durations import scan_grid
+from hydrotraj.errors import InputError
+from hydrotraj.report.figures import limits_vs_duration
+
+
+@pytest.fixture(scope="module")
+def scan():
+    return api.scan_durations(api.load_case(None, None), [6.0, 10.0])
+
+
+def test_grid_spans_the_asked_durations_and_the_shortest() -> None:
+    grid = scan_grid([6.0, 10.0], 8.23)
+    assert grid[0] == pytest.approx(0.85 * 6.0) and grid[-1] == pytest.approx(1.15 * 10.0)
+    assert {6.0, 10.0, 8.23} <= set(grid.tolist())
+    assert np.all(np.diff(grid) > 0)
+
+
+def test_flow_ratio_scales_as_one_over_the_duration(scan) -> None:
+    """Pump flow is proportional to the joint rates, which scale as 1/T: ratio × T is one
+    number (to the sampling: the peak falls between samples by up to ~1e-4)."""
+    j = scan.limits.index(("pump_flow", "main_pump"))
+    product = scan.worst_ratio[:, j] * scan.durations_s
+    np.testing.assert_allclose(product, product[0], rtol=1e-3)
+
+
+def test_geometric_limits_do_not_depend_on_the_duration(scan) -> None:
+    j = scan.limits.index(("stroke", "lift_cylinder"))
+    np.testing.assert_allclose(scan.worst_ratio[:, j], scan.worst_ratio[0, j], rtol=1e-4)
+
+
+def test_agrees_with_the_checks(scan, example_case: Case) -> None:
+    """At the asked durations the ratios are the checks'; feasibility flips at the shortest."""
+    for duration in (6.0, 10.0):
+        run = api.check(example_case, duration, shortest=False)
+        i = int(np.flatnonzero(scan.durations_s == duration)[0])
+        for m in run.verdict.margins:
+            j = scan.limits.index((m.limit, m.component))
+            assert scan.worst_ratio[i, j] == pytest.approx(m.worst_ratio, rel=1e-12)
+        assert bool(scan.feasible[i]) == run.verdict.feasible
+    shortest = api.check(example_case, 6.0).verdict.shortest_duration_s
+    assert scan.shortest_s == shortest
+    assert np.all(scan.feasible[scan.durations_s >= shortest])
+    assert not np.any(scan.feasible[scan.durations_s < shortest * 0.999])
+    frame = scan.to_pandas()
+    assert list(frame.columns[:1]) == ["duration_s"] and len(frame) == len(scan.durations_s)
+
+
+def test_figure_marks_the_shortest(scan) -> None:
+    drawn = limits_vs_duration(scan)
+    ax = drawn.figure.axes[0]
+    (marker,) = [line for line in ax.lines if line.get_label() == "shortest feasible"]
+    assert np.all(np.asarray(marker.get_xdata(), dtype=float) == scan.shortest_s)
+    assert f"{scan.shortest_s:.2f} s" in drawn.title
+
+
+def test_no_duration_is_refused(example_case: Case) -> None:
+    with pytest.raises(InputError, match="at least one duration"):
+        api.scan_durations(example_case, [])
+    with pytest.raises(InputError, match="positive finite"):
+        api.scan_durations(example_case, [float("nan")])
