@@ -76,6 +76,8 @@ def test_the_notebook_runs_clean_and_is_headless(executed) -> None:
 
     assert matplotlib.get_backend().lower() == "agg"
     assert isinstance(namespace["fig"], Figure) and namespace["fig"].axes
+    assert isinstance(namespace["side"], Figure) and namespace["side"].axes
+    assert isinstance(namespace["scan_figure"], Figure) and namespace["scan_figure"].axes
     # The results shown are their verdict summaries.
     summaries = [s for s in shown if isinstance(s, str) and "hydrotraj-result" in s]
     assert summaries[0] == namespace["run"]._repr_html_() and "NOT FEASIBLE" in summaries[0]
@@ -105,3 +107,5 @@ def test_the_notebook_gives_what_the_api_gives(executed) -> None:
     assert namespace["core_run"].verdict.feasible == core.verdict.feasible
     assert namespace["core_run"].verdict.shortest_duration_s is None
     assert namespace["core_run"].params.load.mass_kg == 1600.0
+    # The scan's shortest duration is the check's.
+    assert namespace["scan"].shortest_s == run6.verdict.shortest_duration_s

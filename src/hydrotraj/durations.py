@@ -27,6 +27,7 @@ from hydrotraj.plant.plant import Plant
 
 if TYPE_CHECKING:
     import pandas
+    from matplotlib.figure import Figure
 
 SCAN_POINTS = 40
 """Durations evaluated between the ends of a scan (besides the ones asked for)."""
@@ -56,6 +57,13 @@ class DurationScan:
     def feasible(self) -> np.ndarray:
         """(D,) True where no limit exceeds its capacity (1 + 1e-9, as the verdict)."""
         return np.all(self.worst_ratio <= 1.0 + 1e-9, axis=1)
+
+    def plot(self) -> Figure:
+        """The report's figure of the scan: each limit's worst ratio against the duration,
+        the shortest feasible duration marked (a matplotlib Figure)."""
+        from hydrotraj.report.figures import limits_vs_duration
+
+        return limits_vs_duration(self).figure
 
     def to_pandas(self) -> pandas.DataFrame:
         """One row per duration: ``duration_s`` and a ``<kind>.<component>`` column each."""

@@ -20,6 +20,7 @@ from hydrotraj.report.inputs import InputTable, input_tables
 if TYPE_CHECKING:
     from hydrotraj.case import Case
 
+
 def inputs_html(case: Case, created: str) -> str:
     """The ``<section id="inputs">`` of a report on ``case``; ``created``: the report's date
     (ISO 8601, UTC), as in its JSON's provenance."""
