@@ -68,3 +68,26 @@ def test_no_duration_is_refused(example_case: Case) -> None:
         api.scan_durations(example_case, [])
     with pytest.raises(InputError, match="positive finite"):
         api.scan_durations(example_case, [float("nan")])
+
+
+def test_a_limit_no_duration_helps_is_drawn_first_at_the_top() -> None:
+    """An infinite ratio (a dead point) ranks first and is drawn at the scale's top; with no
+    feasible duration the title is red and says why; NaN columns do not break the scale."""
+    from hydrotraj.durations import DurationScan
+    from hydrotraj.report.figures import LIMIT_COLOR
+
+    d = np.array([4.0, 5.0, 6.0])
+    ratios = np.array([[0.9, np.inf, np.nan], [0.6, np.inf, np.nan], [0.5, np.inf, np.nan]])
+    keys = (("pump_flow", "p"), ("actuator_pressure", "c"), ("stroke", "s"))
+    scan = DurationScan(d, keys, ratios, (4.0, 6.0), None, "the path passes a dead point")
+    drawn = limits_vs_duration(scan)
+    ax = drawn.figure.axes[0]
+    first = ax.lines[0]
+    assert first.get_label() == "pressure: c (beyond the scale)"
+    top = ax.get_ylim()[1]
+    assert np.all(np.asarray(first.get_ydata(), dtype=float) == top)
+    assert top == pytest.approx(110.0)
+    assert "none feasible (the path passes a dead point)" in drawn.title
+    assert ax.get_title(loc="left").startswith("worst ratio")
+    # matplotlib keeps the left-hand title as its own Text; its colour is what is drawn.
+    assert ax._left_title.get_color() == LIMIT_COLOR

@@ -135,7 +135,7 @@ def scan_durations(case: Case, durations_s: Sequence[float]) -> DurationScan:
     """
     from hydrotraj import durations
 
-    if not durations_s:
+    if len(durations_s) == 0:
         raise InputError("durations_s", "", "expected at least one duration")
     asked = [check_duration(d) for d in durations_s]
     verdict = check(case, asked[0]).verdict

@@ -49,7 +49,10 @@ class Case:
         machine_source, task_source: where the machine and the task came from (file paths),
             for messages and reports.
         inputs: the files read (machine, its URDF, task) with their sizes and hashes, kept
-            by :meth:`replace` (its changes are noted in the sources); () if not from files.
+            by :meth:`replace`; () if not from files.
+        changes: what was changed since the files were read, as (``"machine"`` or
+            ``"task"``, ``"actuators.lift_cylinder.bore = '125 mm'"``), in order; the
+            sources note the same for messages.
 
     Raises:
         TypeError: a plant, params or task of another type (a dict: see ``case_from_dicts``).
@@ -63,6 +66,7 @@ class Case:
     machine_source: str = "<machine>"
     task_source: str = "<task>"
     inputs: tuple[InputFile, ...] = ()
+    changes: tuple[tuple[str, str], ...] = ()
 
     def __post_init__(self) -> None:
         for name, kind in (("plant", Plant), ("params", Params), ("task", Task)):
@@ -109,18 +113,26 @@ class Case:
         """
         params = self.params.replace_many(changes)
         self.plant.check(params)
-        machine, task = self.machine_source, self.task_source
+        case = dataclasses.replace(self, params=params)
         for path, value in changes.items():
-            note = f"{path} = {shown(value)}"
-            if path.startswith("load."):
-                task = _noted(task, note)
-            else:
-                machine = _noted(machine, note)
-        return dataclasses.replace(self, params=params, machine_source=machine, task_source=task)
+            case = case._noted("task" if path.startswith("load.") else "machine", path, value)
+        return case
 
     def with_profile(self, profile: str) -> Case:
-        """The case with another trajectory profile (the IK solutions do not change)."""
-        return dataclasses.replace(self, task=dataclasses.replace(self.task, profile=profile))
+        """The case with another trajectory profile (the IK solutions do not change); the
+        task's source says so, as for :meth:`replace_many`."""
+        if profile == self.task.profile:
+            return self
+        case = dataclasses.replace(self, task=dataclasses.replace(self.task, profile=profile))
+        return case._noted("task", "profile", profile)
+
+    def _noted(self, file: str, path: str, value: Any) -> Case:
+        """The case with a change noted in its changes and in the source it belongs to."""
+        note = f"{path} = {shown(value)}"
+        source = self.task_source if file == "task" else self.machine_source
+        noted = _noted(source, note)
+        sources = {"task_source": noted} if file == "task" else {"machine_source": noted}
+        return dataclasses.replace(self, changes=(*self.changes, (file, note)), **sources)
 
 
 def _noted(source: str, note: str) -> str:

@@ -16,9 +16,8 @@ import numpy as np
 
 from hydrotraj.errors import DomainError
 from hydrotraj.limits import collect_limits
-from hydrotraj.motion.ik import load_pose
 from hydrotraj.motion.trajectory import SamplingError, Trajectory, TrajectoryError
-from hydrotraj.physics.state import PlantState, demand_along
+from hydrotraj.physics.state import PlantState, demand_along, load_body_point
 from hydrotraj.plant.params import LoadParams, Params, load_point
 from hydrotraj.plant.plant import Plant
 from hydrotraj.result import Result
@@ -106,13 +105,15 @@ def memory_estimate(plant: Plant, samples: int, wrenches: bool) -> int:
 
     Counted in float64 per sample: the motion and joint forces (6 per joint), the independent
     joints' series (4 per joint), the actuators' (12 each) and pumps' (6 each) series, two per
-    limit; with wrenches the companion model's batch (4 arrays of 7 coordinates a joint) and
-    the wrenches (6 a joint). Calibrated on the example by benchmarks/bench_memory.py (it
-    needs 870 B a sample, 1 620 B with wrenches; this estimate gives 1 088 B and 2 448 B).
+    limit, the load point's position and velocity (6); with wrenches the companion model's
+    batch (4 arrays of 7 coordinates a joint) and the wrenches (6 a joint). Calibrated on the
+    example by benchmarks/bench_memory.py (it needs 870 B a sample, 1 620 B with wrenches,
+    before the load's motion is asked for; this estimate gives 1 136 B and 2 496 B).
     """
     nq, n_ind = plant.chain.nq, len(plant.coupling.independent)
     limits = 3 * len(plant.actuators) + 3 * len(plant.pumps) + nq
-    per_sample = 6 * nq + 4 * n_ind + 12 * len(plant.actuators) + 6 * len(plant.pumps)
+    # 6: the load point's position and velocity, computed when a report asks for them.
+    per_sample = 6 * nq + 4 * n_ind + 12 * len(plant.actuators) + 6 * len(plant.pumps) + 6
     per_sample += 2 * limits + (34 * nq if wrenches else 0)
     return 8 * per_sample * samples
 
@@ -136,7 +137,7 @@ def _with_poses(
     if not violations:
         return violations
     samples = [v.sample for v in violations]
-    positions, _ = load_pose(plant.loaded_model(load), q[samples])
+    positions, _ = load_body_point(plant, load).motion(q[samples], np.zeros_like(q[samples]))
     names = plant.chain.joint_names
     return [
         dataclasses.replace(

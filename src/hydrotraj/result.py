@@ -115,6 +115,11 @@ class Result:
         """(N,) the load point's speed (m/s)."""
         return np.linalg.norm(self.state.load_velocity, axis=1)
 
+    def sample_at(self, instant: float) -> int:
+        """The index of the sample nearest ``instant`` (s); a path point's instant is a
+        sample (the first of the two where the acceleration jumps)."""
+        return int(np.argmin(np.abs(self.t - instant)))
+
     def limit(self, kind: str, component: str) -> Limit | None:
         """The limit of this kind on this component, or None if it is not checked."""
         return next((x for x in self.limits if x.kind == kind and x.component == component), None)

@@ -20,7 +20,6 @@ from hydrotraj.files.provenance import (
     EXAMPLE_PREFIX,
     InputFile,
     input_file,
-    noted_changes,
     provenance_document,
 )
 from hydrotraj.study.spec import load_study
@@ -133,14 +132,9 @@ def test_changed_cases_keep_their_inputs_and_note_the_changes(
         {"file": "machine", "change": "actuators.lift_cylinder.bore = '125 mm'"},
         {"file": "machine", "change": "pumps.main_pump.max_flow = '150 L/min'"},
         {"file": "task", "change": "load.mass = '900 kg'"},
+        {"file": "task", "change": "profile = 'quintic'"},
     ]
     assert provenance_document(case)["changes"] == []
-
-
-def test_noted_changes_split_only_before_a_parameter_path() -> None:
-    source = "m.yaml (with load.com = [0, 0, 1], load.mass = '900 kg')"
-    assert noted_changes(source) == ["load.com = [0, 0, 1]", "load.mass = '900 kg'"]
-    assert noted_changes("m (with) .yaml") == []
 
 
 def test_the_document_has_version_date_and_every_input(example_files: tuple[Path, Path]) -> None:
@@ -194,7 +188,7 @@ def test_the_study_marker_carries_the_provenance(tmp_path: Path) -> None:
     marker = json.loads((tmp_path / "out" / "study.json").read_text())
     assert marker["sha256"] == store.identity["sha256"]
     inputs = marker["provenance"]["inputs"]
-    assert [f["role"] for f in inputs] == ["machine", "task"]
+    assert [f["role"] for f in inputs] == ["study", "machine", "task"]
     for record in inputs:
         assert record["sha256"] == sha256sum(Path(record["path"]))
     # The marker still identifies the study: the same store opens the folder again.

@@ -241,7 +241,7 @@ def test_the_terminal_and_the_html_show_the_limits_words(boom_past_80: Result) -
     narrow = console.export_text().splitlines()
     (row,) = [i for i, line in enumerate(narrow) if "│ boom " in line]
     amount = text.split(" the ")[0]
-    assert amount in narrow[row] and "the upper end" in narrow[row + 1]
+    assert amount in narrow[row] and "upper end" in narrow[row + 1]
     # HTML: a cell in the margins and in the violations table; a dash for the others.
     kinds = dict(zip(boom_past_80.layout.joint_names, boom_past_80.layout.joint_kinds, strict=True))
     for html in (_margins_table(boom_past_80), _violations_table(boom_past_80, kinds)):

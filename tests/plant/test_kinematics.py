@@ -59,7 +59,7 @@ def test_load_motion_equals_pinocchio_frame(name: str) -> None:
     plant = case.plant
     q = _random_configurations(case, 6, seed=5)
     qd = np.random.default_rng(8).normal(size=q.shape)
-    position, velocity = load_body_point(plant, case.params).motion(q, qd)
+    position, velocity = load_body_point(plant, case.params.load).motion(q, qd)
     loaded = plant.loaded_model(case.params.load)
     data = loaded.model.createData()
     for i in range(len(q)):

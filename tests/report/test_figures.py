@@ -16,7 +16,11 @@ MIN_PNG_BYTES = 10_000
 """A real plot at 8 x 4.5 in and 110 dpi is tens of kB; an empty canvas is a few kB."""
 EXPECTED_SIZE_PX = (880, 495)
 """8 x 4.5 in at 110 dpi."""
-TALL_SIZE_PX = {"machine_side": (880, 605), "machine_top": (880, 605), "load_motion": (880, 605)}
+TALL_SIZE_PX = {
+    "machine_side": (880, 605),
+    "machine_top": (880, 605),
+    "load_point_motion": (880, 605),
+}
 """8 x 5.5 in: the machine's views and the load's two panels."""
 JOINT_MOTION_PX = (880, 770)
 """8 x 7 in: a joint's three panels."""
@@ -39,7 +43,7 @@ def _expected_names(run: Result) -> set[str]:
     layout = run.layout
     prefix = f"T{run.duration_s:g}s"
     names = {f"{prefix}_{what}.png" for what in TALL_SIZE_PX}
-    names |= {f"{prefix}_{joint}_motion.png" for joint in layout.independent_names}
+    names |= {f"{prefix}_joint_{joint}_motion.png" for joint in layout.independent_names}
     for act in layout.actuators:
         names |= {f"{prefix}_{act.name}_drive_time.png", f"{prefix}_{act.name}_drive_angle.png"}
     for pump in layout.pumps:
@@ -51,7 +55,7 @@ def _expected_size(run: Result, name: str) -> tuple[int, int]:
     what = name.removeprefix(f"T{run.duration_s:g}s_").removesuffix(".png")
     if what in TALL_SIZE_PX:
         return TALL_SIZE_PX[what]
-    if what.removesuffix("_motion") in run.layout.independent_names:
+    if what.removeprefix("joint_").removesuffix("_motion") in run.layout.independent_names:
         return JOINT_MOTION_PX
     return EXPECTED_SIZE_PX
 

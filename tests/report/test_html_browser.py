@@ -14,6 +14,7 @@ import pytest
 
 from hydrotraj import api
 from hydrotraj.case import Case
+from hydrotraj.files.examples import write_example
 from hydrotraj.report.figures import limits_vs_duration, render_figures, save_png
 from hydrotraj.report.html import render_html
 from hydrotraj.result import Result
@@ -65,7 +66,11 @@ def _require(condition: bool, reason: str) -> None:
 def report(tmp_path_factory: pytest.TempPathFactory) -> Report:
     """Figures and page for both durations, in a temporary directory."""
     root = tmp_path_factory.mktemp("report")
-    case = api.load_case(None, None)
+    # The example's files in a folder whose long name has no place to break: a real path in
+    # the page must not widen it on a phone.
+    folder = root / ("a_folder_name_without_any_space_in_it_" * 3)
+    write_example(folder)
+    case = api.load_case(folder / "machine.yaml", folder / "task.yaml")
     runs = [api.check(case, d) for d in DURATIONS]
     figures: dict[float, list[tuple[str, Path]]] = {}
     for run in runs:

@@ -150,7 +150,7 @@ def test_the_task_shows_load_points_and_timing(example) -> None:
         assert vector(cell(points, name, instants)) == pytest.approx(
             [fraction * d for d in durations], rel=1e-12
         )
-    assert vector(cell(timing, "durations (s)", "value")) == durations
+    assert vector(cell(timing, "durations in the task (s)", "value")) == durations
     assert cell(timing, "profile", "value") == task["trajectory"]["profile"]
     assert float(cell(timing, "sample rate (Hz)", "value")) == shown(
         task["trajectory"]["sample_rate"], "Hz"
@@ -260,3 +260,21 @@ def test_a_case_not_from_files_says_so() -> None:
     bare = type(case)(case.plant, case.params, case.task)
     assert bare.inputs == ()
     assert "no input file to trace" in inputs_html(bare, CREATED)
+
+
+def test_what_the_command_line_changed_is_shown() -> None:
+    """A profile and durations given on the command line are what the tables and the
+    provenance say, beside the task file's own."""
+    from hydrotraj.files.provenance import provenance_document
+
+    case = load_case(None, None).with_profile("quintic")
+    tables = {t.title: t for t in input_tables(case, [7.0])}
+    timing = dict(tables["Task, timing and trajectory"].rows)
+    assert timing["profile"] == "quintic"
+    assert timing["durations in the task (s)"] == "6, 10"
+    assert timing["durations run (s)"] == "7"
+    assert "profile = 'quintic'" in timing["read from"]
+    points = tables["Path points"]
+    assert "instant at T = 7 s (s)" in points.head
+    changes = provenance_document(case, "2026-12-13T00:00:00Z")["changes"]
+    assert [c["change"] for c in changes] == ["profile = 'quintic'"]

@@ -93,11 +93,26 @@ def test_cylinder_lengths_equal_the_physics(checked: Checked) -> None:
 
 
 def test_load_at_the_task_points(checked: Checked) -> None:
+    """Each path point's pose holds the load where the task file puts it (IK tolerance);
+    the worst instant's where the load's path is then."""
     run = checked.run
     drawing = machine_drawing(run)
+    targets = {t.name: t for t in _task_of(run).targets}
     for pose in drawing.poses:
-        np.testing.assert_allclose(pose.load, run.load_position[pose.sample], atol=1e-12)
+        if pose.worst:
+            np.testing.assert_allclose(pose.load, run.load_position[pose.sample], atol=1e-12)
+        elif targets[pose.label].position is not None:
+            np.testing.assert_allclose(pose.load, targets[pose.label].position, atol=1e-6)
     np.testing.assert_array_equal(drawing.load_path, run.load_position)
+
+
+def _task_of(run: Result):
+    """The task the run was made for (the case's, by the machine's name)."""
+    for load, _ in CASES.values():
+        case = load()
+        if case.plant.name == run.layout.machine:
+            return case.task
+    raise LookupError(run.layout.machine)
 
 
 def _line(fig: Figure, gid: str) -> np.ndarray:
@@ -137,3 +152,57 @@ def test_plot_refuses_what_it_cannot_draw() -> None:
     assert ("joint_motion", "boom") in kinds and ("pump_flow", "main_pump") in kinds
     for kind, component in kinds:
         assert isinstance(run.plot(kind, component), Figure)
+
+
+def test_an_arm_that_does_not_slew_is_seen_in_its_plane(tmp_path: Path) -> None:
+    """A one-joint arm about a horizontal axis (base −y) lifted through the vertical to
+    120°: the side view is its plane x–z, fixed, and the load behind the pivot has a negative
+    reach (folded views would show +1 m)."""
+    import yaml
+
+    machine = yaml.safe_load((MACHINES / "arm_1dof.yaml").read_text())
+    machine["dh"]["joints"][0]["limits"] = ["-30 deg", "200 deg"]
+    task = yaml.safe_load((MACHINES / "arm_1dof_task.yaml").read_text())
+    task["path"][1] = {"name": "back", "position": ["-1.0 m", "0 m", f"{3**0.5} m"]}
+    (tmp_path / "m.yaml").write_text(yaml.safe_dump(machine))
+    (tmp_path / "t.yaml").write_text(yaml.safe_dump(task))
+    run = api.check(api.load_case(tmp_path / "m.yaml", tmp_path / "t.yaml"), 4.0)
+    drawing = machine_drawing(run)
+    assert not drawing.slew_axis
+    np.testing.assert_allclose(drawing.side_direction, [1.0, 0.0, 0.0], atol=1e-12)
+    side = run.plot("machine_side")
+    np.testing.assert_allclose(_line(side, "pose-back-load"), [[-1.0, 3**0.5]], atol=1e-6)
+    path = _line(side, "load-path")
+    np.testing.assert_allclose(path, run.load_position[:, [0, 2]], atol=1e-12)
+    assert path[:, 0].min() == pytest.approx(-1.0, abs=1e-6)
+
+
+def test_hostile_names_cannot_break_out_of_the_3d_view() -> None:
+    """A path point named like markup reaches the 3D view's JSON as data: no "<" that could
+    close the script or open a comment, and it reads back as it was."""
+    import json
+
+    from hydrotraj.case import Case
+    from hydrotraj.motion.task import Target, Task
+    from hydrotraj.report.viewer3d import viewer_html
+
+    hostile = "<!--<script></script>&"
+    case = api.load_case(None, None)
+    points = tuple(
+        Target(hostile if i == 0 else t.name, t.position, yaw=t.yaw)
+        for i, t in enumerate(case.task.targets)
+    )
+    task = Task("t", points, fractions=case.task.fractions, durations_s=(6.0,),
+                branch=case.task.branch)  # fmt: skip
+    run = api.check(Case(case.plant, case.params, task), 6.0)
+    page = viewer_html(machine_drawing(run), hostile)
+    data = page.split('id="machine3d-data">', 1)[1].split("</script>", 1)[0]
+    assert "<" not in data and ">" not in data and "&" not in data
+    assert json.loads(data)["poses"][0]["label"] == hostile
+    assert hostile not in page.split("<script", 1)[0]
+
+
+def test_a_figure_shows_itself_in_jupyter() -> None:
+    """Not attached to pyplot, a figure still has a PNG for Jupyter's display."""
+    png = _checked("example 6 s").run.plot("machine_top")._repr_png_()
+    assert png.startswith(b"\x89PNG\r\n\x1a\n") and len(png) > 10_000

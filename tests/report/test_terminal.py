@@ -90,6 +90,9 @@ def test_every_view_fits_80_columns(views: dict[str, RenderableType], name: str)
     text = render(views[name], NARROW)
     assert _widest(text) <= NARROW, text
     assert "…" not in text.replace("°…", "").replace("s … ", ""), "a cell was cut short"
+    # A table wider than the console is cropped, not wrapped: its right border goes.
+    rows = [line for line in text.splitlines() if line[:1] in "│┃┏┡└┌├╭"]
+    assert all(line.rstrip()[-1:] in "│┃┓┩┘┐┤╮" for line in rows), text
 
 
 @pytest.mark.parametrize("name", VIEWS)

@@ -8,7 +8,6 @@ reading it again later), so a report can be traced to the files that produced it
 from __future__ import annotations
 
 import hashlib
-import re
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from typing import TYPE_CHECKING
@@ -18,7 +17,7 @@ from hydrotraj import __version__
 if TYPE_CHECKING:
     from hydrotraj.case import Case
 
-ROLES = ("machine", "urdf", "task")
+ROLES = ("study", "machine", "urdf", "task")
 """What an input file is, in the order a report lists them."""
 EXAMPLE_PREFIX = "(built-in example) "
 """The path shown for the built-in example's files, which are not on the user's disk."""
@@ -29,7 +28,7 @@ class InputFile:
     """One input file as read.
 
     Attributes:
-        role: ``"machine"``, ``"urdf"`` or ``"task"`` (:data:`ROLES`).
+        role: ``"study"``, ``"machine"``, ``"urdf"`` or ``"task"`` (:data:`ROLES`).
         path: the path as given (relative paths stay relative), or
             ``"(built-in example) machine.yaml"``.
         sha256: hex SHA-256 of the bytes parsed.
@@ -63,29 +62,14 @@ def example_input(role: str, name: str, text: str) -> InputFile:
 
 
 def in_order(inputs: tuple[InputFile, ...] | list[InputFile]) -> tuple[InputFile, ...]:
-    """``inputs`` by role (machine, its URDF, task), in the order read within a role."""
+    """``inputs`` by role (a study, the machine, its URDF, the task), in the order read
+    within a role."""
     return tuple(sorted(inputs, key=lambda f: ROLES.index(f.role)))
 
 
 def now_utc() -> str:
     """The current time in ISO 8601, UTC, to the second: ``2025-01-31T14:05:09Z``."""
     return datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
-
-
-# Case.replace_many notes its changes in the sources: "machine.yaml (with a = 1, b = '2 m')".
-# A change starts with a parameter path; a value may hold ", " itself (a list), so the notes
-# are split only before the next path.
-_NOTES = re.compile(r" \(with (?P<notes>.*)\)$", re.S)
-_NEXT_CHANGE = re.compile(r", (?=(?:actuators|pumps|load)\.[^\s=]+ = )")
-
-
-def noted_changes(source: str) -> list[str]:
-    """The changes :meth:`~hydrotraj.case.Case.replace_many` noted in a source:
-    ``["actuators.lift_cylinder.bore = '125 mm'"]``; none for a source as read."""
-    match = _NOTES.search(source)
-    if match is None:
-        return []
-    return _NEXT_CHANGE.split(match.group("notes"))
 
 
 def provenance_document(case: Case, created: str | None = None) -> dict:
@@ -95,11 +79,7 @@ def provenance_document(case: Case, created: str | None = None) -> dict:
     [{"role", "path", "sha256", "size_bytes"}], "changes": [{"file", "change"}]}``; a case
     not built from files has no inputs.
     """
-    changes = [
-        {"file": file, "change": change}
-        for file, source in (("machine", case.machine_source), ("task", case.task_source))
-        for change in noted_changes(source)
-    ]
+    changes = [{"file": file, "change": change} for file, change in case.changes]
     return {
         "hydrotraj_version": __version__,
         "created": created or now_utc(),

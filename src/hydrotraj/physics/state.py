@@ -19,7 +19,7 @@ from hydrotraj.physics.dynamics import DynamicsResult, inverse_dynamics
 from hydrotraj.physics.pumps import PumpDemand, pump_demand
 from hydrotraj.plant.kinematics import BodyPoint
 from hydrotraj.plant.linkage import LinkageError
-from hydrotraj.plant.params import Params, load_point
+from hydrotraj.plant.params import LoadParams, Params, load_point
 from hydrotraj.plant.plant import Plant
 
 
@@ -69,10 +69,10 @@ class PlantState:
         return self._load_motion[1]
 
 
-def load_body_point(plant: Plant, params: Params) -> BodyPoint:
+def load_body_point(plant: Plant, load: LoadParams | None) -> BodyPoint:
     """The load point (the load's centre of mass, or the load link's origin) on its joint."""
     link = plant.chain.links[plant.load_link]
-    local = link.placement.act(np.asarray(load_point(params.load), dtype=float))
+    local = link.placement.act(np.asarray(load_point(load), dtype=float))
     return BodyPoint(plant.fixed_chain, link.joint, local, np.array(link.placement.translation))
 
 
@@ -150,5 +150,5 @@ def demand_along(
         layout.name: pump_demand(params.pump(layout.name), layout.feeds, actuators)
         for layout in plant.pumps
     }
-    point = load_body_point(plant, params)
+    point = load_body_point(plant, params.load)
     return PlantState(trajectory, q, qd, qdd, dyn, models, actuators, pumps, params, point)

@@ -68,6 +68,12 @@ class FixedChain:
     prismatic: np.ndarray
     up: np.ndarray
 
+    def __post_init__(self) -> None:
+        # Shared by every result of the plant: the arrays must not change under them.
+        for array in (self.rotation, self.translation, self.parent, self.axis, self.prismatic):
+            array.setflags(write=False)
+        self.up.setflags(write=False)
+
     @classmethod
     def of(cls, chain: Chain) -> FixedChain:
         model, nq = chain.model, chain.nq
@@ -96,45 +102,70 @@ def _up(gravity: np.ndarray) -> np.ndarray:
     return np.array([0.0, 0.0, 1.0]) if norm == 0.0 else -gravity / norm
 
 
+def joint_base(chain: FixedChain, frames: Placements, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """(N, 3, 3), (N, 3) joint k's frame before its own motion: its parent's frame (from
+    ``frames``) and its fixed placement; points of the parent's body given in joint k's frame
+    sit there (a cylinder's base end)."""
+    parent = chain.parent[k]
+    n = len(frames.origin)
+    if parent < 0:
+        return (
+            np.broadcast_to(chain.rotation[k], (n, 3, 3)),
+            np.broadcast_to(chain.translation[k], (n, 3)),
+        )
+    rotation = frames.rotation[:, parent]
+    return rotation @ chain.rotation[k], rotation @ chain.translation[k] + frames.origin[:, parent]
+
+
 def placements(chain: FixedChain, q: np.ndarray, joints: list[int] | None = None) -> Placements:
     """Joint frames at (N, nq) configurations: every joint's, or only ``joints`` (a list
     closed under parents, base first; the others' entries are left undefined)."""
     q = np.atleast_2d(np.asarray(q, dtype=float))
     n, nq = q.shape
-    rotation = np.empty((n, nq, 3, 3))
-    origin = np.empty((n, nq, 3))
+    frames = Placements(np.empty((n, nq, 3, 3)), np.empty((n, nq, 3)))
     for k in range(nq) if joints is None else joints:
-        parent = chain.parent[k]
-        if parent < 0:
-            base_rotation = np.broadcast_to(chain.rotation[k], (n, 3, 3))
-            base_origin = np.broadcast_to(chain.translation[k], (n, 3))
-        else:
-            base_rotation = rotation[:, parent] @ chain.rotation[k]
-            base_origin = rotation[:, parent] @ chain.translation[k] + origin[:, parent]
+        base_rotation, base_origin = joint_base(chain, frames, k)
         if chain.prismatic[k]:
-            rotation[:, k] = base_rotation
-            origin[:, k] = base_origin + q[:, k, None] * (base_rotation @ chain.axis[k])
+            frames.rotation[:, k] = base_rotation
+            frames.origin[:, k] = base_origin + q[:, k, None] * (base_rotation @ chain.axis[k])
         else:
-            rotation[:, k] = base_rotation @ _axis_rotations(chain.axis[k], q[:, k])
-            origin[:, k] = base_origin
-    return Placements(rotation, origin)
+            frames.rotation[:, k] = base_rotation @ _axis_rotations(chain.axis[k], q[:, k])
+            frames.origin[:, k] = base_origin
+    return frames
+
+
+BLOCK_SAMPLES = 10_000
+"""Samples a body point's motion is computed for at once: its frames cost ~100 B a joint and
+sample, so a run of 200 000 samples never holds them all."""
 
 
 @dataclass(frozen=True, eq=False)
 class BodyPoint:
     """A point fixed to a joint's body: ``local`` (3,) m in joint ``joint``'s frame (-1: the
     base), on a chain; ``link_origin`` (3,) m, in the same frame, is the origin of the link it
-    belongs to (for the load: where it hangs from, drawn as the link's end)."""
+    belongs to (for the load: the end of the link that carries it)."""
 
     chain: FixedChain
     joint: int
     local: np.ndarray
     link_origin: np.ndarray
 
+    def __post_init__(self) -> None:
+        self.local.setflags(write=False)
+        self.link_origin.setflags(write=False)
+
     def motion(self, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Position (N, 3) in m and velocity (N, 3) in m/s at (N, nq) q and rates qd: the
         velocity sums, over the joints that carry the point, ω × r (revolute) or the axis
         times the rate (prismatic)."""
+        q, qd = np.atleast_2d(q), np.atleast_2d(qd)
+        position, velocity = np.empty((len(q), 3)), np.empty((len(q), 3))
+        for start in range(0, len(q), BLOCK_SAMPLES):
+            block = slice(start, start + BLOCK_SAMPLES)
+            position[block], velocity[block] = self._motion(q[block], qd[block])
+        return position, velocity
+
+    def _motion(self, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         carriers = self.chain.ancestors(self.joint)
         frames = placements(self.chain, q, carriers)
         position = frames.point(self.joint, self.local)

@@ -14,8 +14,10 @@ objects: no pyplot state, so nothing stays open after a figure is saved.
 
 from __future__ import annotations
 
+import io
 import math
 import re
+import textwrap
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
@@ -163,17 +165,40 @@ def render_figures(run: Result, out_dir: Path) -> list[tuple[str, str]]:
     written: list[tuple[str, str]] = []
     for kind, component in figure_kinds(run):
         drawn = draw(run, kind, component)
+        drawn = _unique_name(drawn, {name for _, name in written})
         save_png(drawn, out_dir)
         written.append((drawn.title, drawn.file_name))
     return written
 
 
+def _unique_name(drawn: Drawn, taken: set[str]) -> Drawn:
+    """The figure under a file name no other figure of the run has: names made safe for
+    files can meet (``a b`` and ``a_b``), and each figure must keep its own PNG."""
+    name, n = drawn.file_name, 1
+    while name in taken:
+        n += 1
+        name = drawn.file_name.removesuffix(".png") + f"_{n}.png"
+    return Drawn(drawn.figure, drawn.title, name)
+
+
 def render_comparison(case: Case, runs: list[Result], out_dir: Path) -> tuple[str, str]:
     """Write the figure of each limit's worst ratio against the duration, over the runs'
-    durations (:func:`hydrotraj.api.scan_durations`); return (title, file name)."""
-    from hydrotraj import api
+    durations (the shortest feasible duration is the first run's); return (title, name)."""
+    from hydrotraj.api import input_errors
+    from hydrotraj.durations import scan_durations
 
-    drawn = limits_vs_duration(api.scan_durations(case, [r.duration_s for r in runs]))
+    verdict = runs[0].verdict
+    with input_errors(case):
+        scan = scan_durations(
+            case.plant,
+            case.params,
+            case.path(),
+            case.task.sample_rate_hz,
+            [r.duration_s for r in runs],
+            verdict.shortest_duration_s,
+            verdict.shortest_reason,
+        )
+    drawn = limits_vs_duration(scan)
     save_png(drawn, out_dir)
     return drawn.title, drawn.file_name
 
@@ -242,15 +267,15 @@ def drive_vs_time(run: Result, act: Actuator) -> Drawn:
     ax.plot(t, s.static, color=STATIC_COLOR, lw=1.4, ls="-.", label="static part (gravity)")
     ax.plot(t, s.drive, color=DEMAND_COLOR, lw=2.0, label="demanded drive")
     ax.set_xlim(t[0], t[-1])
-    _path_point_lines(ax, run)
+    path_point_lines(ax, run)
     if status is not None:
-        _shade_spans(ax, status.spans)
+        shade_spans(ax, status.spans)
         _mark_worst(ax, status, status.t_worst, float(np.interp(status.t_worst, t, s.drive)))
     ax.set_xlabel("time (s)")
     ax.set_ylabel(s.force_label)
     title = _title(f"{act.name} ({act.joint}): drive vs time", run.duration_s, status)
     title += _geometry_note(run, act)
-    return _finish(fig, ax, title, status, _file_name(run, act.name, "drive_time"))
+    return _finish(fig, ax, title, status, figure_file_name(run, act.name, "drive_time"))
 
 
 def drive_vs_angle(run: Result, act: Actuator) -> Drawn:
@@ -269,14 +294,14 @@ def drive_vs_angle(run: Result, act: Actuator) -> Drawn:
         if inside.any():
             over = np.where(inside, s.drive, np.nan)
             ax.plot(s.position, over, color=LIMIT_COLOR, lw=3.0, label="exceeded")
-        i = _sample_at(run.t, status.t_worst)
+        i = run.sample_at(status.t_worst)
         _mark_worst(ax, status, float(s.position[i]), float(s.drive[i]))
     _path_point_markers(ax, run, s.position, s.drive)
     ax.set_xlabel(s.position_label)
     ax.set_ylabel(s.force_label)
     subject = f"{act.name} ({act.joint}): drive vs {s.position_word}"
     title = _title(subject, run.duration_s, status) + _geometry_note(run, act)
-    return _finish(fig, ax, title, status, _file_name(run, act.name, "drive_angle"))
+    return _finish(fig, ax, title, status, figure_file_name(run, act.name, "drive_angle"))
 
 
 def _capacity_band(ax: Axes, x: np.ndarray, low: np.ndarray, high: np.ndarray) -> None:
@@ -349,25 +374,41 @@ def _finish_pump(
     t = run.t
     ax.set_xlim(t[0], t[-1])
     ax.set_ylim(bottom=0.0)
-    _path_point_lines(ax, run)
+    path_point_lines(ax, run)
     if status is not None:
-        _shade_spans(ax, status.spans)
+        shade_spans(ax, status.spans)
         _mark_worst(ax, status, status.t_worst, float(np.interp(status.t_worst, t, y)))
     ax.set_xlabel("time (s)")
     ax.set_ylabel(ylabel)
     title = _title(f"{pump}: {what} vs time", run.duration_s, status)
-    return _finish(fig, ax, title, status, _file_name(run, pump, what))
+    return _finish(fig, ax, title, status, figure_file_name(run, pump, what))
 
 
 # --- shared pieces -------------------------------------------------------------------------
 
 
-def _new_axes() -> tuple[Figure, Axes]:
-    fig = Figure(figsize=FIGSIZE_IN, dpi=DPI, layout="constrained")
+class ReportFigure(Figure):
+    """A stand-alone matplotlib Figure (no pyplot) that Jupyter shows as a PNG by itself."""
+
+    def _repr_png_(self) -> bytes:
+        buffer = io.BytesIO()
+        self.savefig(buffer, format="png", dpi=DPI)
+        return buffer.getvalue()
+
+
+def new_figure(rows: int = 1, height_in: float = FIGSIZE_IN[1]) -> tuple[Figure, list[Axes]]:
+    """A figure of the report's width with ``rows`` axes stacked (sharing x), gridded."""
+    fig = ReportFigure(figsize=(FIGSIZE_IN[0], height_in), dpi=DPI, layout="constrained")
     FigureCanvasAgg(fig)
-    ax = fig.add_subplot()
-    ax.grid(True, color="0.88", lw=0.8)
-    ax.set_axisbelow(True)
+    axes = list(fig.subplots(rows, 1, sharex=True, squeeze=False)[:, 0])
+    for ax in axes:
+        ax.grid(True, color="0.88", lw=0.8)
+        ax.set_axisbelow(True)
+    return fig, axes
+
+
+def _new_axes() -> tuple[Figure, Axes]:
+    fig, (ax,) = new_figure()
     return fig, ax
 
 
@@ -392,7 +433,7 @@ def _percent(ratio: float) -> str:
     return f"{ratio * 100:.0f} %" if math.isfinite(ratio) else "∞"
 
 
-def _shade_spans(ax: Axes, spans: tuple[tuple[float, float], ...]) -> None:
+def shade_spans(ax: Axes, spans: tuple[tuple[float, float], ...]) -> None:
     """Light red vertical bands over the time spans (s) where the limit is exceeded."""
     for i, (t0, t1) in enumerate(spans):
         label = "limit exceeded" if i == 0 else None
@@ -420,7 +461,7 @@ def _mark_worst(ax: Axes, status: LimitStatus, x: float, y: float) -> None:
     )
 
 
-def _path_point_lines(ax: Axes, run: Result) -> None:
+def path_point_lines(ax: Axes, run: Result) -> None:
     """Dotted vertical lines at the interior path-point instants, named at the top."""
     names = run.trajectory.point_names
     for name, tk in zip(names[1:-1], run.trajectory.knots[1:-1], strict=True):
@@ -432,7 +473,7 @@ def _path_point_markers(ax: Axes, run: Result, x: np.ndarray, y: np.ndarray) -> 
     """Black dots where the joint passes the path points (S, M, E...), named."""
     names = run.trajectory.point_names
     for name, tk in zip(names, run.trajectory.knots, strict=True):
-        i = _sample_at(run.t, float(tk))
+        i = run.sample_at(float(tk))
         ax.plot([x[i]], [y[i]], ls="none", marker="o", ms=4.5, color="black")
         ax.annotate(name, (x[i], y[i]), xytext=(4, 5), textcoords="offset points", fontsize=9)
 
@@ -445,16 +486,12 @@ def _in_spans(t: np.ndarray, spans: tuple[tuple[float, float], ...]) -> np.ndarr
     return inside
 
 
-def _sample_at(t: np.ndarray, instant: float) -> int:
-    return int(np.argmin(np.abs(t - instant)))
-
-
 def _finite(values: np.ndarray) -> np.ndarray:
     """Infinite values (undefined pressure at a dead-centre lever) become gaps in the curve."""
     return np.where(np.isfinite(values), values, np.nan)
 
 
-def _file_name(run: Result, component: str, what: str) -> str:
+def figure_file_name(run: Result, component: str, what: str) -> str:
     """``T6s_lift_cylinder_drive_time.png``: safe for any component name."""
     slug = re.sub(r"[^A-Za-z0-9_-]+", "_", component).strip("_") or "component"
     return f"T{run.duration_s:.10g}s_{slug}_{what}.png"
@@ -469,18 +506,24 @@ COMPARED_LIMITS = 8
 def limits_vs_duration(scan: DurationScan) -> Drawn:
     """Each limit's worst ratio (%) against the duration (s), 100 % dashed, the shortest
     feasible duration marked, the durations asked for dotted; the limits most utilised at
-    the shortest duration of the scan, at most :data:`COMPARED_LIMITS`."""
+    the shortest duration of the scan, at most :data:`COMPARED_LIMITS`. A ratio beyond the
+    scale (an infinite one: a dead point, an overload at rest) is drawn at its top edge."""
     from hydrotraj.limits import TITLES
 
     fig, ax = _new_axes()
     d = scan.durations_s
-    finite = np.where(np.isfinite(scan.worst_ratio), scan.worst_ratio, np.nan)
-    order = np.argsort(-np.nan_to_num(finite[0], nan=-1.0), kind="stable")[:COMPARED_LIMITS]
+    ratio = scan.worst_ratio * 100.0
+    first = np.nan_to_num(ratio[0], nan=-1.0, posinf=np.inf) if len(d) else np.zeros(0)
+    order = np.argsort(-first, kind="stable")[:COMPARED_LIMITS]
+    finite = ratio[:, order][np.isfinite(ratio[:, order])]
+    top = min(max(float(finite.max()) * 1.05, 110.0), 400.0) if finite.size else 150.0
     for n, j in enumerate(order):
         kind, component = scan.limits[j]
+        label = f"{TITLES.get(kind, kind)}: {component}"
+        if np.any(ratio[:, j] > top):
+            label += " (beyond the scale)"
         # Limits fed by one pump often overlap: a second line style tells them apart.
-        ax.plot(d, finite[:, j] * 100.0, lw=1.8, ls="-" if n < 4 else "-.",
-                label=f"{TITLES.get(kind, kind)}: {component}")  # fmt: skip
+        ax.plot(d, np.minimum(ratio[:, j], top), lw=1.8, ls="-" if n < 4 else "-.", label=label)
     ax.axhline(100.0, color=LIMIT_COLOR, ls="--", lw=1.3, label="capacity (100 %)")
     for asked in scan.asked_s:
         ax.axvline(asked, color="0.5", ls=":", lw=1.0)
@@ -491,19 +534,18 @@ def limits_vs_duration(scan: DurationScan) -> Drawn:
         ax.annotate(f"shortest feasible\n{scan.shortest_s:.2f} s", (scan.shortest_s, 100.0),
                     xytext=(8, 18), textcoords="offset points", color=OK_COLOR, fontsize=9,
                     arrowprops={"arrowstyle": "->", "color": OK_COLOR})  # fmt: skip
-    ax.set_xlim(d[0], d[-1])
-    top = float(np.nanmax(finite[:, order])) * 100.0 if len(order) else 150.0
-    ax.set_ylim(0.0, min(max(top * 1.05, 110.0), 400.0))
+    if len(d):
+        ax.set_xlim(d[0], d[-1])
+    ax.set_ylim(0.0, top)
     ax.set_xlabel("duration (s)")
     ax.set_ylabel("worst ratio (% of capacity)")
+    head = "worst ratio of each limit against the duration"
     if scan.shortest_s is None:
-        title = (
-            "worst ratio of each limit against the duration: none feasible "
-            f"({scan.shortest_reason})"
-        )
+        title = f"{head}: none feasible ({scan.shortest_reason})"
     else:
-        title = (
-            f"worst ratio of each limit against the duration: shortest feasible "
-            f"{scan.shortest_s:.2f} s ({scan.shortest_reason})"
-        )
-    return _finish(fig, ax, title, None, "durations_worst_ratio.png")
+        title = f"{head}: shortest feasible {scan.shortest_s:.2f} s ({scan.shortest_reason})"
+    wrapped = "\n".join(textwrap.wrap(title, 90))
+    _finish(fig, ax, wrapped, None, "durations_worst_ratio.png")
+    if scan.shortest_s is None:  # red: no duration makes the task feasible
+        ax.set_title(wrapped, color=LIMIT_COLOR, fontsize=11, loc="left")
+    return Drawn(fig, title, "durations_worst_ratio.png")

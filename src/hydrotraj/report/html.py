@@ -45,7 +45,7 @@ h1 { font-size: 1.6rem; margin-bottom: 0.2rem; }
 h2 { font-size: 1.35rem; border-bottom: 2px solid var(--line); padding-bottom: 0.3rem;
      margin-top: 2.5rem; }
 h3 { font-size: 1.1rem; margin-top: 1.6rem; }
-.sub { color: var(--muted); margin-top: 0; }
+.sub { color: var(--muted); margin-top: 0; overflow-wrap: anywhere; }
 nav a { margin-right: 1rem; }
 .verdict { display: inline-block; font-size: 2rem; font-weight: 700; letter-spacing: 0.04em;
            padding: 0.35rem 1.2rem; border-radius: 6px; margin: 0.4rem 0 0.6rem; }
@@ -64,7 +64,8 @@ tr.near td { background: var(--warn-bg); }
 tr.over .bar span { background: var(--bad); }
 .bar i { position: absolute; left: 66.667%; top: 0; bottom: 0; width: 2px; background: #333; }
 figure { margin: 1.2rem 0; }
-figcaption { font-weight: 600; margin-bottom: 0.3rem; }
+figcaption { font-weight: 600; margin-bottom: 0.3rem; overflow-wrap: anywhere; }
+p, li, h1, h2, h3 { overflow-wrap: anywhere; }
 img.figure { max-width: 100%; height: auto; border: 1px solid var(--line); }
 .note { color: var(--muted); font-size: 0.9rem; }
 .scroll { overflow-x: auto; max-width: 100%; }
@@ -114,7 +115,7 @@ def render_html(
     if runs:
         parts.append(_machine_section(_drawn_run(runs)))
     parts += [_run_section(run, _figures_for(figures, run.duration_s)) for run in runs]
-    parts.append(inputs_html(case, created or now_utc()))
+    parts.append(inputs_html(case, created or now_utc(), [r.duration_s for r in runs]))
     parts.append("</body></html>")
     return "\n".join(parts)
 
@@ -167,13 +168,13 @@ def _intro(case: Case, runs: Sequence[Result]) -> str:
 
 def _summary_table(runs: Sequence[Result]) -> str:
     rows = [
-        _row(
-            [f"{r.duration_s:g} s", _verdict_text(r.verdict), _shortest_text(r.verdict)],
+        table_row(
+            [f"{r.duration_s:g} s", _verdict_text(r.verdict), shortest_text(r.verdict)],
             css="" if r.verdict.feasible else "over",
         )
         for r in runs
     ]
-    return _table(["duration", "verdict", "shortest feasible duration"], rows)
+    return table_html(["duration", "verdict", "shortest feasible duration"], rows)
 
 
 def _run_section(run: Result, figures: Sequence[tuple[str, Path]]) -> str:
@@ -187,7 +188,7 @@ def _run_section(run: Result, figures: Sequence[tuple[str, Path]]) -> str:
             f'<section id="run-{key}"><h2>Duration T = {run.duration_s:g} s</h2>',
             f'<div class="verdict {css}" id="verdict-{key}">{_verdict_text(v)}</div>',
             f"<p><strong>Shortest feasible duration</strong> (uniform time scaling of this path): "
-            f"{escape(_shortest_text(v))}</p>",
+            f"{escape(shortest_text(v))}</p>",
             _notes_html(v.notes),
             "<h3>Violations</h3>",
             _violations_table(run, kinds),
@@ -211,7 +212,7 @@ def _verdict_text(verdict: Verdict) -> str:
     return "FEASIBLE" if verdict.feasible else "NOT FEASIBLE"
 
 
-def _shortest_text(verdict: Verdict) -> str:
+def shortest_text(verdict: Verdict) -> str:
     """``"8.23 s, set by main_pump flow"``, or why there is none."""
     reason = verdict.shortest_reason
     if verdict.shortest_duration_s is None:
@@ -237,13 +238,13 @@ def _violations_table(run: Result, kinds: dict[str, str]) -> str:
         "load point at worst (m)",
     ]
     rows = [
-        _row(
+        table_row(
             [
                 TITLES[v.limit],
                 v.component,
                 v.joint or "—",
                 ", ".join(f"{t0:.2f}–{t1:.2f}" for t0, t1 in v.spans),
-                _percent(v.worst_ratio),
+                percent_text(v.worst_ratio),
                 *demand_and_capacity(run, v.limit, v.component, v.sample),
                 end_stop_text(run, v.limit, v.component, v.sample) or "—",
                 f"{v.t_worst:.3f}",
@@ -256,7 +257,7 @@ def _violations_table(run: Result, kinds: dict[str, str]) -> str:
         for v in violations
     ]
     note = f'<p class="note">{len(violations)} limit(s) exceeded, worst first.</p>'
-    return note + _table(head, rows)
+    return note + table_html(head, rows)
 
 
 def _margins_table(run: Result) -> str:
@@ -264,12 +265,12 @@ def _margins_table(run: Result) -> str:
     if not margins:
         return "<p>No limit checked.</p>"
     rows = [
-        _row(
+        table_row(
             [
                 TITLES[m.limit],
                 m.component,
                 m.joint or "—",
-                _percent(m.worst_ratio),
+                percent_text(m.worst_ratio),
                 *demand_and_capacity(run, m.limit, m.component, m.sample),
                 end_stop_text(run, m.limit, m.component, m.sample) or "—",
                 f"{m.t_worst:.3f}",
@@ -284,7 +285,7 @@ def _margins_table(run: Result) -> str:
         "limit", "component", "joint", "worst ratio", "demand", "capacity", "end stop",
         "t worst (s)", "utilisation (| = 100 %)",
     ]  # fmt: skip
-    return _table(head, rows)
+    return table_html(head, rows)
 
 
 def _figures_html(figures: Sequence[tuple[str, Path]]) -> str:
@@ -321,7 +322,7 @@ def _key(duration_s: float) -> str:
     return f"{duration_s:.10g}s"
 
 
-def _percent(ratio: float) -> str:
+def percent_text(ratio: float) -> str:
     return f"{ratio * 100:.1f} %" if math.isfinite(ratio) else "∞"
 
 
@@ -353,7 +354,7 @@ def _bar(ratio: float) -> str:
     return f'<div class="bar"><span style="width:{fraction * 100:.1f}%"></span><i></i></div>'
 
 
-def _row(
+def table_row(
     cells: Sequence[str], css: str = "", numeric: Collection[int] = (), extra: str = ""
 ) -> str:
     """A table row of escaped text cells, optionally followed by one raw HTML cell."""
@@ -367,7 +368,7 @@ def _row(
     return f"<tr{cls}>{''.join(tds)}</tr>"
 
 
-def _table(head: Sequence[str], rows: Sequence[str]) -> str:
+def table_html(head: Sequence[str], rows: Sequence[str]) -> str:
     """A table in a box that scrolls sideways when the page is narrower than the table."""
     ths = "".join(f"<th>{escape(h)}</th>" for h in head)
     return (
@@ -399,7 +400,7 @@ def render_optimal_html(
     uniform = run.uniform.verdict
     label = run.uniform.trajectory.label
     rows = [
-        _row(
+        table_row(
             [
                 "time-optimal (toppra, re-checked)",
                 "none" if run.duration_s is None else shortest_display(run.duration_s),
@@ -407,7 +408,7 @@ def render_optimal_html(
             ],
             css="" if run.feasible else "over",
         ),
-        _row(
+        table_row(
             [
                 f"task's {escape(label)} profile, uniformly time-scaled",
                 "none"
@@ -417,12 +418,12 @@ def render_optimal_html(
             ]
         ),
     ]
-    parts.append(_table(["motion", "shortest duration", "verdict"], rows))
+    parts.append(table_html(["motion", "shortest duration", "verdict"], rows))
     if run.optimal.result is not None:
         result = run.result
         kinds = dict(zip(result.layout.joint_names, result.layout.joint_kinds, strict=True))
         spans = [
-            _row(
+            table_row(
                 [
                     f"{s.s_start:.3f}–{s.s_end:.3f}",
                     f"{s.t_start:.2f}–{s.t_end:.2f} s",
@@ -435,7 +436,7 @@ def render_optimal_html(
         parts += [
             "<h2>What sets the pace</h2>",
             '<p class="note">Where a limit is at 99 % of its capacity or more.</p>',
-            _table(["path s", "time", "component", "limit"], spans),
+            table_html(["path s", "time", "component", "limit"], spans),
             _notes_html(result.verdict.notes),
             "<h2>Verdict of the time-optimal motion</h2>",
             _violations_table(result, kinds),
@@ -445,7 +446,8 @@ def render_optimal_html(
             "<h2>Figures</h2>",
             _figures_html(figures),
         ]
-    parts += [inputs_html(case, created or now_utc()), "</body></html>"]
+    shown = None if run.duration_s is None else [run.duration_s]
+    parts += [inputs_html(case, created or now_utc(), shown), "</body></html>"]
     return "\n".join(parts)
 
 
@@ -459,14 +461,15 @@ def render_study_html(
 
     title = f"hydrotraj sweep: {study.case.plant.name}, task {study.case.task.name}"
     axes = [
-        _row([escape(a.path), f"{len(a.values):,}", escape(_axis_range(a))]) for a in study.axes
+        table_row([escape(a.path), f"{len(a.values):,}", escape(_axis_range(a))])
+        for a in study.axes
     ]
     feasible = int(frame["feasible"].sum()) if len(frame) else 0
     parts = [
         _page_head(title),
         f'<p class="sub">Study: {escape(study.source)}. {len(frame):,} of {study.count:,} '
         f"cases done, {feasible:,} feasible. One row per case in cases/ (Parquet).</p>",
-        _table(["axis", "values", "range"], axes),
+        table_html(["axis", "values", "range"], axes),
         "<h2>Maps</h2>",
         _figures_html(figures),
         inputs_html(study.case, created or now_utc()),

@@ -3,7 +3,7 @@
 An HTML fragment for the report pages (:mod:`hydrotraj.report.html`): first the provenance
 (hydrotraj's version, the date, each input file with its SHA-256 and size, the parameters
 changed from the files), then the tables of :mod:`hydrotraj.report.inputs`. Every piece of
-text is escaped; each table sits in the report's ``<div class="scroll">`` (``_table``) that
+text is escaped; each table sits in the report's ``<div class="scroll">`` (``table_html``) that
 scrolls sideways on its own, so a wide table never widens a phone's page.
 """
 
@@ -14,24 +14,25 @@ from html import escape
 from typing import TYPE_CHECKING
 
 from hydrotraj.files.provenance import provenance_document
-from hydrotraj.report.html import _row, _table
+from hydrotraj.report.html import table_html, table_row
 from hydrotraj.report.inputs import InputTable, input_tables
 
 if TYPE_CHECKING:
     from hydrotraj.case import Case
 
 
-def inputs_html(case: Case, created: str) -> str:
+def inputs_html(case: Case, created: str, durations_s: Sequence[float] | None = None) -> str:
     """The ``<section id="inputs">`` of a report on ``case``; ``created``: the report's date
-    (ISO 8601, UTC), as in its JSON's provenance."""
+    (ISO 8601, UTC), as in its JSON's provenance; ``durations_s``: the durations the report
+    shows (None: the task's)."""
     document = provenance_document(case, created)
     parts = [
         '<section id="inputs"><h2>Inputs</h2>',
         "<h3>Provenance</h3>",
-        _table(["item", "value"], _about_rows(document)),
+        table_html(["item", "value"], _about_rows(document)),
         _files_table(document["inputs"]),
     ]
-    parts += [_input_table_html(table) for table in input_tables(case)]
+    parts += [_input_table_html(table) for table in input_tables(case, durations_s)]
     parts.append("</section>")
     return "\n".join(parts)
 
@@ -39,11 +40,11 @@ def inputs_html(case: Case, created: str) -> str:
 def _about_rows(document: dict) -> list[str]:
     """Version, date and the parameters changed from the files (one row each)."""
     rows = [
-        _row(["hydrotraj version", document["hydrotraj_version"]]),
-        _row(["created (UTC)", document["created"]]),
+        table_row(["hydrotraj version", document["hydrotraj_version"]]),
+        table_row(["created (UTC)", document["created"]]),
     ]
     rows += [
-        _row([f"changed in the {change['file']}", change["change"]])
+        table_row([f"changed in the {change['file']}", change["change"]])
         for change in document["changes"]
     ]
     return rows
@@ -53,17 +54,17 @@ def _files_table(inputs: Sequence[dict]) -> str:
     if not inputs:
         return '<p class="note">Not read from files: no input file to trace.</p>'
     rows = [
-        _row([f["role"], f["path"], f["sha256"], f"{f['size_bytes']:,}"], numeric={3})
+        table_row([f["role"], f["path"], f["sha256"], f"{f['size_bytes']:,}"], numeric={3})
         for f in inputs
     ]
-    return _table(["input", "file", "sha256", "size (bytes)"], rows)
+    return table_html(["input", "file", "sha256", "size (bytes)"], rows)
 
 
 def _input_table_html(table: InputTable) -> str:
     numeric = _numeric_columns(table.rows)
-    rows = [_row(list(cells), numeric=numeric) for cells in table.rows]
+    rows = [table_row(list(cells), numeric=numeric) for cells in table.rows]
     note = f'<p class="note">{escape(table.note)}</p>' if table.note else ""
-    return f"<h3>{escape(table.title)}</h3>{note}{_table(table.head, rows)}"
+    return f"<h3>{escape(table.title)}</h3>{note}{table_html(table.head, rows)}"
 
 
 def _numeric_columns(rows: Sequence[Sequence[str]]) -> set[int]:

@@ -58,10 +58,11 @@ class InputTable:
     note: str = ""
 
 
-def input_tables(case: Case) -> list[InputTable]:
+def input_tables(case: Case, durations_s: Sequence[float] | None = None) -> list[InputTable]:
     """The machine's tables (overview, joints, bodies, cylinders, motors, pumps), then the
-    task's (load, path points, timing and trajectory); a section without items is left out."""
-    tables = machine_tables(case) + task_tables(case)
+    task's (load, path points, timing and trajectory) for the durations run (None: the
+    task's); a section without items is left out."""
+    tables = machine_tables(case) + task_tables(case, durations_s)
     return [t for t in tables if t.rows]
 
 
@@ -259,9 +260,11 @@ def _pumps_table(case: Case) -> InputTable:
 # --- the task ---------------------------------------------------------------------------------
 
 
-def task_tables(case: Case) -> list[InputTable]:
-    """Load, path points, timing and trajectory of the case's task."""
-    return [_load_table(case.params.load), _points_table(case), _timing_table(case)]
+def task_tables(case: Case, durations_s: Sequence[float] | None = None) -> list[InputTable]:
+    """Load, path points, timing and trajectory of the case's task, for the durations run
+    (None: the task's own)."""
+    run = tuple(case.task.durations_s if durations_s is None else durations_s)
+    return [_load_table(case.params.load), _points_table(case, run), _timing_table(case, run)]
 
 
 def _load_table(load: LoadParams | None) -> InputTable:
@@ -283,7 +286,7 @@ def _load_table(load: LoadParams | None) -> InputTable:
     )
 
 
-def _points_table(case: Case) -> InputTable:
+def _points_table(case: Case, durations_s: Sequence[float]) -> InputTable:
     task, plant = case.task, case.plant
     kinds = dict(zip(plant.independent_names, plant.independent_kinds, strict=True))
     rows = []
@@ -301,28 +304,32 @@ def _points_table(case: Case) -> InputTable:
                 "—" if pitch is None else number(pitch * _DEG),
                 joints or "—",
                 number(fraction),
-                numbers(fraction * d for d in task.durations_s),
+                numbers(fraction * d for d in durations_s),
             )
         )
     head = (
         "point", "position x, y, z (m)", "yaw (deg)", "pitch (deg)", "joints", "fraction",
-        f"instant at T = {numbers(task.durations_s)} s (s)",
+        f"instant at T = {numbers(durations_s)} s (s)",
     )  # fmt: skip
     return InputTable(
         "Path points",
         head,
         tuple(rows),
-        "Positions of the load's centre of mass in the base frame (z up); "
+        "Positions of the load's centre of mass in the base frame; "
         "fraction: the point's instant as a fraction of the duration.",
     )
 
 
-def _timing_table(case: Case) -> InputTable:
+def _timing_table(case: Case, durations_s: Sequence[float]) -> InputTable:
     task = case.task
     rows: list[tuple[str, str]] = [
         ("name", task.name),
         ("read from", case.task_source),
-        ("durations (s)", numbers(task.durations_s)),
+        ("durations in the task (s)", numbers(task.durations_s)),
+    ]
+    if tuple(durations_s) != tuple(task.durations_s):
+        rows.append(("durations run (s)", numbers(durations_s)))
+    rows += [
         ("profile", task.profile),
         ("sample rate (Hz)", number(task.sample_rate_hz)),
     ]

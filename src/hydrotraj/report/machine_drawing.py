@@ -19,7 +19,7 @@ import numpy as np
 
 from hydrotraj.limits import TITLES
 from hydrotraj.plant.geometry import PointGeometry
-from hydrotraj.plant.kinematics import Placements, placements
+from hydrotraj.plant.kinematics import FixedChain, Placements, joint_base, placements
 from hydrotraj.plant.linkage import FourBarGeometry
 
 if TYPE_CHECKING:
@@ -58,13 +58,16 @@ class Pose:
 
 @dataclass(frozen=True)
 class MachineDrawing:
-    """The poses to draw, the load's path and the vertical.
+    """The poses to draw, the load's path and how the views look at them.
 
     Attributes:
         poses: at each path point and, if the run has a violation, at its worst instant.
         load_path: (N, 3) the load point at every sample.
-        up: (3,) unit vector against gravity; pivot: (3,) a point of the first joint's axis,
-            about which the side view turns with the machine.
+        up: (3,) unit vector against gravity.
+        pivot: (3,) a point of the side view's plane: the slewing joint's axis, or the base.
+        slew_axis: True when the first joint turns the machine about the vertical: the side
+            view's plane then turns with it (through the axis and the load); otherwise the
+            plane is fixed, ``side_direction`` (3,) its horizontal direction.
         notes: what the drawing leaves out (cylinders given by a length table).
     """
 
@@ -72,85 +75,102 @@ class MachineDrawing:
     load_path: np.ndarray
     up: np.ndarray
     pivot: np.ndarray
+    slew_axis: bool
+    side_direction: np.ndarray
     notes: tuple[str, ...]
+
+
+VERTICAL = 1.0 - 1e-6
+"""|cos| between a joint axis and the vertical from which the joint is a slew."""
 
 
 def machine_drawing(run: Result) -> MachineDrawing:
     """The machine at the run's path points and at the worst instant of its worst violation."""
-    instants = [
-        (name, float(t), False)
+    poses = [
+        (name, run.sample_at(float(t)), False)
         for name, t in zip(run.trajectory.point_names, run.trajectory.knots, strict=True)
     ]
     violations = run.verdict.violations
     if violations:
         v = violations[0]
         what = f"worst: {TITLES.get(v.limit, v.limit)} {v.component} {v.worst_ratio * 100:.0f} %"
-        instants.append((f"{what} at {v.t_worst:.2f} s", v.t_worst, True))
-    samples = [_sample_at(run.t, t) for _, t, _ in instants]
-    point = run.state.load_point
-    frames = placements(point.chain, run.q[samples])
-    poses = tuple(
-        _pose(run, frames, i, label, run.t[sample], sample, worst)
-        for i, ((label, _, worst), sample) in enumerate(zip(instants, samples, strict=True))
+        poses.append((f"{what} at {v.t_worst:.2f} s", v.sample, True))
+    chain = run.state.load_point.chain
+    frames = placements(chain, run.q[[sample for _, sample, _ in poses]])
+    drawn = tuple(
+        _pose(run, frames, i, label, sample, worst)
+        for i, (label, sample, worst) in enumerate(poses)
     )
     tables = [a.name for a in run.layout.actuators if a.kind == "cylinder_table"]
     notes = (f"drawn without its cylinder (a length table): {', '.join(tables)}",) if tables else ()
-    first = frames.origin[0, 0] if run.q.shape[1] else np.zeros(3)
-    return MachineDrawing(poses, run.load_position, point.chain.up.copy(), first.copy(), notes)
+    slew, pivot, direction = _side_plane(chain, run.load_position)
+    return MachineDrawing(drawn, run.load_position, chain.up.copy(), pivot, slew, direction, notes)
 
 
-def _sample_at(t: np.ndarray, instant: float) -> int:
-    return int(np.argmin(np.abs(t - instant)))
+def _side_plane(chain: FixedChain, load_path: np.ndarray) -> tuple[bool, np.ndarray, np.ndarray]:
+    """(slewing, pivot, direction) of the side view. A first joint turning about the vertical
+    is a slew: the plane turns with the machine, through its axis. Otherwise the plane is
+    fixed: perpendicular to the first revolute joint's axis (the plane an arm of horizontal
+    joints moves in), facing the load's start; the base's x axis made horizontal if there is
+    no such joint."""
+    east, _ = horizontal_basis(chain.up)
+    first_axis = chain.rotation[0] @ chain.axis[0] if len(chain.parent) else chain.up
+    if len(chain.parent) and not chain.prismatic[0] and abs(first_axis @ chain.up) > VERTICAL:
+        return True, chain.translation[0].copy(), east
+    revolute = [k for k in range(len(chain.parent)) if not chain.prismatic[k]]
+    direction = east
+    if revolute:
+        frames = placements(chain, np.zeros((1, len(chain.parent))), list(range(revolute[0] + 1)))
+        axis = frames.rotation[0, revolute[0]] @ chain.axis[revolute[0]]
+        across = np.cross(chain.up, axis)
+        if np.linalg.norm(across) > 1e-6:
+            direction = across / np.linalg.norm(across)
+    if len(load_path) and float(load_path[0] @ direction) < 0.0:
+        direction = -direction
+    return False, np.zeros(3), direction
 
 
-def _pose(
-    run: Result,
-    frames: Placements,
-    i: int,
-    label: str,
-    t: float,
-    sample: int,
-    worst: bool,
-) -> Pose:
+def _pose(run: Result, frames: Placements, i: int, label: str, sample: int, worst: bool) -> Pose:
     point = run.state.load_point
     chain = point.chain
     joints = frames.origin[i]
     brackets = _bracket_joints(run)
     segments = []
-    for k in point.chain.ancestors(point.joint):
+    for k in chain.ancestors(point.joint):
         parent = int(chain.parent[k])
         start = np.zeros(3) if parent < 0 else joints[parent]
         segments.append((start, joints[k]))
-    hang = frames.rotation[i, point.joint] @ point.link_origin + joints[point.joint]
-    segments.append((joints[point.joint], hang))
-    load = frames.rotation[i, point.joint] @ point.local + joints[point.joint]
+    link_end = frames.rotation[i, point.joint] @ point.link_origin + joints[point.joint]
+    load = run.load_position[sample]
+    segments += [(joints[point.joint], link_end), (link_end, load)]
     cylinders: dict[str, np.ndarray] = {}
     motors: dict[str, np.ndarray] = {}
     names = run.layout.joint_names
     for act in run.layout.actuators:
         k = names.index(act.joint)
         geometry = act.geometry
+        if isinstance(geometry, PointGeometry | FourBarGeometry):
+            rotation, origin = joint_base(chain, frames, k)
+            base = rotation[i] @ geometry.base_point + origin[i]
         if isinstance(geometry, PointGeometry):
-            base = _before_motion(chain, frames, i, k) @ np.append(geometry.base_point, 1.0)
             rod = frames.rotation[i, k] @ geometry.rod_point + joints[k]
             cylinders[act.name] = np.array([base, rod])
         elif isinstance(geometry, FourBarGeometry):
             rocker, coupler = brackets[act.name]
             pin = _common_pin(geometry, frames, i, rocker)
-            base = _before_motion(chain, frames, i, k) @ np.append(geometry.base_point, 1.0)
             cylinders[act.name] = np.array([base, pin])
             segments += [(joints[rocker], pin), (joints[coupler], pin)]
         elif act.kind == "motor":
             motors[act.name] = joints[k].copy()
     return Pose(
         label=label,
-        t=float(t),
+        t=float(run.t[sample]),
         sample=sample,
         joints=joints.copy(),
         links=np.array(segments, dtype=float).reshape(-1, 2, 3),
         cylinders=cylinders,
         motors=motors,
-        load=load,
+        load=load.copy(),
         worst=worst,
     )
 
@@ -163,17 +183,6 @@ def _bracket_joints(run: Result) -> dict[str, tuple[int, int]]:
         for a in run.layout.actuators
         if a.kind == "cylinder_fourbar"
     }
-
-
-def _before_motion(chain, frames: Placements, i: int, k: int) -> np.ndarray:
-    """(3, 4) joint k's frame before its own motion (its parent's frame and its fixed
-    placement): where points of its parent's body given in joint k's frame are."""
-    parent = int(chain.parent[k])
-    rotation, translation = chain.rotation[k], chain.translation[k]
-    if parent >= 0:
-        rotation = frames.rotation[i, parent] @ rotation
-        translation = frames.rotation[i, parent] @ translation + frames.origin[i, parent]
-    return np.column_stack([rotation, translation])
 
 
 def _common_pin(geometry: FourBarGeometry, frames: Placements, i: int, rocker: int) -> np.ndarray:
@@ -192,12 +201,17 @@ def _common_pin(geometry: FourBarGeometry, frames: Placements, i: int, rocker: i
 
 def horizontal_basis(up: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Two unit horizontal vectors (east, north): the base x axis made horizontal (its y
-    axis where x is vertical), and up × east."""
+    axis where x is vertical), and up × east. With z up they are x and y."""
     east = np.array([1.0, 0.0, 0.0]) - up[0] * up
     if np.linalg.norm(east) < 1e-9:
         east = np.array([0.0, 1.0, 0.0]) - up[1] * up
     east /= np.linalg.norm(east)
     return east, np.cross(up, east)
+
+
+def z_up(up: np.ndarray) -> bool:
+    """Whether the vertical is the base's z axis (then the views' axes are x, y, z)."""
+    return bool(up[2] > VERTICAL)
 
 
 def top_view(drawing: MachineDrawing, points: np.ndarray) -> np.ndarray:
@@ -208,15 +222,18 @@ def top_view(drawing: MachineDrawing, points: np.ndarray) -> np.ndarray:
 
 
 def side_view(drawing: MachineDrawing, points: np.ndarray, toward: np.ndarray) -> np.ndarray:
-    """(K, 2) points seen from the side, in the vertical plane through the first joint's axis
-    and ``toward`` (3,) (a point the plane contains: the load): (reach from that axis, m;
-    height, m). Points behind the axis get a negative reach. ``toward`` may be (K, 3), one per
-    point, for a path that turns with the machine."""
-    east, north = horizontal_basis(drawing.up)
+    """(K, 2) points seen from the side: (reach, m; height, m). For a slewing machine the
+    plane is the vertical one through the slew axis and ``toward`` (3,) (the load; (K, 3),
+    one per point, for a path that turns with the machine), reach measured from the axis;
+    otherwise the drawing's fixed plane. Points behind the axis (or the base) get a negative
+    reach."""
     points = np.atleast_2d(points)
-    toward = np.broadcast_to(toward, points.shape)
-    rel = toward - drawing.pivot
-    angle = np.arctan2(rel @ north, rel @ east)
-    direction = np.cos(angle)[:, None] * east + np.sin(angle)[:, None] * north
+    if drawing.slew_axis:
+        east, north = horizontal_basis(drawing.up)
+        rel = np.broadcast_to(toward, points.shape) - drawing.pivot
+        angle = np.arctan2(rel @ north, rel @ east)
+        direction = np.cos(angle)[:, None] * east + np.sin(angle)[:, None] * north
+    else:
+        direction = np.broadcast_to(drawing.side_direction, points.shape)
     reach = np.sum((points - drawing.pivot) * direction, axis=1)
     return np.column_stack([reach, points @ drawing.up])

@@ -18,22 +18,26 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from matplotlib.axes import Axes
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
 from hydrotraj.limits import JointRange, JointSpeed
 from hydrotraj.report.figures import (
     DEMAND_COLOR,
-    DPI,
     LIMIT_COLOR,
     Drawn,
     LimitStatus,
-    _file_name,
-    _path_point_lines,
-    _shade_spans,
+    figure_file_name,
     limit_status,
+    new_figure,
+    path_point_lines,
+    shade_spans,
 )
-from hydrotraj.report.machine_drawing import MachineDrawing, Pose, machine_drawing, side_view
+from hydrotraj.report.machine_drawing import (
+    MachineDrawing,
+    Pose,
+    machine_drawing,
+    side_view,
+    z_up,
+)
 from hydrotraj.report.machine_drawing import top_view as top_projection
 from hydrotraj.units import DISPLAY
 
@@ -46,16 +50,6 @@ WORST_COLOR = LIMIT_COLOR
 PATH_COLOR = DEMAND_COLOR
 
 
-def _figure(rows: int = 1, height_in: float = 4.5) -> tuple[Figure, list[Axes]]:
-    fig = Figure(figsize=(8.0, height_in), dpi=DPI, layout="constrained")
-    FigureCanvasAgg(fig)
-    axes = fig.subplots(rows, 1, sharex=True, squeeze=False)[:, 0]
-    for ax in axes:
-        ax.grid(True, color="0.88", lw=0.8)
-        ax.set_axisbelow(True)
-    return fig, list(axes)
-
-
 # --- the machine ------------------------------------------------------------------------------
 
 
@@ -63,21 +57,26 @@ def machine_view(run: Result, view: str) -> Drawn:
     """The machine at the path points and the worst instant, seen from the side or from above
     (``view`` "side" or "top"); the lines drawn carry their base-frame points' projections."""
     drawing = machine_drawing(run)
-    fig, (ax,) = _figure(height_in=5.5)
+    fig, (ax,) = new_figure(height_in=5.5)
     project = _projection(drawing, view)
     path = project(drawing.load_path, drawing.load_path)
     ax.plot(path[:, 0], path[:, 1], color=PATH_COLOR, lw=1.6, label="load path", gid="load-path")
     for pose in drawing.poses:
         _draw_pose(ax, pose, project)
     ax.set_aspect("equal", adjustable="datalim")
-    if view == "side":
-        ax.set_xlabel("reach from the first joint's axis (m)")
-        ax.set_ylabel("height (m)")
+    if view == "side" and drawing.slew_axis:
+        ax.set_xlabel("reach from the slew axis (m)")
         subject = "machine, side view (the vertical plane through the boom)"
+    elif view == "side":
+        ax.set_xlabel("horizontal, in the plane of the first joint (m)")
+        subject = "machine, side view (the plane the first joint turns in)"
     else:
-        ax.set_xlabel("x (m)")
-        ax.set_ylabel("y (m)")
+        horizontal = ("x (m)", "y (m)") if z_up(drawing.up) else ("east (m)", "north (m)")
+        ax.set_xlabel(horizontal[0])
+        ax.set_ylabel(horizontal[1])
         subject = "machine, top view"
+    if view == "side":
+        ax.set_ylabel("height (m)")
     worst = next((p for p in drawing.poses if p.worst), None)
     title = f"{subject}, T = {run.duration_s:g} s\n"
     title += worst.label if worst is not None else "no limit exceeded"
@@ -86,7 +85,7 @@ def machine_view(run: Result, view: str) -> Drawn:
     color = WORST_COLOR if worst is not None else "#1b5e20"
     ax.set_title(title, color=color, fontsize=10, loc="left")
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8.5, framealpha=0.95)
-    return Drawn(fig, title.replace("\n", "; "), _file_name(run, "machine", view))
+    return Drawn(fig, title.replace("\n", "; "), figure_file_name(run, "machine", view))
 
 
 def _projection(drawing: MachineDrawing, view: str):
@@ -115,8 +114,11 @@ def _draw_pose(ax: Axes, pose: Pose, project) -> None:
         label = "cylinders" if n == 0 and _first(ax, "cylinders") else None
         ax.plot(xy[:, 0], xy[:, 1], color=CYLINDER_COLOR, lw=1.8, label=label,
                 gid=f"{tag}-cylinder-{name}")  # fmt: skip
-    sling = project(np.array([pose.links[-1, 1], pose.load]), pose.load)
-    ax.plot(sling[:, 0], sling[:, 1], color=color, lw=1.0, ls=":", gid=f"{tag}-sling")
+    for name, where in pose.motors.items():
+        xy = project(where[None, :], pose.load)
+        label = "motors" if _first(ax, "motors") else None
+        ax.plot(xy[:, 0], xy[:, 1], ls="none", marker="o", ms=10, mfc="none", mec=CYLINDER_COLOR,
+                mew=2, label=label, gid=f"{tag}-motor-{name}")  # fmt: skip
     joints = project(pose.joints, pose.load)
     ax.plot(joints[:, 0], joints[:, 1], ls="none", marker="o", ms=3.5, color="black",
             gid=f"{tag}-joints")  # fmt: skip
@@ -138,7 +140,7 @@ def _first(ax: Axes, label: str | None) -> bool:
 
 def load_motion(run: Result) -> Drawn:
     """The load point's x, y, z (m) and speed (m/s) against time (s)."""
-    fig, (top, bottom) = _figure(rows=2, height_in=5.5)
+    fig, (top, bottom) = new_figure(rows=2, height_in=5.5)
     t = run.t
     for c, (axis, color) in enumerate(zip("xyz", ("#1f5fa8", "#2e8b57", "#8e44ad"), strict=True)):
         top.plot(t, run.load_position[:, c], color=color, lw=1.8, label=axis)
@@ -149,7 +151,7 @@ def load_motion(run: Result) -> Drawn:
     bottom.set_xlabel("time (s)")
     for ax in (top, bottom):
         ax.set_xlim(t[0], t[-1])
-        _path_point_lines(ax, run)
+        path_point_lines(ax, run)
         ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8.5)
     i = int(np.argmax(run.load_speed))
     title = (
@@ -157,7 +159,7 @@ def load_motion(run: Result) -> Drawn:
         f"(top speed {run.load_speed[i]:.2f} m/s at t = {t[i]:.2f} s)"
     )
     top.set_title(title, fontsize=10, loc="left")
-    return Drawn(fig, title, _file_name(run, "load", "motion"))
+    return Drawn(fig, title, figure_file_name(run, "load_point", "motion"))
 
 
 # --- one joint --------------------------------------------------------------------------------
@@ -172,7 +174,7 @@ def joint_motion(run: Result, joint: str) -> Drawn:
     unit, scale = DISPLAY["length" if prismatic else "angle"]
     speed_unit = "m/s" if prismatic else f"{unit}/s"
     accel_unit = "m/s²" if prismatic else f"{unit}/s²"
-    fig, axes = _figure(rows=3, height_in=7.0)
+    fig, axes = new_figure(rows=3, height_in=7.0)
     t = run.t
     series = (run.q[:, k], run.qd[:, k], run.qdd[:, k])
     labels = (f"position ({unit})", f"velocity ({speed_unit})", f"acceleration ({accel_unit})")
@@ -180,7 +182,7 @@ def joint_motion(run: Result, joint: str) -> Drawn:
         ax.plot(t, values * scale, color=DEMAND_COLOR, lw=1.8)
         ax.set_ylabel(label)
         ax.set_xlim(t[0], t[-1])
-        _path_point_lines(ax, run)
+        path_point_lines(ax, run)
     low, high = run.layout.joint_limits[k]
     for bound in (low, high):
         if math.isfinite(bound):
@@ -195,12 +197,12 @@ def joint_motion(run: Result, joint: str) -> Drawn:
             )
     for ax, status in ((axes[0], range_status), (axes[1], speed_status)):
         if status is not None:
-            _shade_spans(ax, status.spans)
+            shade_spans(ax, status.spans)
     axes[-1].set_xlabel("time (s)")
     title = f"{joint}: motion, T = {run.duration_s:g} s{_limits_text(range_status, speed_status)}"
     exceeded = any(s is not None and s.exceeded for s in (range_status, speed_status))
     axes[0].set_title(title, fontsize=10, loc="left", color=LIMIT_COLOR if exceeded else "black")
-    return Drawn(fig, title, _file_name(run, joint, "motion"))
+    return Drawn(fig, title, figure_file_name(run, f"joint_{joint}", "motion"))
 
 
 def _limits_text(range_status: LimitStatus | None, speed_status: LimitStatus | None) -> str:

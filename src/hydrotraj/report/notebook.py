@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 
 from hydrotraj.limits import TITLES
 from hydrotraj.report.common import demand_and_capacity, shortest_display
-from hydrotraj.report.html import _percent, _row, _shortest_text, _table
+from hydrotraj.report.html import percent_text, shortest_text, table_html, table_row
 
 if TYPE_CHECKING:
     from hydrotraj.optimal.run import OptimalRun
@@ -47,24 +47,24 @@ def _violations(result: Result) -> str:
         worst = verdict.margins[0]
         return (
             f"<p>No limit is exceeded; the highest utilisation is "
-            f"{escape(_percent(worst.worst_ratio))} ({escape(TITLES[worst.limit])}, "
+            f"{escape(percent_text(worst.worst_ratio))} ({escape(TITLES[worst.limit])}, "
             f"{escape(worst.component)}, at {worst.t_worst:.2f} s).</p>"
         )
     head = ["limit", "component", "time spans (s)", "worst ratio", "demand", "capacity"]
     rows = [
-        _row(
+        table_row(
             [
                 TITLES[v.limit],
                 v.component,
                 ", ".join(f"{t0:.2f}–{t1:.2f}" for t0, t1 in v.spans),
-                _percent(v.worst_ratio),
+                percent_text(v.worst_ratio),
                 *demand_and_capacity(result, v.limit, v.component, v.sample),
             ],
             numeric={3, 4, 5},
         )
         for v in verdict.violations
     ]
-    return _table(head, rows)
+    return table_html(head, rows)
 
 
 def result_html(result: Result) -> str:
@@ -79,7 +79,7 @@ def result_html(result: Result) -> str:
             f"T = {result.duration_s:g} s, {escape(result.trajectory.label)} profile, "
             f"{len(result.t):,} samples</p>",
             "<p>Shortest feasible duration (uniform time scaling of this path): "
-            f"{escape(_shortest_text(verdict))}</p>",
+            f"{escape(shortest_text(verdict))}</p>",
             _notes(verdict.notes),
             _violations(result),
             "</div>",
@@ -102,11 +102,11 @@ def optimal_html(run: OptimalRun) -> str:
         f"<p>{_badge(run.feasible)} <strong>{escape(run.result.layout.machine)}</strong>, "
         f"{outcome}</p>",
         f"<p>The task's {escape(label)} profile, uniformly time-scaled: "
-        f"{escape(_shortest_text(uniform))}</p>",
+        f"{escape(shortest_text(uniform))}</p>",
     ]
     if run.optimal.result is not None:
         spans = [
-            _row(
+            table_row(
                 [
                     f"{s.s_start:.3f}–{s.s_end:.3f}",
                     f"{s.t_start:.2f}–{s.t_end:.2f}",
@@ -118,7 +118,7 @@ def optimal_html(run: OptimalRun) -> str:
         ]
         parts += [
             "<p>What sets the pace (a limit at 99 % of its capacity or more):</p>",
-            _table(["path s", "time (s)", "component", "limit"], spans),
+            table_html(["path s", "time (s)", "component", "limit"], spans),
             _violations(run.result),
         ]
     parts.append("</div>")

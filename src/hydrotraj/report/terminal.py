@@ -259,7 +259,10 @@ def _margins_compact(run: Result) -> Table:
     table.add_column("limit", overflow="fold")
     for name in ("worst", "demand", "capacity"):
         table.add_column(name, justify="right", no_wrap=True)
-    table.add_column("end stop", overflow="fold")
+    stops = [end_stop_text(run, m.limit, m.component, m.sample) for m in run.verdict.margins]
+    # Wide enough for the longer of an end stop's two lines, so neither breaks again.
+    lines = [line for stop in stops for line in _stop_lines(stop).split(" ") if stop]
+    table.add_column("end stop", overflow="fold", min_width=max(map(len, lines), default=None))
     for m in run.verdict.margins:
         demand, capacity = demand_and_capacity(run, m.limit, m.component, m.sample)
         table.add_row(*_compact_margin_cells(run, m, demand, capacity))
@@ -278,9 +281,12 @@ def _compact_margin_cells(run: Result, m: Margin, demand: str, capacity: str) ->
 
 
 def _stop_lines(stop: str) -> str:
-    """An end stop's words joined so that, where they need two lines, they break before "the"
-    only: ``61.2 mm to`` over ``the retracted end``."""
-    return re.sub(r" (?!the )", _NBSP, stop)
+    """An end stop in two short lines for a narrow table, the article dropped: ``61.2 mm to``
+    over ``retracted end`` (its words joined, so it breaks there only)."""
+    amount, _, end = stop.partition(" the ")
+    if not end:
+        return stop.replace(" ", _NBSP)
+    return f"{amount.replace(' ', _NBSP)} {end.replace(' ', _NBSP)}"
 
 
 def verdict_headline(run: Result) -> Text:

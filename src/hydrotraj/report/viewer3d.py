@@ -14,7 +14,7 @@ from html import escape
 
 import numpy as np
 
-from hydrotraj.report.machine_drawing import MachineDrawing, horizontal_basis
+from hydrotraj.report.machine_drawing import MachineDrawing, horizontal_basis, z_up
 
 MAX_PATH_POINTS = 400
 """The load's path is thinned to about this many points for the page."""
@@ -31,6 +31,7 @@ def viewer_data(drawing: MachineDrawing) -> dict:
     step = max(1, len(drawing.load_path) // MAX_PATH_POINTS)
     path = np.vstack([drawing.load_path[::step], drawing.load_path[-1:]])
     return {
+        "axes": ["x", "y", "z"] if z_up(drawing.up) else ["east", "north", "up"],
         "path": points(path),
         "poses": [
             {
@@ -49,8 +50,9 @@ def viewer_data(drawing: MachineDrawing) -> dict:
 def viewer_html(drawing: MachineDrawing, caption: str) -> str:
     """The 3D view: a figure holding the canvas, its data and its script."""
     data = json.dumps(viewer_data(drawing), separators=(",", ":"))
-    # JSON inside a script element: "</" must not close it early.
-    data = data.replace("</", "<\\/")
+    # JSON inside a script element: no "</script>" may close it early and no "<!--" open a
+    # comment that swallows the page; as \u escapes the characters mean the same to JSON.
+    data = data.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
     return (
         '<figure class="viewer"><figcaption>'
         f"{escape(caption)}</figcaption>"
@@ -112,7 +114,8 @@ SCRIPT = r"""
     var scale = 0.45 * Math.min(w, h) / radius;
     var axis = radius * 0.25, o = [0, 0, 0];
     var axes = [
-      ["x", [axis, 0, 0], "#c62828"], ["y", [0, axis, 0], "#2e7d32"], ["z", [0, 0, axis], "#1565c0"]
+      [data.axes[0], [axis, 0, 0], "#c62828"], [data.axes[1], [0, axis, 0], "#2e7d32"],
+      [data.axes[2], [0, 0, axis], "#1565c0"]
     ];
     axes.forEach(function (a) {
         line([o, a[1]], scale, w, h, a[2], 1.5);
@@ -124,8 +127,6 @@ SCRIPT = r"""
       var colour = p.worst ? "#c62828" : "#777777";
       p.links.forEach(function (s) { line(s, scale, w, h, colour, p.worst ? 3.5 : 2.5); });
       p.cylinders.forEach(function (s) { line(s, scale, w, h, "#e08a00", 2); });
-      var links = p.links[p.links.length - 1];
-      if (links) { line([links[1], p.load], scale, w, h, colour, 1, [3, 3]); }
       var s = project(p.load, scale, w, h);
       ctx.setLineDash([]); ctx.strokeStyle = colour; ctx.lineWidth = 2;
       ctx.strokeRect(s[0] - 5, s[1] - 5, 10, 10);

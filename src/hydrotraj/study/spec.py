@@ -23,6 +23,7 @@ Shapes: an axis's values (K,); cases (C,) = the product of the K.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -34,7 +35,7 @@ from pydantic import Field, ValidationError, model_validator
 from hydrotraj.case import Case
 from hydrotraj.errors import InputError
 from hydrotraj.files.build import load_case
-from hydrotraj.files.reading import parse_yaml, read_text
+from hydrotraj.files.reading import parse_yaml, read_input
 from hydrotraj.files.schema import Strict
 from hydrotraj.plant.params import ParameterError
 from hydrotraj.units import UnitError, bounded_si
@@ -293,7 +294,8 @@ def load_study(path: Path) -> Study:
         InputError: the file, a field and what was expected (before any case runs).
     """
     source = str(path)
-    data = parse_yaml(read_text(path), source)
+    text, study_file = read_input(path, "study")
+    data = parse_yaml(text, source)
     try:
         spec = StudySpec.model_validate(data)
     except ValidationError as err:
@@ -305,6 +307,7 @@ def load_study(path: Path) -> Study:
         if not given.is_file():
             raise InputError(source, field, f"expected a {field} file, found no file {given}")
     case = load_case(base / spec.machine, base / spec.task)
+    case = dataclasses.replace(case, inputs=(study_file, *case.inputs))
     axes = tuple(_axis(a, i, case, source) for i, a in enumerate(spec.axes))
     if sum(a.is_duration for a in axes) > 1:
         raise InputError(source, "axes", "the duration is varied by one axis at most")
