@@ -16,8 +16,9 @@ import numpy as np
 
 from hydrotraj.errors import DomainError
 from hydrotraj.limits import collect_limits
+from hydrotraj.motion.ik import load_pose
 from hydrotraj.motion.trajectory import SamplingError, Trajectory, TrajectoryError
-from hydrotraj.physics.state import PlantState, demand_along, load_body_point
+from hydrotraj.physics.state import PlantState, demand_along
 from hydrotraj.plant.params import LoadParams, Params, load_point
 from hydrotraj.plant.plant import Plant
 from hydrotraj.result import Result
@@ -137,7 +138,9 @@ def _with_poses(
     if not violations:
         return violations
     samples = [v.sample for v in violations]
-    positions, _ = load_body_point(plant, load).motion(q[samples], np.zeros_like(q[samples]))
+    # Pinocchio's one-at-a-time kinematics: for a few samples ~10x faster than the numpy
+    # batch (plant/kinematics.py) that the load's whole path uses; the tests hold them equal.
+    positions, _ = load_pose(plant.loaded_model(load), q[samples])
     names = plant.chain.joint_names
     return [
         dataclasses.replace(

@@ -105,3 +105,12 @@ def test_load_speed_is_the_derivative_of_its_path(example_case: Case) -> None:
     central = (run.load_position[2:] - run.load_position[:-2]) / (dt[1:] + dt[:-1])[:, None]
     scale = np.max(run.load_speed)
     np.testing.assert_allclose(central, run.load_velocity[1:-1], atol=2e-4 * scale)
+
+
+def test_the_violations_load_point_is_on_the_load_path(example_case: Case) -> None:
+    """The verdict places the load at a violation's worst instant with Pinocchio; the path
+    from the batched kinematics passes there."""
+    run = api.check(example_case, 6.0, shortest=False)
+    assert run.verdict.violations
+    for v in run.verdict.violations:
+        np.testing.assert_allclose(v.load_position, run.load_position[v.sample], atol=1e-12)
