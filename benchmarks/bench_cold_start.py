@@ -279,6 +279,22 @@ def main() -> None:
             )
         )
 
+        # ---- the report: every figure of both durations, the comparison, report.html
+        report_walls = [
+            run_checked([exe, "demo", "--out", str(work / f"report-{n}")], cached)[0]
+            for n in range(3)
+        ]
+        figures = len(list((work / "report-0").rglob("*.png")))
+        goals.append(
+            Goal(
+                "hydrotraj demo --out D: figures and report.html, whole process (info)",
+                f"{statistics.median(report_walls):.2f} s",
+                "(no target)",
+                None,
+                f"{figures} PNG figures (both durations and the comparison), median of 3",
+            )
+        )
+
         # ---- where check --json goes
         phases = []
         for _ in range(max(3, args.repeats // 2)):
