@@ -422,3 +422,29 @@ def test_an_optimal_run_shows_its_duration_and_what_sets_the_pace(dh_case: Case)
     rows = re.findall(r"<tr>(.*?)</tr>", pace.split("<tbody>")[1])
     assert len(rows) == len(run.active) > 0
     assert all(f"<td>{s.component}</td>" in row for s, row in zip(run.active, rows, strict=True))
+
+
+def test_a_set_in_a_dict_is_refused_where_order_matters() -> None:
+    """A Python set has no order: as a position it would give the hash's order."""
+    import yaml
+
+    from hydrotraj.files import examples
+
+    machine = yaml.safe_load(examples.example_text("machine.yaml"))
+    task = yaml.safe_load(examples.example_text("task.yaml"))
+    task["path"][1]["position"] = {"3.8 m", "0.5 m", "2.4 m"}
+    with pytest.raises(InputError, match="a set") as caught:
+        api.case_from_dicts(machine, task)
+    assert (caught.value.source, caught.value.field) == ("<task dict>", "path[1].position")
+    from hydrotraj.plant.params import ParameterError
+
+    with pytest.raises(ParameterError, match="found a set"):
+        api.load_case(None, None).replace("load.com", {1.0, 2.0, 3.0})
+
+
+def test_a_result_prints_in_one_line() -> None:
+    """At a prompt a result is one line, not its arrays (~128 kB)."""
+    run = api.check(api.load_case(None, None), 6.0)
+    assert repr(run) == (
+        "<Result 'Example 5-DOF truck loader crane', 6 s, 1201 samples: NOT FEASIBLE (4 exceeded)>"
+    )

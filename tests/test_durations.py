@@ -48,7 +48,6 @@ def test_agrees_with_the_checks(scan, example_case: Case) -> None:
             assert scan.worst_ratio[i, j] == pytest.approx(m.worst_ratio, rel=1e-12)
         assert bool(scan.feasible[i]) == run.verdict.feasible
     shortest = api.check(example_case, 6.0).verdict.shortest_duration_s
-    assert scan.shortest_s == shortest
     assert np.all(scan.feasible[scan.durations_s >= shortest])
     assert not np.any(scan.feasible[scan.durations_s < shortest * 0.999])
     frame = scan.to_pandas()

@@ -56,6 +56,15 @@ class Result:
     verdict: Verdict
     layout: Layout
 
+    def __repr__(self) -> str:
+        """One line (the arrays behind it would fill a screen; Jupyter shows the summary)."""
+        v = self.verdict
+        verdict = "FEASIBLE" if v.feasible else f"NOT FEASIBLE ({len(v.violations)} exceeded)"
+        return (
+            f"<Result {self.layout.machine!r}, {self.duration_s:g} s, {len(self.t)} samples: "
+            f"{verdict}>"
+        )
+
     @property
     def trajectory(self) -> Trajectory:
         """The independent joints' motion: t (N,), q/qd/qdd (N, n_ind), path points."""

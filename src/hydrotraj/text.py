@@ -22,6 +22,10 @@ def shown(value: Any, limit: int = 40) -> str:
     if isinstance(value, bool | int | float | type(None)):
         text = repr(value)
         return text if len(text) <= limit else text[:limit] + "…"
+    if isinstance(value, list | tuple) and len(value) <= 4:  # a position, a centre of mass
+        items = [shown(v, limit // 2) for v in value]
+        if all(not item.startswith("a ") for item in items):
+            return "[" + ", ".join(items) + "]"
     return f"a {type(value).__name__}"
 
 

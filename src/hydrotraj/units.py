@@ -373,7 +373,9 @@ def _is_bare_number(value: Any) -> bool:
             value = float(value)
         except ValueError:
             return False
-    # Not finite: refused as such, not for its unit.
+    # Not finite (or too large for a float): refused as such, not for its unit.
+    if isinstance(value, int) and not isinstance(value, bool):
+        return value != 0 and abs(value) < 2**1023
     return isinstance(value, numbers.Real) and math.isfinite(value) and value != 0
 
 

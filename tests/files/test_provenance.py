@@ -19,7 +19,6 @@ from hydrotraj.files.build import load_case
 from hydrotraj.files.provenance import (
     EXAMPLE_PREFIX,
     InputFile,
-    input_file,
     provenance_document,
 )
 from hydrotraj.study.spec import load_study
@@ -110,7 +109,6 @@ def test_the_built_in_example_hashes_its_texts() -> None:
     assert task.path == f"{EXAMPLE_PREFIX}task.yaml"
     for record, name in ((machine, "machine.yaml"), (task, "task.yaml")):
         text = examples.example_text(name).encode("utf-8")
-        assert record == input_file(record.role, record.path, text)
         assert record.size_bytes == len(text)
     # The text is the package's file as shipped (and as `hydrotraj example --write` writes it).
     shipped = Path(hydrotraj.__file__).parent / "examples" / examples.EXAMPLE

@@ -307,3 +307,23 @@ def test_example_write_follows_no_planted_link(tmp_path: Path) -> None:
     assert run("example", "--write", str(target)).returncode == 0
     assert victim.read_text() == "precious"
     assert (target / "machine.yaml").read_text() == examples.example_text("machine.yaml")
+
+
+# --- values whose reading would be wrong or crash ---------------------------------------------
+
+
+def test_a_set_where_order_matters_is_refused(tmp_path: Path) -> None:
+    """YAML's !!set reads as a Python set: in a position its order would be the hash's."""
+    task = edited(
+        "task.yaml", "position: [3.8 m, 0.5 m, 2.4 m]", "position: !!set {3.8 m, 0.5 m, 2.4 m}"
+    )
+    refused(run("check", *files(tmp_path, task=task)), "task.yaml", "path[1].position", "a set")
+
+
+def test_numbers_too_long_to_read_are_refused(tmp_path: Path) -> None:
+    """An integer of 5 000 digits is beyond what Python converts; one of 400 digits is no
+    finite float: both exit 2 naming the file (and the field where there is one)."""
+    task = edited("task.yaml", "fractions: [0, 0.4, 1]", f"fractions: [0, 1{'0' * 5000}, 1]")
+    refused(run("check", *files(tmp_path, task=task)), "task.yaml", "4 300 digits")
+    machine = edited("machine.yaml", "bore: 100 mm", f"bore: {'9' * 400}")
+    refused(run("check", *files(tmp_path, machine=machine)), "actuators[0].bore", "finite")

@@ -278,3 +278,34 @@ def test_what_the_command_line_changed_is_shown() -> None:
     assert "instant at T = 7 s (s)" in points.head
     changes = provenance_document(case, "2026-12-13T00:00:00Z")["changes"]
     assert [c["change"] for c in changes] == ["profile = 'quintic'"]
+
+
+def test_the_dh_table_and_the_bodies_inertia_are_the_files(example) -> None:
+    """The DH rows as written; each body's inertia is its box's, m (b² + c²) / 12, by hand."""
+    tables, machine, _ = example
+    dh = tables["Denavit-Hartenberg table (modified)"]
+    for joint in machine["dh"]["joints"]:
+        for column, key, unit in (("a (m)", "a", "m"), ("alpha (deg)", "alpha", "deg")):
+            given = joint.get(key, 0)
+            assert float(cell(dh, joint["name"], column)) == pytest.approx(
+                shown(given, unit), abs=1e-12
+            )
+        body = joint["body"]
+        mass = shown(body["mass"], "kg")
+        a, b, c = (shown(edge, "m") for edge in body["box"])
+        expected = [mass * (b * b + c * c) / 12, mass * (a * a + c * c) / 12]
+        expected.append(mass * (a * a + b * b) / 12)
+        bodies = tables["Links and bodies"]
+        inertia = vector(cell(bodies, body["name"], "inertia xx, yy, zz (kg·m²)"))
+        assert inertia == pytest.approx(expected, rel=1e-9)
+        assert vector(cell(bodies, body["name"], "products xy, xz, yz (kg·m²)")) == [0, 0, 0]
+
+
+def test_a_bare_machine_says_what_its_path_points_are_of() -> None:
+    import dataclasses
+
+    case = load_case(None, None)
+    bare = dataclasses.replace(case, params=dataclasses.replace(case.params, load=None))
+    points = _tables(bare)["Path points"]
+    assert "the load link's origin" in points.note
+    assert "centre of mass" in _tables(case)["Path points"].note

@@ -62,7 +62,7 @@ def views(example_case: Case, runs: dict[float, Result]) -> dict[str, Renderable
             "error": ["", "", "", "", "path point M out of reach"],
             "shortest_duration_s": [8.23, 12.0, 9.5, float("nan"), float("nan")],
             "worst_component": ["main_pump", "main_pump", "main_pump", "lift_cylinder", ""],
-            "worst_limit": ["pump flow", "pump flow", "pump flow", "pressure", ""],
+            "worst_limit": ["pump_flow", "pump_flow", "pump_flow", "actuator_pressure", ""],
         }
     )
     summary = SimpleNamespace(total=5, computed=4, resumed=1)

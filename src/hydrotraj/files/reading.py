@@ -76,6 +76,11 @@ def parse_yaml(text: str, source: str) -> dict[str, Any]:
         raise InputError(source, where, f"not valid YAML ({problem})") from None
     except RecursionError:
         raise InputError(source, "", f"nests deeper than {MAX_DEPTH} levels") from None
+    except ValueError as err:  # e.g. an integer of more digits than Python converts
+        problem = " ".join(str(err).split())[:120]
+        if "digits" in problem:
+            problem = "a number of more than 4 300 digits"
+        raise InputError(source, "", f"holds a value that cannot be read: {problem}") from None
     if not isinstance(data, dict):
         raise InputError(
             source, "", f"expected a YAML mapping at the top, found {type(data).__name__}"
@@ -85,15 +90,17 @@ def parse_yaml(text: str, source: str) -> dict[str, Any]:
 
 
 def check_size(data: Any, source: str) -> None:
-    """Refuse parsed data deeper than MAX_DEPTH or larger than MAX_NODES (aliases expanded).
+    """Refuse parsed data deeper than MAX_DEPTH or larger than MAX_NODES (aliases expanded),
+    and sets (YAML's ``!!set``, a Python set): a position, the fractions or a pump's feeds
+    are sequences whose order means something, and a set has none.
 
     An explicit stack, so neither the depth nor the size can exhaust Python's; the walk stops
     at the first value over a bound, so its cost is bounded too.
     """
-    stack: list[tuple[Any, int]] = [(data, 0)]
+    stack: list[tuple[Any, int, str]] = [(data, 0, "")]
     count = 0
     while stack:
-        node, depth = stack.pop()
+        node, depth, field = stack.pop()
         count += 1
         if count > MAX_NODES:
             raise InputError(
@@ -102,10 +109,20 @@ def check_size(data: Any, source: str) -> None:
         if depth > MAX_DEPTH:
             raise InputError(source, "", f"nests deeper than {MAX_DEPTH} levels")
         if isinstance(node, dict):
-            stack.extend((v, depth + 1) for v in node.values())
-            stack.extend((k, depth + 1) for k in node if isinstance(k, tuple))
+            stack.extend((v, depth + 1, _child(field, k)) for k, v in node.items())
+            stack.extend((k, depth + 1, field) for k in node if isinstance(k, tuple))
         elif isinstance(node, list | tuple):
-            stack.extend((v, depth + 1) for v in node)
+            stack.extend((v, depth + 1, f"{field}[{i}]") for i, v in enumerate(node))
+        elif isinstance(node, set | frozenset):
+            raise InputError(
+                source, field, "expected a list, found a set: a set has no order, and the "
+                "order of these values means something"
+            )  # fmt: skip
+
+
+def _child(field: str, key: Any) -> str:
+    name = key if isinstance(key, str) else shown(key)
+    return f"{field}.{name}" if field else str(name)
 
 
 def read_text(path: Path) -> str:

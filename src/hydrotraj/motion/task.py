@@ -6,6 +6,8 @@ path and the trajectories are computed from it and the plant, never stored in it
 
 from __future__ import annotations
 
+import itertools
+import math
 from dataclasses import dataclass
 
 from hydrotraj.errors import DomainError
@@ -40,7 +42,13 @@ class Target:
         if self.joints is not None and (self.yaw is not None or self.pitch is not None):
             raise TaskError("", f"path point {self.name}: joint angles fix the yaw and pitch")
         if self.position is not None:
-            object.__setattr__(self, "position", tuple(float(c) for c in self.position))
+            position = tuple(float(c) for c in self.position)
+            if len(position) != 3 or not all(map(math.isfinite, position)):
+                raise TaskError(
+                    "", f"path point {self.name}: expected a position of three finite numbers "
+                    f"(m), found {self.position!r:.60}"
+                )  # fmt: skip
+            object.__setattr__(self, "position", position)
         if self.joints is not None:
             joints = self.joints.items() if isinstance(self.joints, dict) else self.joints
             object.__setattr__(self, "joints", tuple((str(j), float(v)) for j, v in joints))
@@ -48,6 +56,9 @@ class Target:
             value = getattr(self, name)
             if value is not None:
                 object.__setattr__(self, name, float(value))
+        angles = [v for _, v in self.joints or ()] + [self.yaw or 0.0, self.pitch or 0.0]
+        if not all(map(math.isfinite, angles)):
+            raise TaskError("", f"path point {self.name}: its angles must be finite numbers")
 
 
 @dataclass(frozen=True)
@@ -86,3 +97,29 @@ class Task:
         object.__setattr__(self, "branch", tuple((str(j), str(b)) for j, b in self.branch))
         if len(self.fractions) != len(self.targets) or len(self.targets) < 2:
             raise TaskError("path", "a task needs at least two path points, each with a fraction")
+        _check_timing(self)
+
+
+def _check_timing(task: Task) -> None:
+    """The bounds the task file's schema holds, for a Task made in Python too: a motion
+    timed outside them is not the task (a blend beyond half a segment, a fraction past the
+    end), so it must not be judged."""
+    f = task.fractions
+    if not all(map(math.isfinite, f)) or f[0] != 0.0 or f[-1] != 1.0:
+        raise TaskError("timing.fractions", f"expected 0 first and 1 last, found {list(f)}")
+    if any(b <= a for a, b in itertools.pairwise(f)):
+        raise TaskError("timing.fractions", f"must be strictly increasing, found {list(f)}")
+    if not task.durations_s or not all(math.isfinite(d) and d > 0 for d in task.durations_s):
+        raise TaskError(
+            "timing.durations", f"expected positive durations (s), found {list(task.durations_s)}"
+        )
+    if not (math.isfinite(task.sample_rate_hz) and task.sample_rate_hz > 0):
+        raise TaskError("trajectory.sample_rate", "expected a positive sample rate (Hz)")
+    if not 0.0 < task.blend_fraction <= 0.5:
+        raise TaskError(
+            "trajectory.blend_fraction",
+            f"expected a fraction in (0, 0.5], found {task.blend_fraction!r}",
+        )
+    for joint, sign in task.branch:
+        if sign not in ("positive", "negative"):
+            raise TaskError(f"ik.branch.{joint}", f"expected positive or negative, found {sign!r}")

@@ -47,6 +47,11 @@ class OptimalRun:
     uniform: Result
     active: tuple[ActiveSpan, ...]
 
+    def __repr__(self) -> str:
+        """One line (the arrays behind it would fill a screen)."""
+        found = "none" if self.duration_s is None else f"{self.duration_s:.3f} s"
+        return f"<OptimalRun {found}: {'FEASIBLE' if self.feasible else self.reason}>"
+
     @property
     def duration_s(self) -> float | None:
         """The time-optimal duration that passed the dense re-check (s); None if none did."""

@@ -83,6 +83,8 @@ class Chain:
         links: link name (body or joint name) -> :class:`LinkFrame`.
         default_load_link: the link a load is fixed to unless the machine says otherwise.
         max_speeds: (nq,) largest |q̇| in rad/s or m/s; inf where unlimited (None: all).
+        dh: the DH convention and rows it was built from (None: read from a URDF), for the
+            report of the inputs.
     """
 
     model: pin.Model
@@ -93,6 +95,7 @@ class Chain:
     links: dict[str, LinkFrame]
     default_load_link: str
     max_speeds: np.ndarray | None = None
+    dh: tuple[str, tuple[DHRow, ...]] | None = None
 
     def __post_init__(self) -> None:
         if self.max_speeds is None:
@@ -172,6 +175,7 @@ def chain_from_dh(rows: list[DHRow], convention: str, gravity: np.ndarray) -> Ch
         links=links,
         default_load_link=rows[-1].body.name,
         max_speeds=np.array([math.inf if r.max_speed is None else r.max_speed for r in rows]),
+        dh=(convention, tuple(rows)),
     )
 
 
@@ -276,6 +280,7 @@ def with_brackets(chain: Chain, brackets: list[BracketJoint]) -> Chain:
         links=chain.links,
         default_load_link=chain.default_load_link,
         max_speeds=np.concatenate([chain.max_speeds, np.full(count, math.inf)]),
+        dh=chain.dh,
     )
 
 

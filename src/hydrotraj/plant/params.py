@@ -487,7 +487,8 @@ def load_key(load: LoadParams | None) -> tuple[float, ...] | None:
 
 
 def _vector(spec: ParamField, value: Any, path: str) -> tuple[float, float, float]:
-    if isinstance(value, str) or not hasattr(value, "__len__") or len(value) != 3:
+    unordered = isinstance(value, set | frozenset | dict)
+    if isinstance(value, str) or unordered or not hasattr(value, "__len__") or len(value) != 3:
         raise ParameterError(
             path, f"expected three values ({spec.expected()}), found {shown(value)}"
         )

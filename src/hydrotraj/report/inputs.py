@@ -78,8 +78,11 @@ def number(value: float) -> str:
 
 
 def numbers(values: Iterable[float], factor: float = 1.0) -> str:
-    """``0, 0, 0.9``: a vector in a display unit (SI values times ``factor``)."""
-    return ", ".join(number(v * factor) for v in values)
+    """``0, 0, 0.9``: a vector in a display unit (SI values times ``factor``); a component
+    below 1e-12 of the largest is round-off of a frame change (3.06e-18) and shown as 0."""
+    scaled = [v * factor for v in values]
+    tiny = 1e-12 * max((abs(v) for v in scaled), default=0.0)
+    return ", ".join(number(0.0 if abs(v) < tiny else v) for v in scaled)
 
 
 def _field_unit(field: ParamField, section: str) -> tuple[str, float]:
@@ -130,6 +133,7 @@ def machine_tables(case: Case) -> list[InputTable]:
     return [
         _machine_table(case),
         _joints_table(plant),
+        _dh_table(plant),
         _bodies_table(plant),
         _actuator_table(case, cylinders=True),
         _actuator_table(case, cylinders=False),
@@ -204,9 +208,35 @@ def _joints_table(plant: Plant) -> InputTable:
     )
 
 
+def _dh_table(plant: Plant) -> InputTable:
+    """The Denavit-Hartenberg table the chain was built from (none for a URDF machine)."""
+    if plant.chain.dh is None:
+        return InputTable("Denavit-Hartenberg table", ("joint",), ())
+    convention, dh_rows = plant.chain.dh
+    rows = tuple(
+        (
+            row.name,
+            row.kind,
+            number(row.a),
+            number(row.alpha * _DEG),
+            number(row.d),
+            number(row.theta * _DEG),
+            joint_quantity(row.kind, row.offset),
+        )
+        for row in dh_rows
+    )
+    head = ("joint", "kind", "a (m)", "alpha (deg)", "d (m)", "theta (deg)", "offset")
+    note = (
+        "Modified (Craig): Rx(alpha) Tx(a) Rz(theta + q) Tz(d)."
+        if convention == "modified"
+        else "Standard: Rz(theta + q) Tz(d) Tx(a) Rx(alpha)."
+    )
+    return InputTable(f"Denavit-Hartenberg table ({convention})", head, rows, note)
+
+
 def _bodies_table(plant: Plant) -> InputTable:
     """Each joint's rigid body: the links that move with it (merged, as the model holds
-    them), their mass and centre of mass in the first link's frame."""
+    them), their mass, centre of mass and inertia in the first link's frame."""
     model = plant.chain.model
     rows = []
     for jid in range(1, model.njoints):
@@ -214,15 +244,32 @@ def _bodies_table(plant: Plant) -> InputTable:
         frames = [f for f in model.frames if f.parentJoint == jid and f.type == pin.FrameType.BODY]
         inertia = model.inertias[jid]
         com = np.asarray(inertia.lever, dtype=float)
+        rotation = np.eye(3)
         if frames:
             com = np.asarray(frames[0].placement.actInv(com), dtype=float)
+            rotation = np.asarray(frames[0].placement.rotation, dtype=float)
+        about_com = rotation.T @ np.asarray(inertia.inertia, dtype=float) @ rotation
         names = ", ".join(f.name for f in frames) or model.names[jid]
-        rows.append((names, model.names[jid], number(float(inertia.mass)), numbers(com)))
+        rows.append(
+            (
+                names,
+                model.names[jid],
+                number(float(inertia.mass)),
+                numbers(com),
+                numbers(np.diag(about_com)),
+                numbers(about_com[[0, 0, 1], [1, 2, 2]]),
+            )
+        )
+    head = (
+        "body", "moves with joint", "mass (kg)", "com x, y, z (m)",
+        "inertia xx, yy, zz (kg·m²)", "products xy, xz, yz (kg·m²)",
+    )  # fmt: skip
     return InputTable(
         "Links and bodies",
-        ("body", "moves with joint", "mass (kg)", "com x, y, z (m)"),
+        head,
         tuple(rows),
-        "Centre of mass in the body's own frame; links fixed to each other are one body.",
+        "Centre of mass and inertia (about the centre of mass) in the body's own frame; links "
+        "fixed to each other are one body.",
     )
 
 
@@ -315,9 +362,17 @@ def _points_table(case: Case, durations_s: Sequence[float]) -> InputTable:
         "Path points",
         head,
         tuple(rows),
-        "Positions of the load's centre of mass in the base frame; "
+        f"Positions of {_load_point_words(case)} in the base frame; "
         "fraction: the point's instant as a fraction of the duration.",
     )
+
+
+def _load_point_words(case: Case) -> str:
+    """What the path points' positions are of: the load's centre of mass, or with no load
+    the load link's origin."""
+    if case.params.load is None:
+        return f"the load link's origin ({case.plant.load_link}; the task has no load)"
+    return "the load's centre of mass"
 
 
 def _timing_table(case: Case, durations_s: Sequence[float]) -> InputTable:

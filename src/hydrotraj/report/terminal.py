@@ -536,7 +536,8 @@ def sweep_summary(study, frame, summary, folder) -> Group:
                 "shortest duration", Wrapped(f"{shortest.min():.2f} s … {shortest.max():.2f} s")
             )
         judged = frame[~frame["feasible"] & (frame["error"] == "")]
-        limits = judged["worst_component"] + " " + judged["worst_limit"]
+        titles = judged["worst_limit"].map(lambda kind: TITLES.get(kind, kind))
+        limits = judged["worst_component"] + " " + titles
         if len(limits):
             top = limits.value_counts().head(3)
             table.add_row(
