@@ -97,3 +97,15 @@ def test_no_figure_stays_open(runs: dict[float, Result], tmp_path: Path) -> None
     before = set(plt.get_fignums())
     render_figures(runs[6.0], tmp_path)
     assert set(plt.get_fignums()) == before
+
+
+def test_figures_whose_names_meet_keep_their_own_files(runs: dict[float, Result]) -> None:
+    """Names made safe for files can meet (``a b`` and ``a_b``): the second figure gets a
+    numbered name, so no PNG is written over another."""
+    from hydrotraj.report.figures import Drawn, _unique_name
+
+    figure = runs[6.0].plot("machine_top")
+    taken = {"T6s_a_b_flow.png", "T6s_a_b_flow_2.png"}
+    drawn = _unique_name(Drawn(figure, "a b: flow", "T6s_a_b_flow.png"), taken)
+    assert drawn.file_name == "T6s_a_b_flow_3.png" and drawn.title == "a b: flow"
+    assert _unique_name(drawn, set()).file_name == drawn.file_name
