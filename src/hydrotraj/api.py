@@ -38,6 +38,7 @@ if TYPE_CHECKING:
     from hydrotraj.optimal.free_timing import FreeTiming
     from hydrotraj.optimal.run import OptimalRun
     from hydrotraj.sizing import Sizing
+    from hydrotraj.verdict import Verdict
 
 __all__ = [
     "Case",
@@ -125,10 +126,16 @@ def check(
     return result
 
 
-def scan_durations(case: Case, durations_s: Sequence[float]) -> DurationScan:
+def scan_durations(
+    case: Case, durations_s: Sequence[float], *, checked: Verdict | None = None
+) -> DurationScan:
     """Each limit's worst ratio over a range of durations around ``durations_s`` (15 % below
     the shortest of them and of the shortest feasible duration, to 15 % above the longest):
     the task's profile uniformly time-scaled, evaluated at the task's sampling.
+
+    Args:
+        checked: a :func:`check` verdict of the case, whose shortest feasible duration is
+            used (None: the first duration is checked for it).
 
     Raises:
         InputError: as :func:`check`; no duration given.
@@ -138,7 +145,7 @@ def scan_durations(case: Case, durations_s: Sequence[float]) -> DurationScan:
     if len(durations_s) == 0:
         raise InputError("durations_s", "", "expected at least one duration")
     asked = [check_duration(d) for d in durations_s]
-    verdict = check(case, asked[0]).verdict
+    verdict = check(case, asked[0]).verdict if checked is None else checked
     with input_errors(case):
         return durations.scan_durations(
             case.plant,

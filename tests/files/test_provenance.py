@@ -191,3 +191,10 @@ def test_the_study_marker_carries_the_provenance(tmp_path: Path) -> None:
         assert record["sha256"] == sha256sum(Path(record["path"]))
     # The marker still identifies the study: the same store opens the folder again.
     Store(tmp_path / "out", study)
+
+
+def test_a_change_is_recorded_with_its_value_and_a_no_change_not_at_all() -> None:
+    case = load_case(None, None)
+    assert case.with_profile(case.task.profile) is case
+    changed = case.replace("load.com", [0.0, 0.0, 0.5]).with_profile(case.task.profile)
+    assert changed.changes == (("task", "load.com = [0.0, 0.0, 0.5]"),)

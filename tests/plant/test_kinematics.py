@@ -114,3 +114,11 @@ def test_the_violations_load_point_is_on_the_load_path(example_case: Case) -> No
     assert run.verdict.violations
     for v in run.verdict.violations:
         np.testing.assert_allclose(v.load_position, run.load_position[v.sample], atol=1e-12)
+
+
+def test_the_fixed_chain_cannot_be_changed(example_case: Case) -> None:
+    """Every result of the plant shares these arrays: writing one is refused."""
+    fixed = example_case.plant.fixed_chain
+    for array in (fixed.rotation, fixed.translation, fixed.parent, fixed.axis, fixed.up):
+        with pytest.raises(ValueError, match="read-only"):
+            array[...] = 0

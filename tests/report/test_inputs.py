@@ -309,3 +309,17 @@ def test_a_bare_machine_says_what_its_path_points_are_of() -> None:
     points = _tables(bare)["Path points"]
     assert "the load link's origin" in points.note
     assert "centre of mass" in _tables(case)["Path points"].note
+
+
+def test_round_off_of_a_frame_change_shows_as_zero() -> None:
+    """A vector moved through rotations can carry 3e-18 where the file says 0: shown as the
+    file's 0 (and the standard-DH crane's centres of mass as written)."""
+    from hydrotraj.report.inputs import numbers
+
+    assert numbers([1.5, 0.05, 3.061616998e-18]) == "1.5, 0.05, 0"
+    assert numbers([1e-9, 0.0, 0.0]) == "1e-09, 0, 0"
+    case = load_case(
+        DATA / "machines" / "crane_3dof.yaml", DATA / "machines" / "crane_3dof_task.yaml"
+    )
+    bodies = _tables(case)["Links and bodies"]
+    assert cell(bodies, "boom_arm", "com x, y, z (m)") == "1.5, 0.05, 0"

@@ -206,3 +206,18 @@ def test_a_figure_shows_itself_in_jupyter() -> None:
     """Not attached to pyplot, a figure still has a PNG for Jupyter's display."""
     png = _checked("example 6 s").run.plot("machine_top")._repr_png_()
     assert png.startswith(b"\x89PNG\r\n\x1a\n") and len(png) > 10_000
+
+
+def test_the_fixed_side_plane_faces_the_load(tmp_path: Path) -> None:
+    """The same arm about +y (alpha −90°): up × axis points to −x, away from the load, so
+    the plane is turned to face it; the view is the same as about −y."""
+    import yaml
+
+    machine = yaml.safe_load((MACHINES / "arm_1dof.yaml").read_text())
+    machine["dh"]["joints"][0]["alpha"] = "-90 deg"
+    machine["dh"]["joints"][0]["limits"] = ["-80 deg", "30 deg"]
+    (tmp_path / "m.yaml").write_text(yaml.safe_dump(machine))
+    case = api.load_case(tmp_path / "m.yaml", MACHINES / "arm_1dof_task.yaml")
+    drawing = machine_drawing(api.check(case, 4.0))
+    assert not drawing.slew_axis
+    np.testing.assert_allclose(drawing.side_direction, [1.0, 0.0, 0.0], atol=1e-12)

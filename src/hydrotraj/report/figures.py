@@ -127,14 +127,12 @@ def draw(run: Result, kind: str, component: str | None = None) -> Drawn:
         # matplotlib's layout and limit warnings (a flat curve, a crowded legend) are about
         # the drawing, not the machine; the figures are drawn all the same.
         warnings.simplefilter("ignore", UserWarning)
-        if kind in ("drive_vs_time", "drive_vs_angle"):
+        if kind in _ACTUATOR_FIGURES:
             act = next(a for a in run.layout.actuators if a.name == component)
-            return (drive_vs_time if kind == "drive_vs_time" else drive_vs_angle)(run, act)
-        if kind.startswith("pump_"):
+            return _ACTUATOR_FIGURES[kind](run, act)
+        if kind in _PUMP_FIGURES:
             pump = next(p for p in run.layout.pumps if p.name == component)
-            return {"pump_flow": pump_flow, "pump_pressure": pump_pressure}.get(kind, pump_power)(
-                run, pump
-            )
+            return _PUMP_FIGURES[kind](run, pump)
         if kind == "joint_motion":
             assert component is not None
             return motion_figures.joint_motion(run, component)
@@ -184,21 +182,10 @@ def _unique_name(drawn: Drawn, taken: set[str]) -> Drawn:
 def render_comparison(case: Case, runs: list[Result], out_dir: Path) -> tuple[str, str]:
     """Write the figure of each limit's worst ratio against the duration, over the runs'
     durations (the shortest feasible duration is the first run's); return (title, name)."""
-    from hydrotraj.api import input_errors
-    from hydrotraj.durations import scan_durations
+    from hydrotraj import api
 
-    verdict = runs[0].verdict
-    with input_errors(case):
-        scan = scan_durations(
-            case.plant,
-            case.params,
-            case.path(),
-            case.task.sample_rate_hz,
-            [r.duration_s for r in runs],
-            verdict.shortest_duration_s,
-            verdict.shortest_reason,
-        )
-    drawn = limits_vs_duration(scan)
+    durations = [r.duration_s for r in runs]
+    drawn = limits_vs_duration(api.scan_durations(case, durations, checked=runs[0].verdict))
     save_png(drawn, out_dir)
     return drawn.title, drawn.file_name
 
@@ -382,6 +369,10 @@ def _finish_pump(
     ax.set_ylabel(ylabel)
     title = _title(f"{pump}: {what} vs time", run.duration_s, status)
     return _finish(fig, ax, title, status, figure_file_name(run, pump, what))
+
+
+_ACTUATOR_FIGURES = {"drive_vs_time": drive_vs_time, "drive_vs_angle": drive_vs_angle}
+_PUMP_FIGURES = {"pump_flow": pump_flow, "pump_pressure": pump_pressure, "pump_power": pump_power}
 
 
 # --- shared pieces -------------------------------------------------------------------------

@@ -114,8 +114,8 @@ def _side_plane(chain: FixedChain, load_path: np.ndarray) -> tuple[bool, np.ndar
     joints moves in), facing the load's start; the base's x axis made horizontal if there is
     no such joint."""
     east, _ = horizontal_basis(chain.up)
-    first_axis = chain.rotation[0] @ chain.axis[0] if len(chain.parent) else chain.up
-    if len(chain.parent) and not chain.prismatic[0] and abs(first_axis @ chain.up) > VERTICAL:
+    first_axis = chain.rotation[0] @ chain.axis[0]  # a machine has one joint at least
+    if not chain.prismatic[0] and abs(first_axis @ chain.up) > VERTICAL:
         return True, chain.translation[0].copy(), east
     revolute = [k for k in range(len(chain.parent)) if not chain.prismatic[k]]
     direction = east
