@@ -62,14 +62,7 @@ def _in_process(repeats: int) -> tuple[list[Goal], list[tuple[str, str]]]:
         return api.evaluate(case.plant, case.params, trajectory)
 
     def optimal() -> object:
-        return optimize_path(
-            case.plant,
-            case.params,
-            path,
-            uniform,
-            case.task.sample_rate_hz,
-            case.plant.chain.max_speeds,
-        )
+        return optimize_path(case.plant, case.params, path, uniform, case.task.sample_rate_hz)
 
     plain_stats, optimal_stats = measure(plain, repeats), measure(optimal, repeats)
     ratio = optimal_stats.median / plain_stats.median

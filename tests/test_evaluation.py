@@ -286,3 +286,17 @@ def test_plant_and_trajectory_arrays_cannot_be_changed_in_place(example_case: Ca
     ):
         with pytest.raises(ValueError, match="read-only"):
             array[0] = 0.0
+
+
+def test_joint_forces_that_overflow_are_refused_not_judged(example_case: Case) -> None:
+    """A motion whose numbers are each finite but whose joint forces overflow (a boom rate of
+    1e160 rad/s: its square is beyond any float) is an error naming what overflowed, never a
+    verdict computed from infinities."""
+    from hydrotraj.evaluation import NumericalError
+
+    sampled = example_case.trajectory(6.0)
+    qd = sampled.qd.copy()
+    qd[:, example_case.plant.independent_names.index("boom")] = 1e160
+    fast = Trajectory.from_arrays(sampled.t, sampled.q, qd, sampled.qdd)
+    with pytest.raises(NumericalError, match="joint forces are not finite"):
+        evaluate(example_case.plant, example_case.params, fast)

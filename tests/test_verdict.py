@@ -90,3 +90,16 @@ def test_table_cylinder_outside_its_table_is_a_geometric_violation() -> None:
     assert table.component == "lift_cylinder"
     assert table.spans[0][0] == 0.0  # the boom starts at 13°, below the table
     assert run.verdict.shortest_duration_s is None
+
+
+def test_an_undefined_ratio_is_a_violation_never_fine() -> None:
+    """A NaN ratio (a demand the physics could not define) counts as infinitely exceeded:
+    the judge names it, worst first, where a plain max would have skipped it."""
+    t = np.linspace(0.0, 1.0, 5)
+    undefined = Series("pump_power", "main_pump", None, np.array([0.2, np.nan, 0.3, 0.2, 0.1]))
+    fine = Series("pump_flow", "main_pump", None, np.array([0.5, 0.9, 0.8, 0.2, 0.1]))
+    violations, margins = judge(t, [fine, undefined])
+    assert [(v.limit, v.worst_ratio, v.t_worst) for v in violations] == [
+        ("pump_power", np.inf, 0.25)
+    ]
+    assert [m.limit for m in margins] == ["pump_power", "pump_flow"]

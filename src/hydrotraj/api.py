@@ -7,6 +7,9 @@
 - :func:`evaluate` judges a plant at its parameters along any trajectory: the pure core.
 - :func:`check` is the task's question for one duration: the task's profile over that
   duration, evaluated, with the shortest feasible duration under uniform time scaling.
+- :func:`optimize`, :func:`free_timing`, :func:`size`, :func:`scan_durations`: the other
+  questions; :func:`write_found_task` and :func:`write_proposed_machine` write back what
+  they found, checked before it is written.
 
 Stage errors (an unreachable path point, a duration that cannot be sampled, a parameter
 that breaks a rule) become an :class:`~hydrotraj.errors.InputError` naming the file and the
@@ -15,10 +18,13 @@ field here, at the edge.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
+from dataclasses import dataclass
 from numbers import Real
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 from hydrotraj.case import Case
@@ -27,11 +33,11 @@ from hydrotraj.evaluation import NumericalError, evaluate
 from hydrotraj.files.build import case_from_dicts, file_field, load_case
 from hydrotraj.motion.ik import PathPointError
 from hydrotraj.motion.timelaw import UniformTimeLaw
-from hydrotraj.motion.trajectory import SamplingError, TrajectoryError, sample
+from hydrotraj.motion.trajectory import SamplingError, TrajectoryError
 from hydrotraj.plant.linkage import LinkageError
 from hydrotraj.plant.params import ParameterError
 from hydrotraj.result import Result
-from hydrotraj.shortest import shortest_duration
+from hydrotraj.shortest import check_path
 
 if TYPE_CHECKING:
     from hydrotraj.durations import DurationScan
@@ -51,6 +57,8 @@ __all__ = [
     "optimize",
     "scan_durations",
     "size",
+    "write_found_task",
+    "write_proposed_machine",
 ]
 
 
@@ -114,16 +122,15 @@ def check(
             "a feasibility check needs the machine's actuators: one for every independent joint",
         )
     with input_errors(case):
-        path = case.path()
-        law = UniformTimeLaw(duration_s)
-        rate = case.task.sample_rate_hz
-        result = evaluate(case.plant, case.params, sample(path, law, rate), wrenches=wrenches)
-        if shortest:
-            found = shortest_duration(case.plant, case.params, path, law, rate, result.limits)
-            result = result.with_verdict(
-                result.verdict.with_shortest(found.duration_s, found.reason)
-            )
-    return result
+        return check_path(
+            case.plant,
+            case.params,
+            case.path(),
+            UniformTimeLaw(duration_s),
+            case.task.sample_rate_hz,
+            shortest=shortest,
+            wrenches=wrenches,
+        )
 
 
 def scan_durations(
@@ -179,7 +186,6 @@ def optimize(
             case.path(),
             uniform,
             case.task.sample_rate_hz,
-            case.plant.chain.max_speeds,
             limit_curve=limit_curve,
         )
 
@@ -202,7 +208,6 @@ def free_timing(case: Case, *, limit_curve: bool = False) -> FreeTiming:
             case.path(),
             uniform,
             case.task.sample_rate_hz,
-            case.plant.chain.max_speeds,
             limit_curve,
         )
 
@@ -233,9 +238,7 @@ def size(case: Case, duration_s: float, *, iso_bores: bool = False) -> Sizing:
         largest, reason = (None, "the task has no load")
         if params.load is not None:
             largest, reason = sizing.largest_load(plant, params, trajectory)
-        optimal = optimize_path(
-            plant, params, case.path(), run, case.task.sample_rate_hz, plant.chain.max_speeds
-        )
+        optimal = optimize_path(plant, params, case.path(), run, case.task.sample_rate_hz)
     return sizing.Sizing(
         duration_s,
         run,
@@ -249,3 +252,144 @@ def size(case: Case, duration_s: float, *, iso_bores: bool = False) -> Sizing:
         iso_bores,
         tuple(unresolved),
     )
+
+
+@dataclass(frozen=True)
+class WrittenFile:
+    """A file hydrotraj wrote: where, and what it changed (``"via points at [0.603],
+    5.78 s"``)."""
+
+    path: Path
+    summary: str
+
+
+def _source_file(case: Case, role: str) -> Path | None:
+    """The file ``role`` (``machine``, ``task``) of the case was read from; None for the
+    built-in example's."""
+    from hydrotraj.files.provenance import EXAMPLE_PREFIX
+
+    for read in case.inputs:
+        if read.role == role and not read.path.startswith(EXAMPLE_PREFIX):
+            return Path(read.path)
+    return None
+
+
+def confirmed_task_duration(case: Case, fractions: Sequence[float], duration_s: float) -> float:
+    """The shortest duration of the case's profile with the via ``fractions`` as written,
+    rounded up to 0.01 s and checked FEASIBLE at that duration (stretched to the check's own
+    shortest duration where the rounding made it short).
+
+    Raises:
+        InputError: no such duration passed its check (field ``--write-task``).
+    """
+    task = dataclasses.replace(case.task, fractions=tuple(fractions))
+    edited = dataclasses.replace(case, task=task)
+    duration = math.ceil(duration_s * 100 - 1e-9) / 100
+    for _ in range(3):
+        run = check(edited, duration)
+        if run.verdict.feasible:
+            return duration
+        if run.verdict.shortest_duration_s is None:
+            break
+        duration = math.ceil(run.verdict.shortest_duration_s * 100 - 1e-9) / 100
+    raise InputError(
+        "command line", "--write-task", "the timing found did not pass its check once written"
+    )
+
+
+def write_found_task(
+    case: Case, found: FreeTiming, target: str | Path, *, force: bool = False
+) -> WrittenFile:
+    """Write the case's task file with timing (a) of :func:`free_timing`: its via fractions
+    (rounded to 1e-4) and its shortest duration (rounded up to 0.01 s), checked FEASIBLE at
+    that duration before it is written, so that ``check`` on the file says FEASIBLE.
+
+    The task file's other fields are kept (its comments are not: a header says what was
+    changed); written to a temporary file renamed over ``target``.
+
+    Raises:
+        InputError: ``target`` exists (without ``force``) or cannot be written; no timing of
+            the task's profile works.
+    """
+    from hydrotraj import __version__
+    from hydrotraj.files.writing import edited_text, original_text, write_new_file
+
+    target = Path(target)
+    timing = found.uniform
+    if timing.duration_s is None:
+        raise InputError(
+            str(target), "--write-task", f"no timing of the task's profile works: {timing.reason}"
+        )
+    fractions = [round(float(f), 4) for f in timing.fractions]
+    duration = confirmed_task_duration(case, fractions, timing.duration_s)
+    source = _source_file(case, "task")
+    text, base = original_text(source, "task.yaml")
+    header = (
+        f"Written by hydrotraj {__version__} optimize --free-timing from "
+        f"{source if source is not None else 'the built-in example'}:\n"
+        f"timing.fractions {fractions} (was {list(found.task.fractions)}), the shortest "
+        f"{case.task.profile} duration {duration:.2f} s (set by {timing.reason})."
+    )
+    edits = {
+        "timing": {"fractions": fractions, "durations": [f"{duration:.2f} s"]},
+        "trajectory.profile": case.task.profile,
+    }
+    where = str(source) if source is not None else "task.yaml"
+    write_new_file(
+        target, edited_text(text, where, edits, header, base, target), "--write-task", force
+    )
+    return WrittenFile(target, f"via points at {fractions[1:-1]}, {duration:.2f} s")
+
+
+def write_proposed_machine(
+    case: Case, sizing: Sizing, target: str | Path, *, force: bool = False
+) -> WrittenFile:
+    """Write the case's machine file with the combined proposal of :func:`size`, after
+    checking that the written file, read back with the case's task, is FEASIBLE at the
+    target duration.
+
+    Raises:
+        InputError: ``target`` exists (without ``force``) or cannot be written; there is no
+            proposal (FEASIBLE already, or not a matter of size); the written machine did
+            not pass its check.
+    """
+    from hydrotraj import __version__
+    from hydrotraj.files.build import case_from_specs, example_task_spec, load_task_spec
+    from hydrotraj.files.reading import parse_yaml
+    from hydrotraj.files.schema import machine_from_dict
+    from hydrotraj.files.writing import edited_text, original_text, write_new_file
+
+    target = Path(target)
+    if sizing.proposal is None:
+        problem = (
+            f"no machine to write: not a matter of size: {'; '.join(sizing.unresolved)}"
+            if sizing.unresolved
+            else f"nothing to change: FEASIBLE at {sizing.duration_s:g} s"
+        )
+        raise InputError(str(target), "--write-machine", problem)
+    machine, task = _source_file(case, "machine"), _source_file(case, "task")
+    machine_name = str(machine) if machine is not None else "machine.yaml"
+    task_name = str(task) if task is not None else "task.yaml"
+    edits = {
+        file_field(case.plant, path, machine_name, task_name)[1]: value
+        for path, value in sizing.proposal.changes.items()
+    }
+    text, base = original_text(machine, "machine.yaml")
+    changed = ", ".join(f"{path} = {value}" for path, value in sizing.proposal.changes.items())
+    origin = machine if machine is not None else "the built-in example"
+    header = (
+        f"Written by hydrotraj {__version__} size --duration {sizing.duration_s:g}s from "
+        f"{origin}:\n{changed}."
+    )
+    edited = edited_text(text, machine_name, edits, header, base, target)
+    spec = machine_from_dict(parse_yaml(edited, str(target)), str(target))
+    task_spec = example_task_spec() if task is None else load_task_spec(task)
+    written = case_from_specs(spec, task_spec, str(target), task_name, target.resolve().parent)
+    if case.task.profile != written.task.profile:
+        written = written.with_profile(case.task.profile)
+    if not check(written, sizing.duration_s, shortest=False).verdict.feasible:
+        raise InputError(
+            str(target), "--write-machine", "the written machine did not pass its check"
+        )
+    write_new_file(target, edited, "--write-machine", force)
+    return WrittenFile(target, changed)

@@ -327,7 +327,9 @@ def optimize(
         found = api.free_timing(case, limit_curve=curve) if free else None
         run = found.optimal if found is not None else api.optimize(case, limit_curve=curve)
         if write_task is not None and found is not None:
-            _write_found_task(case, found, task, write_task, force, quiet=json)
+            written = api.write_found_task(case, found, write_task, force=force)
+            if not json:
+                _say(f"wrote {written.path}: {written.summary}")
     except InputError as err:
         raise _fail(err) from None
     if folder is not None:
@@ -346,61 +348,6 @@ def optimize(
 
     view = optimal_view(case, run) if found is None else free_timing_view(case, found)
     Console().print(view)
-
-
-def _confirmed_duration(case, fractions: list[float], duration_s: float) -> float:
-    """The shortest duration with the fractions as written (rounded to 1e-4), rounded up to
-    0.01 s and checked FEASIBLE at that duration (stretched by the check's own shortest
-    duration if the rounding made it short)."""
-    import dataclasses
-    import math
-
-    from hydrotraj import api
-
-    task = dataclasses.replace(case.task, fractions=tuple(fractions))
-    edited = dataclasses.replace(case, task=task)
-    duration = math.ceil(duration_s * 100 - 1e-9) / 100
-    for _ in range(3):
-        run = api.check(edited, duration)
-        if run.verdict.feasible:
-            return duration
-        if run.verdict.shortest_duration_s is None:
-            break
-        duration = math.ceil(run.verdict.shortest_duration_s * 100 - 1e-9) / 100
-    raise InputError(
-        "command line", "--write-task", "the timing found did not pass its check once written"
-    )
-
-
-def _write_found_task(case, found, task: Path, target: Path, force: bool, quiet: bool) -> None:
-    """The task file with timing (a): its fractions and its shortest duration (rounded up to
-    0.01 s, as shown), so that ``check`` on it says FEASIBLE at that duration."""
-
-    from hydrotraj import __version__
-    from hydrotraj.files.writing import edited_text, original_text, write_new_file
-
-    timing = found.uniform
-    if timing.duration_s is None:
-        raise InputError(
-            str(target), "--write-task", f"no timing of the task's profile works: {timing.reason}"
-        )
-    fractions = [round(float(f), 4) for f in timing.fractions]
-    duration = _confirmed_duration(case, fractions, timing.duration_s)
-    text, base = original_text(task, "task.yaml")
-    header = (
-        f"Written by hydrotraj {__version__} optimize --free-timing from {task}:\n"
-        f"timing.fractions {fractions} (was {list(found.task.fractions)}), the shortest "
-        f"{case.task.profile} duration {duration:.2f} s (set by {timing.reason})."
-    )
-    edits = {
-        "timing": {"fractions": fractions, "durations": [f"{duration:.2f} s"]},
-        "trajectory.profile": case.task.profile,
-    }
-    write_new_file(
-        target, edited_text(text, str(task), edits, header, base, target), "--write-task", force
-    )
-    if not quiet:
-        _say(f"wrote {target}: via points at {fractions[1:-1]}, {duration:.2f} s")
 
 
 def _write_optimal(case, run, out: Path, figures: bool, quiet: bool) -> None:
@@ -476,7 +423,9 @@ def size(
                 "command line", "--duration", f"{err.problem} (with {err.field} of {err.source})"
             ) from None
         if write_machine is not None:
-            _write_proposed_machine(case, found, machine, task, write_machine, force, quiet=json)
+            written = api.write_proposed_machine(case, found, write_machine, force=force)
+            if not json:
+                _say(f"wrote {written.path}: {written.summary}")
     except InputError as err:
         raise _fail(err) from None
     if json:
@@ -489,47 +438,6 @@ def size(
     from hydrotraj.report.terminal import sizing_view
 
     Console().print(sizing_view(case, found))
-
-
-def _write_proposed_machine(case, found, machine: Path, task: Path, target: Path, force, quiet):
-    """The machine file with the combined proposal, checked FEASIBLE before it is written."""
-    from hydrotraj import __version__, api
-    from hydrotraj.files.build import case_from_specs, file_field, load_task_spec
-    from hydrotraj.files.reading import parse_yaml
-    from hydrotraj.files.schema import machine_from_dict
-    from hydrotraj.files.writing import edited_text, original_text, write_new_file
-
-    if found.proposal is None:
-        problem = (
-            f"no machine to write: not a matter of size: {'; '.join(found.unresolved)}"
-            if found.unresolved
-            else f"nothing to change: FEASIBLE at {found.duration_s:g} s"
-        )
-        raise InputError(str(target), "--write-machine", problem)
-    edits = {
-        file_field(case.plant, path, str(machine), str(task))[1]: value
-        for path, value in found.proposal.changes.items()
-    }
-    text, base = original_text(machine, "machine.yaml")
-    changed = ", ".join(f"{path} = {value}" for path, value in found.proposal.changes.items())
-    header = (
-        f"Written by hydrotraj {__version__} size --duration {found.duration_s:g}s from "
-        f"{machine}:\n{changed}."
-    )
-    edited = edited_text(text, str(machine), edits, header, base, target)
-    spec = machine_from_dict(parse_yaml(edited, str(target)), str(target))
-    written = case_from_specs(
-        spec, load_task_spec(task), str(target), str(task), target.resolve().parent
-    )
-    if case.task.profile != written.task.profile:
-        written = written.with_profile(case.task.profile)
-    if not api.check(written, found.duration_s, shortest=False).verdict.feasible:
-        raise InputError(
-            str(target), "--write-machine", "the written machine did not pass its check"
-        )
-    write_new_file(target, edited, "--write-machine", force)
-    if not quiet:
-        _say(f"wrote {target}: {changed}")
 
 
 @app.command()

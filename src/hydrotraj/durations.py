@@ -18,12 +18,12 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from hydrotraj.evaluation import evaluate
 from hydrotraj.motion.path import JointPath
 from hydrotraj.motion.timelaw import UniformTimeLaw
-from hydrotraj.motion.trajectory import MAX_SAMPLES, sample, sample_count
+from hydrotraj.motion.trajectory import MAX_SAMPLES, sample_count
 from hydrotraj.plant.params import Params
 from hydrotraj.plant.plant import Plant
+from hydrotraj.shortest import check_path
 
 if TYPE_CHECKING:
     import pandas
@@ -104,7 +104,7 @@ def scan_durations(
             MAX_SAMPLES
         ):
             continue
-        result = evaluate(plant, params, sample(path, law, sample_rate_hz))
+        result = check_path(plant, params, path, law, sample_rate_hz, shortest=False)
         worst = {(m.limit, m.component): m.worst_ratio for m in result.verdict.margins}
         if keys is None:
             keys = tuple(sorted(worst))

@@ -15,8 +15,8 @@ import numpy as np
 from hydrotraj.limits import ActuatorPressure, Limit
 from hydrotraj.motion.trajectory import Trajectory
 from hydrotraj.physics.actuators import ActuatorDemand
+from hydrotraj.physics.circuits import Circuit, PumpDemand
 from hydrotraj.physics.dynamics import DynamicsResult
-from hydrotraj.physics.pumps import PumpDemand
 from hydrotraj.physics.state import PlantState
 from hydrotraj.plant.params import Params
 from hydrotraj.plant.plant import Layout
@@ -107,6 +107,15 @@ class Result:
     @property
     def params(self) -> Params:
         return self.state.params
+
+    def circuit(self, pump: str) -> Circuit:
+        """The circuit of a pump (its capacities, how its actuators' demands add up)."""
+        for circuit in self.state.circuits:
+            if circuit.name == pump:
+                return circuit
+        raise KeyError(
+            f"no pump named {pump!r}; expected one of {[p.name for p in self.layout.pumps]}"
+        )
 
     @property
     def load_position(self) -> np.ndarray:

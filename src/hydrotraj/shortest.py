@@ -29,6 +29,7 @@ from hydrotraj.motion.trajectory import (
 )
 from hydrotraj.plant.params import Params
 from hydrotraj.plant.plant import Plant
+from hydrotraj.result import Result
 
 RECHECKS = 8
 """Stretches tried at most before the re-check gives up."""
@@ -90,3 +91,27 @@ def shortest_duration(
         worst = max(v.worst_ratio for v in result.verdict.violations)
         duration *= min(max(worst, 1 + 1e-6), 1.01)
     return Shortest(None, f"{reason}; no stretched duration passed a re-check")
+
+
+def check_path(
+    plant: Plant,
+    params: Params,
+    path: JointPath,
+    law: TimeLaw,
+    sample_rate_hz: float,
+    *,
+    shortest: bool = True,
+    wrenches: bool = False,
+) -> Result:
+    """``path`` timed by ``law``: sampled at ``sample_rate_hz``, evaluated, and with
+    ``shortest`` its shortest feasible duration under uniform time scaling in the verdict
+    (confirmed, see :func:`shortest_duration`): what every driver asks of one path.
+
+    Args:
+        wrenches: also compute the (N, nv, 6) joint reaction wrenches (about 4× the cost).
+    """
+    result = evaluate(plant, params, sample(path, law, sample_rate_hz), wrenches=wrenches)
+    if not shortest:
+        return result
+    found = shortest_duration(plant, params, path, law, sample_rate_hz, result.limits)
+    return result.with_verdict(result.verdict.with_shortest(found.duration_s, found.reason))

@@ -27,242 +27,48 @@ For the task's profile over the target duration:
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
-
-import numpy as np
 
 from hydrotraj.errors import DomainError
 from hydrotraj.evaluation import evaluate
-from hydrotraj.limits import Limit
+from hydrotraj.limits.needs import Need, SizingError
 from hydrotraj.motion.trajectory import Trajectory
-from hydrotraj.physics.actuators import CylinderModel, MotorModel
-from hydrotraj.plant.params import BORE, DISPLACEMENT, FLOW, POWER, PRESSURE, Params
+from hydrotraj.plant.params import CYLINDER_FIELDS, Params
 from hydrotraj.plant.plant import Plant
 from hydrotraj.result import Result
+from hydrotraj.units import written
 
 ISO_3320_BORES_MM = (8, 10, 12, 16, 20, 25, 32, 40, 50, 63, 80, 100, 125, 160, 200, 250, 320)
 """Cylinder bores of ISO 3320 (mm)."""
 ROUNDS = 8
 """Rounds of the combined proposal at most."""
-UNITS = {
-    "length": ("mm", 1e3, 1),
-    "pressure": ("bar", 1e-5, 1),
-    "flow": ("L/min", 6e4, 1),
-    "power": ("kW", 1e-3, 1),
-    "displacement": ("cm3/rev", 1e6, 2),
-}
-"""How a proposed value is written: unit, SI -> unit factor, decimals (rounded up)."""
 
-
-class SizingError(DomainError):
-    """A target no parameter of the list can reach (a value beyond any component)."""
-
-
-@dataclass(frozen=True)
-class Need:
-    """The value of one parameter that removes one violation with everything else held.
-
-    Attributes:
-        component, limit: the exceeded limit (its kind, ``pump_flow``) and whose it is.
-        parameter: the parameter's path (``pumps.main_pump.max_flow``).
-        kind: its unit kind (``flow``); now_si, needed_si: its value now and needed (SI).
-        method: how the value was found.
-    """
-
-    component: str
-    limit: str
-    parameter: str
-    kind: str
-    now_si: float
-    needed_si: float
-    method: str = "exact"
-
-    @property
-    def change(self) -> float:
-        """Relative change, needed / now − 1."""
-        return self.needed_si / self.now_si - 1.0
-
-    def to_dict(self) -> dict:
-        return {
-            "component": self.component,
-            "limit": self.limit,
-            "parameter": self.parameter,
-            "now": written(self.kind, self.now_si, up=False),
-            "needed": written(self.kind, self.needed_si),
-            "now_si": self.now_si,
-            "needed_si": self.needed_si,
-            "change": self.change,
-            "method": self.method,
-        }
-
-
-def written(kind: str, value_si: float, up: bool = True) -> str:
-    """A value as a file gives it (``"125.3 mm"``), rounded up (or to nearest) to the unit's
-    decimals."""
-    unit, factor, decimals = UNITS[kind]
-    scaled = value_si * factor * 10**decimals
-    number = (math.ceil(scaled - 1e-9) if up else round(scaled)) / 10**decimals
-    return f"{number:.{decimals}f} {unit}"
-
-
-def _pump_needs(params: Params, limit: Limit) -> list[Need]:
-    pump = params.pump(limit.component)
-    demand = limit.demand  # type: ignore[attr-defined]
-    name = f"pumps.{pump.name}"
-    if limit.kind == "pump_flow":
-        flow = float(np.max(demand.flow))
-        if pump.max_flow_m3s is not None:
-            return [
-                Need(pump.name, limit.kind, f"{name}.max_flow", "flow", pump.max_flow_m3s, flow)
-            ]
-        assert pump.displacement_m3 is not None
-        needed = pump.displacement_m3 * flow / pump.capacity_flow_m3s
-        return [
-            Need(
-                pump.name,
-                limit.kind,
-                f"{name}.displacement",
-                "displacement",
-                pump.displacement_m3,
-                needed,
-            )
-        ]
-    if limit.kind == "pump_power":
-        assert pump.max_power_w is not None
-        power = float(np.max(demand.power))
-        return [Need(pump.name, limit.kind, f"{name}.max_power", "power", pump.max_power_w, power)]
-    pressure = float(np.max(demand.pressure))
-    return [
-        Need(
-            pump.name, limit.kind, f"{name}.relief_pressure", "pressure", pump.p_relief_pa, pressure
-        )
-    ]
-
-
-def smallest_bore(model: CylinderModel, force: np.ndarray, cap_pa: float) -> float | None:
-    """The smallest bore (m) ≥ the model's at which one cylinder's pressure for the (N,) rod
-    forces is within ``cap_pa`` at every sample; None beyond the largest bore there is.
-
-    The pressure at a given force falls as the bore grows (both areas grow, the rod stays),
-    so the bore is found by bisection on the pressure formula to 1e-12 m."""
-
-    def within(bore: float) -> bool:
-        size = dataclasses.replace(model.size, bore_m=bore)
-        trial = dataclasses.replace(model, size=size)
-        return bool(np.max(trial.pressure_of_force(force)) <= cap_pa)
-
-    lo, hi = model.size.bore_m, BORE.high
-    if within(lo):
-        return lo
-    if not within(hi):
-        return None
-    while hi - lo > 1e-12:
-        mid = 0.5 * (lo + hi)
-        lo, hi = (lo, mid) if within(mid) else (mid, hi)
-    return hi
-
-
-def _actuator_needs(limit: Limit) -> list[Need]:
-    model, demand = limit.model, limit.demand  # type: ignore[attr-defined]
-    name = f"actuators.{model.name}"
-    pressure = float(np.max(demand.pressure))
-    needs = [
-        Need(
-            model.name,
-            limit.kind,
-            f"{name}.relief_pressure",
-            "pressure",
-            model.p_relief_pa,
-            pressure,
-        )
-    ]
-    if isinstance(model, MotorModel):
-        displacement = model.size.displacement_m3 * pressure / model.p_relief_pa
-        needs.append(
-            Need(
-                model.name,
-                limit.kind,
-                f"{name}.displacement",
-                "displacement",
-                model.size.displacement_m3,
-                displacement,
-            )
-        )
-    elif isinstance(model, CylinderModel) and demand.force is not None:
-        bore = smallest_bore(model, demand.force, model.p_relief_pa)
-        if bore is not None:
-            needs.append(
-                Need(
-                    model.name,
-                    limit.kind,
-                    f"{name}.bore",
-                    "length",
-                    model.size.bore_m,
-                    bore,
-                    "exact (bisection on the pressure formula)",
-                )
-            )
-    return needs
-
-
-UNRESOLVED_WHY = {
-    "stroke": "the path leaves the cylinder's stroke at any speed",
-    "table_range": "the path leaves the cylinder's length table at any speed",
-    "joint_limit": "the path leaves the joint's range at any speed",
-    "joint_speed": "a joint's speed limit of the design, which only a longer duration meets",
-}
-"""Why a violation of each kind is not a matter of pump, cylinder or motor size."""
+__all__ = ["Need", "Proposal", "Sizing", "SizingError", "combined_proposal", "needs_of"]
 
 
 def needs_of(params: Params, result: Result) -> tuple[list[Need], list[str]]:
-    """Per violation of ``result``, the parameter values that remove it one at a time; and
-    the violations no size removes (strokes, joint ranges, joint speeds), each said why."""
+    """Per violation of ``result``, the parameter values that remove it one at a time (its
+    limit's :meth:`~hydrotraj.limits.base.Limit.needs`); and the violations no size removes
+    (strokes, joint ranges, joint speeds), each said why."""
     needs: list[Need] = []
     unresolved: list[str] = []
     for violation in result.verdict.violations:
         limit = result.limit(violation.limit, violation.component)
         assert limit is not None
-        if limit.kind in ("pump_flow", "pump_power", "pump_pressure"):
-            needs += _pump_needs(params, limit)
-        elif limit.kind == "actuator_pressure":
-            needs += _actuator_needs(limit)
+        found = limit.needs(params)
+        if found:
+            needs += found
         else:
-            why = UNRESOLVED_WHY.get(limit.kind, "not a matter of size")
+            why = limit.unresolved or "not a matter of size"
             unresolved.append(f"{violation.component} {limit.title} ({why})")
-    return [_bounded(need) for need in needs], unresolved
-
-
-PARAMETER_BOUNDS = {
-    "max_flow": FLOW,
-    "max_power": POWER,
-    "relief_pressure": PRESSURE,
-    "displacement": DISPLACEMENT,
-    "bore": BORE,
-}
-
-
-def _bounded(need: Need) -> Need:
-    """The need, its method saying so where the value lies beyond any component."""
-    bounds = PARAMETER_BOUNDS.get(need.parameter.rsplit(".", 1)[-1])
-    if bounds is None or bounds.contains(need.needed_si):
-        return need
-    return dataclasses.replace(need, method=f"beyond any component ({bounds.text()})")
+    return [need.bounded() for need in needs], unresolved
 
 
 def current_value(params: Params, path: str) -> str:
     """A parameter's value now, as a file writes it (``"100.0 mm"``), by its path."""
-    group, name, field = path.split(".")
-    component = params.actuator(name) if group == "actuators" else params.pump(name)
-    attribute, kind = {
-        "bore": ("bore_m", "length"),
-        "displacement": ("displacement_m3", "displacement"),
-        "max_flow": ("capacity_flow_m3s", "flow"),
-        "max_power": ("max_power_w", "power"),
-        "relief_pressure": ("p_relief_pa", "pressure"),
-    }[field]
-    value = getattr(component, attribute)
-    return "none" if value is None else written(kind, value, up=False)
+    value = params.get(path)
+    unit = params.field(path).bounds.unit
+    return "none" if value is None else written(value, unit, up=False)
 
 
 @dataclass(frozen=True, eq=False)
@@ -283,48 +89,31 @@ class Proposal:
     now: dict[str, str] = dataclasses.field(default_factory=dict)
 
 
-def _cap_pa(plant: Plant, params: Params, model) -> float:
-    """The pressure an actuator may reach: its relief, and its pump's relief minus margin."""
-    pump = plant.pump_of(model.name)
-    if pump is None:
-        return model.p_relief_pa
-    p = params.pump(pump.name)
-    return min(model.p_relief_pa, p.p_relief_pa - p.margin_pa)
-
-
 def _iso_bore(bore_m: float) -> str:
     """The next ISO 3320 bore, or beyond the series the bore rounded up to 0.1 mm."""
     for size in ISO_3320_BORES_MM:
         if size / 1e3 >= bore_m * (1 - 1e-12):
             return f"{size} mm"
-    return written("length", bore_m)
+    return written(bore_m, "mm")
 
 
-def _actuator_change(
-    plant: Plant, params: Params, result: Result, name: str, iso: bool
-) -> tuple[str, str] | None:
-    """The bore or displacement that keeps actuator ``name`` within its pressure cap."""
-    model = next(m for m in result.state.models if m.name == name)
-    demand = result.state.actuators[name]
-    cap = _cap_pa(plant, params, model)
-    if isinstance(model, MotorModel):
-        needed = model.size.displacement_m3 * float(np.max(demand.pressure)) / cap
-        if needed <= model.size.displacement_m3:
-            return None
-        return f"actuators.{name}.displacement", written("displacement", needed)
-    assert demand.force is not None
-    bore = smallest_bore(model, demand.force, cap)
-    if bore is None:
-        raise SizingError(
-            "--duration",
-            f"{name} would need a bore beyond {BORE.show(BORE.high)} to stay within "
-            f"{written('pressure', cap, up=False)}: the target duration is out of reach",
-        )
-    if bore <= model.size.bore_m:
-        return None
-    if iso:
-        return f"actuators.{name}.bore", _iso_bore(bore)
-    return f"actuators.{name}.bore", written("length", bore)
+def _held_step(plant: Plant, params: Params, result: Result, iso: bool) -> dict[str, str]:
+    """One round of the combined proposal: every limit's change with the pressures held
+    (:meth:`~hydrotraj.limits.base.Limit.held`), the largest value of each parameter, as a
+    file writes it, in the parameters' order."""
+    largest: dict[str, Need] = {}
+    for limit in result.limits:
+        for need in limit.held(plant, params):
+            known = largest.get(need.parameter)
+            if known is None or need.needed_si > known.needed_si:
+                largest[need.parameter] = need
+    order = {path: i for i, path in enumerate(params.paths())}
+    step = {}
+    for path in sorted(largest, key=order.__getitem__):
+        need = largest[path]
+        bore = need.field is CYLINDER_FIELDS["bore"]
+        step[path] = _iso_bore(need.needed_si) if iso and bore else need.written()
+    return step
 
 
 def combined_proposal(
@@ -346,18 +135,7 @@ def combined_proposal(
         _, unresolved = needs_of(current, result)
         if unresolved:
             return None
-        step: dict[str, str] = {}
-        for model in result.state.models:
-            change = _actuator_change(plant, current, result, model.name, iso_bores)
-            if change is not None:
-                step[change[0]] = change[1]
-        for layout in plant.pumps:
-            limit_flow = result.limit("pump_flow", layout.name)
-            limit_power = result.limit("pump_power", layout.name)
-            for limit in (limit_flow, limit_power):
-                if limit is not None and float(np.max(limit.ratio)) > 1.0:
-                    for need in _pump_needs(current, limit):
-                        step[need.parameter] = written(need.kind, need.needed_si)
+        step = _held_step(plant, current, result, iso_bores)
         if not step:
             raise SizingError(
                 "--duration", "the proposal leaves a violation that no size it changes removes"

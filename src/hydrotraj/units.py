@@ -395,6 +395,26 @@ def display(kind: str, value_si: float) -> str:
     return f"{value_si * factor:,.1f} {unit}"
 
 
+WRITTEN = {
+    "mm": (1e3, 1),
+    "bar": (1e-5, 1),
+    "L/min": (6e4, 1),
+    "kW": (1e-3, 1),
+    "cm3/rev": (1e6, 2),
+}
+"""How a value a file gives is written by hydrotraj (a proposed size): per display unit, the
+factor from SI and the decimals."""
+
+
+def written(value_si: float, unit: str, up: bool = True) -> str:
+    """A value as a file gives it (``"125.3 mm"``) in ``unit`` (one of :data:`WRITTEN`),
+    rounded up (or to nearest) to the unit's decimals: a size rounded up still suffices."""
+    factor, decimals = WRITTEN[unit]
+    scaled = value_si * factor * 10**decimals
+    number = (math.ceil(scaled - 1e-9) if up else round(scaled)) / 10**decimals
+    return f"{number:.{decimals}f} {unit}"
+
+
 def joint_value(kind: str, value: float) -> str:
     """A joint position as engineers read it: degrees for revolute, metres for prismatic."""
     if not math.isfinite(value):

@@ -430,3 +430,15 @@ def test_a_scalar_or_vector_field_reports_the_branch_its_value_took(
     assert caught.value.field == field
     assert caught.value.problem.startswith(problem), str(caught.value)
     assert "Also" not in caught.value.problem, str(caught.value)
+
+
+@pytest.mark.parametrize("quoted", ["5", " 5 ", "1e2", "-3.5"])
+def test_a_quoted_number_is_a_bare_number_too(quoted: str) -> None:
+    """``bore: "5"`` in YAML is a string holding a number without a unit: refused like
+    ``bore: 5`` (it would be a 5 m bore), not parsed as a quantity in SI."""
+    data = parse_yaml(example_text("machine.yaml"), "machine.yaml")
+    data["actuators"][1]["bore"] = quoted
+    with pytest.raises(InputError) as caught:
+        schema.machine_from_dict(data, "machine.yaml")
+    assert caught.value.field == "actuators[1].bore"
+    assert caught.value.problem.startswith(f"'{quoted.strip()}' has no unit"), str(caught.value)

@@ -89,7 +89,11 @@ def test_every_limit_class_is_registered() -> None:
             leaf for s in subs for leaf in leaves(s)
         }
 
-    concrete = {c for c in leaves(Limit) if not getattr(c, "__abstractmethods__", None)}
+    concrete = {
+        c
+        for c in leaves(Limit)
+        if not getattr(c, "__abstractmethods__", None) and c.__module__.startswith("hydrotraj.")
+    }
     assert concrete == set(LIMIT_KINDS)
 
 
@@ -173,6 +177,21 @@ def test_joint_speed_bounds_the_uniform_duration_in_closed_form(example_case: Ca
     expected = DURATION * peak / math.radians(10.0)
     assert result.verdict.shortest_duration_s == pytest.approx(expected, rel=1e-4)
     assert result.verdict.shortest_reason == "slew speed"
+
+
+def test_a_joint_moving_backwards_is_held_to_its_speed_limit(example_case: Case) -> None:
+    """The example's jib only folds down (q̇ from −15.6 deg/s to +1.6 deg/s in 10 s): its
+    speed limit binds on |q̇|, from finite differences of the joint path, not on q̇."""
+    case = _with_machine_edit(example_case, lambda d: _max_speed(d, 2, "10 deg/s"))
+    result = api.check(case, DURATION, shortest=False)
+    assert [(v.limit, v.component) for v in result.verdict.violations] == [("joint_speed", "jib")]
+    s = np.linspace(0.0, 1.0, 200_001)
+    q, _, _ = case.path().evaluate(s)
+    column = case.plant.independent_names.index("jib")
+    rates = np.diff(q[:, column]) / np.diff(s) / DURATION
+    assert -rates.min() > 5 * rates.max() > 0
+    worst = result.verdict.violations[0].worst_ratio
+    assert worst == pytest.approx(float(np.max(np.abs(rates))) / math.radians(10.0), rel=1e-4)
 
 
 def test_a_coupled_joint_speed_is_checked_too(example_case: Case) -> None:

@@ -22,7 +22,7 @@ from rich.console import Console, RenderableType
 
 from hydrotraj import api
 from hydrotraj.case import Case
-from hydrotraj.limits import TITLES
+from hydrotraj.limits import title_of
 from hydrotraj.report.terminal import (
     Headline,
     Wrapped,
@@ -134,7 +134,7 @@ def test_a_wide_terminal_keeps_one_line_per_limit(
     lines = render(run_view(example_case, run), width).splitlines()
     assert _widest("\n".join(lines)) <= width
     for m in run.verdict.margins:
-        cells = [TITLES[m.limit], m.component, f"{m.worst_ratio:.0%}", f"{m.t_worst:.2f} s"]
+        cells = [title_of(m.limit), m.component, f"{m.worst_ratio:.0%}", f"{m.t_worst:.2f} s"]
         row = [line for line in lines if all(f" {c} " in line for c in cells)]
         assert row, (cells, "\n".join(lines))
     (stroke,) = [line for line in lines if " stroke " in line and " lift_cylinder " in line]

@@ -456,6 +456,10 @@ class PumpSpec(Strict):
 
     name: Name
     """The pump's name."""
+    type: Literal["ideal"] = "ideal"
+    """The circuit between the pump and its actuators. ``ideal`` (the study's model): the
+    pump delivers the sum of the fed actuators' flows at the highest of their pressures plus
+    the load-sensing margin, with no valve losses and no flow sharing."""
     max_flow: _param(_P["max_flow"]) = None
     displacement: _param(_P["displacement"]) = None
     speed: _param(_P["speed"]) = None

@@ -1,21 +1,27 @@
-"""Every kind of limit the verdict checks, one class per file (see :mod:`.base`).
+"""Every kind of limit, one class per file (see :mod:`.base`).
 
-:data:`LIMIT_KINDS` is the one list of them: the verdict, the time scaling and the reports
-take their limits from :func:`collect_limits`.
+:data:`LIMIT_KINDS` is the one list of them: the verdict (:func:`collect_limits`), the time
+scaling, the time-optimal solver (:func:`path_constraints`, :func:`speed_limit`), sizing and
+the reports (:func:`title_of`) take them from it, read when they are called.
 """
 
 from __future__ import annotations
+
+import numpy as np
 
 from hydrotraj.limits.actuator_pressure import ActuatorPressure
 from hydrotraj.limits.base import Limit, ScaleBound
 from hydrotraj.limits.joint_range import JointRange
 from hydrotraj.limits.joint_speed import JointSpeed
+from hydrotraj.limits.needs import Need, SizingError
+from hydrotraj.limits.path import NO_BOUND, AlongPath, PathConstraints, Rows
 from hydrotraj.limits.pump_flow import PumpFlow
 from hydrotraj.limits.pump_power import PumpPower
 from hydrotraj.limits.pump_pressure import PumpPressure
 from hydrotraj.limits.stroke import Stroke
 from hydrotraj.limits.table_range import TableRange
 from hydrotraj.physics.state import PlantState
+from hydrotraj.plant.params import Params
 from hydrotraj.plant.plant import Plant
 
 LIMIT_KINDS: tuple[type[Limit], ...] = (
@@ -30,8 +36,13 @@ LIMIT_KINDS: tuple[type[Limit], ...] = (
 )
 """In the order their limits are listed when they are equally used."""
 
-TITLES: dict[str, str] = {kind.kind: kind.title for kind in LIMIT_KINDS}
-"""How people call each kind of limit, by its name in JSON (``pump_flow`` -> ``pump flow``)."""
+
+def title_of(kind: str) -> str:
+    """How people call a kind of limit, by its name in JSON (``pump_flow`` -> ``pump flow``)."""
+    for limit_kind in LIMIT_KINDS:
+        if limit_kind.kind == kind:
+            return limit_kind.title
+    return kind.replace("_", " ")
 
 
 def collect_limits(plant: Plant, state: PlantState) -> tuple[Limit, ...]:
@@ -39,18 +50,66 @@ def collect_limits(plant: Plant, state: PlantState) -> tuple[Limit, ...]:
     return tuple(limit for kind in LIMIT_KINDS for limit in kind.collect(plant, state))
 
 
+def speed_limit(along: AlongPath) -> np.ndarray:
+    """(G,) the largest ṡ² (solver units) every kind allows at each point of a path
+    (:data:`NO_BOUND` where none bounds it)."""
+    x_max = np.full(along.points, NO_BOUND)
+    for kind in LIMIT_KINDS:
+        bound = kind.speed_limit(along)
+        if bound is not None:
+            x_max = np.minimum(x_max, bound)
+    return x_max
+
+
+def path_constraints(along: AlongPath) -> tuple[dict[str, tuple[np.ndarray, np.ndarray]], Rows]:
+    """The kinds' constraints at the points of a path: per actuator the intersection of
+    their drive bands (lo, hi) (G,), and their further rows, in kind order.
+
+    Without ``along.linearised_at``, those of every kind that is not linearised; with it,
+    those of the linearised kinds alone (the solver adds them to the others at each round).
+    """
+    bands: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    rows = Rows.empty(along.points)
+    plant, params = along.plant, along.params
+    for kind in LIMIT_KINDS:
+        if kind.linearised(plant, params) != (along.linearised_at is not None):
+            continue
+        found = kind.path_constraints(along)
+        for name, (lo, hi) in found.bands.items():
+            if name in bands:
+                lo, hi = np.maximum(bands[name][0], lo), np.minimum(bands[name][1], hi)
+            bands[name] = (lo, hi)
+        if found.rows is not None:
+            rows += found.rows
+    return bands, rows
+
+
+def linearised(plant: Plant, params: Params) -> bool:
+    """True where some kind's constraints along a path are linearised at a profile."""
+    return any(kind.linearised(plant, params) for kind in LIMIT_KINDS)
+
+
 __all__ = [
     "LIMIT_KINDS",
-    "TITLES",
+    "NO_BOUND",
     "ActuatorPressure",
+    "AlongPath",
     "JointRange",
     "JointSpeed",
     "Limit",
+    "Need",
+    "PathConstraints",
     "PumpFlow",
     "PumpPower",
     "PumpPressure",
+    "Rows",
     "ScaleBound",
+    "SizingError",
     "Stroke",
     "TableRange",
     "collect_limits",
+    "linearised",
+    "path_constraints",
+    "speed_limit",
+    "title_of",
 ]

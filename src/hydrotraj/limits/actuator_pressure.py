@@ -6,9 +6,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
+import numpy as np
+
 from hydrotraj.limits.base import Limit, ScaleBound, drive_split, force_scale_bound
-from hydrotraj.physics.actuators import ActuatorDemand, ActuatorModel
+from hydrotraj.limits.needs import Need, need, smallest_bore, within_pressure
+from hydrotraj.limits.path import AlongPath, PathConstraints
+from hydrotraj.physics.actuators import ActuatorDemand, ActuatorModel, CylinderModel, MotorModel
 from hydrotraj.physics.state import PlantState
+from hydrotraj.plant.params import Params
 from hydrotraj.plant.plant import Plant
 from hydrotraj.units import display
 
@@ -18,7 +23,9 @@ class ActuatorPressure(Limit):
     """ratio = pressure / relief pressure (N,).
 
     Within relief is the drive force within the band the actuator delivers at relief, so under
-    time scaling the bound is the closed form of :func:`force_scale_bound`.
+    time scaling the bound is the closed form of :func:`force_scale_bound`, and along a path
+    the band itself. What removes a violation: its relief pressure (the largest pressure), a
+    motor's displacement (Δp ∝ 1/D) or a cylinder's bore (the pressure formula solved for it).
     """
 
     kind: ClassVar[str] = "actuator_pressure"
@@ -49,6 +56,36 @@ class ActuatorPressure(Limit):
         )
         drive = "torque" if self.model.layout.kind == "motor" else "force"
         return bound if bound.reason else ScaleBound(bound.k, f"{self.component} {drive}")
+
+    @classmethod
+    def path_constraints(cls, along: AlongPath) -> PathConstraints:
+        unit = along.dynamics.unit
+        bands = {
+            m.name: (unit[m.name].drive_min, unit[m.name].drive_max) for m in along.motion.models
+        }
+        return PathConstraints(bands)
+
+    def needs(self, params: Params) -> list[Need]:
+        model, name = self.model, self.component
+        pressure = float(np.max(self.demand.pressure))
+        path = f"actuators.{name}"
+        found = [
+            need(params, name, self.kind, f"{path}.relief_pressure", model.p_relief_pa, pressure)
+        ]
+        if isinstance(model, MotorModel):
+            displacement = model.size.displacement_m3 * pressure / model.p_relief_pa
+            now = model.size.displacement_m3
+            found.append(need(params, name, self.kind, f"{path}.displacement", now, displacement))
+        elif isinstance(model, CylinderModel) and self.demand.force is not None:
+            bore = smallest_bore(model, self.demand.force, model.p_relief_pa)
+            if bore is not None:
+                method = "exact (bisection on the pressure formula)"
+                now = model.size.bore_m
+                found.append(need(params, name, self.kind, f"{path}.bore", now, bore, method))
+        return found
+
+    def held(self, plant: Plant, params: Params) -> list[Need]:
+        return within_pressure(params, self.model, self.demand, self.model.p_relief_pa, self.kind)
 
     def demand_text(self, sample: int) -> str:
         return display("pressure", float(self.demand.pressure[sample]))

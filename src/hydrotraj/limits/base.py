@@ -2,20 +2,29 @@
 
 A limit is one kind of capacity of one component (the lift cylinder's pressure, the main
 pump's flow), judged along a trajectory. Each kind is one class (one file in this package)
-with:
+that owns everything about it:
 
-- ``collect(plant, state)``: its instances for a plant state, with their ratio series (N,)
-  of demand / capacity, so that above 1 is a violation;
-- ``scale_bound(floor)``: under uniform time scaling of these samples by k (rates / k,
-  accelerations / k², so drive = static + dynamic / k² and flow / k), the smallest k ≥ floor
-  from which the limit holds for every slower k; inf with the reason if none;
-- ``demand_text(i)`` and ``capacity_text(i)`` at sample i, in the units engineers read;
-- its title, and whether it is geometric (a property of the path that no duration changes);
-  a geometric limit also says how far the path is from its nearer end stop
-  (``stop_distance``, ``stop_text``), the words engineers use for a stroke or a range.
+- **the verdict**: ``collect(plant, state)``, its instances for a plant state, with their
+  ratio series (N,) of demand / capacity, so that above 1 is a violation;
+- **uniform time scaling**: ``scale_bound(floor)``: under uniform time scaling of these
+  samples by k (rates / k, accelerations / k², so drive = static + dynamic / k² and flow /
+  k), the smallest k ≥ floor from which the limit holds for every slower k; inf with the
+  reason if none;
+- **the time-optimal solver**: ``speed_limit(along)`` and ``path_constraints(along)``, its
+  constraints on (s̈, ṡ²) at the points of a path (:mod:`hydrotraj.limits.path`: drive bands,
+  a bound on ṡ², rows), and ``linearised`` where they are linearised at a profile;
+- **sizing**: ``needs(params)``, the value of each parameter that alone removes a violation,
+  exact, and ``held(plant, params)``, what the combined proposal changes with the system's
+  pressures held (:mod:`hydrotraj.limits.needs`); ``unresolved``, why no size removes a
+  violation of a kind that no parameter changes;
+- **the reports**: ``demand_text(i)`` and ``capacity_text(i)`` at sample i, in the units
+  engineers read; its title, and whether it is geometric (a property of the path that no
+  duration changes); a geometric limit also says how far the path is from its nearer end
+  stop (``stop_distance``, ``stop_text``), the words engineers use for a stroke or a range.
 
-The verdict, the time scaling and the reports all ask the limit; nothing dispatches on the
-kind's name.
+The verdict, the time scaling, the time-optimal solver, sizing and the reports iterate
+:data:`~hydrotraj.limits.LIMIT_KINDS` and ask the limit; nothing dispatches on the kind's
+name, and a new kind is one new file.
 """
 
 from __future__ import annotations
@@ -27,7 +36,10 @@ from typing import ClassVar
 
 import numpy as np
 
+from hydrotraj.limits.needs import Need
+from hydrotraj.limits.path import AlongPath, PathConstraints
 from hydrotraj.physics.state import PlantState
+from hydrotraj.plant.params import Params
 from hydrotraj.plant.plant import Plant
 from hydrotraj.verdict import RATIO_TOLERANCE
 
@@ -57,6 +69,9 @@ class Limit(ABC):
     geometric: ClassVar[bool] = False
     monotone: ClassVar[bool] = True
     """True if ``scale_bound`` ignores its floor (the limit holds for every k beyond one)."""
+    unresolved: ClassVar[str] = ""
+    """Why no size of pump, cylinder or motor removes a violation of this kind (a stroke, a
+    design speed); empty where :meth:`needs` says which size does."""
 
     component: str
     joint: str | None
@@ -78,6 +93,39 @@ class Limit(ABC):
     @abstractmethod
     def capacity_text(self, sample: int) -> str:
         """The capacity it is compared with at a sample, in display units."""
+
+    @classmethod
+    def speed_limit(cls, along: AlongPath) -> np.ndarray | None:
+        """(G,) the largest ṡ² (solver units) this kind allows at each point of a path, from
+        the path's motion alone; None where it bounds no speed."""
+        return None
+
+    @classmethod
+    def path_constraints(cls, along: AlongPath) -> PathConstraints:
+        """This kind's drive bands and rows on (s̈, ṡ²) at the points of a path (solver
+        units; needs ``along.dynamics``). A kind that depends on nothing the path speed
+        changes (a stroke, a range) has none: no duration helps it, the verdict judges it."""
+        return PathConstraints()
+
+    @classmethod
+    def linearised(cls, plant: Plant, params: Params) -> bool:
+        """True where this kind's constraints along a path are not linear in (s̈, ṡ²): it is
+        then asked for them only with ``along.linearised_at``, linearised there, and the
+        solver solves again at each new profile until the duration settles."""
+        return False
+
+    def needs(self, params: Params) -> list[Need]:
+        """Per parameter that changes this limit, the value that alone removes its
+        violation, everything else held (exact); [] where no size does
+        (:attr:`unresolved` says why)."""
+        return []
+
+    def held(self, plant: Plant, params: Params) -> list[Need]:
+        """What the combined proposal changes for this limit with the hydraulic system's
+        pressures held (relief valves and margins are ratings): the smallest bore or
+        displacement within a pressure, the flow or power a pump must deliver; [] where
+        nothing needs to change."""
+        return []
 
 
 @dataclass(frozen=True)

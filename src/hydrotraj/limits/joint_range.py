@@ -21,6 +21,7 @@ class JointRange(GeometricLimit):
 
     kind: ClassVar[str] = "joint_limit"
     title: ClassVar[str] = "joint limit"
+    unresolved: ClassVar[str] = "the path leaves the joint's range at any speed"
 
     position: np.ndarray
     lower: float

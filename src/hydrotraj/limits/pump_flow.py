@@ -1,4 +1,4 @@
-"""Pump flow: the sum of the fed actuators' flows against the pump's maximum flow."""
+"""Pump flow: the flow the pump's circuit demands against the pump's maximum flow."""
 
 from __future__ import annotations
 
@@ -8,38 +8,66 @@ from typing import ClassVar
 import numpy as np
 
 from hydrotraj.limits.base import Limit, ScaleBound
-from hydrotraj.physics.pumps import PumpDemand
+from hydrotraj.limits.needs import Need, need
+from hydrotraj.limits.path import NO_BOUND, AlongPath
+from hydrotraj.physics.circuits import Circuit, PumpDemand
 from hydrotraj.physics.state import PlantState
-from hydrotraj.plant.params import PumpParams
+from hydrotraj.plant.params import Params
 from hydrotraj.plant.plant import Plant
 from hydrotraj.units import display
 
 
 @dataclass(frozen=True, eq=False)
 class PumpFlow(Limit):
-    """ratio = flow / max flow (N,). Flows scale as 1/k: k ≥ max(Q) / Q_max, in closed form."""
+    """ratio = flow / max flow (N,). Flows scale as 1/k: k ≥ max(Q) / Q_max, in closed form;
+    along a path a flow is F(s)·ṡ, so ṡ² ≤ (Q_max / F)². The pump's maximum flow (or its
+    displacement, in proportion) equal to the largest demand removes a violation."""
 
     kind: ClassVar[str] = "pump_flow"
     title: ClassVar[str] = "pump flow"
 
-    pump: PumpParams
+    circuit: Circuit
     demand: PumpDemand
 
     @classmethod
     def collect(cls, plant: Plant, state: PlantState) -> list[Limit]:
         limits: list[Limit] = []
-        for layout in plant.pumps:
-            pump, demand = state.params.pump(layout.name), state.pumps[layout.name]
-            ratio = demand.flow / pump.capacity_flow_m3s
-            limits.append(cls(layout.name, None, ratio, pump, demand))
+        for circuit in state.circuits:
+            demand = state.pumps[circuit.name]
+            ratio = demand.flow / circuit.max_flow_m3s
+            limits.append(cls(circuit.name, None, ratio, circuit, demand))
         return limits
 
     def scale_bound(self, floor: float) -> ScaleBound:
-        k = float(np.max(self.demand.flow)) / self.pump.capacity_flow_m3s
+        k = float(np.max(self.demand.flow)) / self.circuit.max_flow_m3s
         return ScaleBound(k, f"{self.component} flow")
+
+    @classmethod
+    def speed_limit(cls, along: AlongPath) -> np.ndarray | None:
+        x_max = np.full(along.points, NO_BOUND)
+        for circuit in along.motion.circuits:
+            flow = along.motion.pump_flow[circuit.name] / along.unit_s
+            capacity = circuit.max_flow_m3s
+            with np.errstate(divide="ignore"):
+                x_max = np.minimum(x_max, np.where(flow > 0, (capacity / flow) ** 2, NO_BOUND))
+        return x_max
+
+    def needs(self, params: Params) -> list[Need]:
+        pump, name = self.circuit.params, self.component
+        flow = float(np.max(self.demand.flow))
+        if pump.max_flow_m3s is not None:
+            path = f"pumps.{name}.max_flow"
+            return [need(params, name, self.kind, path, pump.max_flow_m3s, flow)]
+        assert pump.displacement_m3 is not None
+        needed = pump.displacement_m3 * flow / pump.capacity_flow_m3s
+        path = f"pumps.{name}.displacement"
+        return [need(params, name, self.kind, path, pump.displacement_m3, needed)]
+
+    def held(self, plant: Plant, params: Params) -> list[Need]:
+        return self.needs(params) if float(np.max(self.ratio)) > 1.0 else []
 
     def demand_text(self, sample: int) -> str:
         return display("flow", float(self.demand.flow[sample]))
 
     def capacity_text(self, sample: int) -> str:
-        return display("flow", self.pump.capacity_flow_m3s)
+        return display("flow", self.circuit.max_flow_m3s)

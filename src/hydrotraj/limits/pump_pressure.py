@@ -1,5 +1,6 @@
-"""Pump pressure: what the most loaded fed actuator needs, plus the load-sensing margin,
-against the pump's relief pressure."""
+"""Pump pressure: what the pump's circuit needs for its most loaded actuator (the highest
+fed pressure plus the load-sensing margin, for the ideal circuit), against the pump's relief
+pressure."""
 
 from __future__ import annotations
 
@@ -7,10 +8,14 @@ import math
 from dataclasses import dataclass
 from typing import ClassVar
 
+import numpy as np
+
 from hydrotraj.limits.base import Limit, ScaleBound, drive_split, force_scale_bound
-from hydrotraj.physics.pumps import PumpDemand
+from hydrotraj.limits.needs import Need, need, within_pressure
+from hydrotraj.limits.path import AlongPath, PathConstraints
+from hydrotraj.physics.circuits import Circuit, PumpDemand
 from hydrotraj.physics.state import PlantState
-from hydrotraj.plant.params import PumpParams
+from hydrotraj.plant.params import Params
 from hydrotraj.plant.plant import Plant
 from hydrotraj.units import display
 
@@ -20,36 +25,43 @@ class PumpPressure(Limit):
     """ratio = pump pressure / relief pressure (N,).
 
     The pump pressure is within relief exactly when every fed actuator's pressure is within
-    relief − margin, that is, its drive force within the band it delivers at that pressure: a
-    closed-form bound per actuator (:func:`force_scale_bound`), the largest of which holds.
+    its share of it (relief − margin: :meth:`Circuit.fed_pressure`), that is, its drive force
+    within the band it delivers at that pressure: a closed-form bound per actuator under
+    time scaling (:func:`force_scale_bound`), the largest of which holds, and that band along
+    a path. What removes a violation: the pump's relief at the largest pump pressure; with
+    the pressures held, each fed actuator's bore or displacement within its share.
     """
 
     kind: ClassVar[str] = "pump_pressure"
     title: ClassVar[str] = "pump pressure"
 
-    pump: PumpParams
+    circuit: Circuit
     demand: PumpDemand
     state: PlantState
 
     @classmethod
     def collect(cls, plant: Plant, state: PlantState) -> list[Limit]:
         limits: list[Limit] = []
-        for layout in plant.pumps:
-            pump, demand = state.params.pump(layout.name), state.pumps[layout.name]
-            ratio = demand.pressure / pump.p_relief_pa
-            limits.append(cls(layout.name, None, ratio, pump, demand, state))
+        for circuit in state.circuits:
+            demand = state.pumps[circuit.name]
+            ratio = demand.pressure / circuit.relief_pa
+            limits.append(cls(circuit.name, None, ratio, circuit, demand, state))
         return limits
 
+    def _share(self, actuator: str) -> float:
+        """The pressure (Pa) a fed actuator may reach for the pump to stay within relief."""
+        return float(self.circuit.fed_pressure(self.circuit.relief_pa, actuator))
+
     def scale_bound(self, floor: float) -> ScaleBound:
-        available = self.pump.p_relief_pa - self.pump.margin_pa
         k = 0.0
-        if available <= 0:
-            return ScaleBound(
-                math.inf, f"{self.component}'s load-sensing margin leaves no pressure"
-            )
         for model in self.state.models:
             if model.name not in self.demand.feeds:
                 continue
+            available = self._share(model.name)
+            if available <= 0:
+                return ScaleBound(
+                    math.inf, f"{self.component}'s load-sensing margin leaves no pressure"
+                )
             static, dynamic = drive_split(self.state, model.layout.column)
             lever = self.state.actuators[model.name].lever
             low, high = model.drive_band(static if lever is None else lever, available)
@@ -60,8 +72,34 @@ class PumpPressure(Limit):
             k = max(k, bound.k)
         return ScaleBound(k, f"{self.component} pressure")
 
+    @classmethod
+    def path_constraints(cls, along: AlongPath) -> PathConstraints:
+        unit = along.dynamics.unit
+        models = {m.name: m for m in along.motion.models}
+        bands = {}
+        for circuit in along.motion.circuits:
+            for name in circuit.feeds:
+                lever = unit[name].lever if unit[name].lever is not None else unit[name].drive_min
+                share = circuit.fed_pressure(circuit.relief_pa, name)
+                bands[name] = models[name].drive_band(lever, share)
+        return PathConstraints(bands)
+
+    def needs(self, params: Params) -> list[Need]:
+        pressure = float(np.max(self.demand.pressure))
+        path = f"pumps.{self.component}.relief_pressure"
+        return [need(params, self.component, self.kind, path, self.circuit.relief_pa, pressure)]
+
+    def held(self, plant: Plant, params: Params) -> list[Need]:
+        found: list[Need] = []
+        for model in self.state.models:
+            if model.name in self.demand.feeds:
+                demand = self.state.actuators[model.name]
+                share = self._share(model.name)
+                found += within_pressure(params, model, demand, share, self.kind)
+        return found
+
     def demand_text(self, sample: int) -> str:
         return display("pressure", float(self.demand.pressure[sample]))
 
     def capacity_text(self, sample: int) -> str:
-        return display("pressure", self.pump.p_relief_pa)
+        return display("pressure", self.circuit.relief_pa)

@@ -19,6 +19,7 @@ class Stroke(GeometricLimit):
 
     kind: ClassVar[str] = "stroke"
     title: ClassVar[str] = "stroke"
+    unresolved: ClassVar[str] = "the path leaves the cylinder's stroke at any speed"
 
     size: CylinderParams
     length: np.ndarray

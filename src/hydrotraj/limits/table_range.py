@@ -21,6 +21,7 @@ class TableRange(GeometricLimit):
 
     kind: ClassVar[str] = "table_range"
     title: ClassVar[str] = "length table"
+    unresolved: ClassVar[str] = "the path leaves the cylinder's length table at any speed"
 
     table: TableGeometry
     position: np.ndarray

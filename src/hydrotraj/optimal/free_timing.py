@@ -32,16 +32,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from hydrotraj.errors import DomainError
-from hydrotraj.evaluation import evaluate
 from hydrotraj.motion.path import JointPath
 from hydrotraj.motion.timelaw import GridTimeLaw, UniformTimeLaw
-from hydrotraj.motion.trajectory import SamplingError, sample
+from hydrotraj.motion.trajectory import SamplingError
 from hydrotraj.optimal.run import OptimalRun, optimize_path
 from hydrotraj.optimal.solve import time_optimal_profile
 from hydrotraj.plant.params import Params
 from hydrotraj.plant.plant import Plant
 from hydrotraj.result import Result
-from hydrotraj.shortest import scale_factor, shortest_duration
+from hydrotraj.shortest import check_path, scale_factor
 
 LOWEST, HIGHEST = 0.05, 0.95
 """Bounds of every interior fraction."""
@@ -127,7 +126,7 @@ def _uniform_objective(
     def objective(interior: np.ndarray) -> float:
         law = UniformTimeLaw(reference_s)
         try:
-            result = evaluate(plant, params, sample(_with(path, interior), law, rate))
+            result = check_path(plant, params, _with(path, interior), law, rate, shortest=False)
         except SamplingError:
             return PENALTY
         k, _ = scale_factor(result.limits)
@@ -141,7 +140,6 @@ def _optimal_objective(
     params: Params,
     path: JointPath,
     unit_s: float,
-    speeds: np.ndarray | None,
     uniform: Callable[[np.ndarray], float],
 ) -> Callable[[np.ndarray], float]:
     """Interior fractions -> toppra's time-optimal duration on the search grid (s).
@@ -153,7 +151,7 @@ def _optimal_objective(
         if uniform(interior) >= PENALTY:
             return PENALTY
         profile = time_optimal_profile(
-            plant, params, _with(path, interior), unit_s, SEARCH_INTERVALS, speeds,
+            plant, params, _with(path, interior), unit_s, SEARCH_INTERVALS,
             end_ratio=SEARCH_END_RATIO,
         )  # fmt: skip
         if profile.x is None:
@@ -268,7 +266,6 @@ def free_timing(
     path: JointPath,
     uniform: Result,
     sample_rate_hz: float,
-    joint_speed_limits: np.ndarray | None = None,
     limit_curve: bool = False,
 ) -> FreeTiming:
     """Search the via fractions of ``path`` for (a) the shortest uniformly scaled duration of
@@ -283,7 +280,7 @@ def free_timing(
     verdict = uniform.verdict
     task = Timing(task_fractions, verdict.shortest_duration_s, verdict.shortest_reason)
     interior = np.asarray(path.fractions[1:-1], dtype=float)
-    own = optimize_path(plant, params, path, uniform, sample_rate_hz, joint_speed_limits)
+    own = optimize_path(plant, params, path, uniform, sample_rate_hz)
     if len(interior) == 0:
         return FreeTiming(task, task, own, task_fractions, (0, 0), own)
     if len(interior) > MAX_VIA_POINTS:
@@ -298,29 +295,20 @@ def free_timing(
     best_uniform = _search(by_uniform, seeds, SCAN_POINTS, 1e-4, starts=3)
     uniform_path = _with(path, best_uniform)
     law = UniformTimeLaw(reference)
-    checked = evaluate(plant, params, sample(uniform_path, law, sample_rate_hz))
-    found = shortest_duration(plant, params, uniform_path, law, sample_rate_hz, checked.limits)
-    uniform_timing = Timing(_plain(uniform_path.fractions), found.duration_s, found.reason)
-
-    unit = found.duration_s or verdict.shortest_duration_s or reference
-    by_optimal = _Counted(
-        _optimal_objective(plant, params, path, unit, joint_speed_limits, by_uniform)
+    found = check_path(plant, params, uniform_path, law, sample_rate_hz).verdict
+    uniform_timing = Timing(
+        _plain(uniform_path.fractions), found.shortest_duration_s, found.shortest_reason
     )
+
+    unit = found.shortest_duration_s or verdict.shortest_duration_s or reference
+    by_optimal = _Counted(_optimal_objective(plant, params, path, unit, by_uniform))
     seeds = [best_uniform, *seeds, *by_uniform.best_k(4)]
     # A time-optimal candidate costs ~0.1 s: fewer random starts and sweeps than (a).
     best_optimal = _search(by_optimal, seeds, 10, 2e-3, starts=1, sweeps=2)
     optimal_path = _with(path, best_optimal)
-    checked = evaluate(plant, params, sample(optimal_path, law, sample_rate_hz))
-    at_b = shortest_duration(plant, params, optimal_path, law, sample_rate_hz, checked.limits)
-    comparison = checked.with_verdict(checked.verdict.with_shortest(at_b.duration_s, at_b.reason))
+    comparison = check_path(plant, params, optimal_path, law, sample_rate_hz)
     run = optimize_path(
-        plant,
-        params,
-        optimal_path,
-        comparison,
-        sample_rate_hz,
-        joint_speed_limits,
-        limit_curve=limit_curve,
+        plant, params, optimal_path, comparison, sample_rate_hz, limit_curve=limit_curve
     )
     evaluations = (len(by_uniform.seen), len(by_optimal.seen))
     return FreeTiming(task, uniform_timing, run, _plain(optimal_path.fractions), evaluations, own)

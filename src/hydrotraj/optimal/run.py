@@ -115,7 +115,6 @@ def optimize_path(
     path: JointPath,
     uniform: Result,
     sample_rate_hz: float,
-    joint_speed_limits: np.ndarray | None = None,
     intervals: int = GRID_INTERVALS,
     limit_curve: bool = False,
 ) -> OptimalRun:
@@ -134,9 +133,7 @@ def optimize_path(
         return OptimalRun(Optimal(None, None, profile, reason=reason), uniform, ())
     unit = uniform.verdict.shortest_duration_s or k * uniform.verdict.duration_s
     for _ in range(REFINEMENTS + 1):
-        profile = time_optimal_profile(
-            plant, params, path, unit, intervals, joint_speed_limits, limit_curve
-        )
+        profile = time_optimal_profile(plant, params, path, unit, intervals, limit_curve)
         optimal = confirmed(plant, params, path, profile, sample_rate_hz)
         if optimal.law is None or optimal.stretch <= REFINE_ABOVE:
             break

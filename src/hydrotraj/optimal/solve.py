@@ -1,11 +1,12 @@
 """The time-optimal traversal of a joint path, confirmed by the normal verdict.
 
 1. The path dynamics at the grid points in three batched RNEA passes
-   (:func:`~hydrotraj.physics.phase.path_dynamics`), the limits as rows on (s̈, ṡ²)
-   (:mod:`hydrotraj.optimal.rows`).
-2. TOPP-RA without the pumps' power limits; then with them, linearised at the last profile
-   and solved again until the duration settles (each profile is feasible for the next
-   linearisation, so the duration never rises; the power is exact at the fixed point).
+   (:func:`~hydrotraj.physics.phase.path_dynamics`), every limit kind's constraints as rows
+   on (s̈, ṡ²) (:mod:`hydrotraj.limits.path`, :mod:`hydrotraj.optimal.rows`).
+2. TOPP-RA without the linearised limits (the pumps' power); then with them, linearised at
+   the last profile and solved again until the duration settles (each profile is feasible
+   for the next linearisation, so the duration never rises; the power is exact at the
+   fixed point).
 3. The profile as a time law, sampled densely (every grid segment in
    :data:`DENSE_PER_SEGMENT` steps, both sides of each grid instant) and judged by
    :func:`~hydrotraj.evaluation.evaluate`. Where a limit is exceeded between grid points,
@@ -23,23 +24,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from hydrotraj import limits
 from hydrotraj.evaluation import evaluate
+from hydrotraj.limits.path import AlongPath, Rows
 from hydrotraj.motion.path import JointPath
 from hydrotraj.motion.timelaw import GridTimeLaw
 from hydrotraj.motion.trajectory import Trajectory, sample
 from hydrotraj.optimal.grid import END_RATIO, path_grid
-from hydrotraj.optimal.rows import (
-    Rows,
-    band_rows,
-    midpoint_rows,
-    power_rows,
-    pressure_bands,
-    speed_bound,
-    stage_rows,
-    tightened,
-)
+from hydrotraj.optimal.rows import limit_rows, midpoint_rows, stage_rows, tightened
 from hydrotraj.optimal.toppra_solve import Solved, solve_toppra
-from hydrotraj.physics.phase import PathDynamics, path_dynamics, unit_pump_flows
+from hydrotraj.physics.phase import PathDynamics, path_dynamics, path_motion
 from hydrotraj.plant.params import Params
 from hydrotraj.plant.plant import Plant
 from hydrotraj.result import Result
@@ -155,10 +149,12 @@ class _Problem:
         return solve_toppra(self.path, self.grid, rows, self.x_max, curve)
 
     def with_power(self, x_lin: np.ndarray, x_top: np.ndarray | None = None) -> Rows:
-        """The pressure rows and the power rows linearised at (G,) ``x_lin``."""
+        """The rows of every limit, those that are linearised (the pumps' power) at (G,)
+        ``x_lin``; where even ``x_top`` (G,) leaves them slack they may be left out."""
         at = np.interp(self.points, self.grid, x_lin)
         top = None if x_top is None else np.interp(self.points, self.grid, x_top)
-        return self.base + power_rows(self.plant, self.params, self.pd, at, self.unit_s, top)
+        along = AlongPath(self.plant, self.params, self.unit_s, self.pd, at, top)
+        return self.base + limit_rows(along)
 
     def duration(self, x: np.ndarray) -> float:
         """The duration of a profile (G,), in solver units."""
@@ -171,19 +167,20 @@ def _problem(
     path: JointPath,
     unit_s: float,
     intervals: int,
-    joint_speed_limits: np.ndarray | None,
     end_ratio: float,
 ) -> _Problem:
     grid = path_grid(path, intervals, end_ratio)
     points, right, left = _with_sides(grid, path.jumps)
     q, dq, ddq = path.evaluate(points)
     pd = path_dynamics(plant, params, points, q, dq, ddq)
-    base = band_rows(pd, pressure_bands(plant, params, pd), unit_s)
-    x_all = speed_bound(plant, params, pd.pump_flow, dq, unit_s, joint_speed_limits)
+    along = AlongPath(plant, params, unit_s, pd)
+    base = limit_rows(along)
+    x_all = limits.speed_limit(along)
     mids = 0.5 * (grid[:-1] + grid[1:])
     q_mid, dq_mid, _ = path.evaluate(mids)
-    flows_mid = unit_pump_flows(plant, params, q_mid, dq_mid)
-    x_mid = speed_bound(plant, params, flows_mid, dq_mid, unit_s, joint_speed_limits)
+    x_mid = limits.speed_limit(
+        AlongPath(plant, params, unit_s, path_motion(plant, params, mids, q_mid, dq_mid))
+    )
     # Within END_ZONE of the rest-to-rest ends the coefficients change by some 5 % from one
     # grid point to the next, and a limit can be exceeded by ~0.2 % between them; there the
     # rows leave a margin (the motion spends a small share of its time there).
@@ -211,7 +208,6 @@ def time_optimal_profile(
     path: JointPath,
     unit_s: float,
     intervals: int = 300,
-    joint_speed_limits: np.ndarray | None = None,
     limit_curve: bool = False,
     end_ratio: float = END_RATIO,
 ) -> Profile:
@@ -222,14 +218,13 @@ def time_optimal_profile(
             that its numbers are of order one, and the power limits are first linearised at
             a speed known to meet them), or another duration of the order of the answer.
         intervals: uniform grid steps (refined towards the ends, see :func:`path_grid`).
-        joint_speed_limits: (nq,) largest joint speeds of the chain, inf where none.
         limit_curve: also compute the limit curve (the feasible ṡ² at each grid point).
         end_ratio: growth of the grid's steps away from the ends (coarser: faster, less
             accurate near the ends).
     """
-    problem = _problem(plant, params, path, unit_s, intervals, joint_speed_limits, end_ratio)
+    problem = _problem(plant, params, path, unit_s, intervals, end_ratio)
     grid = problem.grid
-    power = _power_limited(params)
+    power = limits.linearised(plant, params)
     solved = problem.solve(problem.base, limit_curve and not power)
     if solved.x is None:
         return Profile(grid, None, solved.reason, _limit(solved.feasible, unit_s))
@@ -243,10 +238,6 @@ def time_optimal_profile(
 
 def _limit(feasible: np.ndarray | None, unit_s: float) -> np.ndarray | None:
     return None if feasible is None else feasible[:, 1] / unit_s**2
-
-
-def _power_limited(params: Params) -> bool:
-    return any(p.max_power_w is not None for p in params.pumps)
 
 
 def _relinearised(

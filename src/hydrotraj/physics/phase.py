@@ -23,36 +23,48 @@ import numpy as np
 
 from hydrotraj.motion.trajectory import Trajectory
 from hydrotraj.physics.actuators import ActuatorDemand, ActuatorModel, actuator_models
+from hydrotraj.physics.circuits import Circuit, circuit_models
 from hydrotraj.physics.dynamics import dynamics_of
-from hydrotraj.physics.pumps import pump_flow
 from hydrotraj.physics.state import drive_reduction, linkage_motion
 from hydrotraj.plant.params import Params
 from hydrotraj.plant.plant import Plant
 
 
 @dataclass(frozen=True, eq=False)
-class PathDynamics:
-    """Drive coefficients and unit-speed flows along a path at G grid points (SI).
+class PathMotion:
+    """Where a path goes and its flows per unit path speed, at G points (SI): what every
+    speed bound needs (no dynamics).
 
     Attributes:
         s: (G,) path parameters.
         q: (G, n_ind) joint positions; dq: (G, n_ind) q'(s) (rad or m per unit s).
-        a, b, c: (G, n_ind) drive = a s̈ + b ṡ² + c (N·m or N; s̈ in 1/s², ṡ² in 1/s²).
         models: the actuators at their parameters, relief pressures resolved.
-        unit: per actuator, its demand at ṡ = 1, s̈ = 0: flow (m³/s per 1/s), lever, and the
-            band it delivers at its relief pressure (drive_min, drive_max; (G,) each).
+        circuits: each pump with the actuators it feeds, at its parameters.
         pump_flow: per pump, its flow at ṡ = 1 (m³/s per 1/s), (G,).
     """
 
     s: np.ndarray
     q: np.ndarray
     dq: np.ndarray
+    models: tuple[ActuatorModel, ...]
+    circuits: tuple[Circuit, ...]
+    pump_flow: dict[str, np.ndarray]
+
+
+@dataclass(frozen=True, eq=False)
+class PathDynamics(PathMotion):
+    """Drive coefficients along a path at G grid points besides its motion (SI).
+
+    Attributes:
+        a, b, c: (G, n_ind) drive = a s̈ + b ṡ² + c (N·m or N; s̈ in 1/s², ṡ² in 1/s²).
+        unit: per actuator, its demand at ṡ = 1, s̈ = 0: flow (m³/s per 1/s), lever, and the
+            band it delivers at its relief pressure (drive_min, drive_max; (G,) each).
+    """
+
     a: np.ndarray
     b: np.ndarray
     c: np.ndarray
-    models: tuple[ActuatorModel, ...]
     unit: dict[str, ActuatorDemand]
-    pump_flow: dict[str, np.ndarray]
 
 
 def path_dynamics(
@@ -84,11 +96,9 @@ def path_dynamics(
         unit[model.name] = model.demand(
             q[:, j], dq[:, j], speed[:, j] + static[:, j], along_motion=True
         )
-    flows = {
-        layout.name: pump_flow(np.array([unit[name].flow for name in layout.feeds]))
-        for layout in plant.pumps
-    }
-    return PathDynamics(s, q, dq, accel, speed, static, models, unit, flows)
+    circuits = circuit_models(plant, params)
+    flows = _pump_flows(circuits, {name: demand.flow for name, demand in unit.items()})
+    return PathDynamics(s, q, dq, models, circuits, flows, accel, speed, static, unit)
 
 
 def _drives(
@@ -104,18 +114,22 @@ def _drives(
     return drive_reduction(plant, slopes)(tau)
 
 
-def unit_pump_flows(
-    plant: Plant, params: Params, q: np.ndarray, dq: np.ndarray
+def _pump_flows(
+    circuits: tuple[Circuit, ...], flows: dict[str, np.ndarray]
 ) -> dict[str, np.ndarray]:
-    """Per pump its flow at ṡ = 1 (m³/s per 1/s), (G,), from (G, n_ind) q and q'(s): flows
-    need no dynamics."""
-    flows = {}
-    models = {model.name: model for model in actuator_models(plant, params)}
+    return {c.name: c.flow(np.array([flows[name] for name in c.feeds])) for c in circuits}
+
+
+def path_motion(
+    plant: Plant, params: Params, s: np.ndarray, q: np.ndarray, dq: np.ndarray
+) -> PathMotion:
+    """The path's motion at (G,) ``s`` from its (G, n_ind) q and q'(s), with every pump's
+    flow at ṡ = 1 (m³/s per 1/s): flows need no dynamics."""
+    models = actuator_models(plant, params)
     zero = np.zeros(len(q))
-    for layout in plant.pumps:
-        fed = []
-        for name in layout.feeds:
-            j = models[name].layout.column
-            fed.append(models[name].demand(q[:, j], dq[:, j], zero).flow)
-        flows[layout.name] = pump_flow(np.array(fed))
-    return flows
+    flows = {}
+    for model in models:
+        j = model.layout.column
+        flows[model.name] = model.demand(q[:, j], dq[:, j], zero).flow
+    circuits = circuit_models(plant, params)
+    return PathMotion(s, q, dq, models, circuits, _pump_flows(circuits, flows))

@@ -1,7 +1,7 @@
 """What a machine does along a trajectory: motion, joint forces, actuator and pump demand.
 
 :func:`demand_along` runs the physics stages in order (couplings, batched RNEA, actuators,
-pumps) and returns a :class:`PlantState` that the limits judge. It reads nothing but its
+circuits) and returns a :class:`PlantState` that the limits judge. It reads nothing but its
 arguments and keeps nothing: the same plant, parameters and trajectory give the same state.
 """
 
@@ -15,8 +15,8 @@ import numpy as np
 
 from hydrotraj.motion.trajectory import Trajectory
 from hydrotraj.physics.actuators import ActuatorDemand, ActuatorModel, actuator_models
+from hydrotraj.physics.circuits import Circuit, PumpDemand, circuit_models
 from hydrotraj.physics.dynamics import DynamicsResult, inverse_dynamics
-from hydrotraj.physics.pumps import PumpDemand, pump_demand
 from hydrotraj.plant.kinematics import BodyPoint
 from hydrotraj.plant.linkage import LinkageError
 from hydrotraj.plant.params import LoadParams, Params, load_point
@@ -32,6 +32,7 @@ class PlantState:
         q, qd, qdd: (N, nq) every joint, coupled ones filled in.
         dynamics: tau, tau_static (N, nv), drive, drive_static (N, n_ind), wrenches.
         models: the actuators at their parameters, relief pressures resolved.
+        circuits: each pump with the actuators it feeds, at its parameters.
         actuators, pumps: demand series by name.
         params: the parameters the state was computed with.
         load_point: the load point on its link (the load's centre of mass, or the load
@@ -45,6 +46,7 @@ class PlantState:
     qdd: np.ndarray
     dynamics: DynamicsResult
     models: tuple[ActuatorModel, ...]
+    circuits: tuple[Circuit, ...]
     actuators: dict[str, ActuatorDemand]
     pumps: dict[str, PumpDemand]
     params: Params
@@ -146,9 +148,9 @@ def demand_along(
             dyn.drive_static[:, j],
             along_motion=True,
         )
-    pumps = {
-        layout.name: pump_demand(params.pump(layout.name), layout.feeds, actuators)
-        for layout in plant.pumps
-    }
+    circuits = circuit_models(plant, params)
+    pumps = {circuit.name: circuit.demand(actuators) for circuit in circuits}
     point = load_body_point(plant, params.load)
-    return PlantState(trajectory, q, qd, qdd, dyn, models, actuators, pumps, params, point)
+    return PlantState(
+        trajectory, q, qd, qdd, dyn, models, circuits, actuators, pumps, params, point
+    )

@@ -338,9 +338,14 @@ ActuatorParams = CylinderParams | MotorParams
 
 @dataclass(frozen=True)
 class PumpParams(_Component):
-    """A pump's capacity (SI): ``max_flow_m3s``, or displacement × speed × eta_v."""
+    """A pump's capacity (SI): ``max_flow_m3s``, or displacement × speed × eta_v.
+
+    The parameters of the circuit type ``type`` (``ideal``: see
+    :mod:`hydrotraj.physics.circuits`)."""
 
     FIELDS: ClassVar[dict[str, ParamField]] = PUMP_FIELDS
+    type: ClassVar[str] = "ideal"
+    """The circuit type these parameters are for."""
     name: str
     p_relief_pa: float
     max_flow_m3s: float | None = None

@@ -312,7 +312,7 @@ def pump_flow(run: Result, pump: Pump) -> Drawn:
             ax.plot(t, run.actuators[name].flow * k, lw=1.0, alpha=0.85, label=name)
     total = run.pumps[pump.name].flow * k
     ax.plot(t, total, color=DEMAND_COLOR, lw=2.2, label="demanded flow (sum)")
-    max_flow = run.params.pump(pump.name).capacity_flow_m3s
+    max_flow = run.circuit(pump.name).max_flow_m3s
     ax.axhline(max_flow * k, color=LIMIT_COLOR, ls="--", lw=1.4, label="max flow")
     return _finish_pump(run, fig, ax, status, total, f"flow ({unit})", pump.name, "flow")
 
@@ -322,13 +322,13 @@ def pump_pressure(run: Result, pump: Pump) -> Drawn:
     unit, k = DISPLAY["pressure"]
     status = limit_status(run, PumpPressure.kind, pump.name)
     fig, ax = _new_axes()
-    params = run.params.pump(pump.name)
+    circuit = run.circuit(pump.name)
     pressure = _finite(run.pumps[pump.name].pressure) * k
     what = "demanded pressure"
-    if params.margin_pa > 0:
-        what += f" (incl. {params.margin_pa * k:g} {unit} load-sensing margin)"
+    if circuit.params.margin_pa > 0:
+        what += f" (incl. {circuit.params.margin_pa * k:g} {unit} load-sensing margin)"
     ax.plot(run.t, pressure, color=DEMAND_COLOR, lw=2.0, label=what)
-    ax.axhline(params.p_relief_pa * k, color=LIMIT_COLOR, ls="--", lw=1.4, label="relief pressure")
+    ax.axhline(circuit.relief_pa * k, color=LIMIT_COLOR, ls="--", lw=1.4, label="relief pressure")
     label = f"pressure ({unit})"
     return _finish_pump(run, fig, ax, status, pressure, label, pump.name, "pressure")
 
@@ -340,7 +340,7 @@ def pump_power(run: Result, pump: Pump) -> Drawn:
     fig, ax = _new_axes()
     power = _finite(run.pumps[pump.name].power) * k
     ax.plot(run.t, power, color=DEMAND_COLOR, lw=2.0, label="input power")
-    max_power = run.params.pump(pump.name).power_limit_w
+    max_power = run.circuit(pump.name).max_power_w
     if math.isfinite(max_power):
         ax.axhline(max_power * k, color=LIMIT_COLOR, ls="--", lw=1.4, label="max power")
     label = f"input power ({unit})"
@@ -499,7 +499,7 @@ def limits_vs_duration(scan: DurationScan) -> Drawn:
     feasible duration marked, the durations asked for dotted; the limits most utilised at
     the shortest duration of the scan, at most :data:`COMPARED_LIMITS`. A ratio beyond the
     scale (an infinite one: a dead point, an overload at rest) is drawn at its top edge."""
-    from hydrotraj.limits import TITLES
+    from hydrotraj.limits import title_of
 
     fig, ax = _new_axes()
     d = scan.durations_s
@@ -510,7 +510,7 @@ def limits_vs_duration(scan: DurationScan) -> Drawn:
     top = min(max(float(finite.max()) * 1.05, 110.0), 400.0) if finite.size else 150.0
     for n, j in enumerate(order):
         kind, component = scan.limits[j]
-        label = f"{TITLES.get(kind, kind)}: {component}"
+        label = f"{title_of(kind)}: {component}"
         if np.any(ratio[:, j] > top):
             label += " (beyond the scale)"
         # Limits fed by one pump often overlap: a second line style tells them apart.

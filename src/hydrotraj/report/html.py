@@ -17,7 +17,7 @@ from html import escape
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from hydrotraj.limits import TITLES
+from hydrotraj.limits import title_of
 from hydrotraj.report.common import demand_and_capacity, end_stop_text, shortest_display
 from hydrotraj.units import DISPLAY
 
@@ -240,7 +240,7 @@ def _violations_table(run: Result, kinds: dict[str, str]) -> str:
     rows = [
         table_row(
             [
-                TITLES[v.limit],
+                title_of(v.limit),
                 v.component,
                 v.joint or "—",
                 ", ".join(f"{t0:.2f}–{t1:.2f}" for t0, t1 in v.spans),
@@ -267,7 +267,7 @@ def _margins_table(run: Result) -> str:
     rows = [
         table_row(
             [
-                TITLES[m.limit],
+                title_of(m.limit),
                 m.component,
                 m.joint or "—",
                 percent_text(m.worst_ratio),
@@ -428,7 +428,7 @@ def render_optimal_html(
                     f"{s.s_start:.3f}–{s.s_end:.3f}",
                     f"{s.t_start:.2f}–{s.t_end:.2f} s",
                     escape(s.component),
-                    escape(TITLES.get(s.limit, s.limit)),
+                    escape(title_of(s.limit)),
                 ]
             )
             for s in run.active

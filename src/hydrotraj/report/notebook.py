@@ -11,7 +11,7 @@ from __future__ import annotations
 from html import escape
 from typing import TYPE_CHECKING
 
-from hydrotraj.limits import TITLES
+from hydrotraj.limits import title_of
 from hydrotraj.report.common import demand_and_capacity, shortest_display
 from hydrotraj.report.html import percent_text, shortest_text, table_html, table_row
 
@@ -47,14 +47,14 @@ def _violations(result: Result) -> str:
         worst = verdict.margins[0]
         return (
             f"<p>No limit is exceeded; the highest utilisation is "
-            f"{escape(percent_text(worst.worst_ratio))} ({escape(TITLES[worst.limit])}, "
+            f"{escape(percent_text(worst.worst_ratio))} ({escape(title_of(worst.limit))}, "
             f"{escape(worst.component)}, at {worst.t_worst:.2f} s).</p>"
         )
     head = ["limit", "component", "time spans (s)", "worst ratio", "demand", "capacity"]
     rows = [
         table_row(
             [
-                TITLES[v.limit],
+                title_of(v.limit),
                 v.component,
                 ", ".join(f"{t0:.2f}–{t1:.2f}" for t0, t1 in v.spans),
                 percent_text(v.worst_ratio),
@@ -111,7 +111,7 @@ def optimal_html(run: OptimalRun) -> str:
                     f"{s.s_start:.3f}–{s.s_end:.3f}",
                     f"{s.t_start:.2f}–{s.t_end:.2f}",
                     s.component,
-                    TITLES.get(s.limit, s.limit),
+                    title_of(s.limit),
                 ]
             )
             for s in run.active

@@ -18,7 +18,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
-from hydrotraj.limits import TITLES
+from hydrotraj.limits import title_of
 from hydrotraj.report.figures import DEMAND_COLOR, DPI, LIMIT_COLOR
 
 if TYPE_CHECKING:
@@ -80,7 +80,7 @@ def _active_band(ax, run: OptimalRun) -> list[Patch]:
         color = colors.setdefault(key, PALETTE[len(colors) % len(PALETTE)])
         ax.axvspan(span.s_start, max(span.s_end, span.s_start + 1e-3), color=color, lw=0)
     return [
-        Patch(color=color, label=f"{component} {TITLES.get(limit, limit)}")
+        Patch(color=color, label=f"{component} {title_of(limit)}")
         for (component, limit), color in colors.items()
     ]
 

@@ -22,7 +22,7 @@ from rich.table import Table
 from rich.text import Text
 
 from hydrotraj.case import Case
-from hydrotraj.limits import TITLES
+from hydrotraj.limits import title_of
 from hydrotraj.plant.plant import Layout
 from hydrotraj.report.common import demand_and_capacity, end_stop_text, shortest_display
 from hydrotraj.result import Result
@@ -157,7 +157,7 @@ def _table(title: str, style: str) -> Table:
 
 def _what_cell(component: str, limit: str) -> Text:
     """Compact layouts: the component over the limit's title, in one cell."""
-    return Text.assemble((component, "bold"), "\n", TITLES[limit])
+    return Text.assemble((component, "bold"), "\n", title_of(limit))
 
 
 def _worst_cell(ratio: float, t_worst: float) -> Text:
@@ -181,7 +181,7 @@ def _violations_wide(run: Result) -> Table:
     for v in run.verdict.violations:
         demand, capacity = demand_and_capacity(run, v.limit, v.component, v.sample)
         table.add_row(
-            TITLES[v.limit],
+            title_of(v.limit),
             v.component,
             _spans_text(v),
             _ratio_text(v.worst_ratio),
@@ -217,7 +217,7 @@ def worst_instants(run: Result) -> Group:
     for v in run.verdict.violations:
         stop = end_stop_text(run, v.limit, v.component, v.sample)
         where = f"{stop}; {_where_text(run.layout, v)}" if stop else _where_text(run.layout, v)
-        text = f"  {v.component} {TITLES[v.limit]} at {v.t_worst:.2f} s: {where}"
+        text = f"  {v.component} {title_of(v.limit)} at {v.t_worst:.2f} s: {where}"
         lines.append(Wrapped(text, style="dim", indent="    "))
     return Group(*lines)
 
@@ -243,7 +243,7 @@ def _margins_wide(run: Result) -> Table:
     for m in run.verdict.margins:
         demand, capacity = demand_and_capacity(run, m.limit, m.component, m.sample)
         table.add_row(
-            TITLES[m.limit],
+            title_of(m.limit),
             m.component,
             _ratio_text(m.worst_ratio),
             demand,
@@ -337,7 +337,7 @@ def active_table(run: OptimalRun) -> Table:
             f"{span.s_start:.3f}–{span.s_end:.3f}",
             f"{span.t_start:.2f}–{span.t_end:.2f} s",
             span.component,
-            TITLES.get(span.limit, span.limit),
+            title_of(span.limit),
         )
     return table
 
@@ -439,7 +439,7 @@ def needs_table(sizing: Sizing) -> Table:
     for need in sizing.needs:
         row = need.to_dict()
         table.add_row(
-            f"{need.component} {TITLES.get(need.limit, need.limit)}",
+            f"{need.component} {title_of(need.limit)}",
             _PARAMETER_NAMES.get(need.parameter.rsplit(".", 1)[-1], need.parameter),
             row["now"],
             row["needed"],
@@ -536,7 +536,7 @@ def sweep_summary(study, frame, summary, folder) -> Group:
                 "shortest duration", Wrapped(f"{shortest.min():.2f} s … {shortest.max():.2f} s")
             )
         judged = frame[~frame["feasible"] & (frame["error"] == "")]
-        titles = judged["worst_limit"].map(lambda kind: TITLES.get(kind, kind))
+        titles = judged["worst_limit"].map(lambda kind: title_of(kind))
         limits = judged["worst_component"] + " " + titles
         if len(limits):
             top = limits.value_counts().head(3)

@@ -80,12 +80,14 @@ actuators:
 
 pumps:
   - name: main_pump
+    type: ideal        # the circuit: flows add up, pressure = highest + margin (no valve losses)
     max_flow: 125 L/min
     relief_pressure: 230 bar
     max_power: 45 kW
     eta_total: 0.85
     feeds: [lift_cylinder, jib_cylinder, rotator_motor]
   - name: slew_pump
+    type: ideal
     max_flow: 30 L/min
     relief_pressure: 230 bar
     max_power: 15 kW

@@ -1,5 +1,5 @@
-"""Pump demand against the design's formulas: the sum of the flows, the highest pressure plus
-the load-sensing margin, and the input power p·Q/η."""
+"""The ideal circuit against the design's formulas: the sum of the flows, the highest
+pressure plus the load-sensing margin, and the input power p·Q/η."""
 
 from __future__ import annotations
 
@@ -18,7 +18,7 @@ from hydrotraj.files.reading import parse_yaml
 from hydrotraj.files.schema import TaskSpec, machine_from_dict
 from hydrotraj.limits import PumpFlow, PumpPower, PumpPressure
 from hydrotraj.physics.actuators import ActuatorDemand, actuator_models
-from hydrotraj.physics.pumps import pump_demand
+from hydrotraj.physics.circuits import Circuit, IdealCircuit, circuit_models
 from hydrotraj.physics.state import demand_along
 
 SOURCE = examples.MACHINE_SOURCE
@@ -33,6 +33,12 @@ def _all_demands(
         j = model.layout.column
         out[model.name] = model.demand(q[:, j], qd[:, j], drive[:, j])
     return out
+
+
+def _circuit(case: Case, name: str) -> Circuit:
+    (circuit,) = [c for c in circuit_models(case.plant, case.params) if c.name == name]
+    assert isinstance(circuit, IdealCircuit)
+    return circuit
 
 
 def _limit(limits: list[Any], component: str) -> Any:
@@ -52,7 +58,7 @@ def test_pump_demand_sums_flow_and_takes_highest_pressure(example_task_spec: Tas
     assert main.name == "main_pump"
     fed = ["lift_cylinder", "jib_cylinder", "rotator_motor"]
     assert list(main.feeds) == fed
-    pd = pump_demand(case.params.pump("main_pump"), main.feeds, demands)
+    pd = _circuit(case, "main_pump").demand(demands)
     flow = sum(demands[n].flow for n in fed)
     pressure = np.maximum.reduce([demands[n].pressure for n in fed]) + 20e5
     np.testing.assert_allclose(pd.flow, flow, rtol=1e-12)
@@ -75,7 +81,7 @@ def test_pump_demand_sums_flow_and_takes_highest_pressure(example_task_spec: Tas
 
     slew = case.plant.pumps[1]
     assert slew.name == "slew_pump"
-    sd = pump_demand(case.params.pump("slew_pump"), slew.feeds, demands)
+    sd = _circuit(case, "slew_pump").demand(demands)
     np.testing.assert_allclose(sd.flow, demands["slew_motor"].flow, rtol=1e-12)
     np.testing.assert_allclose(sd.pressure, demands["slew_motor"].pressure, rtol=1e-12)
     slew_flow = _limit(PumpFlow.collect(plant, state), "slew_pump")
@@ -107,8 +113,8 @@ def test_pump_demand_non_negative_and_flow_linear_in_speed(
         pump = params.pump(layout.name)
         assert pump.capacity_flow_m3s > 0 and pump.p_relief_pa > 0
         assert pump.max_power_w is not None and pump.max_power_w > 0
-        pd = pump_demand(pump, layout.feeds, demands)
-        pd2 = pump_demand(pump, layout.feeds, doubled)
+        circuit = _circuit(example_case, layout.name)
+        pd, pd2 = circuit.demand(demands), circuit.demand(doubled)
         assert np.all(pd.flow >= 0)
         assert np.all(pd.pressure >= 0)
         assert np.all(pd.power >= 0)
