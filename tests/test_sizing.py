@@ -200,3 +200,23 @@ def test_a_need_beyond_any_component_says_so(example_case: Case) -> None:
     sizing = api.size(example_case, 1.0)
     relief = next(n for n in sizing.needs if n.parameter.endswith("lift_cylinder.relief_pressure"))
     assert relief.needed_si > 2e8 and relief.method.startswith("beyond any component")
+
+
+def test_the_python_api_writes_the_proposed_machine(
+    example_case: Case, six: Sizing, tmp_path: Path
+) -> None:
+    """From Python, without the command line: the built-in example's machine with the
+    proposal, read back with its task, is FEASIBLE at the target; a second write refuses to
+    overwrite it without ``force``."""
+    target = tmp_path / "bigger.yaml"
+    written = api.write_proposed_machine(example_case, six, target)
+    assert written.path == target
+    assert written.summary == ", ".join(f"{k} = {v}" for k, v in six.proposal.changes.items())
+    from hydrotraj.files.build import case_from_specs, example_task_spec, load_machine_spec
+
+    case = case_from_specs(load_machine_spec(target), example_task_spec(), str(target))
+    assert api.check(case, TARGET, shortest=False).verdict.feasible
+    assert case.params.actuator("lift_cylinder").bore_m == pytest.approx(0.1039, abs=1e-9)
+    with pytest.raises(InputError, match="exists already"):
+        api.write_proposed_machine(example_case, six, target)
+    api.write_proposed_machine(example_case, six, target, force=True)

@@ -47,6 +47,8 @@ _API = {
     "scan_durations": "hydrotraj.api",
     "shortest_duration": "hydrotraj.shortest",
     "size": "hydrotraj.api",
+    "write_found_task": "hydrotraj.api",
+    "write_proposed_machine": "hydrotraj.api",
 }
 __all__ = sorted(_API)
 

@@ -191,3 +191,20 @@ def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)
     return mask
+
+
+def test_the_python_api_writes_the_found_task(
+    example_case: Case, found: FreeTiming, tmp_path: Path
+) -> None:
+    """From Python: the built-in example's task with timing (a) written, checked FEASIBLE at
+    the duration it says, from the file itself."""
+    from hydrotraj.files.build import case_from_specs, example_machine_spec, load_task_spec
+
+    target = tmp_path / "faster.yaml"
+    written = api.write_found_task(example_case, found, target)
+
+    case = case_from_specs(example_machine_spec(), load_task_spec(target), "m", str(target))
+    (duration,) = case.task.durations_s
+    assert written.summary.endswith(f"{duration:.2f} s")
+    assert duration == pytest.approx(found.uniform.duration_s, abs=0.011)
+    assert api.check(case, duration, shortest=False).verdict.feasible
