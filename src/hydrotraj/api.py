@@ -27,13 +27,15 @@ from numbers import Real
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from hydrotraj.case import Case
 from hydrotraj.errors import DomainError, InputError
 from hydrotraj.evaluation import NumericalError, evaluate
 from hydrotraj.files.build import case_from_dicts, file_field, load_case
 from hydrotraj.motion.ik import PathPointError
 from hydrotraj.motion.timelaw import UniformTimeLaw
-from hydrotraj.motion.trajectory import SamplingError, TrajectoryError
+from hydrotraj.motion.trajectory import SamplingError, Trajectory, TrajectoryError
 from hydrotraj.plant.linkage import LinkageError
 from hydrotraj.plant.params import ParameterError
 from hydrotraj.result import Result
@@ -51,9 +53,11 @@ __all__ = [
     "Result",
     "case_from_dicts",
     "check",
+    "check_motion",
     "evaluate",
     "free_timing",
     "load_case",
+    "load_motion",
     "optimize",
     "scan_durations",
     "size",
@@ -393,3 +397,59 @@ def write_proposed_machine(
         )
     write_new_file(target, edited, "--write-machine", force)
     return WrittenFile(target, changed)
+
+
+def load_motion(case: Case, path: str | Path) -> tuple[Case, Trajectory]:
+    """A motion made elsewhere, from a CSV file (``t``, ``q.<joint>``, optionally
+    ``qd.``/``qdd.``; see :mod:`hydrotraj.files.motion_csv`), for the case's machine; and the
+    case with the file among its inputs (so that reports name it and its hash).
+
+    Raises:
+        InputError: the file, a column or a row that is not what was expected.
+    """
+    from hydrotraj.files.motion_csv import read_motion_csv
+    from hydrotraj.motion.given import given_trajectory
+
+    given = read_motion_csv(path, case.plant)
+    try:
+        motion = given_trajectory(
+            given.t, given.q, given.qd, given.qdd, case.task.sample_rate_hz, f"given ({path})"
+        )
+    except (SamplingError, TrajectoryError) as err:
+        raise InputError.from_domain(str(path), err) from None
+    return dataclasses.replace(case, inputs=(*case.inputs, given.read)), motion
+
+
+def check_motion(
+    case: Case, motion: Trajectory, *, wrenches: bool = False, shortest: bool = True
+) -> Result:
+    """A motion made elsewhere judged with the case's machine and load: its verdict, the
+    shortest duration of its samples uniformly stretched (``shortest``), and notes saying
+    how near its load comes to each of the task's path points.
+
+    Raises:
+        InputError: parameters that break a rule; a motion for another number of joints.
+    """
+    from hydrotraj.motion.ik import load_pose
+    from hydrotraj.shortest import shortest_of_given
+
+    with input_errors(case):
+        result = evaluate(case.plant, case.params, motion, wrenches=wrenches)
+        notes = [*result.verdict.notes, "the motion was given, not made from the task's profile"]
+        # The load at each path point, as the task's IK places it (brackets are leaves of the
+        # chain: left at zero, they do not move the load).
+        waypoints = case.plant.coupling.full(case.path().waypoints)
+        where, _ = load_pose(case.plant.loaded_model(case.params.load), waypoints)
+        gaps = np.linalg.norm(result.load_position[:, None, :] - where[None, :, :], axis=2)
+        nearest = np.argmin(gaps, axis=0)
+        names = [target.name for target in case.task.targets]
+        passes = ", ".join(
+            f"{gaps[i, k]:.3f} m of {name} (at {result.t[i]:.2f} s)"
+            for k, (name, i) in enumerate(zip(names, nearest, strict=True))
+        )
+        notes.append(f"its load comes within {passes}")
+        verdict = dataclasses.replace(result.verdict, notes=tuple(notes))
+        if shortest:
+            found = shortest_of_given(case.plant, case.params, motion, result.limits)
+            verdict = verdict.with_shortest(found.duration_s, found.reason)
+    return result.with_verdict(verdict)

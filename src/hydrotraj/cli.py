@@ -176,17 +176,27 @@ def _run(
     as_json: bool,
     figures: bool,
     profile: str | None = None,
+    motion: Path | None = None,
 ) -> None:
     try:
         seconds = _parse_durations(durations)
         _check_profile(profile)
         folder = _out_folder(out)
+        if motion is not None and (seconds is not None or profile is not None):
+            given = "--duration" if seconds is not None else "--profile"
+            raise InputError(
+                "command line", given, "a motion given with --trajectory has its own timing"
+            )
         from hydrotraj import api
 
         case = api.load_case(machine, task)
         if profile is not None:
             case = case.with_profile(profile)
-        runs = _check_all(api, case, seconds, wrenches=folder is not None)
+        if motion is not None:
+            case, given_motion = api.load_motion(case, motion)
+            runs = [api.check_motion(case, given_motion, wrenches=folder is not None)]
+        else:
+            runs = _check_all(api, case, seconds, wrenches=folder is not None)
     except InputError as err:
         raise _fail(err) from None
     if folder is not None:
@@ -255,9 +265,19 @@ def check(
     json: JsonOption = False,
     figures: FiguresOption = True,
     profile: ProfileOption = None,
+    trajectory: Annotated[
+        Path | None,
+        typer.Option(
+            "--trajectory",
+            help="Judge a motion made elsewhere instead of the task's profile: a CSV with t "
+            "and q.<joint> of every independent joint (optionally qd., qdd.; units in "
+            "brackets, SI without), e.g. a logged motion or another planner's; the load from "
+            "the task.",
+        ),
+    ] = None,
 ) -> None:
     """Check a machine against a task: feasible or not, where, why, and the shortest duration."""
-    _run(machine, task, duration, out, json, figures, profile)
+    _run(machine, task, duration, out, json, figures, profile, trajectory)
 
 
 @app.command()

@@ -19,11 +19,13 @@ import numpy as np
 
 from hydrotraj.evaluation import evaluate
 from hydrotraj.limits import Limit
+from hydrotraj.motion.given import stretched
 from hydrotraj.motion.path import JointPath
 from hydrotraj.motion.timelaw import TimeLaw
 from hydrotraj.motion.trajectory import (
     MAX_SAMPLES,
     MIN_SEGMENT_S,
+    Trajectory,
     sample,
     sample_count,
 )
@@ -115,3 +117,23 @@ def check_path(
         return result
     found = shortest_duration(plant, params, path, law, sample_rate_hz, result.limits)
     return result.with_verdict(result.verdict.with_shortest(found.duration_s, found.reason))
+
+
+def shortest_of_given(
+    plant: Plant, params: Params, trajectory: Trajectory, limits: Sequence[Limit]
+) -> Shortest:
+    """The shortest duration of a given motion's samples stretched uniformly, confirmed on
+    the stretched samples themselves (exact: t -> k t, rates / k, accelerations / k²).
+
+    ``limits`` are those of an evaluation of ``trajectory``.
+    """
+    k, reason = scale_factor(limits)
+    if math.isinf(k) or k == 0.0:
+        return Shortest(None, reason)
+    for _ in range(RECHECKS):
+        result = evaluate(plant, params, stretched(trajectory, k))
+        if result.verdict.feasible:
+            return Shortest(k * trajectory.duration_s, reason)
+        worst = max(v.worst_ratio for v in result.verdict.violations)
+        k *= min(max(worst, 1 + 1e-6), 1.01)
+    return Shortest(None, f"{reason}; no stretched duration passed a re-check")

@@ -17,7 +17,7 @@ from hydrotraj import __version__
 if TYPE_CHECKING:
     from hydrotraj.case import Case
 
-ROLES = ("study", "machine", "urdf", "task")
+ROLES = ("study", "machine", "urdf", "task", "motion")
 """What an input file is, in the order a report lists them."""
 EXAMPLE_PREFIX = "(built-in example) "
 """The path shown for the built-in example's files, which are not on the user's disk."""
@@ -28,7 +28,8 @@ class InputFile:
     """One input file as read.
 
     Attributes:
-        role: ``"study"``, ``"machine"``, ``"urdf"`` or ``"task"`` (:data:`ROLES`).
+        role: ``"study"``, ``"machine"``, ``"urdf"``, ``"task"`` or ``"motion"`` (a motion
+            given as a CSV file; :data:`ROLES`).
         path: the path as given (relative paths stay relative), or
             ``"(built-in example) machine.yaml"``.
         sha256: hex SHA-256 of the bytes parsed.

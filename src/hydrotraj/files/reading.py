@@ -141,8 +141,8 @@ def read_input(path: str | Path, role: str) -> tuple[str, InputFile]:
     return decode_text(raw, path), input_file(role, str(path), raw)
 
 
-def read_bytes(path: str | Path) -> bytes:
-    """The file's bytes, if it is a regular file of at most MAX_FILE_BYTES (InputError
+def read_bytes(path: str | Path, limit: int = MAX_FILE_BYTES) -> bytes:
+    """The file's bytes, if it is a regular file of at most ``limit`` bytes (InputError
     otherwise, see :func:`read_text`)."""
     try:
         info = os.stat(path)
@@ -154,17 +154,17 @@ def read_bytes(path: str | Path) -> bytes:
         raise InputError(str(path), "", "is a folder, not a file")
     if not stat.S_ISREG(info.st_mode):
         raise InputError(str(path), "", "is not a regular file (a FIFO, a device or a socket)")
-    if info.st_size > MAX_FILE_BYTES:
+    if info.st_size > limit:
         raise InputError(
-            str(path), "", f"is {info.st_size / 1e6:.1f} MB; at most {MAX_FILE_BYTES / 1e6:g} MB"
+            str(path), "", f"is {info.st_size / 1e6:.1f} MB; at most {limit / 1e6:g} MB"
         )
     try:
         with open(path, "rb") as handle:
-            raw = handle.read(MAX_FILE_BYTES + 1)
+            raw = handle.read(limit + 1)
     except OSError as err:
         raise InputError(str(path), "", f"cannot be read ({err.strerror or err})") from None
-    if len(raw) > MAX_FILE_BYTES:
-        raise InputError(str(path), "", f"is larger than {MAX_FILE_BYTES / 1e6:g} MB")
+    if len(raw) > limit:
+        raise InputError(str(path), "", f"is larger than {limit / 1e6:g} MB")
     return raw
 
 

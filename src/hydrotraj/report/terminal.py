@@ -305,8 +305,10 @@ def shortest_text(run: Result) -> Wrapped:
         if v.feasible:
             return Wrapped(f"No shortest duration: {v.shortest_reason}.")
         return Wrapped(f"No duration makes this path feasible: {v.shortest_reason}.", style="red")
+    # A motion made elsewhere has no profile: its own samples are what is time-scaled.
+    what = "this motion" if run.trajectory.label.startswith("given") else "this path and profile"
     return Wrapped(
-        f"Shortest feasible duration (this path and profile, uniformly time-scaled): "
+        f"Shortest feasible duration ({what}, uniformly time-scaled): "
         f"{shortest_display(v.shortest_duration_s)}, set by {v.shortest_reason}."
     )
 
