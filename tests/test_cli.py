@@ -155,6 +155,13 @@ def _edit_example(tmp_path: Path, name: str, old: str, new: str) -> None:
         ("machine.yaml", "max_flow: 125 L/min", "max_flow: 125 bar", ["pumps[0].max_flow", "flow"]),
         ("task.yaml", "[3.8 m, 0.5 m, 2.4 m]", "[30 m, 0.5 m, 2.4 m]", ["path[1]", "unreachable"]),
         ("task.yaml", "{jib: negative}", "{jb: negative}", ["ik.branch.jb", "jib"]),
+        # Ran silently before: a 1.65 m stroke in a cylinder 1.00 m long when closed.
+        (
+            "machine.yaml",
+            "1.00 m\n    stroke: 0.65 m",
+            "1.00 m\n    stroke: 1.65 m",
+            ["actuators[0].stroke", "shorter than the closed length (1 m)"],
+        ),
     ],
 )
 def test_bad_values_exit_2_naming_file_and_field(

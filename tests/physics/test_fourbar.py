@@ -708,8 +708,8 @@ def _with_lift_linkage(machine: dict[str, Any]) -> dict[str, Any]:
     del lift["rod_end"]
     lift.update(
         type="cylinder_fourbar",
-        closed_length="0.45 m",
-        stroke="0.70 m",
+        closed_length="0.50 m",  # a real cylinder: its stroke shorter than its closed length
+        stroke="0.45 m",
         linkage={
             "rocker": {
                 "pivot": {"link": "column", "point": on_column(rocker)},
@@ -956,7 +956,7 @@ def _arm_files(folder: Path) -> Path:
                 },
                 "bore": "100 mm",
                 "rod": "60 mm",
-                "closed_length": "0.45 m",
+                "closed_length": "0.75 m",
                 "stroke": "0.7 m",
                 "relief_pressure": "300 bar",
             },
@@ -997,7 +997,7 @@ def _arm_files(folder: Path) -> Path:
                 },
                 "bore": "80 mm",
                 "rod": "45 mm",
-                "closed_length": "0.8 m",
+                "closed_length": "1.6 m",
                 "stroke": "1.5 m",
                 "relief_pressure": "300 bar",
             },

@@ -56,6 +56,13 @@ def test_get_reads_back_every_path_and_replace_with_it_changes_nothing(params: P
         ("load.mass", "-800 kg", "load.mass", ["between 1e-09 kg and 1 000 000 kg"]),
         ("load.mass", "800 m", "load.mass", ["mass"]),
         ("actuators.lift_cylinder.bore", "55 mm", "actuators.lift_cylinder.rod", ["smaller"]),
+        # The example's lift cylinder is 1.00 m closed: a stroke as long or longer is a slip.
+        ("actuators.lift_cylinder.stroke", "1.65 m", "actuators.lift_cylinder.stroke",
+         ["shorter than the closed length (1 m)", "rod guide"]),
+        ("actuators.lift_cylinder.stroke", "1.00 m", "actuators.lift_cylinder.stroke",
+         ["shorter than the closed length"]),
+        ("actuators.jib_cylinder.closed_length", "0.6 m", "actuators.jib_cylinder.stroke",
+         ["stroke (0.65 m)"]),
         ("actuators.lift_cylinder.eta_m", 1.2, "actuators.lift_cylinder.eta_m",
          ["between 0.01 and 1"]),
         ("actuators.lift_cylinder.count", 2.5, "actuators.lift_cylinder.count", ["whole"]),
@@ -248,3 +255,20 @@ def test_optional_fields_take_none_and_numpy_numbers_are_numbers(params: Params)
     assert params.replace("load.mass", np.float32(900.0)).load.mass_kg == 900.0
     own = params.replace("actuators.lift_cylinder.relief_pressure", "200 bar")
     assert own.replace("actuators.lift_cylinder.relief_pressure", None) == params
+
+
+def test_a_study_axis_to_a_stroke_beyond_the_closed_length_is_refused(tmp_path) -> None:
+    """The rule is the parameters' own, so a study varying the stroke meets it as a file
+    does: at the axis value that breaks it, before any case runs."""
+    from hydrotraj.files.examples import write_example
+    from hydrotraj.study.spec import load_study
+
+    write_example(tmp_path)
+    (tmp_path / "stroke.yaml").write_text(
+        "machine: machine.yaml\ntask: task.yaml\n"
+        "axes:\n  - path: actuators.lift_cylinder.stroke\n    values: [0.6 m, 1.65 m]\n"
+    )
+    with pytest.raises(InputError) as caught:
+        load_study(tmp_path / "stroke.yaml")
+    assert caught.value.field == "axes[0].values[1]"
+    assert "shorter than the closed length (1 m)" in caught.value.problem

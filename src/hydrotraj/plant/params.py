@@ -114,7 +114,11 @@ CYLINDER_FIELDS = _fields(
         "closed_length", "closed_length_m", "length", CYLINDER_LENGTH,
         description="pin-to-pin length fully retracted",
     ),
-    ParamField("stroke", "stroke_m", "length", CYLINDER_LENGTH, description="stroke"),
+    ParamField(
+        "stroke", "stroke_m", "length", CYLINDER_LENGTH,
+        description="stroke; shorter than the closed length, which holds the stroke plus the "
+        "rod guide, the piston and both ends",
+    ),
     ParamField("eta_m", "eta_m", "dimensionless", EFFICIENCY, description="force efficiency"),
     ParamField("eta_v", "eta_v", "dimensionless", EFFICIENCY, description="flow efficiency"),
     ParamField(
@@ -312,6 +316,16 @@ class CylinderParams(_Component):
     def rules(self) -> Iterator[tuple[str, str]]:
         if not self.rod_m < self.bore_m:
             yield "rod", f"rod ({self.rod_m} m) must be smaller than bore ({self.bore_m} m)"
+        if not self.stroke_m < self.closed_length_m:
+            # The closed (pin-to-pin) length holds the stroke plus the rod guide, the piston
+            # and both ends: a stroke as long is a slip (closed length and stroke swapped, an
+            # extended length given as closed).
+            problem = (
+                f"stroke ({self.stroke_m:g} m) must be shorter than the closed length "
+                f"({self.closed_length_m:g} m): a cylinder's closed pin-to-pin length holds "
+                "the stroke plus the rod guide, the piston and both ends"
+            )
+            yield "stroke", problem
 
 
 @dataclass(frozen=True)

@@ -22,6 +22,8 @@ machine_zero_bore.yaml: {field: "actuators[0].bore", contains: "between 1 mm and
 machine_negative_bore.yaml: {field: "actuators[0].bore", contains: "between 1 mm and 2 000 mm"}
 machine_rod_equals_bore.yaml: {field: "actuators[0].rod", contains: "smaller than bore"}
 machine_rod_wider_than_bore.yaml: {field: "actuators[0].rod", contains: "smaller than bore"}
+# A stroke longer than the closed length (the closed length holds the stroke and the ends).
+machine_stroke_longer_than_closed.yaml: {field: "actuators[0].stroke", contains: "shorter than the closed length"}
 machine_efficiency_zero.yaml: {field: "actuators[0].eta_m", contains: "between 0.01 and 1"}
 machine_efficiency_above_one.yaml: {field: "actuators[1].eta_v", contains: "between 0.01 and 1"}
 machine_nan_mass.yaml: {field: "dh.joints[0].body.mass", contains: finite}

@@ -57,8 +57,8 @@ actuators:
     rod_end: {link: head, point: [0 m, 0.25 m, 0 m]}
     bore: 63 mm
     rod: 36 mm
-    closed_length: 0.38 m
-    stroke: 0.4 m
+    closed_length: 0.40 m
+    stroke: 0.25 m
     eta_m: 0.95
   - {name: rotator_motor, type: motor, joint: rotator, displacement: 20 cm3/rev, gear_ratio: 8, eta_m: 0.9, eta_v: 0.95}
 pumps:

@@ -74,8 +74,8 @@ actuators:
     rod_end: {link: head, point: [-0.2 m, 0.25 m, 0 m]}
     bore: 80 mm
     rod: 45 mm
-    closed_length: 0.33 m
-    stroke: 0.45 m
+    closed_length: 0.38 m
+    stroke: 0.32 m
     eta_m: 0.95
   - {name: rotator_motor, type: motor, joint: rotator, displacement: 20 cm3/rev, gear_ratio: 8, eta_m: 0.9, eta_v: 0.95}
 pumps:
