@@ -19,9 +19,10 @@ For the task's profile over the target duration:
   ISO 3320 size) and the proposal is evaluated again until the verdict is FEASIBLE: it is the
   least change, component by component, with the pressures held.
 - **the machine as it is**: the largest load mass it carries in that time (bisection over full
-  evaluations: the verdict is monotone in the mass for these machines, and the answer is
-  checked to pass and 2 % more to fail in the tests), and the shortest duration of the task's
-  own load (uniformly scaled, and time-optimal).
+  evaluations up to the files' 1 000 t: the verdict is monotone in the mass for these
+  machines, and the answer, shown rounded down, is checked to pass and 0.5 % more to fail in
+  the tests), and the shortest duration of the task's own load (uniformly scaled, and
+  time-optimal).
 """
 
 from __future__ import annotations
@@ -37,7 +38,7 @@ from hydrotraj.evaluation import evaluate
 from hydrotraj.limits import Limit
 from hydrotraj.motion.trajectory import Trajectory
 from hydrotraj.physics.actuators import CylinderModel, MotorModel
-from hydrotraj.plant.params import BORE, DISPLACEMENT, FLOW, POWER, PRESSURE, Params
+from hydrotraj.plant.params import BORE, DISPLACEMENT, FLOW, MASS, POWER, PRESSURE, Params
 from hydrotraj.plant.plant import Plant
 from hydrotraj.result import Result
 
@@ -392,31 +393,55 @@ def with_load_mass(params: Params, mass_kg: float) -> Params:
     )
 
 
+LIGHTEST_LOAD_KG = 1e-3
+"""The lightest load :func:`largest_load` tries (1 g): lighter is no load at all."""
+AT_THE_CAP = f"every load up to {MASS.show(MASS.high)}, the heaviest a file may give"
+""":func:`largest_load`'s reason when the machine carries the heaviest load there is."""
+
+
 def largest_load(
     plant: Plant, params: Params, trajectory: Trajectory, tolerance: float = 1e-4
 ) -> tuple[float | None, str]:
     """The largest load mass (kg) the machine carries along ``trajectory`` feasibly, by
-    bisection over full evaluations to ``tolerance`` (relative); None with the reason if not
-    even a 1 g load passes."""
+    bisection over full evaluations to ``tolerance`` (relative), up to the mass bound of the
+    files (:data:`~hydrotraj.plant.params.MASS`, 1 000 t).
+
+    Returns a mass that passed its evaluation (never one between the bracket's ends) and a
+    reason: "" for a limit found; :data:`AT_THE_CAP` with the cap itself when even the
+    heaviest load a file may give passes; None and what is exceeded if not even 1 g passes.
+    """
     assert params.load is not None
 
     def verdict(mass: float):
         return evaluate(plant, with_load_mass(params, mass), trajectory).verdict
 
-    lightest = 1e-3
-    light = verdict(lightest)
+    light = verdict(LIGHTEST_LOAD_KG)
     if not light.feasible:
         named = ", ".join(f"{v.component} {v.limit.replace('_', ' ')}" for v in light.violations)
         return None, f"none: even with a 1 g load it exceeds {named}"
-    lo, hi = lightest, params.load.mass_kg
+    # Double from the task's own load (usually near the answer) up to the cap, then bisect
+    # between the last mass that passed and the first that did not.
+    lo, hi = LIGHTEST_LOAD_KG, min(max(params.load.mass_kg, 2 * LIGHTEST_LOAD_KG), MASS.high)
     while verdict(hi).feasible:
-        lo, hi = hi, hi * 2.0
-        if hi > 1e6:
-            return lo, "no limit up to 1 000 t"
+        if hi >= MASS.high:
+            return MASS.high, AT_THE_CAP
+        lo, hi = hi, min(hi * 2.0, MASS.high)
     while hi - lo > tolerance * hi:
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if verdict(mid).feasible else (lo, mid)
     return lo, ""
+
+
+def load_written(mass_kg: float) -> str:
+    """A largest load as a file gives it, rounded DOWN (``"557.7 kg"`` for 557.761 kg), so
+    the value shown, typed back as the load's mass, is no heavier than the one that passed:
+    to 0.1 kg, below 1 kg to three significant digits."""
+    decimals = 1 if mass_kg >= 1.0 else 2 - math.floor(math.log10(mass_kg))
+    scale = 10**decimals
+    units = math.floor(mass_kg * scale)
+    if units / scale > mass_kg:  # the product rounded up to a whole number
+        units -= 1
+    return f"{units / scale:.{decimals}f} kg"
 
 
 @dataclass(frozen=True, eq=False)
@@ -465,6 +490,9 @@ class Sizing:
             "as_it_is": {
                 "load_kg": self.load_kg,
                 "largest_load_kg": self.largest_load_kg,
+                "largest_load": (
+                    None if self.largest_load_kg is None else load_written(self.largest_load_kg)
+                ),
                 "largest_load_reason": self.load_reason,
                 "shortest_duration_s": self.shortest_s,
                 "time_optimal_duration_s": self.optimal_s,

@@ -497,15 +497,19 @@ def sizing_view(case: Case, sizing: Sizing) -> Group:
 
 
 def _as_it_is_text(sizing: Sizing) -> Wrapped:
+    from hydrotraj.sizing import load_written
+
     lines = ["With the machine as it is:"]
     target = f"{sizing.duration_s:g} s"
     if sizing.load_kg is not None:
         if sizing.largest_load_kg is None:
             lines.append(f"  the largest load in {target}: {sizing.load_reason}")
         else:
+            # Rounded down, so the value shown passes `check` when typed back as the mass.
+            reached = f": {sizing.load_reason}" if sizing.load_reason else ""
             lines.append(
-                f"  the largest load in {target}: {sizing.largest_load_kg:,.1f} kg "
-                f"(the task's: {sizing.load_kg:,.1f} kg)"
+                f"  the largest load in {target}: {load_written(sizing.largest_load_kg)}"
+                f"{reached} (the task's: {sizing.load_kg:,.1f} kg)"
             )
     what = "the task's load needs" if sizing.load_kg is not None else "the task needs"
     lines.append(
