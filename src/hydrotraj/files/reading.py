@@ -6,12 +6,21 @@ of at most :data:`MAX_FILE_BYTES` (no FIFO, device or ``/dev/zero``), and parsed
 refused if it nests deeper than :data:`MAX_DEPTH` or holds more than :data:`MAX_NODES` values
 counted as they would be expanded (an alias counts each time it is used: a few kB of nested
 aliases would otherwise expand to gigabytes in validation or in a message).
+
+A path can name any file (``machine: /etc/shadow``, a private key), so an error about a file
+that is not one of hydrotraj's never quotes what it holds: a parse error gives the line and
+column and what YAML expected, never the text there; a mapping none of whose keys is a field
+of the kind of file expected is refused as not such a file (:func:`refuse_unrecognised`);
+and a key is quoted only where it reads as a field's name (:func:`field_name`).
 """
 
 from __future__ import annotations
 
+import difflib
 import os
+import re
 import stat
+from collections.abc import Collection
 from pathlib import Path
 from typing import Any
 
@@ -51,8 +60,10 @@ def _mapping_without_repeats(loader: yaml.SafeLoader, node: yaml.MappingNode) ->
                 None, None, "found a list or mapping where a key was expected", key_node.start_mark
             ) from None
         if repeated:
+            name = field_name(key)
+            which = "a key" if name is None else f"the key '{name}'"
             raise yaml.constructor.ConstructorError(
-                None, None, f"the key {shown(key)} is given twice", key_node.start_mark
+                None, None, f"{which} is given twice", key_node.start_mark
             )
         seen.add(key)
     return loader.construct_mapping(node, deep=True)
@@ -72,21 +83,97 @@ def parse_yaml(text: str, source: str) -> dict[str, Any]:
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = " ".join(str(getattr(err, "problem", None) or err).split())[:200]
-        raise InputError(source, where, f"not valid YAML ({problem})") from None
+        raise InputError(source, where, f"not valid YAML ({_yaml_problem(err)})") from None
     except RecursionError:
         raise InputError(source, "", f"nests deeper than {MAX_DEPTH} levels") from None
-    except ValueError as err:  # e.g. an integer of more digits than Python converts
-        problem = " ".join(str(err).split())[:120]
-        if "digits" in problem:
-            problem = "a number of more than 4 300 digits"
-        raise InputError(source, "", f"holds a value that cannot be read: {problem}") from None
+    except (ValueError, KeyError, AttributeError, TypeError) as err:
+        # A tagged scalar its constructor cannot read (``!!int SECRET``, ``!!bool x``,
+        # ``!!timestamp x``): PyYAML's own message quotes the value, or is a bare KeyError.
+        problem = f"holds a value that cannot be read: {_value_problem(err)}"
+        raise InputError(source, "", problem) from None
     if not isinstance(data, dict):
         raise InputError(
-            source, "", f"expected a YAML mapping at the top, found {type(data).__name__}"
+            source,
+            "",
+            f"expected a YAML mapping of fields ('name: value' lines) at the top, found "
+            f"{_what(data)}",
         )
     check_size(data, source)
     return data
+
+
+def _yaml_problem(err: yaml.YAMLError) -> str:
+    """What PyYAML found wrong, without the file's text: its problem names what it expected
+    (``could not find expected ':'``), except a tag's constructor, which quotes the tag."""
+    problem = getattr(err, "problem", None)
+    if problem is None:  # a ReaderError: a character's code and position, no text
+        problem = str(err)
+    problem = " ".join(str(problem).split())
+    if "constructor for the tag" in problem:
+        return "a tag that is not one of YAML's own (!!str, !!int, !!float, !!bool, !!null)"
+    return problem[:200]
+
+
+def _value_problem(err: Exception) -> str:
+    if "digits" in str(err):  # an integer of more digits than Python converts
+        return "a number of more than 4 300 digits"
+    return "a value tagged !!int, !!float, !!bool, !!timestamp or !!map that is not one"
+
+
+def _what(data: Any) -> str:
+    """The kind of a parsed YAML document, in a user's words (never its content)."""
+    if data is None:
+        return "nothing (an empty file)"
+    if isinstance(data, str):
+        return "a single text (a YAML scalar)"
+    if isinstance(data, bool):
+        return "a single true/false value"
+    if isinstance(data, int | float):
+        return "a single number"
+    if isinstance(data, list):
+        return "a list"
+    return f"a single {type(data).__name__}"
+
+
+_FIELD_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_\-]{0,63}")
+"""What a field's name looks like (as the files' names: ``lift_cylinder``, ``eta_m``)."""
+
+
+def field_name(key: Any) -> str | None:
+    """``key`` as a message may quote it: a string that reads as a field's name; None for
+    anything else (a line of a file that is not YAML, with ':' in it, is a key too)."""
+    if isinstance(key, str) and _FIELD_NAME.fullmatch(key):
+        return key
+    return None
+
+
+def refuse_unrecognised(
+    data: dict[Any, Any], fields: Collection[str], kind: str, source: str
+) -> None:
+    """Refuse a non-empty mapping none of whose top-level keys is one of ``fields`` (the
+    fields of a ``kind`` file): it is some other file, and its keys are not quoted, since
+    they may be its content (``/etc/shadow`` parses as a mapping of its lines). A key close
+    to a field's name is answered with that name only.
+
+    Raises:
+        InputError: naming ``source`` and the fields a ``kind`` file has.
+    """
+    if not data or any(isinstance(key, str) and key in fields for key in data):
+        return
+    names = [name for name in map(field_name, data) if name is not None]
+    close = {
+        match
+        for name in names
+        for match in difflib.get_close_matches(name.lower(), list(fields), n=1, cutoff=0.75)
+    }
+    hint = f"; did you mean {', '.join(repr(c) for c in sorted(close))}?" if close else ""
+    count = f"{len(data)} top-level key{'s' if len(data) != 1 else ''}"
+    raise InputError(
+        source,
+        "",
+        f"is not a {kind} file: none of its {count} is a field of one (its fields: "
+        f"{', '.join(fields)}){hint}",
+    )
 
 
 def check_size(data: Any, source: str) -> None:
@@ -121,7 +208,8 @@ def check_size(data: Any, source: str) -> None:
 
 
 def _child(field: str, key: Any) -> str:
-    name = key if isinstance(key, str) else shown(key)
+    # A key that is no name may be a line of a file that is not YAML: not quoted.
+    name = (field_name(key) or "…") if isinstance(key, str) else shown(key)
     return f"{field}.{name}" if field else str(name)
 
 

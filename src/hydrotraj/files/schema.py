@@ -29,6 +29,7 @@ from pydantic import (
 )
 
 from hydrotraj.errors import InputError, format_location
+from hydrotraj.files.reading import field_name, refuse_unrecognised
 from hydrotraj.motion.task import PROFILES
 from hydrotraj.plant.params import (
     BOX_EDGE,
@@ -699,6 +700,8 @@ def _describe(error: dict[str, Any]) -> tuple[str, str]:
         expected = _expected(str(loc[-1])) if loc else ""
         return field, "required field is missing" + (f"; expected {expected}" if expected else "")
     if kind == "extra_forbidden":
+        if loc and field_name(loc[-1]) is None:  # perhaps a line of a file that is not YAML
+            return format_location(loc[:-1]), "an unknown field whose key is not a name"
         name = str(loc[-1]) if loc else "?"
         close = difflib.get_close_matches(name, [f for f in _KNOWN_FIELDS if f != name], n=1)
         if name in _KNOWN_FIELDS:
@@ -754,7 +757,8 @@ def _input_error(source: str, err: ValidationError) -> InputError:
     return InputError(source, field, problem)
 
 
-def _validate(schema: type[BaseModel], data: dict[str, Any], source: str) -> Any:
+def _validate(schema: type[BaseModel], data: dict[str, Any], source: str, kind: str) -> Any:
+    refuse_unrecognised(data, list(schema.model_fields), kind, source)
     try:
         return schema.model_validate(data)
     except ValidationError as err:
@@ -765,9 +769,9 @@ def _validate(schema: type[BaseModel], data: dict[str, Any], source: str) -> Any
 
 def machine_from_dict(data: dict[str, Any], source: str = "<machine>") -> MachineSpec:
     """Validate parsed machine YAML; errors name ``source`` and the field."""
-    return _validate(MachineSpec, data, source)
+    return _validate(MachineSpec, data, source, "machine")
 
 
 def task_from_dict(data: dict[str, Any], source: str = "<task>") -> TaskSpec:
     """Validate parsed task YAML; errors name ``source`` and the field."""
-    return _check_task(_validate(TaskSpec, data, source), source)
+    return _check_task(_validate(TaskSpec, data, source, "task"), source)
