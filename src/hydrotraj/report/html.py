@@ -3,9 +3,10 @@ the machine in 3D and the inputs it was computed from.
 
 The page needs nothing but itself: CSS inline, figures embedded as base64 ``data:`` URIs, the
 3D view's one script inlined (:mod:`hydrotraj.report.viewer3d`), no fonts or styles from
-elsewhere. Every piece of text from the inputs is escaped. Tables scroll sideways inside
-their box on a narrow screen, so the page itself never does. Units shown: s, %, deg (m for
-prismatic joints), m for the load position.
+elsewhere. Every piece of text from the inputs goes through :func:`hydrotraj.text.html_text`
+(escaped, control and bidi characters shown as escapes, as on the terminal). Tables scroll
+sideways inside their box on a narrow screen, so the page itself never does. Units shown:
+s, %, deg (m for prismatic joints), m for the load position.
 """
 
 from __future__ import annotations
@@ -13,12 +14,12 @@ from __future__ import annotations
 import base64
 import math
 from collections.abc import Collection, Iterable, Sequence
-from html import escape
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from hydrotraj.limits import TITLES
 from hydrotraj.report.common import demand_and_capacity, end_stop_text, shortest_display
+from hydrotraj.text import html_text
 from hydrotraj.units import DISPLAY
 
 if TYPE_CHECKING:
@@ -144,8 +145,8 @@ def _page_head(title: str) -> str:
     """The page's head, its style and its title heading (the body's first line)."""
     return (
         '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">\n'
-        f"<title>{escape(title)}</title>\n<style>{CSS}</style></head><body>\n"
-        f"<h1>{escape(title)}</h1>"
+        f"<title>{html_text(title)}</title>\n<style>{CSS}</style></head><body>\n"
+        f"<h1>{html_text(title)}</h1>"
     )
 
 
@@ -161,8 +162,8 @@ def _intro(case: Case, runs: Sequence[Result]) -> str:
         f'<a href="#run-{_key(r.duration_s)}">T = {r.duration_s:g} s</a>' for r in runs
     )
     return (
-        f'<p class="sub">Machine: {escape(case.machine_source)}. Task: {escape(case.task_source)}, '
-        f"path {escape(path)}.</p><nav>{links}</nav>"
+        f'<p class="sub">Machine: {html_text(case.machine_source)}. '
+        f"Task: {html_text(case.task_source)}, path {html_text(path)}.</p><nav>{links}</nav>"
     )
 
 
@@ -188,7 +189,7 @@ def _run_section(run: Result, figures: Sequence[tuple[str, Path]]) -> str:
             f'<section id="run-{key}"><h2>Duration T = {run.duration_s:g} s</h2>',
             f'<div class="verdict {css}" id="verdict-{key}">{_verdict_text(v)}</div>',
             f"<p><strong>Shortest feasible duration</strong> (uniform time scaling of this path): "
-            f"{escape(shortest_text(v))}</p>",
+            f"{html_text(shortest_text(v))}</p>",
             _notes_html(v.notes),
             "<h3>Violations</h3>",
             _violations_table(run, kinds),
@@ -204,7 +205,7 @@ def _run_section(run: Result, figures: Sequence[tuple[str, Path]]) -> str:
 def _notes_html(notes: Sequence[str]) -> str:
     if not notes:
         return ""
-    items = "".join(f"<li>{escape(note)}</li>" for note in notes)
+    items = "".join(f"<li>{html_text(note)}</li>" for note in notes)
     return f'<ul class="notes">{items}</ul>'
 
 
@@ -292,8 +293,8 @@ def _figures_html(figures: Sequence[tuple[str, Path]]) -> str:
     if not figures:
         return "<p>No figures.</p>"
     return "\n".join(
-        f'<figure><figcaption>{escape(title)}</figcaption><img class="figure" '
-        f'alt="{escape(title)}" src="{_data_uri(Path(path))}"></figure>'
+        f'<figure><figcaption>{html_text(title)}</figcaption><img class="figure" '
+        f'alt="{html_text(title)}" src="{_data_uri(Path(path))}"></figure>'
         for title, path in figures
     )
 
@@ -357,9 +358,10 @@ def _bar(ratio: float) -> str:
 def table_row(
     cells: Sequence[str], css: str = "", numeric: Collection[int] = (), extra: str = ""
 ) -> str:
-    """A table row of escaped text cells, optionally followed by one raw HTML cell."""
+    """A table row of text cells (:func:`~hydrotraj.text.html_text`), optionally followed by
+    one raw HTML cell."""
     tds = [
-        f'<td class="num">{escape(c)}</td>' if i in numeric else f"<td>{escape(c)}</td>"
+        f'<td class="num">{html_text(c)}</td>' if i in numeric else f"<td>{html_text(c)}</td>"
         for i, c in enumerate(cells)
     ]
     if extra:
@@ -370,7 +372,7 @@ def table_row(
 
 def table_html(head: Sequence[str], rows: Sequence[str]) -> str:
     """A table in a box that scrolls sideways when the page is narrower than the table."""
-    ths = "".join(f"<th>{escape(h)}</th>" for h in head)
+    ths = "".join(f"<th>{html_text(h)}</th>" for h in head)
     return (
         f'<div class="scroll"><table><thead><tr>{ths}</tr></thead>'
         f"<tbody>{''.join(rows)}</tbody></table></div>"
@@ -393,9 +395,9 @@ def render_optimal_html(
     title = f"hydrotraj time-optimal report: {case.plant.name}, task {case.task.name}"
     parts = [
         _page_head(title),
-        f'<p class="sub">Machine: {escape(case.machine_source)}. Task: '
-        f"{escape(case.task_source)}, path "
-        f"{escape(' → '.join(t.name for t in case.task.targets))}.</p>",
+        f'<p class="sub">Machine: {html_text(case.machine_source)}. Task: '
+        f"{html_text(case.task_source)}, path "
+        f"{html_text(' → '.join(t.name for t in case.task.targets))}.</p>",
     ]
     uniform = run.uniform.verdict
     label = run.uniform.trajectory.label
@@ -404,17 +406,17 @@ def render_optimal_html(
             [
                 "time-optimal (toppra, re-checked)",
                 "none" if run.duration_s is None else shortest_display(run.duration_s),
-                "FEASIBLE" if run.feasible else escape(run.reason),
+                "FEASIBLE" if run.feasible else run.reason,
             ],
             css="" if run.feasible else "over",
         ),
         table_row(
             [
-                f"task's {escape(label)} profile, uniformly time-scaled",
+                f"task's {label} profile, uniformly time-scaled",
                 "none"
                 if uniform.shortest_duration_s is None
                 else shortest_display(uniform.shortest_duration_s),
-                escape(f"set by {uniform.shortest_reason}" if uniform.shortest_reason else ""),
+                f"set by {uniform.shortest_reason}" if uniform.shortest_reason else "",
             ]
         ),
     ]
@@ -427,8 +429,8 @@ def render_optimal_html(
                 [
                     f"{s.s_start:.3f}–{s.s_end:.3f}",
                     f"{s.t_start:.2f}–{s.t_end:.2f} s",
-                    escape(s.component),
-                    escape(TITLES.get(s.limit, s.limit)),
+                    s.component,
+                    TITLES.get(s.limit, s.limit),
                 ]
             )
             for s in run.active
@@ -460,14 +462,11 @@ def render_study_html(
     from hydrotraj.report.html_inputs import inputs_html
 
     title = f"hydrotraj sweep: {study.case.plant.name}, task {study.case.task.name}"
-    axes = [
-        table_row([escape(a.path), f"{len(a.values):,}", escape(_axis_range(a))])
-        for a in study.axes
-    ]
+    axes = [table_row([a.path, f"{len(a.values):,}", _axis_range(a)]) for a in study.axes]
     feasible = int(frame["feasible"].sum()) if len(frame) else 0
     parts = [
         _page_head(title),
-        f'<p class="sub">Study: {escape(study.source)}. {len(frame):,} of {study.count:,} '
+        f'<p class="sub">Study: {html_text(study.source)}. {len(frame):,} of {study.count:,} '
         f"cases done, {feasible:,} feasible. One row per case in cases/ (Parquet).</p>",
         table_html(["axis", "values", "range"], axes),
         "<h2>Maps</h2>",

@@ -3,19 +3,20 @@
 An HTML fragment for the report pages (:mod:`hydrotraj.report.html`): first the provenance
 (hydrotraj's version, the date, each input file with its SHA-256 and size, the parameters
 changed from the files), then the tables of :mod:`hydrotraj.report.inputs`. Every piece of
-text is escaped; each table sits in the report's ``<div class="scroll">`` (``table_html``) that
-scrolls sideways on its own, so a wide table never widens a phone's page.
+text goes through :func:`hydrotraj.text.html_text`; each table sits in the report's
+``<div class="scroll">`` (``table_html``) that scrolls sideways on its own, so a wide table
+never widens a phone's page.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from html import escape
 from typing import TYPE_CHECKING
 
 from hydrotraj.files.provenance import provenance_document
 from hydrotraj.report.html import table_html, table_row
 from hydrotraj.report.inputs import InputTable, input_tables
+from hydrotraj.text import html_text
 
 if TYPE_CHECKING:
     from hydrotraj.case import Case
@@ -63,8 +64,8 @@ def _files_table(inputs: Sequence[dict]) -> str:
 def _input_table_html(table: InputTable) -> str:
     numeric = _numeric_columns(table.rows)
     rows = [table_row(list(cells), numeric=numeric) for cells in table.rows]
-    note = f'<p class="note">{escape(table.note)}</p>' if table.note else ""
-    return f"<h3>{escape(table.title)}</h3>{note}{table_html(table.head, rows)}"
+    note = f'<p class="note">{html_text(table.note)}</p>' if table.note else ""
+    return f"<h3>{html_text(table.title)}</h3>{note}{table_html(table.head, rows)}"
 
 
 def _numeric_columns(rows: Sequence[Sequence[str]]) -> set[int]:

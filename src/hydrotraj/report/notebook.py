@@ -1,19 +1,20 @@
 """Results in a notebook: the small HTML fragments Jupyter shows for ``_repr_html_``.
 
 A fragment is self-contained (inline styles only: no ``<style>`` block that would restyle
-the rest of the notebook, no script, nothing fetched) and escapes every piece of text that
-comes from the inputs (machine, component and path point names, reasons). The cells are
+the rest of the notebook, no script, nothing fetched) and puts every piece of text that
+comes from the inputs (machine, component and path point names, reasons) through
+:func:`hydrotraj.text.html_text`. The cells are
 formatted as in the HTML report (:mod:`hydrotraj.report.html`), whose helpers it reuses.
 """
 
 from __future__ import annotations
 
-from html import escape
 from typing import TYPE_CHECKING
 
 from hydrotraj.limits import TITLES
 from hydrotraj.report.common import demand_and_capacity, shortest_display
 from hydrotraj.report.html import percent_text, shortest_text, table_html, table_row
+from hydrotraj.text import html_text
 
 if TYPE_CHECKING:
     from hydrotraj.optimal.run import OptimalRun
@@ -34,7 +35,7 @@ def _badge(feasible: bool) -> str:
 def _notes(notes: tuple[str, ...]) -> str:
     if not notes:
         return ""
-    return "<ul>" + "".join(f"<li>{escape(note)}</li>" for note in notes) + "</ul>"
+    return "<ul>" + "".join(f"<li>{html_text(note)}</li>" for note in notes) + "</ul>"
 
 
 def _violations(result: Result) -> str:
@@ -47,8 +48,8 @@ def _violations(result: Result) -> str:
         worst = verdict.margins[0]
         return (
             f"<p>No limit is exceeded; the highest utilisation is "
-            f"{escape(percent_text(worst.worst_ratio))} ({escape(TITLES[worst.limit])}, "
-            f"{escape(worst.component)}, at {worst.t_worst:.2f} s).</p>"
+            f"{html_text(percent_text(worst.worst_ratio))} ({html_text(TITLES[worst.limit])}, "
+            f"{html_text(worst.component)}, at {worst.t_worst:.2f} s).</p>"
         )
     head = ["limit", "component", "time spans (s)", "worst ratio", "demand", "capacity"]
     rows = [
@@ -75,11 +76,11 @@ def result_html(result: Result) -> str:
     return "\n".join(
         [
             '<div class="hydrotraj-result">',
-            f"<p>{_badge(verdict.feasible)} <strong>{escape(result.layout.machine)}</strong>, "
-            f"T = {result.duration_s:g} s, {escape(result.trajectory.label)} profile, "
+            f"<p>{_badge(verdict.feasible)} <strong>{html_text(result.layout.machine)}</strong>, "
+            f"T = {result.duration_s:g} s, {html_text(result.trajectory.label)} profile, "
             f"{len(result.t):,} samples</p>",
             "<p>Shortest feasible duration (uniform time scaling of this path): "
-            f"{escape(shortest_text(verdict))}</p>",
+            f"{html_text(shortest_text(verdict))}</p>",
             _notes(verdict.notes),
             _violations(result),
             "</div>",
@@ -94,15 +95,15 @@ def optimal_html(run: OptimalRun) -> str:
     uniform = run.uniform.verdict
     label = run.uniform.trajectory.label
     if run.duration_s is None:
-        outcome = f"no time-optimal motion: {escape(run.reason)}"
+        outcome = f"no time-optimal motion: {html_text(run.reason)}"
     else:
-        outcome = f"time-optimal in {escape(shortest_display(run.duration_s))}"
+        outcome = f"time-optimal in {html_text(shortest_display(run.duration_s))}"
     parts = [
         '<div class="hydrotraj-optimal">',
-        f"<p>{_badge(run.feasible)} <strong>{escape(run.result.layout.machine)}</strong>, "
+        f"<p>{_badge(run.feasible)} <strong>{html_text(run.result.layout.machine)}</strong>, "
         f"{outcome}</p>",
-        f"<p>The task's {escape(label)} profile, uniformly time-scaled: "
-        f"{escape(shortest_text(uniform))}</p>",
+        f"<p>The task's {html_text(label)} profile, uniformly time-scaled: "
+        f"{html_text(shortest_text(uniform))}</p>",
     ]
     if run.optimal.result is not None:
         spans = [

@@ -10,11 +10,11 @@ knowledge of the machine's gravity.
 from __future__ import annotations
 
 import json
-from html import escape
 
 import numpy as np
 
 from hydrotraj.report.machine_drawing import MachineDrawing, horizontal_basis, z_up
+from hydrotraj.text import html_text, printable
 
 MAX_PATH_POINTS = 400
 """The load's path is thinned to about this many points for the page."""
@@ -35,7 +35,7 @@ def viewer_data(drawing: MachineDrawing) -> dict:
         "path": points(path),
         "poses": [
             {
-                "label": pose.label,
+                "label": printable(pose.label),  # drawn as text on the canvas
                 "worst": pose.worst,
                 "links": [points(segment) for segment in pose.links],
                 "cylinders": [points(ends) for ends in pose.cylinders.values()],
@@ -55,7 +55,7 @@ def viewer_html(drawing: MachineDrawing, caption: str) -> str:
     data = data.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
     return (
         '<figure class="viewer"><figcaption>'
-        f"{escape(caption)}</figcaption>"
+        f"{html_text(caption)}</figcaption>"
         '<canvas id="machine3d" tabindex="0" aria-label="3D view of the machine: drag to turn">'
         "</canvas>"
         '<p class="note">Drag (or use the arrow keys) to turn; double-click to reset. Grey: the '
