@@ -203,9 +203,8 @@ def test_failed_run_leaves_earlier_output_untouched(tmp_path: Path) -> None:
     after = {p: p.read_bytes() for p in out.rglob("*") if p.is_file()}
     assert after == before
     assert (out / "notes.txt").read_text() == "mine"
-    # Only the manifest of what hydrotraj wrote is hidden there; no staging is left beside.
+    # Only the manifest of what hydrotraj wrote is hidden there: no stage is left in it.
     assert [p.name for p in out.iterdir() if p.name.startswith(".")] == [".hydrotraj.json"]
-    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".out.hydrotraj-")]
 
 
 def test_example_refuses_to_overwrite(tmp_path: Path) -> None:

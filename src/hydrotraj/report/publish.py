@@ -1,16 +1,35 @@
-"""Publishing an output folder all at once: the old complete result or the new, never a mix.
+"""Publishing into an output folder: hydrotraj's own entries replaced, everything else kept.
 
-A run is written into a staging folder beside the target (same file system), then everything
-of the old target that this run does not replace is carried over into it (hard links, so it
-costs nothing), and the two folders are exchanged in one step (Linux ``renameat2`` with
-``RENAME_EXCHANGE``). A process killed at any moment leaves the target either as it was or
-complete with the new result; what it leaves behind is a hidden staging folder, removed by
-the next run once its process is gone.
+The folder itself stays: the same inode, mode, owner and setgid bit (``--out .`` leaves the
+shell where it was). What hydrotraj wrote there is listed in the folder's manifest
+(:data:`MANIFEST`, ``"files"``: paths relative to the folder); their top-level entries (a
+run folder ``6s``, ``report.html``) are hydrotraj's entries. Every other entry (files,
+folders, empty or not, FIFOs, sockets, symbolic links) is the user's and is never changed,
+also inside one of hydrotraj's run folders (a user's notes in ``6s/``).
 
-What hydrotraj wrote is listed in the target's manifest (``.hydrotraj.json``); everything
-else in the target (a user's notes, also inside a run folder) is the user's and is kept.
-Publishing holds an exclusive lock on the target's parent folder, so two runs on one target
-publish one after the other, and the second finds the first's result to carry over.
+A publish is a journal of atomic steps, under an exclusive lock on the folder (``flock``)
+so that runs publish one after another:
+
+1. *stage*: the run writes its entries into a hidden stage inside the folder (same file
+   system), ``.hydrotraj-stage-<pid>-<hex>/run/``;
+2. *check*: an entry to write that is a symbolic link, or the user's (not in the manifest),
+   or of the other kind (a file where a folder goes) is refused (:func:`check_target`);
+   the user's files in a hydrotraj folder about to be replaced are hard-linked into the
+   staged one (so they never leave their place);
+3. *journal*: the manifest is replaced (atomically) by one whose ``"state"`` is
+   ``"publishing"``, naming the stage and the inode of every staged entry;
+4. *swap*: each entry in turn is exchanged with the old one (``renameat2`` with
+   ``RENAME_EXCHANGE``: one atomic step; where the file system cannot, the old is moved
+   aside and the new moved in), then what is left of the user's in the old entry (their
+   folders) is moved into the new one;
+5. *complete*: the manifest, ``"state": "complete"``, lists the new files; the stage (with
+   the old entries) is removed.
+
+Killed before 3 the folder is exactly as it was (the dead run's stage is removed by the
+next). From 3 on, each of hydrotraj's entries is either old or new, whole, never half
+written; the set is complete when the manifest says ``"complete"``, and the next publish
+into the folder first finishes the journal (rolls forward: the staged entries were complete
+before it was written). The kill tests pause at each step (:data:`PAUSE_ENV`).
 """
 
 from __future__ import annotations
@@ -24,23 +43,40 @@ import json
 import os
 import secrets
 import shutil
+import stat
 import sys
 import time
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
+from functools import cache
 from pathlib import Path
 
+from hydrotraj.errors import InputError
+
 MANIFEST = ".hydrotraj.json"
-"""In a published folder: the entries and files hydrotraj wrote there."""
+"""In a published folder: the files hydrotraj wrote there, and the state of its publish."""
+STAGE_PREFIX = ".hydrotraj-stage-"
+"""The hidden stage of a run inside the output folder: ``<prefix><pid>-<hex>``."""
 PAUSE_ENV = "HYDROTRAJ_TEST_PAUSE"
-"""Test hook: the name of a step (``staged``, ``carried``, ``swapped``) to pause at for the
-kill tests; unset in normal use."""
+"""Test hook: the name of a step to pause at for the kill tests (``staged``, ``journaled``;
+for the first entry ``set-aside`` inside a swap without the atomic exchange, ``moving``
+after its swap, ``exchanged`` once the user's entries are in it; ``swapped``); unset in
+normal use."""
+NO_EXCHANGE_ENV = "HYDROTRAJ_TEST_NO_EXCHANGE"
+"""Test hook: set, swaps take the fallback a file system without ``RENAME_EXCHANGE`` gets
+(the old entry moved aside, then the new moved in); unset in normal use."""
+MAX_MANIFEST_BYTES = 16_000_000
+"""A manifest larger than this is not hydrotraj's (it lists a few hundred files)."""
 
-_AT_FDCWD = -100
+_RENAME_NOREPLACE = 1
 _RENAME_EXCHANGE = 2
+_RUN = "run"
+"""The stage's folder of the new entries (yielded to the writer)."""
+_ASIDE = "aside"
+"""The stage's folder of old entries moved aside by a swap without the atomic exchange."""
 
 
-def _staging_prefix(target: Path) -> str:
-    return f".{target.name}.hydrotraj-"
+class _UnsupportedError(OSError):
+    """The system cannot do the atomic rename asked for (no ``renameat2``, or its flag)."""
 
 
 def _pause(step: str) -> None:
@@ -50,31 +86,97 @@ def _pause(step: str) -> None:
         time.sleep(120)
 
 
-def _exchange(a: Path, b: Path) -> bool:
-    """Swap two paths atomically; False where the system cannot (then the caller falls back)."""
+# --- atomic renames between two folders ------------------------------------------------------
+
+
+@cache
+def _renameat2():
+    """libc's ``renameat2`` (Linux, glibc 2.28+), or None."""
     if not sys.platform.startswith("linux"):
-        return False
+        return None
     libc = ctypes.CDLL(ctypes.util.find_library("c"), use_errno=True)
-    renameat2 = getattr(libc, "renameat2", None)
-    if renameat2 is None:
-        return False
-    result = renameat2(_AT_FDCWD, os.fsencode(a), _AT_FDCWD, os.fsencode(b), _RENAME_EXCHANGE)
-    if result == 0:
-        return True
+    return getattr(libc, "renameat2", None)
+
+
+def _rename_flagged(src_fd: int, src: str, dst_fd: int, dst: str, flags: int) -> None:
+    """``renameat2(src_fd, src, dst_fd, dst, flags)``; names are single path components, so
+    no link is ever followed.
+
+    Raises:
+        _UnsupportedError: the system or the file system cannot.
+        OSError: as rename(2) (``EEXIST`` with ``RENAME_NOREPLACE``, ``ENOENT``...).
+    """
+    call = _renameat2()
+    if call is None:
+        raise _UnsupportedError(errno.ENOSYS, "renameat2 is not available")
+    if call(src_fd, os.fsencode(src), dst_fd, os.fsencode(dst), flags) == 0:
+        return
     code = ctypes.get_errno()
     if code in (errno.EINVAL, errno.ENOSYS, errno.ENOTSUP):
+        raise _UnsupportedError(code, os.strerror(code))
+    raise OSError(code, os.strerror(code), dst)
+
+
+def _exchange(src_fd: int, src: str, dst_fd: int, dst: str) -> bool:
+    """Swap two entries in one atomic step; False where the file system cannot."""
+    if os.environ.get(NO_EXCHANGE_ENV):
         return False
-    raise OSError(code, os.strerror(code), str(a), None, str(b))
+    try:
+        _rename_flagged(src_fd, src, dst_fd, dst, _RENAME_EXCHANGE)
+    except _UnsupportedError:
+        return False
+    return True
+
+
+def _move_new(src_fd: int, src: str, dst_fd: int, dst: str) -> None:
+    """Move an entry where nothing is; never over something that appeared meanwhile."""
+    try:
+        _rename_flagged(src_fd, src, dst_fd, dst, _RENAME_NOREPLACE)
+    except _UnsupportedError:
+        # Under the folder's lock nobody else publishes; a user's entry made in between
+        # these two calls is the race left where the system has no RENAME_NOREPLACE.
+        if _lstat(dst_fd, dst) is not None:
+            raise FileExistsError(errno.EEXIST, os.strerror(errno.EEXIST), dst) from None
+        os.rename(src, dst, src_dir_fd=src_fd, dst_dir_fd=dst_fd)
+
+
+# --- small helpers on folder descriptors -----------------------------------------------------
+
+
+def _lstat(dir_fd: int, name: str) -> os.stat_result | None:
+    try:
+        return os.stat(name, dir_fd=dir_fd, follow_symlinks=False)
+    except FileNotFoundError:
+        return None
+
+
+def _open_folder(name: str | Path, dir_fd: int | None = None, follow: bool = False) -> int:
+    flags = os.O_RDONLY | os.O_DIRECTORY | os.O_CLOEXEC | (0 if follow else os.O_NOFOLLOW)
+    return os.open(name, flags, dir_fd=dir_fd)
 
 
 @contextlib.contextmanager
-def _locked(folder: Path) -> Iterator[None]:
-    fd = os.open(folder, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0))
+def _folder(name: str, dir_fd: int) -> Iterator[int | None]:
+    """A descriptor of the folder ``name`` in ``dir_fd`` (None if it is not a folder)."""
     try:
-        fcntl.flock(fd, fcntl.LOCK_EX)
-        yield
+        fd = _open_folder(name, dir_fd)
+    except OSError:  # missing, not a folder, or a link (never followed)
+        yield None
+        return
+    try:
+        yield fd
     finally:
         os.close(fd)
+
+
+@contextlib.contextmanager
+def _locked(fd: int) -> Iterator[None]:
+    """The folder's publish lock (exclusive, waiting): runs publish one after another."""
+    fcntl.flock(fd, fcntl.LOCK_EX)
+    try:
+        yield
+    finally:
+        fcntl.flock(fd, fcntl.LOCK_UN)
 
 
 def _alive(pid: int) -> bool:
@@ -87,103 +189,364 @@ def _alive(pid: int) -> bool:
     return True
 
 
-def _recover_and_clean(target: Path) -> None:
-    """Undo a fallback swap killed half way; remove the staging folders of dead runs."""
-    prefix = _staging_prefix(target)
-    leftovers = sorted(
-        (p for p in target.parent.iterdir() if p.name.startswith(prefix)),
-        key=lambda p: p.stat().st_mtime,
-    )
-    if not target.exists():
-        olds = [p for p in leftovers if p.name.startswith(prefix + "old-")]
-        if olds:
-            olds[-1].rename(target)
-            leftovers.remove(olds[-1])
-    for path in leftovers:
-        pid = path.name.removeprefix(prefix).removeprefix("old-").split("-")[0]
-        if pid.isdigit() and not _alive(int(pid)):
-            shutil.rmtree(path, ignore_errors=True)
+def _remove_tree(dir_fd: int, name: str) -> None:
+    """Remove the folder ``name`` (links in it are removed, never followed)."""
+    with contextlib.suppress(OSError):
+        shutil.rmtree(name, dir_fd=dir_fd)
 
 
-def _read_manifest(folder: Path) -> set[str]:
+# --- the manifest ----------------------------------------------------------------------------
+
+
+def read_manifest(folder: Path) -> dict:
+    """The manifest of an output folder: ``{"files": [...], "state": "complete" |
+    "publishing", ...}``; an empty one where there is none or it cannot be read (a folder
+    hydrotraj never published into). A link in its place is not followed."""
     try:
-        data = json.loads((folder / MANIFEST).read_text(encoding="utf-8"))
-        return {str(p) for p in data["files"]}
-    except (OSError, ValueError, KeyError, TypeError):
-        return set()
+        fd = _open_folder(folder, follow=True)
+    except OSError:
+        return {"files": [], "state": "complete"}
+    try:
+        return _manifest(fd)
+    finally:
+        os.close(fd)
 
 
-def _files_below(folder: Path) -> list[str]:
-    return sorted(
-        str(p.relative_to(folder)) for p in folder.rglob("*") if p.is_file() or p.is_symlink()
-    )
+def _manifest(target_fd: int) -> dict:
+    try:
+        fd = os.open(MANIFEST, os.O_RDONLY | os.O_NOFOLLOW | os.O_CLOEXEC, dir_fd=target_fd)
+        try:
+            raw = os.read(fd, MAX_MANIFEST_BYTES + 1)
+        finally:
+            os.close(fd)
+        if len(raw) > MAX_MANIFEST_BYTES:
+            raise ValueError("not hydrotraj's manifest")
+        data = json.loads(raw.decode("utf-8"))
+        if not isinstance(data["files"], list) or not all(
+            isinstance(f, str) for f in data["files"]
+        ):
+            raise ValueError("not hydrotraj's manifest")
+        data.setdefault("state", "complete")  # written before the journal had states
+        return data
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        return {"files": [], "state": "complete"}
 
 
-def _carry_over(old: Path, new: Path, ours: set[str]) -> list[str]:
-    """Hard-link into ``new`` every file of ``old`` that ``new`` does not replace.
+def _write_manifest(target_fd: int, document: dict) -> None:
+    """Replace the manifest in one step: a fresh hidden file (named like a stage, so a run
+    killed before the rename leaves nothing the next run does not remove), renamed over it."""
+    temporary = f"{STAGE_PREFIX}{os.getpid()}-{secrets.token_hex(4)}.json"
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW | os.O_CLOEXEC
+    fd = os.open(temporary, flags, 0o666, dir_fd=target_fd)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as handle:
+            handle.write(json.dumps(document, indent=1) + "\n")
+        os.rename(temporary, MANIFEST, src_dir_fd=target_fd, dst_dir_fd=target_fd)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(temporary, dir_fd=target_fd)
+        raise
 
-    A file hydrotraj wrote (in ``ours``) under an entry that the new run writes again is
-    replaced; everything else stays: the user's files, and earlier runs' folders the new run
-    does not write. Returns the carried files that were hydrotraj's.
+
+def _existing(target_fd: int, files: Iterable[str]) -> list[str]:
+    """Of ``files`` (relative paths), those there, sorted."""
+    there = []
+    for relative in sorted(set(files)):
+        with contextlib.suppress(OSError):
+            os.stat(relative, dir_fd=target_fd, follow_symlinks=False)
+            there.append(relative)
+    return there
+
+
+def _ours(files: Iterable[str], relative: str) -> bool:
+    """Whether hydrotraj wrote ``relative`` (a file it listed, or a folder holding one)."""
+    return any(f == relative or f.startswith(relative + "/") for f in files)
+
+
+# --- checking where a run will write ---------------------------------------------------------
+
+
+def _refused(path: Path, problem: str) -> InputError:
+    return InputError(str(path), "--out", problem)
+
+
+def _check_folder_itself(target: Path) -> None:
+    """The output folder is a folder (or can be made one), and can be written."""
+    if os.path.lexists(target) and not target.is_dir():
+        what = "a symbolic link to nothing" if not target.exists() else "a file"
+        raise _refused(target, f"expected a folder, found {what}")
+    existing = target
+    while not os.path.lexists(existing):
+        existing = existing.parent
+    if not existing.is_dir():
+        raise _refused(
+            target, f"cannot be made: {existing} is a file, not a folder; choose another folder"
+        )
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise _refused(target, f"cannot write there ({existing}: permission denied)")
+
+
+def check_target(target: Path, files: Iterable[str] = ()) -> None:
+    """Refuse at once an output folder this run could not publish into, before any work.
+
+    ``files``: paths relative to ``target`` the run will write (``6s/verdict.json``,
+    ``report.html``); an entry with a ``/`` in its path is a folder. Refused: ``target``
+    not a folder (or under a file), or not writable; an entry to write that is a symbolic
+    link (never followed), that is not hydrotraj's (not in the manifest: the user's, kept),
+    or of the other kind (a file where hydrotraj writes a folder); a file to write inside
+    one of hydrotraj's folders that is a link or the user's.
+
+    Raises:
+        InputError: naming the path (field ``--out``) and what to do.
     """
-    replaced_entries = {p.name for p in new.iterdir()}
-    kept_ours = []
-    for relative in _files_below(old):
-        entry = relative.split(os.sep)[0]
-        if entry == MANIFEST:
+    target = Path(os.path.abspath(target))
+    _check_folder_itself(target)
+    if not target.is_dir():
+        return
+    ours = read_manifest(target)["files"]
+    for path in sorted({*files}):
+        _check_path(target, path, ours)
+
+
+def _check_path(target: Path, relative: str, ours: list[str]) -> None:
+    entry, _, inside = relative.partition("/")
+    _check_one(target, entry, "folder" if inside else "file", ours)
+    if inside:
+        _check_one(target, relative, "file", ours)
+
+
+def _check_one(target: Path, relative: str, kind: str, ours: list[str]) -> None:
+    path = target / relative
+    try:
+        info = os.lstat(path)
+    except FileNotFoundError:
+        return
+    except NotADirectoryError:  # under a file: refused at the file's own entry
+        return
+    if stat.S_ISLNK(info.st_mode):
+        raise _refused(
+            path,
+            f"is a symbolic link where hydrotraj writes its {kind} {relative}; it never writes "
+            "through a link: remove the link or choose another folder",
+        )
+    is_folder = stat.S_ISDIR(info.st_mode)
+    if not _ours(ours, relative):
+        found = "a folder" if is_folder else "a file"
+        raise _refused(
+            path,
+            f"{found} that is not hydrotraj's (the folder's {MANIFEST} does not list it) is "
+            f"where this run writes its {kind} {relative}; move it away or choose another folder",
+        )
+    if is_folder != (kind == "folder"):
+        found = "a folder" if is_folder else "a file"
+        raise _refused(path, f"is {found} where hydrotraj writes its {kind} {relative}")
+    if is_folder and not os.access(path, os.W_OK | os.X_OK):
+        raise _refused(path, "cannot be replaced (permission denied)")
+
+
+# --- publishing ------------------------------------------------------------------------------
+
+
+def _make_target(target: Path) -> list[Path]:
+    """Make the output folder and its missing parents; the ones made, deepest first."""
+    made = []
+    at = target
+    while not os.path.lexists(at):
+        made.append(at)
+        at = at.parent
+    if os.path.lexists(target) and not target.is_dir():
+        raise NotADirectoryError(errno.ENOTDIR, "exists and is not a folder", str(target))
+    target.mkdir(parents=True, exist_ok=True)
+    return made
+
+
+def _remove_if_empty(made: list[Path]) -> None:
+    """A run that published nothing leaves no folder it made."""
+    for folder in made:
+        try:
+            folder.rmdir()
+        except OSError:
+            return
+
+
+def _remove_dead_stages(target_fd: int, keep: str = "") -> None:
+    """Remove the stages of runs that are gone (killed before their journal)."""
+    for name in os.listdir(target_fd):
+        if not name.startswith(STAGE_PREFIX) or name == keep:
             continue
-        if relative in ours and entry in replaced_entries:
-            continue
-        source, destination = old / relative, new / relative
-        if destination.exists() or destination.is_symlink():
-            continue  # a user file named like one of this run's: the run's wins
-        destination.parent.mkdir(parents=True, exist_ok=True)
-        if source.is_symlink():
-            os.symlink(os.readlink(source), destination)
-        else:
-            try:
-                os.link(source, destination)
-            except OSError:
-                shutil.copy2(source, destination)
-        if relative in ours:
-            kept_ours.append(relative)
-    return kept_ours
+        pid = name.removeprefix(STAGE_PREFIX).split("-")[0]
+        if pid.isdigit() and not _alive(int(pid)):
+            _remove_tree(target_fd, name)
+            with contextlib.suppress(OSError):  # a manifest's temporary file
+                os.unlink(name, dir_fd=target_fd)
 
 
 @contextlib.contextmanager
 def publishing(target: Path) -> Iterator[Path]:
-    """Yield an empty staging folder; on success publish it as ``target`` (see module doc).
+    """Yield an empty staging folder; on success publish what it holds into ``target``
+    (see the module doc): hydrotraj's entries of the same names replaced, everything else
+    in ``target`` kept, ``target`` itself unchanged.
 
-    On an exception nothing in ``target`` changes and the staging folder is removed.
+    On an exception before the swap nothing in ``target`` changes and the stage is removed
+    (and ``target`` too if this call made it and it is empty).
+
+    Raises:
+        NotADirectoryError: ``target`` is a file.
+        InputError: where the run writes, a link, the user's entry or one of the other kind
+            (:func:`check_target`).
+        OSError: the folder cannot be written.
     """
     target = Path(os.path.abspath(target))
-    target.parent.mkdir(parents=True, exist_ok=True)
-    if target.exists() and not target.is_dir():
-        raise NotADirectoryError(errno.ENOTDIR, "exists and is not a folder", str(target))
-    with _locked(target.parent):
-        _recover_and_clean(target)
-    stage = target.parent / f"{_staging_prefix(target)}{os.getpid()}-{secrets.token_hex(4)}"
-    stage.mkdir()
+    made = _make_target(target)
+    target_fd = _open_folder(target, follow=True)
+    stage = f"{STAGE_PREFIX}{os.getpid()}-{secrets.token_hex(4)}"
+    keep_stage = published = False
     try:
-        yield stage
+        os.mkdir(stage, dir_fd=target_fd)
+        os.mkdir(f"{stage}/{_RUN}", dir_fd=target_fd)
+        yield target / stage / _RUN
         _pause("staged")
-        written = _files_below(stage)
-        with _locked(target.parent):
-            _recover_and_clean(target)
-            kept = _carry_over(target, stage, _read_manifest(target)) if target.exists() else []
-            (stage / MANIFEST).write_text(
-                json.dumps({"files": sorted(written + kept)}, indent=1) + "\n", encoding="utf-8"
-            )
-            _pause("carried")
-            if not target.exists():
-                stage.rename(target)
-            elif not _exchange(stage, target):
-                old = stage.with_name(
-                    f"{_staging_prefix(target)}old-{os.getpid()}-{stage.name[-8:]}"
-                )
-                target.rename(old)
-                stage.rename(target)
-                stage = old
-            _pause("swapped")
+        with _locked(target_fd):
+            # Under the lock no other run publishes: a journal left is a dead run's.
+            _finish_interrupted(target_fd)
+            _remove_dead_stages(target_fd, keep=stage)
+            journal = _prepare(target, target_fd, stage)
+            keep_stage = True  # from here on the journal names the stage
+            _pause("journaled")
+            _finish(target_fd, journal)
+            keep_stage, published = False, True
     finally:
-        shutil.rmtree(stage, ignore_errors=True)
+        if not keep_stage:
+            _remove_tree(target_fd, stage)
+        os.close(target_fd)
+        if not published:
+            _remove_if_empty(made)
+
+
+def _prepare(target: Path, target_fd: int, stage: str) -> dict:
+    """Check the staged entries against the folder, carry the user's files into them, and
+    write the journal; returns the manifest written."""
+    before = _manifest(target_fd)["files"]
+    run = target / stage / _RUN
+    written = sorted(str(p.relative_to(run)) for p in run.rglob("*") if not p.is_dir())
+    names = sorted(os.listdir(run))
+    for name in names:
+        kind = "folder" if (run / name).is_dir() and not (run / name).is_symlink() else "file"
+        _check_one(target, name, kind, before)
+    for path in written:
+        if "/" in path:
+            _check_one(target, path, "file", before)
+    with _folder(f"{stage}/{_RUN}", target_fd) as run_fd:
+        assert run_fd is not None
+        for name in names:
+            _link_users_files(target_fd, run_fd, name, before)
+        inodes = {name: _lstat(run_fd, name).st_ino for name in names}  # type: ignore[union-attr]
+    kept = [f for f in before if f.split("/")[0] not in names]
+    journal = {
+        "files": sorted({*written, *kept}),
+        "state": "publishing",
+        "journal": {"stage": stage, "entries": inodes, "before": before},
+    }
+    _write_manifest(target_fd, journal)
+    return journal
+
+
+def _link_users_files(target_fd: int, run_fd: int, name: str, ours: list[str]) -> None:
+    """Hard-link into the staged folder ``name`` the user's entries (not folders) in the
+    folder it replaces: the same inodes, so they never leave their place. What cannot be
+    linked (a folder, another user's file under protected hard links) is moved after the
+    swap (:func:`_move_users_entries`)."""
+    with _folder(name, target_fd) as old_fd, _folder(name, run_fd) as new_fd:
+        if old_fd is None or new_fd is None:
+            return
+        for child in os.listdir(old_fd):
+            info = _lstat(old_fd, child)
+            if info is None or stat.S_ISDIR(info.st_mode) or _ours(ours, f"{name}/{child}"):
+                continue
+            with contextlib.suppress(OSError):
+                os.link(child, child, src_dir_fd=old_fd, dst_dir_fd=new_fd, follow_symlinks=False)
+
+
+def _finish_interrupted(target_fd: int) -> None:
+    """Finish a publish whose journal is in the manifest (its run was killed or failed)."""
+    manifest = _manifest(target_fd)
+    if manifest.get("state") == "publishing" and isinstance(manifest.get("journal"), dict):
+        _finish(target_fd, manifest)
+
+
+def _finish(target_fd: int, manifest: dict) -> None:
+    """Swap every journaled entry in (those not in yet), move the user's entries left in
+    the old ones, mark the manifest complete and remove the stage. Each step can be taken
+    again after a kill at any point: it looks first whether it is done. A stage that is
+    gone (removed by hand) leaves the entries not yet swapped as they were."""
+    journal = manifest["journal"]
+    stage, before = str(journal["stage"]), [str(f) for f in journal.get("before", [])]
+    entries = {str(k): int(v) for k, v in dict(journal["entries"]).items()}
+    if stage.startswith(STAGE_PREFIX) and "/" not in stage:
+        with _folder(stage, target_fd) as stage_fd:
+            if stage_fd is not None:
+                _swap_all(target_fd, stage_fd, entries, before)
+    # Listed: what is there of the new files and of the old ones (of entries not replaced).
+    files = _existing(target_fd, [*manifest["files"], *before])
+    _write_manifest(target_fd, {"files": files, "state": "complete"})
+    _remove_tree(target_fd, stage)
+
+
+def _swap_all(target_fd: int, stage_fd: int, entries: dict[str, int], before: list[str]) -> None:
+    with _folder(_RUN, stage_fd) as run_fd:
+        for i, (name, inode) in enumerate(entries.items()):
+            if run_fd is not None:
+                _swap_in(target_fd, stage_fd, run_fd, name, inode)
+            if i == 0:
+                _pause("moving")
+            _move_users_entries(target_fd, stage_fd, run_fd, name, inode, before)
+            if i == 0:
+                _pause("exchanged")
+    _pause("swapped")
+
+
+def _swap_in(target_fd: int, stage_fd: int, run_fd: int, name: str, inode: int) -> None:
+    """Put the staged entry ``name`` (of ``inode``) in the folder, the old one (if any)
+    into the stage: one exchange, or the old moved aside and the new moved in."""
+    here = _lstat(target_fd, name)
+    if here is not None and here.st_ino == inode:
+        return  # done before a kill
+    staged = _lstat(run_fd, name)
+    if staged is None or staged.st_ino != inode:
+        raise OSError(errno.ENOENT, f"the staged entry {name} of a publish is gone")
+    if here is None:  # a new entry, or a swap without the exchange killed half way
+        _move_new(run_fd, name, target_fd, name)
+        return
+    if _exchange(run_fd, name, target_fd, name):
+        return
+    with contextlib.suppress(FileExistsError):
+        os.mkdir(_ASIDE, dir_fd=stage_fd)
+    with _folder(_ASIDE, stage_fd) as aside_fd:
+        assert aside_fd is not None
+        _move_new(target_fd, name, aside_fd, name)
+        _pause("set-aside")
+        _move_new(run_fd, name, target_fd, name)
+
+
+def _move_users_entries(
+    target_fd: int, stage_fd: int, run_fd: int | None, name: str, inode: int, ours: list[str]
+) -> None:
+    """Move into the new entry ``name`` what of the user's is left in the old one (now in
+    the stage): their folders, and what could not be hard-linked."""
+    with contextlib.ExitStack() as stack:
+        old_fd = None
+        if run_fd is not None:
+            there = _lstat(run_fd, name)
+            if there is not None and there.st_ino != inode:  # exchanged: the old one
+                old_fd = stack.enter_context(_folder(name, run_fd))
+        if old_fd is None:
+            aside_fd = stack.enter_context(_folder(_ASIDE, stage_fd))
+            if aside_fd is not None:
+                old_fd = stack.enter_context(_folder(name, aside_fd))
+        new_fd = stack.enter_context(_folder(name, target_fd))
+        if old_fd is None or new_fd is None:
+            return
+        for child in os.listdir(old_fd):
+            if _ours(ours, f"{name}/{child}") or _lstat(new_fd, child) is not None:
+                continue
+            _move_new(old_fd, child, new_fd, child)
