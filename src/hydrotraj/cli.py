@@ -137,11 +137,25 @@ def _check_profile(profile: str | None) -> None:
 
 
 def _out_folder(out: str | None) -> Path | None:
+    """The --out folder, refused at once if it cannot be one (a file, under a file, not
+    writable): before any file is read or any work done."""
+    from hydrotraj.report.publish import check_target
+
     if out is None:
         return None
     if not out.strip():
         raise InputError("command line", "--out", "expected a folder, found an empty name")
+    check_target(Path(out))
     return Path(out)
+
+
+def _check_out_entries(folder: Path | None, files: list[str]) -> None:
+    """Where the run will write in --out: no link, nothing of the user's, nothing of the
+    other kind there (checked again when publishing, with every file)."""
+    if folder is not None:
+        from hydrotraj.report.publish import check_target
+
+        check_target(folder, files)
 
 
 def _about_the_duration(err: InputError) -> bool:
@@ -186,6 +200,11 @@ def _run(
         case = api.load_case(machine, task)
         if profile is not None:
             case = case.with_profile(profile)
+        if folder is not None:
+            from hydrotraj.report.files import planned_files
+
+            durations = seconds if seconds is not None else list(case.task.durations_s)
+            _check_out_entries(folder, planned_files(durations, comparison=figures))
         runs = _check_all(api, case, seconds, wrenches=folder is not None)
     except InputError as err:
         raise _fail(err) from None
@@ -223,6 +242,8 @@ def _publish(out: Path, quiet: bool, write, what: str) -> None:
 
     try:
         write(progress)
+    except InputError as err:  # found when publishing: a link or the user's entry there
+        raise _fail(err) from None
     except OSError as err:
         raise _fail(
             InputError(str(out), "--out", f"cannot write there ({err.strerror or err})")
@@ -310,19 +331,19 @@ def optimize(
             raise InputError(
                 "command line", "--write-task", "needs --free-timing (it writes what it finds)"
             )
-        if (
-            write_task is not None
-            and not force
-            and (write_task.exists() or write_task.is_symlink())
-        ):
-            raise InputError(
-                str(write_task), "--write-task", "exists already; pass --force to overwrite it"
-            )
+        if write_task is not None:
+            from hydrotraj.files.writing import check_new_file
+
+            check_new_file(write_task, "--write-task", force)
         from hydrotraj import api
 
         case = api.load_case(machine, task)
         if profile is not None:
             case = case.with_profile(profile)
+        if folder is not None:
+            from hydrotraj.report.files import planned_optimal_files
+
+            _check_out_entries(folder, planned_optimal_files())
         curve = folder is not None and figures  # the path-speed figure draws the limit curve
         found = api.free_timing(case, limit_curve=curve) if free else None
         run = found.optimal if found is not None else api.optimize(case, limit_curve=curve)
@@ -452,16 +473,10 @@ def size(
     try:
         (seconds,) = _parse_durations([duration])
         _check_profile(profile)
-        if (
-            write_machine is not None
-            and not force
-            and (write_machine.exists() or write_machine.is_symlink())
-        ):
-            raise InputError(
-                str(write_machine),
-                "--write-machine",
-                "exists already; pass --force to overwrite it",
-            )
+        if write_machine is not None:
+            from hydrotraj.files.writing import check_new_file
+
+            check_new_file(write_machine, "--write-machine", force)
         from hydrotraj import api
 
         case = api.load_case(machine, task)

@@ -75,6 +75,26 @@ def edited_text(
     return comment + body
 
 
+def check_new_file(target: Path, option: str, force: bool = False) -> None:
+    """Refuse at once a file that could not be written, before any work: it exists (without
+    ``force``) or is a folder, its folder is missing or a file, or cannot be written.
+
+    Raises:
+        InputError: naming ``target`` and ``option`` (the command-line option that gave it).
+    """
+    if target.is_dir():
+        raise InputError(str(target), option, "is a folder; give the name of a file")
+    if (target.exists() or target.is_symlink()) and not force:
+        raise InputError(str(target), option, "exists already; pass --force to overwrite it")
+    folder = target.parent
+    if not folder.exists():
+        raise InputError(str(target), option, f"its folder {folder} does not exist")
+    if not folder.is_dir():
+        raise InputError(str(target), option, f"{folder} is a file, not a folder")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise InputError(str(target), option, f"cannot write there ({folder}: permission denied)")
+
+
 def write_new_file(target: Path, text: str, option: str, force: bool = False) -> None:
     """Write ``text`` to ``target`` at once (a temporary file renamed over it).
 

@@ -1,7 +1,9 @@
 """Machine-readable outputs: the JSON verdict document, timeseries.csv, and the --out folder.
 
-The --out folder is published all at once (:mod:`hydrotraj.report.publish`): an error or a
-kill midway leaves what was there untouched, and files hydrotraj did not write are kept.
+The --out folder is published entry by entry (:mod:`hydrotraj.report.publish`): each of
+hydrotraj's entries (a run folder, report.html) is replaced in one atomic step, so an error
+or a kill midway leaves each old or new, never half written; what hydrotraj did not write
+is kept as it is.
 """
 
 from __future__ import annotations
@@ -9,7 +11,7 @@ from __future__ import annotations
 import csv
 import json
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -112,6 +114,26 @@ def write_timeseries_csv(run: Result, path: Path) -> None:
             np.savetxt(handle, block, delimiter=",", fmt="%.17g")
 
 
+COMPARISON_FILE = "durations_worst_ratio.png"
+"""The figure of the limits against the duration, with several durations."""
+
+
+def planned_files(durations_s: Sequence[float], comparison: bool) -> list[str]:
+    """The files :func:`write_outputs` writes for these durations whatever the runs give
+    (the figures inside the run folders aside), relative to --out: for the checks made
+    before any run (``comparison``: figures are drawn)."""
+    files = [f"{run_folder_name(d)}/{name}" for d in durations_s for name in RUN_FILES] + [
+        "report.html"
+    ]
+    if comparison and len({run_folder_name(d) for d in durations_s}) >= 2:
+        files.append(COMPARISON_FILE)
+    return files
+
+
+RUN_FILES = ("timeseries.csv", "verdict.json")
+"""What every run folder holds, beside its figures."""
+
+
 FigureRenderer = Callable[[Result, Path], list[tuple[str, str]]]
 ComparisonRenderer = Callable[[Case, list[Result], Path], tuple[str, str]]
 
@@ -168,6 +190,12 @@ OPTIMAL_FOLDER = "time-optimal"
 """The run folder of ``hydrotraj optimize --out``."""
 
 
+def planned_optimal_files() -> list[str]:
+    """What :func:`write_optimal_outputs` writes whatever the run gives (its figures
+    aside), relative to --out."""
+    return [f"{OPTIMAL_FOLDER}/{name}" for name in RUN_FILES] + ["report.html"]
+
+
 def optimal_document(case: Case, run: OptimalRun, created: str | None = None) -> dict:
     """The JSON document of a time-optimal run (``optimize --json``, its verdict.json), with
     its provenance (dated ``created`` or now)."""
@@ -188,7 +216,7 @@ def write_optimal_outputs(
     progress: Callable[[str], None] = lambda message: None,
 ) -> list[Path]:
     """Write the time-optimal run's folder (timeseries.csv, verdict.json, figures) and
-    report.html, published at once like :func:`write_outputs`, dated alike."""
+    report.html, published like :func:`write_outputs`, dated alike."""
     created = now_utc()
     written = []
     with publishing(out_dir) as staging:
