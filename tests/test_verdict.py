@@ -75,8 +75,8 @@ def test_table_cylinder_outside_its_table_is_a_geometric_violation() -> None:
         del lift[key]
     lift.update(
         type="cylinder_table",
-        closed_length="0.9 m",
-        stroke="1.0 m",
+        closed_length="1.0 m",
+        stroke="0.9 m",
         table={
             "angle": ["40 deg", "43 deg", "46 deg", "50 deg"],
             "length": ["1.2 m", "1.3 m", "1.4 m", "1.5 m"],

@@ -513,7 +513,7 @@ def _swap_in(target_fd: int, stage_fd: int, run_fd: int, name: str, inode: int) 
         return  # done before a kill
     staged = _lstat(run_fd, name)
     if staged is None or staged.st_ino != inode:
-        raise OSError(errno.ENOENT, f"the staged entry {name} of a publish is gone")
+        return  # removed from the stage by hand: the entry stays as it was
     if here is None:  # a new entry, or a swap without the exchange killed half way
         _move_new(run_fd, name, target_fd, name)
         return
