@@ -387,13 +387,21 @@ def test_a_telescope_is_given_as_a_length_and_every_joint_within_its_limits() ->
     assert "'mast'" in err.problem and "outside its limits" in err.problem
 
 
-def test_a_point_gives_a_position_or_joints_not_both() -> None:
+def test_a_point_gives_something_and_not_every_joint_beside_a_position() -> None:
+    # Nothing at all is refused by the schema; a position and yaw beside every joint (which
+    # fix them already) at the check, at the point.
     task = _example("task.yaml")
-    task["path"][1]["joints"] = EXAMPLE_JOINTS
+    task["path"][1] = {"name": "M"}
     with pytest.raises(InputError) as caught:
         task_from_dict(task, "task.yaml")
     assert caught.value.field == "path[1]"
     assert "either 'position'" in caught.value.problem
+    task = _example("task.yaml")
+    task["path"][1]["joints"] = EXAMPLE_JOINTS
+    err = _refused(_example("machine.yaml"), task)
+    assert err.field == "path[1]"
+    assert "fixes every independent joint" in err.problem
+    assert "its position and yaw: leave those out" in err.problem
 
 
 # --- (g) points out of reach ---------------------------------------------------------------

@@ -151,16 +151,31 @@ def build_params(spec: MachineSpec, task: TaskSpec) -> Params:
 
 def build_task(spec: TaskSpec, plant: Plant, source: str = "<task>") -> Task:
     """The task as plain values (joint angles in SI by each joint's kind)."""
+    held = _held_joints(spec, plant, source)
     return Task(
         name=spec.name,
-        targets=tuple(_target(p, i, plant, source) for i, p in enumerate(spec.path)),
+        targets=tuple(_target(p, i, plant, source, held) for i, p in enumerate(spec.path)),
         fractions=tuple(float(f) for f in spec.timing.point_fractions()),
         durations_s=tuple(spec.timing.total_durations()),
         profile=spec.trajectory.profile,
         sample_rate_hz=spec.trajectory.sample_rate,
         blend_fraction=spec.trajectory.blend_fraction,
         branch=tuple(spec.ik.branch.items()),
+        redundancy=tuple(spec.ik.redundancy.items()),
     )
+
+
+def _held_joints(spec: TaskSpec, plant: Plant, source: str) -> set[str]:
+    """The joints ``ik.redundancy`` names, each an independent joint."""
+    for name in spec.ik.redundancy:
+        if name not in plant.independent_names:
+            raise InputError(
+                source,
+                f"ik.redundancy.{name}",
+                f"unknown or coupled joint '{name}'; expected one of: "
+                f"{', '.join(plant.independent_names)}",
+            )
+    return set(spec.ik.redundancy)
 
 
 def _joint_si(value: object, joint_kind: str) -> float:
@@ -171,7 +186,9 @@ def _joint_si(value: object, joint_kind: str) -> float:
     return bounded_si(value, "length", LENGTH, unit_required=True)
 
 
-def _target(point: PathPointSpec, index: int, plant: Plant, source: str) -> Target:
+def _target(point: PathPointSpec, index: int, plant: Plant, source: str, held: set[str]) -> Target:
+    """A path point's target; its joints named and valued by each joint's kind. A point of
+    joints alone gives every independent joint the task's ``ik.redundancy`` does not hold."""
     if point.joints is None:
         return Target(point.name, point.position, point.yaw, point.pitch)
     kinds = dict(zip(plant.independent_names, plant.independent_kinds, strict=True))
@@ -187,14 +204,16 @@ def _target(point: PathPointSpec, index: int, plant: Plant, source: str) -> Targ
             joints.append((name, _joint_si(value, kinds[name])))
         except UnitError as err:
             raise InputError(source, field, str(err)) from None
-    missing = [j for j in plant.independent_names if j not in point.joints]
-    if missing:
+    missing = [j for j in plant.independent_names if j not in point.joints and j not in held]
+    alone = point.position is None and point.yaw is None and point.pitch is None
+    if alone and missing:
         raise InputError(
             source,
             f"path[{index}].joints",
-            f"give every independent joint; missing {', '.join(missing)}",
+            f"give every independent joint; missing {', '.join(missing)} (or beside the "
+            "joints the load's position, yaw or pitch that fixes them)",
         )
-    return Target(point.name, joints=tuple(joints))
+    return Target(point.name, point.position, point.yaw, point.pitch, tuple(joints))
 
 
 def case_from_specs(
@@ -377,6 +396,7 @@ def _dh_rows(spec: MachineSpec) -> list[DHRow]:
             limits=row.limits,
             body=_body(row.body, row.body.name),
             max_speed=row.max_speed,
+            axis=row.axis,
         )
         for row in spec.dh.joints
     ]

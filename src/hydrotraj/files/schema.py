@@ -234,7 +234,12 @@ class DHJointSpec(Strict):
     name: Name
     """The joint's name."""
     type: Literal["revolute", "prismatic"] = "revolute"
-    """Revolute (turns about z) or prismatic (slides along z: a telescope)."""
+    """Revolute (turns about z) or prismatic (slides along its ``axis``: a telescope)."""
+    axis: Literal["z", "x"] = "z"
+    """Prismatic only: ``z`` slides along the row's z axis (a mast); ``x`` along the x axis
+    of the frame the row's ``a``, ``alpha``, ``theta`` and ``d`` reach (with ``theta`` and
+    ``alpha`` 0: the x axis of the link before it, along which its ``a`` runs), by
+    q + offset: a telescopic stage along a boom or jib (see *Telescopic extensions*)."""
     a: Length = 0.0
     """Link length: along x (modified: of the previous frame; standard: of this one)."""
     alpha: Angle = 0.0
@@ -256,6 +261,12 @@ class DHJointSpec(Strict):
 
     @model_validator(mode="after")
     def _joint_variable_units(self) -> DHJointSpec:
+        if self.type == "revolute" and self.axis != "z":
+            raise _FieldProblemError(
+                "axis",
+                "a revolute row turns about its z axis (alpha and theta orient it); "
+                "'axis: x' is for a prismatic row, a telescopic stage sliding along its link",
+            )
         kind = "angle" if self.type == "revolute" else "length"
         bounds = ANGLE if kind == "angle" else LENGTH
         offset = _si_at("offset", kind, bounds, self.offset)
@@ -525,9 +536,10 @@ class LoadSpec(MassSpec):
 
 
 class PathPointSpec(Strict):
-    """A path point: the load's centre of mass in the base frame, with optionally its yaw
-    about z and its pitch (the load link's x axis above the horizontal); or the angles of every
-    independent joint."""
+    """A path point: any of the load's centre of mass in the base frame, its yaw about z,
+    its pitch (the load link's x axis above the horizontal) and the values of some
+    independent joints, which together fix every independent joint (with the task's
+    ``ik.redundancy``); or the values of every independent joint alone."""
 
     name: Name
     """The point's name (S, M, E)."""
@@ -538,14 +550,17 @@ class PathPointSpec(Strict):
     pitch: Pitch | None = None
     """The load link's x axis above the horizontal (a bucket's or fork's tilt)."""
     joints: Annotated[dict[Name, JointValue], Field(max_length=MAX_JOINTS)] | None = None
-    """Angle (or length, for a sliding joint) of every independent joint: ``{boom: 20 deg}``."""
+    """Angle (or length, for a sliding joint) of independent joints: every one alone
+    (``{boom: 20 deg, ...}``), or beside a position, yaw or pitch those they leave free (a
+    telescopic extension: ``{extension: 0.8 m}``)."""
 
     @model_validator(mode="after")
     def _one_form(self) -> PathPointSpec:
-        if (self.position is None) == (self.joints is None):
-            raise ValueError("give either 'position' (with 'yaw', 'pitch') or 'joints'")
-        if self.joints is not None and (self.yaw is not None or self.pitch is not None):
-            raise ValueError("'joints' fix the yaw and pitch: give them with 'position' only")
+        if self.position is None and self.joints is None and self.yaw is self.pitch is None:
+            raise ValueError(
+                "give either 'position' (and beside it any of 'yaw', 'pitch', 'joints'), or "
+                "'yaw', 'pitch' or 'joints' without it"
+            )
         if self.yaw is not None and self.pitch is not None and abs(self.pitch) >= PITCH.high:
             raise _FieldProblemError(
                 "yaw", "with a pitch of ±90 deg the load's x axis is vertical: it has no yaw"
@@ -629,6 +644,11 @@ class IKSpec(Strict):
 
     branch: dict[Name, Literal["positive", "negative"]] = {}
     """Sign a joint must have where the IK has two branches (``{jib: negative}``)."""
+    redundancy: dict[Name, Literal["hold"]] = {}
+    """What fixes an independent joint at a path point that does not give it in its
+    ``joints``: ``hold`` keeps its value from the point before (at the first point, the
+    middle of its limits, 0 if it has none: a note says so). ``{extension: hold}``: the load's
+    position and yaw then fix the other joints of a crane with a telescopic extension."""
 
 
 class TaskSpec(Strict):

@@ -1,28 +1,32 @@
 """Forward and inverse kinematics of the load at the path points.
 
-A path point fixes either the joint angles directly, or the load's centre of mass (x, y, z) in
-the base frame and, optionally, its yaw (the angle of the load link's x axis about the base z
-axis) and its pitch (the angle of that axis above the horizontal: a bucket's or fork's tilt).
-The IK solves what the point fixes, in the independent coordinates (couplings applied), to a
-residual below 1e-9 m and 1e-9 rad, inside the joint limits, on the branch the task asks for.
+A path point fixes any of: the load's centre of mass (x, y, z) in the base frame, its yaw (the
+angle of the load link's x axis about the base z axis), its pitch (the angle of that axis above
+the horizontal: a bucket's or fork's tilt), and the values of some independent joints (a
+telescopic extension beside the load's position); the task's ``ik.redundancy`` rules fix
+the joints it does not give (``hold``: as at the point before). The IK solves the others, in
+the independent coordinates (couplings applied), to a residual below 1e-9 m and 1e-9 rad,
+inside the joint limits, on the branch the task asks for.
 
-- A point that fixes fewer components than the machine has independent joints leaves joints
-  free: refused, saying what else to give. One that fixes more is solved in the least-squares
-  sense and accepted only if every component is met (a yaw that matches the position on a
-  machine without a rotator); otherwise the error says which component the machine cannot
-  choose, and the value that would match.
+- A point that fixes fewer components than it leaves joints free is refused, saying what else
+  to give: an angle that would set a joint, or which joints beside it would be enough. One
+  that fixes more is solved in the least-squares sense and accepted only if every component
+  is met (a yaw that matches the position on a machine without a rotator); otherwise the
+  error says which component the machine cannot choose, and the value that would match.
 - All seeds are solved; where several solutions remain inside the limits and on the branch,
   the one nearest the previous point's solution is taken and a note says so.
 - An unreachable point is solved once more with the joints held inside their limits: the error
-  gives the true distance from the reachable workspace and the joints that block it.
+  gives the true distance from the reachable workspace and the joints that block it; where
+  the point fixes joints itself, also the values of those joints that would reach it.
 
 Never a silent least-squares answer: :class:`UnreachableError` (field ``path[i]``) says why.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
@@ -88,40 +92,121 @@ def load_poses(loaded: LoadedModel, q: np.ndarray) -> tuple[np.ndarray, np.ndarr
     return position, angles
 
 
+@dataclass(frozen=True, eq=False)
+class _Space:
+    """The coordinates one path point is solved in: the independent joints it leaves free;
+    the others fixed, at the values the point gives or a redundancy rule holds.
+
+    Attributes:
+        plant: the machine. free: (n,) columns of q_ind that are solved (all of them where
+            nothing is fixed). fixed: column -> value (rad or m) of the others. held: the
+            fixed columns a rule holds (the others the point gives).
+        G: (nq, n) and q0: (nq,), the joints q = q0 + G x of the free coordinates x (n,).
+        limits: (n, 2) of the free joints; names, kinds: theirs; turnable: (n,) those whose
+            angle may move by whole turns without moving the load.
+    """
+
+    plant: Plant
+    free: tuple[int, ...]
+    fixed: dict[int, float] = field(default_factory=dict)
+    held: frozenset[int] = frozenset()
+
+    @classmethod
+    def of(
+        cls, plant: Plant, fixed: dict[int, float] | None = None, held: frozenset[int] = frozenset()
+    ) -> _Space:
+        fixed = dict(sorted((fixed or {}).items()))
+        free = tuple(j for j in range(len(plant.independent_names)) if j not in fixed)
+        return cls(plant, free, fixed, held)
+
+    @property
+    def G(self) -> np.ndarray:  # noqa: N802 (the coupling's matrix, as in the papers)
+        return self.plant.coupling.G[:, list(self.free)]
+
+    @property
+    def q0(self) -> np.ndarray:
+        coupling = self.plant.coupling
+        if not self.fixed:
+            return coupling.q0
+        columns = list(self.fixed)
+        return coupling.q0 + coupling.G[:, columns] @ np.array(list(self.fixed.values()))
+
+    @property
+    def limits(self) -> np.ndarray:
+        return self.plant.independent_limits[list(self.free)]
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(self.plant.independent_names[j] for j in self.free)
+
+    @property
+    def kinds(self) -> tuple[str, ...]:
+        return tuple(self.plant.independent_kinds[j] for j in self.free)
+
+    @property
+    def turnable(self) -> np.ndarray:
+        return _turnable(self.plant)[list(self.free)]
+
+    def full(self, x: np.ndarray) -> np.ndarray:
+        """(n_ind,) every independent joint from the (n,) free ones."""
+        q_ind = np.empty(len(self.plant.independent_names))
+        q_ind[list(self.free)] = x
+        for column, value in self.fixed.items():
+            q_ind[column] = value
+        return q_ind
+
+    def joints(self, x: np.ndarray) -> np.ndarray:
+        """(nq,) every joint (coupled ones filled in) from the (n,) free ones."""
+        return self.q0 + self.G @ x
+
+    def fixed_text(self) -> str:
+        """``"; extension given, jib held"``: what the point fixes beside what it solves."""
+        names = self.plant.independent_names
+        given = [names[j] for j in self.fixed if j not in self.held]
+        held = [names[j] for j in self.fixed if j in self.held]
+        parts = [f"{', '.join(given)} given"] if given else []
+        parts += [f"{', '.join(held)} held (ik.redundancy)"] if held else []
+        return f"; {', '.join(parts)}" if parts else ""
+
+
 class _Problem:
-    """Residual and Jacobian of one target's components in the independent coordinates."""
+    """Residual and Jacobian of one target's components in a space's free coordinates."""
 
     def __init__(
         self,
-        plant: Plant,
+        space: _Space,
         loaded: LoadedModel,
         target: Target,
         components: tuple[str, ...],
         position_weight: float = 1.0,
+        position: bool | None = None,
     ) -> None:
         self.model, self.frame = loaded.model, loaded.load_frame
         self.data = loaded.data
-        self.G, self.q0 = plant.coupling.G, plant.coupling.q0
-        self.position = np.asarray(target.position, dtype=float)
+        self.G, self.q0 = space.G, space.q0
+        # Whether the position rows come first (the target's position, unless told).
+        self.has_position = target.position is not None if position is None else position
+        self.position = np.asarray(target.position or (0.0, 0.0, 0.0), dtype=float)
         self.angles = {c: float(getattr(target, c)) for c in components}
         self.components = components
-        self.size = 3 + len(components)
+        self.first_angle = 3 if self.has_position else 0
+        self.size = self.first_angle + len(components)
         # Where the position must hold while an angle is brought as close as it goes.
         self.position_weight = position_weight
 
-    def residual_and_jacobian(self, q_ind: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Residual (m,) in m and rad and its Jacobian (m, n_ind) at one configuration."""
-        residual, jacobian = self.residuals(q_ind[None, :])
+    def residual_and_jacobian(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Residual (m,) in m and rad and its Jacobian (m, n) at one configuration."""
+        residual, jacobian = self.residuals(x[None, :])
         return residual[0], jacobian[0]
 
-    def residuals(self, q_ind: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Residuals (S, m) in m and rad and Jacobians (S, m, n_ind) at (S, n_ind)
-        configurations: position, then each angle.
+    def residuals(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Residuals (S, m) in m and rad and Jacobians (S, m, n) at (S, n) configurations:
+        the position (where the target has one), then each angle.
 
         Where the load's x axis is vertical its yaw and pitch are undefined: their residuals
         are inf there, so no step goes that way.
         """
-        q = self.q0 + q_ind @ self.G.T
+        q = self.q0 + x @ self.G.T
         count = len(q)
         J6 = np.empty((count, 6, self.model.nv))
         origin = np.empty((count, 3))
@@ -141,15 +226,16 @@ class _Problem:
         J6 = J6 @ self.G
         residual = np.empty((count, self.size))
         J = np.empty((count, self.size, J6.shape[2]))
-        residual[:, :3] = (origin - self.position) * self.position_weight
-        J[:, :3] = J6[:, :3] * self.position_weight
+        if self.has_position:
+            residual[:, :3] = (origin - self.position) * self.position_weight
+            J[:, :3] = J6[:, :3] * self.position_weight
         if not self.components:
             return residual, J
         x0, x1, x2 = x_axis[:, 0:1], x_axis[:, 1:2], x_axis[:, 2:3]
         horizontal = x0 * x0 + x1 * x1
         vertical = horizontal[:, 0] < 1e-12
         horizontal = np.where(vertical[:, None], 1.0, horizontal)
-        for row, component in enumerate(self.components, start=3):
+        for row, component in enumerate(self.components, start=self.first_angle):
             if component == "yaw":
                 residual[:, row] = wrap_angle(np.arctan2(x1, x0)[:, 0] - self.angles["yaw"])
                 # d(yaw)/dt for x' = ω × x, projected on the horizontal plane.
@@ -159,8 +245,8 @@ class _Problem:
                 residual[:, row] = np.arctan2(x2, level)[:, 0] - self.angles["pitch"]
                 # d(pitch)/dt = (ω × x)_z / |x horizontal| = (ω_x x_y − ω_y x_x) / h.
                 J[:, row] = (J6[:, 3] * x1 - J6[:, 4] * x0) / level
-        residual[vertical, 3:] = math.inf
-        J[vertical, 3:] = 0.0
+        residual[vertical, self.first_angle :] = math.inf
+        J[vertical, self.first_angle :] = 0.0
         return residual, J
 
 
@@ -320,10 +406,11 @@ def _seeds(
     return np.vstack([0.5 * (lo + hi), spread])
 
 
-def _violation(plant: Plant, q_ind: np.ndarray, branch_sign: np.ndarray) -> tuple[str, str] | None:
-    """Why a solved configuration is not acceptable: ("limit" | "branch", text), or None."""
-    chain = plant.chain
-    q = plant.coupling.q0 + plant.coupling.G @ q_ind
+def _violation(space: _Space, x: np.ndarray, branch_sign: np.ndarray) -> tuple[str, str] | None:
+    """Why a solved configuration is not acceptable: ("limit" | "branch", text), or None.
+    ``branch_sign`` (n,) is for the free joints (a joint the point gives is on no branch)."""
+    chain = space.plant.chain
+    q = space.joints(x)
     for k, name in enumerate(chain.joint_names):
         lo, hi = chain.limits[k]
         if not lo - 1e-12 <= q[k] <= hi + 1e-12:
@@ -332,13 +419,12 @@ def _violation(plant: Plant, q_ind: np.ndarray, branch_sign: np.ndarray) -> tupl
                 f"joint '{name}' would need {_show(q[k], kind)}, "
                 f"outside its limits [{_show(lo, kind)}, {_show(hi, kind)}]"
             )
-    names = plant.independent_names
     for j, sign in enumerate(branch_sign):
-        if sign and np.sign(q_ind[j]) not in (sign, 0):
+        if sign and np.sign(x[j]) not in (sign, 0):
             asked, found = ("positive", "negative") if sign > 0 else ("negative", "positive")
             return "branch", (
-                f"only reachable with joint '{names[j]}' {found} "
-                f"({math.degrees(q_ind[j]):.1f} deg), "
+                f"only reachable with joint '{space.names[j]}' {found} "
+                f"({math.degrees(x[j]):.1f} deg), "
                 f"but the task asks for the {asked} branch (ik.branch)"
             )
     return None
@@ -348,6 +434,13 @@ def _show(value: float, kind: str) -> str:
     if not math.isfinite(value):
         return f"{value}"
     return f"{math.degrees(value):.2f} deg" if kind == "revolute" else f"{value:.4f} m"
+
+
+def _file_value(value: float, kind: str) -> str:
+    """A joint value as a file writes it: ``30 deg``, ``0.8 m``."""
+    if kind == "revolute":
+        return f"{round(math.degrees(value), 4) + 0.0:g} deg"
+    return f"{round(value, 4) + 0.0:g} m"
 
 
 @dataclass(frozen=True)
@@ -370,9 +463,12 @@ def solve_point(
     branch_sign: np.ndarray,
     previous: np.ndarray | None = None,
     seeds: int = SEEDS,
+    held: dict[int, float] | None = None,
 ) -> np.ndarray:
     """IK for one target: (n_ind,) independent coordinates, or raise :class:`PathPointError`."""
-    return solve_point_with_note(plant, loaded, index, target, branch_sign, previous, seeds).q_ind
+    return solve_point_with_note(
+        plant, loaded, index, target, branch_sign, previous, seeds, held
+    ).q_ind
 
 
 def solve_point_with_note(
@@ -383,18 +479,110 @@ def solve_point_with_note(
     branch_sign: np.ndarray,
     previous: np.ndarray | None = None,
     seeds: int = SEEDS,
+    held: dict[int, float] | None = None,
 ) -> PointSolution:
-    """IK for one target, with a note when several solutions were left to choose from."""
-    if target.joints is not None:
-        return PointSolution(_joint_space(plant, index, target))
-    ranks = _Ranks.of(plant, loaded, target)
+    """IK for one target, with a note when several solutions were left to choose from.
+
+    ``held``: column of q_ind -> value (rad or m) of the joints a redundancy rule fixes where
+    the target does not give them; ``previous`` and ``branch_sign`` are (n_ind,).
+    """
+    given = _given(plant, index, target)
+    fixed = {**{j: v for j, v in (held or {}).items() if j not in given}, **given}
+    space = _Space.of(plant, fixed, frozenset(fixed) - frozenset(given))
+    if target.in_joints_only:
+        return PointSolution(_joint_space(space, index, target))
+    if not space.free:
+        raise PathPointError(
+            index,
+            target.name,
+            f"path point {target.name} fixes every independent joint "
+            f"({', '.join(plant.independent_names)}{space.fixed_text()}), and so its "
+            f"{_what(target)}: leave {'that' if _count(target) == 1 else 'those'} out, or "
+            "give fewer joints",
+        )
+    _check_given(space, index, target, given)
+    free = list(space.free)
+    try:
+        solution = _solve_in(
+            space,
+            loaded,
+            index,
+            target,
+            branch_sign[free],
+            None if previous is None else previous[free],
+            seeds,
+        )
+    except UnreachableError as err:
+        if not fixed:
+            raise
+        hint = _freed(plant, loaded, target, space, branch_sign, previous)
+        raise UnreachableError(index, target.name, err.reason + hint) from None
+    return PointSolution(space.full(solution.q_ind), solution.note)
+
+
+def _what(target: Target) -> str:
+    """``"position and yaw"``: what a target gives of the load's pose."""
+    parts = [c for c in ("position", "yaw", "pitch") if getattr(target, c) is not None]
+    return " and ".join(parts)
+
+
+def _count(target: Target) -> int:
+    return sum(getattr(target, c) is not None for c in ("position", "yaw", "pitch"))
+
+
+def _given(plant: Plant, index: int, target: Target) -> dict[int, float]:
+    """Column of q_ind -> value of each joint the target gives.
+
+    Raises:
+        PathPointError: a joint that is not independent.
+    """
+    names = plant.independent_names
+    given = {}
+    for joint, value in target.joints or ():
+        if joint not in names:
+            raise PathPointError(
+                index,
+                target.name,
+                f"joints: unknown or coupled joint '{joint}'; expected: {', '.join(names)}",
+            )
+        given[names.index(joint)] = value
+    return given
+
+
+def _check_given(space: _Space, index: int, target: Target, given: dict[int, float]) -> None:
+    """A joint the point gives lies inside its limits (else no solution could)."""
+    plant = space.plant
+    for column, value in given.items():
+        lo, hi = plant.independent_limits[column]
+        if not lo - 1e-12 <= value <= hi + 1e-12:
+            kind = plant.independent_kinds[column]
+            raise UnreachableError(
+                index,
+                target.name,
+                f"it gives joint '{plant.independent_names[column]}' {_show(value, kind)}, "
+                f"outside its limits [{_show(lo, kind)}, {_show(hi, kind)}]",
+            )
+
+
+def _solve_in(
+    space: _Space,
+    loaded: LoadedModel,
+    index: int,
+    target: Target,
+    branch_sign: np.ndarray,
+    previous: np.ndarray | None,
+    seeds: int = SEEDS,
+) -> PointSolution:
+    """IK of a target's position and angles in a space's free coordinates: (n,) ``q_ind``
+    of the solution (``branch_sign`` and ``previous`` are (n,) too)."""
+    ranks = _Ranks.of(space, loaded, target)
     if ranks.given < ranks.n:
-        raise PathPointError(index, target.name, _underdetermined(plant, target, ranks))
+        raise PathPointError(index, target.name, _underdetermined(space, target, ranks))
     components = _components(target)
-    limits = plant.independent_limits
+    limits = space.limits
     box = _seed_box(limits, branch_sign)
     reference = previous if previous is not None else 0.5 * (box[:, 0] + box[:, 1])
-    search = _Search(plant, _Problem(plant, loaded, target, components), branch_sign, reference)
+    search = _Search(space, _Problem(space, loaded, target, components), branch_sign, reference)
     candidates = _seeds(limits, branch_sign, seeds)
     if previous is not None:
         candidates = np.vstack([previous, candidates])
@@ -405,7 +593,7 @@ def solve_point_with_note(
         wider = _seeds(limits, branch_sign, RETRY_SEEDS, seed=RETRY_SEED)
         search.run(np.vstack([wider, search.best_missed(POLISHED)]), POLISH, 0.0)
     if search.solutions:
-        return _chosen(plant, index, target, search.solutions, previous, reference, branch_sign)
+        return _chosen(space, index, target, search.solutions, previous, reference, branch_sign)
     if search.reasons:
         # A solution inside the limits but on the other branch (or beyond a coupled joint's
         # limits) is the more useful news.
@@ -413,17 +601,50 @@ def solve_point_with_note(
         raise UnreachableError(index, target.name, text)
     for component in components:
         if not ranks.gain[component]:
-            return _set_by_position(plant, loaded, index, target, component, branch_sign, previous)
-    approach = _Approach.of(plant, loaded, target)
+            return _set_by_position(space, loaded, index, target, component, branch_sign, previous)
+    approach = _Approach.of(space, loaded, target)
     if approach.held is not None:
         # The position held, then the angles brought as close as they go: from there, a
         # solution the seeds may have missed.
         search.run(approach.held[None, :], POLISH, 0.0)
         if search.solutions:
-            return _chosen(plant, index, target, search.solutions, previous, reference, branch_sign)
+            return _chosen(space, index, target, search.solutions, previous, reference, branch_sign)
         if search.reasons:
             raise UnreachableError(index, target.name, search.reasons[0][1])
-    raise UnreachableError(index, target.name, approach.text(plant, ranks))
+    raise UnreachableError(index, target.name, approach.text(space, ranks))
+
+
+def _freed(
+    plant: Plant,
+    loaded: LoadedModel,
+    target: Target,
+    space: _Space,
+    branch_sign: np.ndarray,
+    previous: np.ndarray | None,
+) -> str:
+    """What the fixed joints of an unreachable point would need: the point solved with them
+    free too (one solution of many: the one whose fixed joints move least), as advice."""
+    whole = _Space.of(plant)
+    problem = _Problem(whole, loaded, target, _components(target))
+    limits = whole.limits
+    reference = space.full(np.zeros(len(space.free))) if previous is None else previous
+    search = _Search(whole, problem, branch_sign, reference)
+    seeds = _seeds(limits, branch_sign, SEEDS)
+    start = space.full(_middles(space.limits))
+    if previous is not None:
+        start = previous.copy()
+    for column, value in space.fixed.items():
+        start[column] = value
+    search.run(np.vstack([start, seeds]), POLISH, 0.0)
+    names, kinds = plant.independent_names, plant.independent_kinds
+    columns = list(space.fixed)
+    if not search.solutions:
+        return f"; nor can it be reached with {', '.join(names[j] for j in columns)} elsewhere"
+    fixed = np.array([space.fixed[j] for j in columns])
+    best = min(search.solutions, key=lambda q: float(np.sum(np.abs(q[columns] - fixed))))
+    moved = [j for j in columns if abs(best[j] - space.fixed[j]) > DISTINCT]
+    values = ", ".join(f"{names[j]}: {_file_value(best[j], kinds[j])}" for j in moved)
+    return f"; it is reachable with {values} (joints: {{{values}}})"
 
 
 class _Search:
@@ -431,13 +652,13 @@ class _Search:
     were refused: solved inside the limits and on the branch, or not."""
 
     def __init__(
-        self, plant: Plant, problem: _Problem, branch_sign: np.ndarray, reference: np.ndarray
+        self, space: _Space, problem: _Problem, branch_sign: np.ndarray, reference: np.ndarray
     ) -> None:
-        self.plant, self.problem, self.branch_sign = plant, problem, branch_sign
+        self.space, self.problem, self.branch_sign = space, problem, branch_sign
         self.reference = reference
-        self.limits = plant.independent_limits
+        self.limits = space.limits
         self.bounds = np.where(np.isfinite(self.limits), self.limits, [-np.inf, np.inf])
-        self.turnable = _turnable(plant)
+        self.turnable = space.turnable
         self.solutions: list[np.ndarray] = []
         self.reasons: list[tuple[str, str]] = []
         self.missed: list[np.ndarray] = []  # iterates that stopped short of the target
@@ -454,7 +675,7 @@ class _Search:
                 self.missed.append(q)
 
     def _keep(self, q: np.ndarray) -> None:
-        reason = _violation(self.plant, q, self.branch_sign)
+        reason = _violation(self.space, q, self.branch_sign)
         if reason is not None:
             self.reasons.append(reason)
         elif all(np.max(np.abs(q - s)) > DISTINCT for s in self.solutions):
@@ -470,7 +691,7 @@ class _Search:
 
 
 def _chosen(
-    plant: Plant,
+    space: _Space,
     index: int,
     target: Target,
     solutions: list[np.ndarray],
@@ -485,7 +706,7 @@ def _chosen(
     solutions.sort(key=lambda q: float(np.linalg.norm(q - reference)))
     taken, other = solutions[0], solutions[1]
     j = int(np.argmax(np.abs(taken - other)))
-    name, kind = plant.independent_names[j], plant.independent_kinds[j]
+    name, kind = space.names[j], space.kinds[j]
     against = "the previous point's" if previous is not None else "the middle of the ranges"
     note = (
         f"path point {target.name} (path[{index}]) has {len(solutions)} solutions inside the "
@@ -496,27 +717,19 @@ def _chosen(
     return PointSolution(taken, note)
 
 
-def _joint_space(plant: Plant, index: int, target: Target) -> np.ndarray:
-    """The joint angles a point gives, for every independent joint, inside every limit."""
-    assert target.joints is not None
-    given = dict(target.joints)
-    names = plant.independent_names
-    unknown = [j for j in given if j not in names]
-    if unknown:
+def _joint_space(space: _Space, index: int, target: Target) -> np.ndarray:
+    """(n_ind,) the joint values a point of joints alone gives (with those a rule holds),
+    for every independent joint, inside every limit."""
+    if space.free:
+        missing = ", ".join(space.names)
         raise PathPointError(
             index,
             target.name,
-            f"joints: unknown or coupled joint '{unknown[0]}'; expected: {', '.join(names)}",
+            f"joints: give every independent joint; missing {missing} (or give the load's "
+            "position, yaw or pitch beside the joints, or hold them by ik.redundancy)",
         )
-    missing = [j for j in names if j not in given]
-    if missing:
-        raise PathPointError(
-            index,
-            target.name,
-            f"joints: give every independent joint; missing {', '.join(missing)}",
-        )
-    q = np.array([given[j] for j in names], dtype=float)
-    reason = _violation(plant, q, np.zeros(len(names)))
+    q = space.full(np.empty(0))
+    reason = _violation(space, np.empty(0), np.zeros(0))
     if reason is not None:
         raise UnreachableError(index, target.name, reason[1])
     return q
@@ -525,16 +738,19 @@ def _joint_space(plant: Plant, index: int, target: Target) -> np.ndarray:
 RANK_PROBES = 3
 """Configurations the ranks are taken at (the middle of the ranges and two spread ones): a
 component the joints can set adds to the rank at almost every configuration."""
+_ROWS = {"yaw": 3, "pitch": 4}
+"""The angles' rows in the rank probes' Jacobians (after the position's three)."""
 
 
 @dataclass(frozen=True)
 class _Ranks:
-    """What a machine's joints can set of a target, as ranks of the Jacobian's rows.
+    """What a space's free joints can set of a target, as ranks of the Jacobian's rows.
 
     Attributes:
-        n: independent joints; position: rank of the position rows alone; given: with the
-        angles the target gives; gain: per angle, what it adds to the position's rank;
-        settable: position with every angle that adds to it.
+        n: free joints; position: rank of the target's position rows alone (0 without a
+        position); given: with the angles the target gives; gain: per angle, what it adds to
+        the position's rank; settable: position with every angle that adds to it;
+        jacobians: the (5, n) Jacobians of position, yaw and pitch at the probes.
     """
 
     n: int
@@ -542,47 +758,108 @@ class _Ranks:
     given: int
     gain: dict[str, int]
     settable: int
+    jacobians: tuple[np.ndarray, ...]
+    has_position: bool
 
     @classmethod
-    def of(cls, plant: Plant, loaded: LoadedModel, target: Target) -> _Ranks:
-        limits = plant.independent_limits
+    def of(cls, space: _Space, loaded: LoadedModel, target: Target) -> _Ranks:
+        limits = space.limits
         probe = Target(target.name, target.position or (0.0, 0.0, 0.0), 0.0, 0.0)
-        problem = _Problem(plant, loaded, probe, ("yaw", "pitch"))
+        problem = _Problem(space, loaded, probe, ("yaw", "pitch"))
         _, jacobians = problem.residuals(_seeds(limits, np.zeros(len(limits)), RANK_PROBES))
-        jacobians = [J for J in jacobians if np.all(np.isfinite(J))]
-
-        def rank(rows: list[int]) -> int:
-            return max(
-                (int(np.linalg.matrix_rank(J[rows], tol=1e-9)) for J in jacobians), default=0
-            )
-
-        rows = {"yaw": 3, "pitch": 4}
-        position = rank([0, 1, 2])
-        gain = {c: rank([0, 1, 2, rows[c]]) - position for c in rows}
-        given = [rows[c] for c in _components(target)]
-        settable = [rows[c] for c in rows if gain[c]]
+        found = tuple(J for J in jacobians if np.all(np.isfinite(J)))
+        base = [0, 1, 2] if target.position is not None else []
+        given = [_ROWS[c] for c in _components(target)]
+        ranks = cls(len(limits), 0, 0, {}, 0, found, target.position is not None)
+        position = ranks.rank(base)
+        gain = {c: ranks.rank([*base, row]) - position for c, row in _ROWS.items()}
+        settable = [row for c, row in _ROWS.items() if gain[c]]
         return cls(
             n=len(limits),
             position=position,
-            given=rank([0, 1, 2, *given]),
+            given=ranks.rank([*base, *given]),
             gain=gain,
-            settable=rank([0, 1, 2, *sorted(set(given) | set(settable))]),
+            settable=ranks.rank([*base, *sorted(set(given) | set(settable))]),
+            jacobians=found,
+            has_position=target.position is not None,
         )
 
+    def rank(self, rows: list[int], columns: list[int] | None = None) -> int:
+        """The largest rank of the probes' Jacobians in these rows (and columns)."""
+        if not rows:
+            return 0
+        cols = list(range(self.n)) if columns is None else columns
+        return max(
+            (int(np.linalg.matrix_rank(J[np.ix_(rows, cols)], tol=1e-9)) for J in self.jacobians),
+            default=0,
+        )
 
-def _underdetermined(plant: Plant, target: Target, ranks: _Ranks) -> str:
+    def forms(self) -> list[str]:
+        """The forms of a point that fix exactly these joints: as many components as joints,
+        each one setting a joint (``"its pitch alone"``, ``"its position and yaw"``)."""
+        found = []
+        for has_position, angles in itertools.product((False, True), ((), *_SUBSETS)):
+            rows = ([0, 1, 2] if has_position else []) + [_ROWS[c] for c in angles]
+            if rows and len(rows) == self.n == self.rank(rows):
+                found.append(_form_text(has_position, angles))
+        return found
+
+
+_SUBSETS = (("yaw",), ("pitch",), ("yaw", "pitch"))
+
+
+def _form_text(has_position: bool, angles: tuple[str, ...]) -> str:
+    parts = (["position"] if has_position else []) + list(angles)
+    if len(parts) == 1:
+        return f"its {parts[0]} alone"
+    return f"its {', '.join(parts[:-1])} and {parts[-1]}"
+
+
+def _underdetermined(space: _Space, target: Target, ranks: _Ranks) -> str:
     """A point that leaves joints free: what else to give, only if that would be enough."""
     missing = [c for c in ("yaw", "pitch") if ranks.gain[c] and getattr(target, c) is None]
     also = f"also give its {' and '.join(missing)}, or" if missing else "give"
     if ranks.settable < ranks.n:
         also = "give"  # even every angle it can set would leave joints free
     idle = [c for c in _components(target) if not ranks.gain[c]]
-    unset = f" (its {' and '.join(idle)} is set by its position)" if idle else ""
+    setter = "its position" if target.position is not None else "the machine"
+    unset = f" (its {' and '.join(idle)} is set by {setter})" if idle else ""
+    plant = space.plant
     names = ", ".join(plant.independent_names)
+    fixes = ranks.given + len(space.fixed)
     return (
-        f"path point {target.name} fixes {ranks.given} of the {ranks.n} independent joints "
-        f"({names}){unset}, so the others are free: {also} the joint angles "
-        "(joints: {joint: angle, ...})"
+        f"path point {target.name} fixes {fixes} of the {len(plant.independent_names)} "
+        f"independent joints ({names}{space.fixed_text()}){unset}, so the others are free: "
+        f"{also} the joint angles (joints: {{joint: angle, ...}}){_beside(space, target, ranks)}"
+    )
+
+
+def _beside(space: _Space, target: Target, ranks: _Ranks) -> str:
+    """``", or beside it 1 more joint: extension (...)"``: joints whose values, given beside
+    what the point gives, would fix the rest (telescopes first, then from the tip inwards)."""
+    rows = ([0, 1, 2] if ranks.has_position else []) + [_ROWS[c] for c in _components(target)]
+    need = ranks.n - ranks.given
+    if not rows or not need:
+        return ""
+    order = sorted(range(ranks.n), key=lambda j: (space.kinds[j] != "prismatic", -j))
+    kept, dropped = list(range(ranks.n)), []
+    for j in order:
+        rest = [c for c in kept if c != j]
+        if len(dropped) < need and ranks.rank(rows, rest) == ranks.given:
+            kept, dropped = rest, [*dropped, j]
+    if len(dropped) < need:
+        return ""
+    middle = _middles(space.limits)
+    names = [space.names[j] for j in dropped]
+    example = ", ".join(
+        f"{space.names[j]}: {_file_value(middle[j], space.kinds[j])}" for j in dropped
+    )
+    holds = ", ".join(f"{name}: hold" for name in names)
+    more = f"{need} more joint{'s' if need > 1 else ''}"
+    return (
+        f", or beside it {more}: {', '.join(names)} (joints: {{{example}}}, or "
+        f"ik.redundancy: {{{holds}}} to keep {'it' if need == 1 else 'them'} as at the point "
+        "before)"
     )
 
 
@@ -597,7 +874,7 @@ position sets (1e-3 deg: the matching value is quoted to 1e-4 deg), with a note.
 
 
 def _set_by_position(
-    plant: Plant,
+    space: _Space,
     loaded: LoadedModel,
     index: int,
     target: Target,
@@ -609,25 +886,28 @@ def _set_by_position(
     with a note where the given one is within MATCH of the one the position sets, else
     refused with that value. What the point is without the angle (unreachable, another angle
     it cannot choose) is the error where there is one."""
-    reduced = Target(target.name, target.position, *(
-        None if c == component else getattr(target, c) for c in ("yaw", "pitch")
-    ))  # fmt: skip
-    solution = solve_point_with_note(plant, loaded, index, reduced, branch_sign, previous)
-    q = plant.coupling.q0 + plant.coupling.G @ solution.q_ind
-    _, angles = load_poses(loaded, q)
+    reduced = Target(
+        target.name,
+        target.position,
+        *(None if c == component else getattr(target, c) for c in ("yaw", "pitch")),
+        joints=target.joints,
+    )
+    solution = _solve_in(space, loaded, index, reduced, branch_sign, previous)
+    _, angles = load_poses(loaded, space.joints(solution.q_ind))
     value = float(angles[0, 0 if component == "yaw" else 1])
     asked = float(getattr(target, component))
+    setter = "the position" if target.position is not None else "what else it gives"
     if abs(wrap_angle(value - asked)) > MATCH:
         raise PathPointError(
             index,
             target.name,
             f"this machine cannot choose the {component} of path point {target.name}: its "
-            f"joints set it with the position. Leave the {component} out, or give the one that "
-            f"matches the position ({_degrees(value)} deg)",
+            f"joints set it with {setter}. Leave the {component} out, or give the one that "
+            f"matches {setter} ({_degrees(value)} deg)",
         )
     note = (
         f"path point {target.name} (path[{index}]): this machine cannot choose the "
-        f"{component}; its position sets it to {_degrees(value)} deg (asked "
+        f"{component}; {setter} sets it to {_degrees(value)} deg (asked "
         f"{_degrees(asked)} deg)"
     )
     return PointSolution(solution.q_ind, "; ".join(n for n in (solution.note, note) if n))
@@ -637,7 +917,8 @@ def _set_by_position(
 class _Approach:
     """How close the joints come to a target inside their limits: the position first (in
     metres); where the position itself can be reached, how close the angles come while it is
-    held (in degrees), so that metres and radians are never added up.
+    held (in degrees), so that metres and radians are never added up. A target of angles
+    alone: how close they come.
 
     Attributes:
         position: (n,) the closest configuration for the position; gap: its distance (m);
@@ -651,42 +932,57 @@ class _Approach:
     problem: _Problem
 
     @classmethod
-    def of(cls, plant: Plant, loaded: LoadedModel, target: Target) -> _Approach:
-        position_only = Target(target.name, target.position, None, None)
-        problem = _Problem(plant, loaded, position_only, ())
-        q = _closest_approach(plant, problem)
-        gap = float(np.linalg.norm(problem.residual_and_jacobian(q)[0]))
+    def of(cls, space: _Space, loaded: LoadedModel, target: Target) -> _Approach:
         components = _components(target)
+        if target.position is None:
+            angles = _Problem(space, loaded, target, components)
+            q = _closest_approach(space, angles)
+            return cls(q, 0.0, q, angles)
+        position_only = Target(target.name, target.position, None, None)
+        problem = _Problem(space, loaded, position_only, ())
+        q = _closest_approach(space, problem)
+        gap = float(np.linalg.norm(problem.residual_and_jacobian(q)[0]))
         if gap >= TOLERANCE or not components:
             return cls(q, gap, None, problem)
-        held = _Problem(plant, loaded, target, components, position_weight=POSITION_WEIGHT)
-        return cls(q, gap, _closest_approach(plant, held, start=q), held)
+        held = _Problem(space, loaded, target, components, position_weight=POSITION_WEIGHT)
+        return cls(q, gap, _closest_approach(space, held, start=q), held)
 
-    def text(self, plant: Plant, ranks: _Ranks) -> str:
+    def text(self, space: _Space, ranks: _Ranks) -> str:
         """Why the target is out of reach, with the joints that hold it back."""
         if self.held is None:
             hint = ""
             if ranks.position < 3:
+                forms = ranks.forms()
+                alone = f"{' or '.join(forms)} fixes {_its_joints(ranks.n)}, or " if forms else ""
                 hint = (
                     f"; this machine sets {ranks.position} of a position's 3 coordinates, so a "
-                    "point must lie exactly where it can reach: give the joint angles"
+                    f"point must lie exactly where it can reach: {alone}give the joint angles"
                 )
             return (
                 "out of reach: inside the joint limits the load's centre of mass comes no "
                 f"closer than {_distance(self.gap)} to it"
-                f"{_held_back(plant, self.problem, self.position)}{hint}"
+                f"{_held_back(space, self.problem, self.position)}{hint}"
             )
         residual = self.problem.residual_and_jacobian(self.held)[0]
         components = self.problem.components
         short = " and ".join(
             f"{_small_degrees(abs(v))} deg of {c}"
-            for c, v in zip(components, residual[3:], strict=True)
+            for c, v in zip(components, residual[self.problem.first_angle :], strict=True)
         )
+        held_back = _held_back(space, self.problem, self.held)
+        if not self.problem.has_position:
+            return (
+                f"out of reach: inside the joint limits it comes no closer than {short}{held_back}"
+            )
         asked = " and ".join(f"this {c}" for c in components)
         return (
             f"its position can be reached, but not with {asked}: inside the joint limits it "
-            f"comes no closer than {short}{_held_back(plant, self.problem, self.held)}"
+            f"comes no closer than {short}{held_back}"
         )
+
+
+def _its_joints(n: int) -> str:
+    return "its joint" if n == 1 else f"its {n} joints"
 
 
 POSITION_WEIGHT = 1e4
@@ -695,16 +991,16 @@ brought as close as they go with the position held."""
 
 
 def _closest_approach(
-    plant: Plant, problem: _Problem, start: np.ndarray | None = None
+    space: _Space, problem: _Problem, start: np.ndarray | None = None
 ) -> np.ndarray:
     """(n,) the configuration inside the limits that comes closest to ``problem``'s target:
     the best of a spread of seeds, each followed to its minimum."""
-    limits = plant.independent_limits
+    limits = space.limits
     bounds = np.where(np.isfinite(limits), limits, [-np.inf, np.inf])
     seeds = _seeds(limits, np.zeros(len(limits)), RETRY_SEEDS, seed=RETRY_SEED)
     if start is not None:
         seeds = np.vstack([start, seeds])
-    iterates, _ = _levenberg_marquardt(problem, seeds, bounds, _turnable(plant), POLISH, 0.0)
+    iterates, _ = _levenberg_marquardt(problem, seeds, bounds, space.turnable, POLISH, 0.0)
     residual, _ = problem.residuals(iterates)
     return iterates[int(np.argmin(np.sum(residual * residual, axis=1)))]
 
@@ -720,18 +1016,18 @@ def _distance(metres: float) -> str:
     return f"{metres:.3f} m" if metres >= 0.01 else f"{metres * 1e3:.3g} mm"
 
 
-def _held_back(plant: Plant, problem: _Problem, q: np.ndarray) -> str:
+def _held_back(space: _Space, problem: _Problem, q: np.ndarray) -> str:
     """The joints at a limit that the remaining error pulls on (where each joint would move to
     get closer, as the cosine between its motion and the error: a joint at a limit that barely
     helps, a stretched arm's knuckle, is no block)."""
     r, J = problem.residual_and_jacobian(q)
     scale = np.linalg.norm(J, axis=0) * np.linalg.norm(r)
     pull = -(J.T @ r) / np.where(scale > 0, scale, 1.0)
-    limits = plant.independent_limits
+    limits = space.limits
     blocking = []
-    for j, name in enumerate(plant.independent_names):
+    for j, name in enumerate(space.names):
         lo, hi = limits[j]
-        kind = plant.independent_kinds[j]
+        kind = space.kinds[j]
         if q[j] >= hi - 1e-9 and pull[j] > 0.01:
             blocking.append(f"'{name}' at its upper limit {_show(hi, kind)}")
         elif q[j] <= lo + 1e-9 and pull[j] < -0.01:
@@ -759,14 +1055,45 @@ def branch_signs(plant: Plant, branch: tuple[tuple[str, str], ...]) -> np.ndarra
     return signs
 
 
+def held_columns(plant: Plant, redundancy: tuple[tuple[str, str], ...]) -> tuple[int, ...]:
+    """Columns of q_ind the task's ``ik.redundancy`` holds (its only rule: ``hold``).
+
+    Raises:
+        DomainError: with field ``ik.redundancy.<joint>`` for a joint that is not independent.
+    """
+    names = plant.independent_names
+    columns = []
+    for joint, _ in redundancy:
+        if joint not in names:
+            raise DomainError(
+                f"ik.redundancy.{joint}",
+                f"unknown or coupled joint '{joint}'; expected one of: {', '.join(names)}",
+            )
+        columns.append(names.index(joint))
+    return tuple(columns)
+
+
+def _middles(limits: np.ndarray) -> np.ndarray:
+    """(n,) the middle of each of (n, 2) limits; 0 where one of them is unlimited."""
+    finite = np.all(np.isfinite(limits), axis=1)
+    return np.where(finite, 0.5 * np.where(finite[:, None], limits, 0.0).sum(axis=1), 0.0)
+
+
+def first_held_value(plant: Plant, column: int) -> float:
+    """Where a held joint starts when the first point does not give it: the middle of its
+    limits (rad or m); 0 where one of them is unlimited."""
+    return float(_middles(plant.independent_limits[column : column + 1])[0])
+
+
 def solve_path(
     plant: Plant,
     loaded: LoadedModel,
     targets: tuple[Target, ...],
     branch_sign: np.ndarray,
+    held: tuple[int, ...] = (),
 ) -> np.ndarray:
     """IK at every path point: (P, n_ind) independent joint waypoints."""
-    return solve_path_with_notes(plant, loaded, targets, branch_sign)[0]
+    return solve_path_with_notes(plant, loaded, targets, branch_sign, held)[0]
 
 
 def solve_path_with_notes(
@@ -774,14 +1101,49 @@ def solve_path_with_notes(
     loaded: LoadedModel,
     targets: tuple[Target, ...],
     branch_sign: np.ndarray,
+    held: tuple[int, ...] = (),
 ) -> tuple[np.ndarray, tuple[str, ...]]:
-    """IK at every path point: (P, n_ind) waypoints, and the notes of the choices made."""
+    """IK at every path point: (P, n_ind) waypoints, and the notes of the choices made.
+
+    ``held``: columns of q_ind kept, at a point that does not give them, at their value at
+    the point before (at the first point: :func:`first_held_value`, with a note).
+    """
     waypoints, notes = [], []
     previous = None
     for index, target in enumerate(targets):
-        solution = solve_point_with_note(plant, loaded, index, target, branch_sign, previous)
+        values = _held_values(plant, index, target, held, previous, notes)
+        solution = solve_point_with_note(
+            plant, loaded, index, target, branch_sign, previous, held=values
+        )
         previous = solution.q_ind
         waypoints.append(previous)
         if solution.note:
             notes.append(solution.note)
     return np.array(waypoints), tuple(notes)
+
+
+def _held_values(
+    plant: Plant,
+    index: int,
+    target: Target,
+    held: tuple[int, ...],
+    previous: np.ndarray | None,
+    notes: list[str],
+) -> dict[int, float]:
+    """Column -> value of the held joints a point does not give; the first point's are noted."""
+    given = {name for name, _ in target.joints or ()}
+    names, kinds = plant.independent_names, plant.independent_kinds
+    values = {}
+    for column in held:
+        if names[column] in given:
+            continue
+        if previous is not None:
+            values[column] = float(previous[column])
+            continue
+        values[column] = first_held_value(plant, column)
+        notes.append(
+            f"path point {target.name} (path[{index}]) does not give {names[column]}, which "
+            f"ik.redundancy holds: it starts at the middle of its range, "
+            f"{_show(values[column], kinds[column])} (give it in the point's joints to choose)"
+        )
+    return values

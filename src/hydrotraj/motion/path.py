@@ -4,8 +4,9 @@ A path says where the joints go, not when: a time law s(t) (:mod:`hydrotraj.moti
 says when. The task's profiles are paths whose parameter is the normalised time, so the
 uniform time law s = t/T gives back exactly the profile built in time.
 
-The IK at the path points depends only on the path points, the load's centre of mass and the
-branch; :func:`plan_path` solves it once per thread and plant for each such combination.
+The IK at the path points depends only on the path points, the load's centre of mass, the
+branch and the redundancy rules; :func:`plan_path` solves it once per thread and plant for
+each such combination.
 
 Shapes: s (N,); q, dq, ddq (N, n_ind); fractions (P,); waypoints (P, n_ind).
 """
@@ -16,7 +17,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from hydrotraj.motion.ik import PathPointError, branch_signs, solve_path_with_notes
+from hydrotraj.motion.ik import (
+    PathPointError,
+    branch_signs,
+    held_columns,
+    solve_path_with_notes,
+)
 from hydrotraj.motion.profiles import Trapezoid, cubic_via, quintic
 from hydrotraj.motion.task import PROFILES, Task
 from hydrotraj.plant.params import LoadParams, load_point
@@ -89,9 +95,9 @@ class JointPath:
 
 
 def _planned_for(load: LoadParams | None, task: Task) -> tuple[float, float, float] | None:
-    """The load point the IK depends on: None where every path point gives its joints (a
-    joint-space path holds for any load)."""
-    if all(target.joints is not None for target in task.targets):
+    """The load point the IK depends on: None where no path point gives a position (a path
+    of joints, yaws and pitches holds for any load)."""
+    if all(target.position is None for target in task.targets):
         return None
     return load_point(load)
 
@@ -100,15 +106,16 @@ def _solved(
     plant: Plant, load: LoadParams | None, task: Task
 ) -> tuple[np.ndarray, tuple[str, ...]]:
     """(P, n_ind) IK solutions at the task's path points and the notes of the choices made,
-    solved once per thread for each (path points, load centre of mass, branch): the load's
-    mass and inertia do not move them. Failures (:class:`PathPointError`, field ``path[i]``)
-    are remembered too."""
-    key = ("ik", task.targets, _planned_for(load, task), task.branch)
+    solved once per thread for each (path points, load centre of mass, branch, redundancy):
+    the load's mass and inertia do not move them. Failures (:class:`PathPointError`, field
+    ``path[i]``) are remembered too."""
+    key = ("ik", task.targets, _planned_for(load, task), task.branch, task.redundancy)
 
     def solve() -> tuple[np.ndarray, tuple[str, ...]]:
         signs = branch_signs(plant, task.branch)
+        held = held_columns(plant, task.redundancy)
         waypoints, notes = solve_path_with_notes(
-            plant, plant.loaded_model(load), task.targets, signs
+            plant, plant.loaded_model(load), task.targets, signs, held
         )
         waypoints.setflags(write=False)
         return waypoints, notes

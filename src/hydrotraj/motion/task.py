@@ -23,10 +23,11 @@ class TaskError(DomainError):
 class Target:
     """One path point: what it fixes of the machine's pose.
 
-    Either ``position``: the load's centre of mass (3,) in the base frame (m), with optionally
-    its ``yaw`` (the load link's x axis about the base z axis) and ``pitch`` (that axis above
-    the horizontal), in rad; or ``joints``: (name, value) for every independent joint, in rad
-    or m.
+    Any of: ``position``, the load's centre of mass (3,) in the base frame (m); ``yaw``, the
+    load link's x axis about the base z axis, and ``pitch``, that axis above the horizontal
+    (rad); ``joints``, (name, value) of some independent joints (rad or m). Together (with
+    the task's ``redundancy`` rules) they must fix every independent joint; the IK says what
+    is missing. A point of joints alone gives every independent joint.
     """
 
     name: str
@@ -37,10 +38,10 @@ class Target:
 
     def __post_init__(self) -> None:
         # Hashable and immutable whatever it was given: it keys the IK memo.
-        if (self.position is None) == (self.joints is None):
-            raise TaskError("", f"path point {self.name} needs a position or joint angles")
-        if self.joints is not None and (self.yaw is not None or self.pitch is not None):
-            raise TaskError("", f"path point {self.name}: joint angles fix the yaw and pitch")
+        if self.position is None and self.joints is None and self.yaw is self.pitch is None:
+            raise TaskError(
+                "", f"path point {self.name} needs a position, a yaw, a pitch or joint values"
+            )
         if self.position is not None:
             position = tuple(float(c) for c in self.position)
             if len(position) != 3 or not all(map(math.isfinite, position)):
@@ -51,7 +52,11 @@ class Target:
             object.__setattr__(self, "position", position)
         if self.joints is not None:
             joints = self.joints.items() if isinstance(self.joints, dict) else self.joints
-            object.__setattr__(self, "joints", tuple((str(j), float(v)) for j, v in joints))
+            joints = tuple((str(j), float(v)) for j, v in joints)
+            names = [j for j, _ in joints]
+            if len(set(names)) != len(names):
+                raise TaskError("", f"path point {self.name}: a joint is given twice")
+            object.__setattr__(self, "joints", joints)
         for name in ("yaw", "pitch"):
             value = getattr(self, name)
             if value is not None:
@@ -59,6 +64,16 @@ class Target:
         angles = [v for _, v in self.joints or ()] + [self.yaw or 0.0, self.pitch or 0.0]
         if not all(map(math.isfinite, angles)):
             raise TaskError("", f"path point {self.name}: its angles must be finite numbers")
+
+    @property
+    def in_joints_only(self) -> bool:
+        """Whether the point gives joint values and nothing of the load's pose."""
+        return self.position is None and self.yaw is None and self.pitch is None
+
+
+REDUNDANCY_RULES = ("hold",)
+"""What the IK does with an independent joint a path point does not give (``ik.redundancy``):
+``hold`` keeps its value from the point before (the first point: the middle of its range)."""
 
 
 @dataclass(frozen=True)
@@ -74,6 +89,8 @@ class Task:
         sample_rate_hz: samples per second of a trajectory (at least 50 per segment).
         blend_fraction: trapezoidal only: blend duration / adjacent segment duration.
         branch: (joint, "positive" | "negative") pairs choosing between IK solutions.
+        redundancy: (joint, rule) pairs: a rule of :data:`REDUNDANCY_RULES` for an
+            independent joint wherever a path point does not give it.
     """
 
     name: str
@@ -84,6 +101,7 @@ class Task:
     sample_rate_hz: float = 200.0
     blend_fraction: float = 1.0 / 3.0
     branch: tuple[tuple[str, str], ...] = ()
+    redundancy: tuple[tuple[str, str], ...] = ()
 
     def __post_init__(self) -> None:
         if self.profile not in PROFILES:
@@ -95,6 +113,8 @@ class Task:
         object.__setattr__(self, "fractions", tuple(float(f) for f in self.fractions))
         object.__setattr__(self, "durations_s", tuple(float(d) for d in self.durations_s))
         object.__setattr__(self, "branch", tuple((str(j), str(b)) for j, b in self.branch))
+        rules = tuple((str(j), str(r)) for j, r in self.redundancy)
+        object.__setattr__(self, "redundancy", rules)
         if len(self.fractions) != len(self.targets) or len(self.targets) < 2:
             raise TaskError("path", "a task needs at least two path points, each with a fraction")
         _check_timing(self)
@@ -123,3 +143,9 @@ def _check_timing(task: Task) -> None:
     for joint, sign in task.branch:
         if sign not in ("positive", "negative"):
             raise TaskError(f"ik.branch.{joint}", f"expected positive or negative, found {sign!r}")
+    for joint, rule in task.redundancy:
+        if rule not in REDUNDANCY_RULES:
+            raise TaskError(
+                f"ik.redundancy.{joint}",
+                f"expected one of {', '.join(REDUNDANCY_RULES)}, found {rule!r:.40}",
+            )

@@ -44,7 +44,9 @@ class DHRow:
     """One row of a Denavit-Hartenberg table (SI).
 
     Revolute: theta + q + offset about z, d fixed. Prismatic: d + q + offset along z, theta
-    fixed.
+    fixed; or, with ``axis`` "x", q + offset along the x axis of the frame the row's fixed
+    part (a, alpha, theta, d) reaches: a telescopic stage that slides along the link it
+    extends.
     ``limits`` (lower, upper) in the joint variable; None: unlimited. ``max_speed``: the
     largest |q̇| (rad/s or m/s); None: unlimited.
     """
@@ -59,6 +61,7 @@ class DHRow:
     limits: tuple[float, float] | None
     body: Body
     max_speed: float | None = None
+    axis: str = "z"
 
 
 @dataclass(frozen=True)
@@ -134,7 +137,10 @@ def chain_from_dh(rows: list[DHRow], convention: str, gravity: np.ndarray) -> Ch
 
     Modified: T(i-1, i) = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta_i) Tz(d_i); the joint frame is
     the link frame. Standard: T(i-1, i) = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i); joint i turns
-    about z_{i-1}, and link i's frame sits at a fixed placement in joint i's body.
+    about z_{i-1}, and link i's frame sits at a fixed placement in joint i's body. A prismatic
+    row with axis x slides by q + offset along x: modified, of the frame Rx Tx Rz Tz reaches
+    (the previous link's x where theta = alpha = 0); standard, of the previous link's frame,
+    followed by Tx(offset) Rz(theta) Tz(d) Tx(a) Rx(alpha).
 
     Raises:
         ValueError: Pinocchio refuses what it is given.
@@ -144,18 +150,29 @@ def chain_from_dh(rows: list[DHRow], convention: str, gravity: np.ndarray) -> Ch
     links: dict[str, LinkFrame] = {"base": LinkFrame(-1, pin.SE3.Identity())}
     limits = np.full((len(rows), 2), [-math.inf, math.inf])
     previous_link = pin.SE3.Identity()
+    axes = np.tile([0.0, 0.0, 1.0], (len(rows), 1))
     for k, row in enumerate(rows):
-        revolute = row.kind == "revolute"
-        # The joint variable q adds to theta (revolute) or d (prismatic), as does the offset.
+        revolute, along_x = row.kind == "revolute", row.axis == "x"
+        # The joint variable q adds to theta (revolute) or d (prismatic), as does the offset;
+        # a stage sliding along x takes its offset along x, where it slides.
         theta = row.theta + (row.offset if revolute else 0.0)
-        d = row.d + (0.0 if revolute else row.offset)
+        d = row.d + (0.0 if revolute or along_x else row.offset)
+        slide = _trans(x=row.offset) if along_x else pin.SE3.Identity()
         if convention == "modified":
-            joint_placement = _rot_x(row.alpha) * _trans(x=row.a) * _rot_z(theta) * _trans(z=d)
+            joint_placement = (
+                _rot_x(row.alpha) * _trans(x=row.a) * _rot_z(theta) * _trans(z=d) * slide
+            )
             link = pin.SE3.Identity()
         else:
             joint_placement = previous_link
-            link = _rot_z(theta) * _trans(z=d) * _trans(x=row.a) * _rot_x(row.alpha)
-        joint_model = pin.JointModelRZ() if revolute else pin.JointModelPZ()
+            link = slide * _rot_z(theta) * _trans(z=d) * _trans(x=row.a) * _rot_x(row.alpha)
+        if revolute:
+            joint_model = pin.JointModelRZ()
+        elif along_x:
+            joint_model = pin.JointModelPX()
+            axes[k] = (1.0, 0.0, 0.0)
+        else:
+            joint_model = pin.JointModelPZ()
         try:
             joint_id = model.addJoint(k, joint_model, joint_placement, row.name)
             model.appendBodyToJoint(joint_id, row.body.spatial_inertia(), link)
@@ -170,7 +187,7 @@ def chain_from_dh(rows: list[DHRow], convention: str, gravity: np.ndarray) -> Ch
         model=model,
         joint_names=tuple(r.name for r in rows),
         joint_kinds=tuple(r.kind for r in rows),
-        axes=np.tile([0.0, 0.0, 1.0], (len(rows), 1)),
+        axes=axes,
         limits=limits,
         links=links,
         default_load_link=rows[-1].body.name,

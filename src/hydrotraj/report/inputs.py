@@ -216,7 +216,7 @@ def _dh_table(plant: Plant) -> InputTable:
     rows = tuple(
         (
             row.name,
-            row.kind,
+            row.kind if row.axis == "z" else f"{row.kind} along x",
             number(row.a),
             number(row.alpha * _DEG),
             number(row.d),
