@@ -551,19 +551,30 @@ def example(
         ),
     ],
     force: Annotated[bool, typer.Option("--force", help="Overwrite existing files.")] = False,
+    crane: Annotated[
+        str,
+        typer.Option(
+            "--crane",
+            help="loader: the built-in example (and a study); extension: the same crane with "
+            "a telescopic extension in its jib.",
+        ),
+    ] = "loader",
 ) -> None:
-    """Write the built-in example's machine.yaml, task.yaml and study.yaml to start from."""
+    """Write a built-in example's machine.yaml, task.yaml (and study.yaml) to start from."""
     from hydrotraj.files.examples import write_example
 
     try:
-        targets = write_example(write, force)
+        targets = write_example(write, force, crane)
     except InputError as err:
         raise _fail(err) from None
-    machine, task, study = targets
-    _say(
-        f"wrote {machine}, {task} and {study}; run: hydrotraj check {machine} {task}, "
-        f"or: hydrotraj sweep {study} --out {study.parent / 'study-out'}"
-    )
+    machine, task, *study = targets
+    if study:
+        _say(
+            f"wrote {machine}, {task} and {study[0]}; run: hydrotraj check {machine} {task}, "
+            f"or: hydrotraj sweep {study[0]} --out {study[0].parent / 'study-out'}"
+        )
+    else:
+        _say(f"wrote {machine} and {task}; run: hydrotraj check {machine} {task}")
 
 
 @app.command("file-format")

@@ -1,4 +1,5 @@
-"""The built-in example, shipped inside the package: a 5-DOF loader crane and its task."""
+"""The built-in examples, shipped inside the package: a 5-DOF loader crane and its task (the
+example every command runs without files), and the same crane with a telescopic extension."""
 
 from __future__ import annotations
 
@@ -11,24 +12,36 @@ from hydrotraj.files.atomic import write_text_atomically
 EXAMPLE = "loader_crane"
 MACHINE_SOURCE = "example machine.yaml"
 TASK_SOURCE = "example task.yaml"
+CRANES = {"loader": (EXAMPLE, "study.yaml"), "extension": ("extension_crane", None)}
+"""The examples ``hydrotraj example --write DIR --crane NAME`` writes: folder, and the study
+file it has beside its machine and task (None: none)."""
 
 
-def example_text(name: str) -> str:
-    """Text of the built-in example's ``machine.yaml`` or ``task.yaml``."""
-    return resources.files("hydrotraj").joinpath(f"examples/{EXAMPLE}/{name}").read_text("utf-8")
+def example_text(name: str, example: str = EXAMPLE) -> str:
+    """Text of a built-in example's ``machine.yaml``, ``task.yaml`` or ``study.yaml``."""
+    folder = resources.files("hydrotraj").joinpath(f"examples/{example}")
+    return folder.joinpath(name).read_text("utf-8")
 
 
-def write_example(folder: Path, force: bool = False) -> list[Path]:
-    """Write the example's ``machine.yaml``, ``task.yaml`` and ``study.yaml`` (a small sweep
-    of load mass × duration) into ``folder``; returns their paths in that order.
+def write_example(folder: Path, force: bool = False, crane: str = "loader") -> list[Path]:
+    """Write an example's ``machine.yaml``, ``task.yaml`` and (the loader crane's)
+    ``study.yaml`` (a small sweep of load mass × duration) into ``folder``; returns their
+    paths in that order.
 
     Each file is written at once (:func:`~hydrotraj.files.atomic.write_text_atomically`).
     Existing files are replaced only with ``force``.
 
     Raises:
-        InputError: the files exist (without ``force``), or the folder cannot be written.
+        InputError: an unknown crane, the files exist (without ``force``), or the folder
+            cannot be written.
     """
-    targets = [folder / "machine.yaml", folder / "task.yaml", folder / "study.yaml"]
+    if crane not in CRANES:
+        raise InputError(
+            "--crane", "", f"unknown example '{crane}'; expected one of: {', '.join(CRANES)}"
+        )
+    example, study = CRANES[crane]
+    names = ["machine.yaml", "task.yaml"] + ([study] if study else [])
+    targets = [folder / name for name in names]
     existing = [str(p) for p in targets if p.exists() or p.is_symlink()]
     if existing and not force:
         raise InputError(
@@ -39,7 +52,7 @@ def write_example(folder: Path, force: bool = False) -> list[Path]:
     try:
         folder.mkdir(parents=True, exist_ok=True)
         for path in targets:
-            write_text_atomically(path, example_text(path.name))
+            write_text_atomically(path, example_text(path.name, example))
     except OSError as err:
         raise InputError(
             str(folder), "--write", f"cannot write there ({err.strerror or err})"

@@ -622,29 +622,40 @@ def _freed(
     branch_sign: np.ndarray,
     previous: np.ndarray | None,
 ) -> str:
-    """What the fixed joints of an unreachable point would need: the point solved with them
-    free too (one solution of many: the one whose fixed joints move least), as advice."""
-    whole = _Space.of(plant)
-    problem = _Problem(whole, loaded, target, _components(target))
-    limits = whole.limits
-    reference = space.full(np.zeros(len(space.free))) if previous is None else previous
-    search = _Search(whole, problem, branch_sign, reference)
-    seeds = _seeds(limits, branch_sign, SEEDS)
-    start = space.full(_middles(space.limits))
-    if previous is not None:
-        start = previous.copy()
+    """What the fixed joints of an unreachable point would need: the point solved with the
+    held ones free (else every fixed one), as advice: of its many solutions, the one whose
+    fixed joints move least."""
+    start = space.full(_middles(space.limits)) if previous is None else previous.copy()
     for column, value in space.fixed.items():
         start[column] = value
-    search.run(np.vstack([start, seeds]), POLISH, 0.0)
+    search = None
+    for freed in (space.held, frozenset(space.fixed)):
+        if not freed or (search is not None and freed == space.held):
+            continue
+        given = {j: v for j, v in space.fixed.items() if j not in freed}
+        wider = _Space.of(plant, given)
+        free = list(wider.free)
+        problem = _Problem(wider, loaded, target, _components(target))
+        search = _Search(wider, problem, branch_sign[free], start[free])
+        seeds = _seeds(wider.limits, branch_sign[free], SEEDS)
+        search.run(np.vstack([start[free], seeds]), POLISH, 0.0)
+        if search.solutions:
+            break
     names, kinds = plant.independent_names, plant.independent_kinds
     columns = list(space.fixed)
-    if not search.solutions:
-        return f"; nor can it be reached with {', '.join(names[j] for j in columns)} elsewhere"
+    as_fixed = ", ".join(
+        f"{names[j]} at {_show(space.fixed[j], kinds[j])}"
+        + (" (held by ik.redundancy)" if j in space.held else " (given)")
+        for j in columns
+    )
+    if search is None or not search.solutions:
+        return f"; that is with {as_fixed}, and no other values of them reach it either"
+    solutions = [wider.full(x) for x in search.solutions]
     fixed = np.array([space.fixed[j] for j in columns])
-    best = min(search.solutions, key=lambda q: float(np.sum(np.abs(q[columns] - fixed))))
+    best = min(solutions, key=lambda q: float(np.sum(np.abs(q[columns] - fixed))))
     moved = [j for j in columns if abs(best[j] - space.fixed[j]) > DISTINCT]
     values = ", ".join(f"{names[j]}: {_file_value(best[j], kinds[j])}" for j in moved)
-    return f"; it is reachable with {values} (joints: {{{values}}})"
+    return f"; that is with {as_fixed}: it is reachable with (joints: {{{values}}})"
 
 
 class _Search:
