@@ -9,6 +9,7 @@ reference chain of tests/hand_model.py for the pitch of a solved pose.
 
 from __future__ import annotations
 
+import copy
 import math
 import re
 
@@ -570,3 +571,99 @@ def test_a_pitch_beyond_vertical_or_a_yaw_of_a_vertical_axis_is_refused(
         task_from_dict(task, "task.yaml")
     assert caught.value.field == field
     assert problem in caught.value.problem
+
+
+# --- one- and two-joint machines: a yaw, a pitch, an angle ---------------------------------
+
+
+def _trimmed(machine: dict, keep: list[str]) -> dict:
+    """The machine with only the joints ``keep`` (from the base), their actuators and pump."""
+    machine = copy.deepcopy(machine)
+    machine["dh"]["joints"] = [r for r in machine["dh"]["joints"] if r["name"] in keep]
+    machine["actuators"] = [a for a in machine["actuators"] if a["joint"] in keep]
+    names = [a["name"] for a in machine["actuators"]]
+    machine["pumps"][0]["feeds"] = [f for f in machine["pumps"][0]["feeds"] if f in names]
+    return machine
+
+
+def _task_of(points: list[dict], duration: str = "6 s") -> dict:
+    return {
+        "name": "angles",
+        "load": {"mass": "100 kg", "com": ["1.0 m", "0 m", "0 m"], "box": ["0.2 m"] * 3},
+        "path": points,
+        "timing": {"fractions": [0, 1], "durations": [duration]},
+    }
+
+
+def test_a_one_joint_arm_takes_a_pitch_alone() -> None:
+    """The arm's pivot is horizontal (alpha 90 deg), so its link's x axis is (cos q, 0, sin q):
+    its pitch is the joint angle. Points of a pitch alone give the arm task's waypoints
+    (0 and 60 deg), and its numbers."""
+    machine, task = read("arm_1dof.yaml"), read("arm_1dof_task.yaml")
+    by_position = _case(machine, task)
+    task["path"] = [{"name": "low", "pitch": "0 deg"}, {"name": "high", "pitch": "60 deg"}]
+    by_pitch = _case(machine, task)
+    np.testing.assert_allclose(np.degrees(by_pitch.path().waypoints[:, 0]), [0, 60], atol=1e-8)
+    np.testing.assert_allclose(
+        by_pitch.path().waypoints, by_position.path().waypoints, rtol=0, atol=1e-9
+    )
+    a, b = api.check(by_position, 1.5), api.check(by_pitch, 1.5)
+    pressure = a.actuators["boom_motor"].pressure
+    # To the IK's tolerance (1e-9 rad at the points).
+    atol = 1e-8 * np.max(pressure)
+    np.testing.assert_allclose(b.actuators["boom_motor"].pressure, pressure, rtol=0, atol=atol)
+
+
+def test_a_one_joint_arm_says_a_yaw_sets_nothing_and_a_pitch_beyond_its_limit_how_far() -> None:
+    machine, task = read("arm_1dof.yaml"), read("arm_1dof_task.yaml")
+    task["path"][1] = {"name": "high", "yaw": "30 deg"}
+    err = _refused(machine, task)
+    assert err.field == "path[1]"
+    assert "fixes 0 of the 1 independent joints (boom)" in err.problem
+    assert "no joint of this machine turns its yaw" in err.problem
+    assert "also give its pitch, or the joint angles" in err.problem
+    task["path"][1] = {"name": "high", "pitch": "85 deg"}  # limits [-30 deg, 80 deg]
+    err = _refused(machine, task)
+    assert err.field == "path[1]"
+    short, half = _number(r"no closer than ([0-9.]+) deg of pitch", err.problem)
+    assert short == pytest.approx(5.0, abs=half)
+    assert "held back by 'boom' at its upper limit 80.00 deg" in err.problem
+
+
+def test_a_one_joint_arm_off_its_circle_names_the_point_forms_that_fix_it() -> None:
+    machine, task = read("arm_1dof.yaml"), read("arm_1dof_task.yaml")
+    task["path"][1]["position"] = ["1 m", "0 m", "1.7 m"]
+    err = _refused(machine, task)
+    assert "sets 1 of a position's 3 coordinates" in err.problem
+    assert "its pitch alone fixes its joint, or give the joint angles" in err.problem
+
+
+def test_a_slew_alone_takes_a_yaw_alone() -> None:
+    """A column that only slews: its link's x axis turns with it, yaw = q."""
+    machine = _trimmed(read("crane_3dof.yaml"), ["slew"])
+    task = _task_of([{"name": "A", "yaw": "-20 deg"}, {"name": "B", "yaw": "90 deg"}])
+    waypoints = _case(machine, task).path().waypoints
+    np.testing.assert_allclose(np.degrees(waypoints[:, 0]), [-20, 90], atol=1e-8)
+    task["path"][1] = {"name": "B", "position": ["0 m", "1.5 m", "1.5 m"]}  # com 1 m out
+    err = _refused(machine, task)
+    assert "its yaw alone fixes its joint, or give the joint angles" in err.problem
+
+
+def test_a_slew_and_a_boom_take_a_yaw_and_a_pitch() -> None:
+    """Slew then a boom on a horizontal pivot: the boom's x axis is Rz(slew) (cos b, 0, sin b):
+    yaw = slew, pitch = boom. A yaw alone leaves the boom free (also give its pitch), a yaw
+    with the boom's angle is enough."""
+    machine = _trimmed(read("crane_3dof.yaml"), ["slew", "boom"])
+    points = [{"name": "A", "yaw": "10 deg", "pitch": "-5 deg"},
+              {"name": "B", "yaw": "100 deg", "pitch": "45 deg"}]  # fmt: skip
+    waypoints = _case(machine, _task_of(points)).path().waypoints
+    np.testing.assert_allclose(np.degrees(waypoints), [[10, -5], [100, 45]], atol=1e-8)
+    points[1] = {"name": "B", "yaw": "100 deg"}
+    err = _refused(machine, _task_of(points))
+    assert err.field == "path[1]"
+    assert "fixes 1 of the 2 independent joints (slew, boom)" in err.problem
+    assert "also give its pitch, or the joint angles" in err.problem
+    assert "beside it 1 more joint: boom" in err.problem
+    points[1] = {"name": "B", "yaw": "100 deg", "joints": {"boom": "45 deg"}}
+    waypoints = _case(machine, _task_of(points)).path().waypoints
+    np.testing.assert_allclose(np.degrees(waypoints[1]), [100, 45], atol=1e-8)

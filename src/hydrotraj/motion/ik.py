@@ -833,8 +833,11 @@ def _underdetermined(space: _Space, target: Target, ranks: _Ranks) -> str:
     if ranks.settable < ranks.n:
         also = "give"  # even every angle it can set would leave joints free
     idle = [c for c in _components(target) if not ranks.gain[c]]
-    setter = "its position" if target.position is not None else "the machine"
-    unset = f" (its {' and '.join(idle)} is set by {setter})" if idle else ""
+    unset = ""
+    if idle and target.position is not None:
+        unset = f" (its {' and '.join(idle)} is set by its position)"
+    elif idle:
+        unset = f" (no joint of this machine turns its {' or '.join(idle)})"
     plant = space.plant
     names = ", ".join(plant.independent_names)
     fixes = ranks.given + len(space.fixed)
