@@ -32,7 +32,13 @@ relative (measured agreement: statics ~1e-12, dynamics ~1e-9, the finite differe
 2. the four-bar with massless brackets against a cylinder_table of the reference's L(q), to
    the table's interpolation error;
 3. a loop that opens on the path and one that passes a dead point: an InputError (exit 2 from
-   the command) naming actuators[1].linkage, the sample's time and the jib's angle.
+   the command) naming actuators[1].linkage, the sample's time and the jib's angle;
+4. linkages as drawings give them: the rod end 22 mm off the common pin on either bracket
+   (static forces at three poses against the reference, whose rod end turns with its
+   bracket's own loop solve: 1e-9 relative, measured ~1.5e-12); bracket bodies given in the
+   parent link's frame at the drawn pose, converted here, against the same bodies in bracket
+   frames (1e-12, measured ~2e-16); bracket lengths that disagree with the drawn pins, and a
+   drawn pin the given lengths' loop misses, refused at their fields with the distance.
 """
 
 from __future__ import annotations
@@ -221,6 +227,8 @@ class FourBar:
     q_drawn: float
     rocker_body: Body | None
     coupler_body: Body | None
+    rod_end: tuple[str, np.ndarray] | None = None
+    """The bracket the rod end is on and its drawn point on the parent link; None: the pin."""
 
 
 @dataclass(frozen=True)
@@ -377,13 +385,39 @@ class Machine:
         )
 
     def fourbar_length(self, name: str, q_ind: np.ndarray, guess: np.ndarray) -> tuple:
-        """Linkage ``name``'s cylinder: L and dL/dq at q_ind (``guess``: (F, 3) pins)."""
+        """Linkage ``name``'s cylinder: L and dL/dq at q_ind (``guess``: (F, 3) pins); with
+        the rod end on a bracket, dL/dq by central differences of order 8 of L(q), each L
+        from the loop solved anew."""
         f = self.index(name)
-        fb = self.fourbars[f]
-        c, dc = self.loops[f].pin_and_rate(float(q_ind[fb.column]), guess[f])
-        span = c - fb.base
-        length = float(np.linalg.norm(span))
-        return length, float(span @ dc) / length
+        fb, loop = self.fourbars[f], self.loops[f]
+        q = float(q_ind[fb.column])
+        c, dc = loop.pin_and_rate(q, guess[f])
+        if fb.rod_end is None:
+            span = c - fb.base
+            length = float(np.linalg.norm(span))
+            return length, float(span @ dc) / length
+
+        def at(h: float) -> float:
+            pin = loop.pin(q + h, c + dc * h) if h else c
+            return float(np.linalg.norm(self.rod_end_at(f, q + h, pin) - fb.base))
+
+        return at(0.0), derivative8(at)
+
+    def rod_end_at(self, f: int, q_joint: float, c: np.ndarray) -> np.ndarray:
+        """Linkage f's rod end with its pin at C: the drawn point turned with its bracket
+        about the bracket's pivot, by the angle between the bracket's drawn and present
+        directions (pivot to pin, across the axis)."""
+        fb, loop = self.fourbars[f], self.loops[f]
+        assert fb.rod_end is not None
+        bracket, drawn = fb.rod_end
+        if bracket == "rocker":
+            drawn_pivot = pivot = fb.rocker
+        else:
+            drawn_pivot, pivot = loop.coupler_at(fb.q_drawn)[0], loop.coupler_at(q_joint)[0]
+        before = loop.plane @ (loop.pin_drawn - drawn_pivot)
+        after = loop.plane @ (c - pivot)
+        angle = math.atan2(float(loop.n @ np.cross(before, after)), float(before @ after))
+        return pivot + rotation(loop.n, angle) @ (drawn - drawn_pivot)
 
     def cylinder_length(self, cyl: TwoPointCylinder, q_ind: np.ndarray) -> float:
         frames = self.frames(q_ind)
@@ -467,7 +501,12 @@ def crane_reference(machine: dict[str, Any], task: dict[str, Any]) -> Machine:
                 q_drawn=si(link.get("drawn_at", "0 deg")),
                 rocker_body=_mass(link["rocker"].get("body")),
                 coupler_body=_mass(link["coupler"].get("body")),
+                rod_end=None
+                if "rod_end" not in link
+                else (link["rod_end"]["bracket"], vec(link["rod_end"]["point"])),
             )
+            assert "rod_end" not in link or names[link["rod_end"]["link"]] == k - 1
+            assert all("frame" not in link[b] for b in ("rocker", "coupler"))
             fourbars.append(fourbar)
         elif act["type"] == "cylinder":
             cylinders.append(
@@ -1368,3 +1407,248 @@ def test_stacked_brackets_act_at_the_drawn_pins_height() -> None:
         a = flat.result.actuators[name].force_static
         b = raised.result.actuators[name].force_static
         assert _assert_rel(b, a, 1e-9) < 1e-9
+
+
+# --- 4. linkages as drawings give them ------------------------------------------------------
+
+ROD_OFFSET = 0.022
+"""The rod end's distance from the common pin on its bracket (m), as on the PATU 655's tilt
+cylinder."""
+STATIC_RTOL = 1e-9
+
+
+def _rod_end_machine(bracket: str) -> dict[str, Any]:
+    """The data file's crane with the jib cylinder's rod end 22 mm off the common pin, on a
+    bracket's plate: 60 deg from the bracket's line (pivot to pin), towards the boom's side."""
+    machine, _ = _files()
+    link = machine["actuators"][1]["linkage"]
+    pin, rocker = vec(link["pin"]["point"]), vec(link["rocker"]["pivot"]["point"])
+    coupler = vec(link["coupler"]["pivot"]["point"]) + np.array([3.5, 0.0, 0.0])  # at jib 0
+    pivot = rocker if bracket == "rocker" else coupler
+    along = (pin - pivot) / np.linalg.norm(pin - pivot)
+    point = pin + ROD_OFFSET * (rotation(Z, math.radians(60.0)) @ along)
+    link["rod_end"] = {"bracket": bracket, "link": "boom", "point": u.m(point)}
+    return machine
+
+
+POSES = np.radians(
+    [
+        # slew, boom, jib, rotator: three poses held still, the jib up, across and down.
+        [20.0, 70.0, -30.0, 0.0],
+        [-40.0, 30.0, -80.0, 45.0],
+        [90.0, 10.0, -140.0, -30.0],
+    ]
+)
+
+
+@pytest.mark.parametrize("bracket", ["rocker", "coupler"])
+def test_a_rod_end_off_the_common_pin_against_the_reference(bracket: str) -> None:
+    # Held still at three poses, the jib cylinder's static force with its rod end 22 mm off
+    # the pin on a bracket is the reference's ∂V/∂q_jib over its dL/dq (the drawn point
+    # turned with the bracket's own loop solve, differentiated numerically), to 1e-9
+    # relative; its lengths to 1e-12. The offset matters: the force at the pin differs by
+    # far more.
+    machine, task = _files()
+    off = _rod_end_machine(bracket)
+    ref, at_pin = crane_reference(off, task), crane_reference(machine, task)
+    rest = np.zeros_like(POSES)
+    held = Trajectory.from_arrays(np.arange(3.0), POSES, rest, rest)
+    results = {}
+    for key, data in (("off", off), ("pin", machine)):
+        case = _case(data, task)
+        results[key] = evaluate(case.plant, case.params, held).actuators["jib_cylinder"]
+    j = 2  # the jib's column
+    pins = ref.track(POSES)
+    expected, lengths, at_the_pin = [], [], []
+    for q, pin in zip(POSES, pins, strict=True):
+        tau = ref.gravity_forces(q, pin)
+        length, lever = ref.fourbar_length("jib_cylinder", q, pin)
+        expected.append(tau[j] / lever)
+        lengths.append(length)
+        at_the_pin.append(at_pin.gravity_forces(q, pin)[j] / at_pin.fourbar_length(
+            "jib_cylinder", q, pin)[1])  # fmt: skip
+    error = _assert_rel(results["off"].force_static, np.array(expected), STATIC_RTOL)
+    np.testing.assert_allclose(results["off"].length, lengths, rtol=1e-12)
+    _assert_rel(results["pin"].force_static, np.array(at_the_pin), STATIC_RTOL)
+    shift = np.abs(np.array(expected) / np.array(at_the_pin) - 1.0)
+    assert np.all(shift > 1e3 * STATIC_RTOL), shift
+    assert error < STATIC_RTOL
+
+
+def _parent_frame_body(ref: Machine, f: int, bracket: str) -> dict[str, Any]:
+    """Linkage f's bracket body, which the reference holds in its bracket frame, written in
+    the parent link's frame at the drawn pose: com = O + R com_b, I = R I_b Rᵀ, with O the
+    bracket's pivot as drawn and R = [x, n × x, n], x from O towards the drawn pin across
+    the axis n."""
+    fb, loop = ref.fourbars[f], ref.loops[f]
+    body = fb.rocker_body if bracket == "rocker" else fb.coupler_body
+    assert body is not None
+    origin = fb.rocker if bracket == "rocker" else loop.coupler_at(fb.q_drawn)[0]
+    x = loop.plane @ (loop.pin_drawn - origin)
+    x /= np.linalg.norm(x)
+    R = np.column_stack([x, np.cross(loop.n, x), loop.n])
+    inertia = R @ body.inertia @ R.T
+    names = {"ixx": (0, 0), "iyy": (1, 1), "izz": (2, 2), "ixy": (0, 1), "ixz": (0, 2),
+             "iyz": (1, 2)}  # fmt: skip
+    return {
+        "mass": u.kg(body.mass),
+        "com": u.m(origin + R @ body.com),
+        "inertia": {k: u.kg_m2(float(inertia[i])) for k, i in names.items()},
+    }
+
+
+def _in_parent_frames(machine: dict[str, Any], ref: Machine) -> dict[str, Any]:
+    """The machine with every bracket body given in its parent link's frame (frame: parent)."""
+    machine = copy.deepcopy(machine)
+    fourbars = [a for a in machine["actuators"] if a["type"] == "cylinder_fourbar"]
+    for act in fourbars:
+        f = ref.index(act["name"])
+        for bracket in ("rocker", "coupler"):
+            spec = act["linkage"][bracket]
+            spec["body"] = _parent_frame_body(ref, f, bracket)
+            spec["frame"] = "parent"
+    return machine
+
+
+def _assert_same_run(a: Result, b: Result, rtol: float) -> None:
+    for name, demand in a.actuators.items():
+        for part in ("force", "force_static", "pressure", "flow"):
+            expected = getattr(demand, part)
+            if expected is not None:
+                got = getattr(b.actuators[name], part)
+                np.testing.assert_allclose(got, expected, rtol=rtol, atol=0, err_msg=name)
+    _assert_scaled(b.dynamics.drive, a.dynamics.drive, rtol)
+    _assert_scaled(b.dynamics.drive_static, a.dynamics.drive_static, rtol)
+
+
+def test_bracket_bodies_in_the_parent_frame_are_the_same_machine(tmp_path: Path) -> None:
+    # The data file's crane (both linkages: the lift through one too) and the URDF arm (its
+    # fold drawn at −0.5 rad about an unaligned axis, a full inertia tensor), each bracket's
+    # body converted here into the parent link's frame at the drawn pose and given with
+    # frame: parent: every force, pressure, flow and drive along the task, to 1e-12.
+    machine, task = _files()
+    crane = _with_lift_linkage(machine)
+    ref = crane_reference(crane, task)
+    a = _case(crane, task)
+    b = _case(_in_parent_frames(crane, ref), task)
+    trajectory = a.trajectory(6.0)
+    _assert_same_run(
+        evaluate(a.plant, a.params, trajectory), evaluate(b.plant, b.params, trajectory), 1e-12
+    )
+    machine_file = _arm_files(tmp_path)
+    arm = yaml.safe_load(machine_file.read_text())
+    (tmp_path / "parent.yaml").write_text(
+        yaml.safe_dump(_in_parent_frames(arm, arm_reference()), sort_keys=False)
+    )
+    (tmp_path / "task.yaml").write_text(yaml.safe_dump(ARM_TASK, sort_keys=False))
+    a = api.load_case(machine_file, tmp_path / "task.yaml")
+    b = api.load_case(tmp_path / "parent.yaml", tmp_path / "task.yaml")
+    trajectory = a.trajectory(1.5)
+    _assert_same_run(
+        evaluate(a.plant, a.params, trajectory), evaluate(b.plant, b.params, trajectory), 1e-12
+    )
+
+
+def test_a_bracket_frame_that_is_not_the_parents_changes_the_forces() -> None:
+    # The same numbers read in the parent frame are another machine: the check above could
+    # not pass by ignoring the frame.
+    machine, task = _files()
+    moved = copy.deepcopy(machine)
+    for bracket in ("rocker", "coupler"):
+        moved["actuators"][1]["linkage"][bracket]["frame"] = "parent"
+    a, b = _case(machine, task), _case(moved, task)
+    trajectory = a.trajectory(6.0)
+    jib_a = evaluate(a.plant, a.params, trajectory).actuators["jib_cylinder"].force_static
+    jib_b = evaluate(b.plant, b.params, trajectory).actuators["jib_cylinder"].force_static
+    assert np.max(np.abs(jib_b / jib_a - 1.0)) > 1e-3
+
+
+L1, L2 = math.hypot(0.304, 0.26), math.hypot(0.196, 0.46)
+"""The data file's brackets as drawn: the pin (3.504, −0.360) is 0.40002 m from the rocker's
+pivot (3.20, −0.10) and 0.500016 m from the coupler's (3.70, 0.10) on the boom at jib 0."""
+
+
+def _with_lengths(rocker: float | None, coupler: float | None) -> dict[str, Any]:
+    machine, _ = _files()
+    link = machine["actuators"][1]["linkage"]
+    for bracket, value in (("rocker", rocker), ("coupler", coupler)):
+        if value is not None:
+            link[bracket]["length"] = u.m(value)
+    return machine
+
+
+def test_bracket_lengths_that_agree_with_the_drawing_change_nothing() -> None:
+    # Given 1e-7 m off the drawn distances (one, the other, or both as drawn), the lengths
+    # are accepted and the forces change by no more than lengths 1e-7 apart can.
+    machine, task = _files()
+    drawn = evaluate(*_plant_params(_case(machine, task)), _case(machine, task).trajectory(6.0))
+    for lengths in ((L1 + 1e-7, None), (None, L2 - 1e-7), (L1, L2)):
+        case = _case(_with_lengths(*lengths), task)
+        result = evaluate(case.plant, case.params, case.trajectory(6.0))
+        _assert_rel(result.actuators["jib_cylinder"].force, drawn.actuators["jib_cylinder"].force,
+                    1e-5)  # fmt: skip
+
+
+def _plant_params(case: Case) -> tuple[Any, Any]:
+    return case.plant, case.params
+
+
+def test_a_bracket_length_that_disagrees_with_the_pins_is_refused_at_it() -> None:
+    # A coupler of 0.475 m against the drawing's 0.5000 m, the rocker's length not given.
+    task = _files()[1]
+    with pytest.raises(InputError) as caught:
+        _case(_with_lengths(None, 0.475), task)
+    err = caught.value
+    assert err.field == "actuators[1].linkage.coupler.length"
+    assert "is 0.4750 m, but the drawn pins put the common pin 0.5000 m" in err.problem
+    assert "(25.02 mm off)" in err.problem
+    with pytest.raises(InputError) as caught:
+        _case(_with_lengths(L1 + 2e-6, None), task)
+    assert caught.value.field == "actuators[1].linkage.rocker.length"
+
+
+def test_a_drawn_pin_where_the_loop_does_not_close_is_refused_with_its_distance() -> None:
+    # Brackets of 0.4 m and 0.475 m, pivots as drawn at jib 0: they meet where two circles
+    # do (computed here, on the drawn pin's side), some millimetres from the drawn pin;
+    # refused at the pin with that distance. Within 1e-6 m it is accepted.
+    task = _files()[1]
+    pivot_b, pivot_c = np.array([3.20, -0.10]), np.array([3.70, 0.10])
+    drawn = np.array([3.504, -0.360])
+    d, e = pivot_c - pivot_b, drawn - pivot_b
+    side = -1 if d[0] * e[1] - d[1] * e[0] < 0 else 1
+    closed = _plane_pin(pivot_b, pivot_c, L1, 0.475, side)
+    miss_mm = float(np.linalg.norm(closed - drawn)) * 1e3
+    with pytest.raises(InputError) as caught:
+        _case(_with_lengths(L1, 0.475), task)
+    err = caught.value
+    assert err.field == "actuators[1].linkage.pin"
+    assert "the loop does not close as drawn" in err.problem
+    shown = re.search(r"meet ([0-9.]+) mm from this pin", err.problem)
+    assert shown, err.problem
+    assert float(shown.group(1)) == pytest.approx(miss_mm, rel=1e-3)
+    assert miss_mm > 1.0
+    # Closing within the tolerance: the drawn pin moved 0.5 µm off the loop is accepted.
+    near = _with_lengths(L1, L2)
+    pin = drawn + 5e-7 * np.array([1.0, 0.0])
+    near["actuators"][1]["linkage"]["pin"]["point"] = u.m([float(pin[0]), float(pin[1]), 0.0])
+    _case(near, task)
+    far = copy.deepcopy(near)
+    pin = drawn + 5e-6 * np.array([1.0, 0.0])
+    far["actuators"][1]["linkage"]["pin"]["point"] = u.m([float(pin[0]), float(pin[1]), 0.0])
+    with pytest.raises(InputError) as caught:
+        _case(far, task)
+    assert caught.value.field == "actuators[1].linkage.pin"
+
+
+def test_a_rod_end_on_the_rockers_pivot_or_the_base_is_refused() -> None:
+    machine, task = _files()
+    link = machine["actuators"][1]["linkage"]
+    link["rod_end"] = {"bracket": "rocker", "link": "boom", "point": ["3.20 m", "-0.10 m", "0 m"]}
+    with pytest.raises(InputError) as caught:
+        _case(machine, task)
+    assert caught.value.field == "actuators[1].linkage.rod_end"
+    assert "rocker's pivot" in caught.value.problem
+    link["rod_end"] = {"bracket": "coupler", "link": "jib", "point": ["0.2 m", "0.1 m", "0 m"]}
+    with pytest.raises(InputError) as caught:
+        _case(machine, task)
+    assert caught.value.field == "actuators[1].linkage.rod_end.link"

@@ -7,6 +7,7 @@ stages below get plain objects and never see a file name.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -25,12 +26,15 @@ from hydrotraj.files.schema import (
     LENGTH,
     MAX_JOINTS,
     AttachmentSpec,
+    BracketSpec,
     CylinderSpec,
     FourBarCylinderSpec,
+    LinkageSpec,
     MachineSpec,
     MassSpec,
     MotorSpec,
     PathPointSpec,
+    RodEndSpec,
     TableCylinderSpec,
     TaskSpec,
     machine_from_dict,
@@ -49,7 +53,7 @@ from hydrotraj.plant.chain import (
 )
 from hydrotraj.plant.coupling import Coupling, CouplingRow, build_coupling
 from hydrotraj.plant.geometry import TableGeometry, point_geometry
-from hydrotraj.plant.linkage import FourBarGeometry, LinkageError, assembly_of
+from hydrotraj.plant.linkage import FourBarGeometry, LinkageError, assembly_of, bracket_angles
 from hydrotraj.plant.params import ParameterError, Params
 from hydrotraj.plant.plant import ActuatorLayout, Linkage, Plant, PumpLayout
 from hydrotraj.units import UnitError, bounded_si
@@ -624,7 +628,7 @@ def _fourbar(
     parent, link = chain.parent_joint(k), spec.linkage
     placement = chain.model.jointPlacements[k + 1]
 
-    def on_parent(end: AttachmentSpec, field: str) -> np.ndarray:
+    def on_parent(end: AttachmentSpec | RodEndSpec, field: str) -> np.ndarray:
         return placement.actInv(_attached(end, parent, spec.joint, chain, source, field))
 
     base = on_parent(spec.base_end, f"{where}.base_end")
@@ -635,8 +639,7 @@ def _fourbar(
     )
     axis = chain.axes[k]
     q = link.drawn_at
-    along = axis * float(axis @ coupler)
-    coupler_drawn = along + (coupler - along) * np.cos(q) + np.cross(axis, coupler) * np.sin(q)
+    coupler_drawn = _turned(coupler, axis, q)
 
     def in_plane(v: np.ndarray) -> float:
         return float(np.linalg.norm(v - (v @ axis) * axis))
@@ -658,33 +661,161 @@ def _fourbar(
             "lies on the joint's axis: turning the joint would not move it, so the cylinder "
             "could not turn the joint",
         )
+    drawn = (in_plane(pin_drawn - rocker), in_plane(pin_drawn - coupler_drawn))
+    lengths = _bracket_lengths(link, drawn, source, f"{where}.linkage")
     geometry = FourBarGeometry(
         base_point=base,
         rocker_pivot=rocker,
         coupler_pivot=coupler,
-        rocker_length=in_plane(pin_drawn - rocker),
-        coupler_length=in_plane(pin_drawn - coupler_drawn),
+        rocker_length=lengths[0],
+        coupler_length=lengths[1],
         assembly=assembly_of(rocker, coupler_drawn, pin_drawn, axis),
         axis=axis.copy(),
         name=spec.name,
         pin_height=float(pin_drawn @ axis),
     )
     try:
-        geometry.solve(np.array([q]))
+        state = geometry.solve(np.array([q]))
     except LinkageError as err:
-        raise InputError(source, f"{where}.linkage", f"as drawn, {err.reason}") from None
+        field = "linkage.pin" if _both_lengths(link) else "linkage"
+        raise InputError(source, f"{where}.{field}", f"as drawn, {err.reason}") from None
+    angles = [float(a[0]) for a in bracket_angles(state, np.array([q]))]
+    if _both_lengths(link):
+        _check_closure(geometry, angles[0], pin_drawn, drawn, spec.joint, q, source, where)
+    if link.rod_end is not None:
+        rod = on_parent(link.rod_end, f"{where}.linkage.rod_end")
+        geometry = _with_rod_end(geometry, link.rod_end.bracket, rod, angles, q, source, where)
     frame = pin.SE3(geometry.body_rotation(), np.zeros(3))
+    rocker_at = placement * pin.SE3(np.eye(3), rocker)
+    coupler_at = pin.SE3(np.eye(3), coupler)
+    drawn_child = placement * pin.SE3(_rotation(axis, q), np.zeros(3))
+    # The brackets' body frames as drawn, in the parent joint's frame: where a body given
+    # in the parent's link frame is taken from.
+    drawn_rocker = rocker_at * pin.SE3(_rotation(axis, angles[0]), np.zeros(3)) * frame
+    drawn_coupler = (
+        drawn_child * coupler_at * pin.SE3(_rotation(axis, angles[1] - q), np.zeros(3)) * frame
+    )
+    drawing = chain.links[link.pin.link].placement
     brackets = [
-        BracketJoint(f"{spec.name}.rocker", parent, placement * pin.SE3(np.eye(3), rocker),
-                     axis, _inertia(link.rocker.body), frame),
-        BracketJoint(f"{spec.name}.coupler", k, pin.SE3(np.eye(3), coupler),
-                     axis, _inertia(link.coupler.body), frame),
+        BracketJoint(f"{spec.name}.rocker", parent, rocker_at, axis,
+                     _inertia(link.rocker, drawn_rocker, drawing), frame),
+        BracketJoint(f"{spec.name}.coupler", k, coupler_at, axis,
+                     _inertia(link.coupler, drawn_coupler, drawing), frame),
     ]  # fmt: skip
     return geometry, brackets
 
 
 MIN_LINK = 1e-3
 """Pins of a four-bar closer than this (m, across the joint axis) are one pin: no linkage."""
+CLOSURE = 1e-6
+"""A drawing's pins must agree with the brackets' lengths to this (m)."""
+
+
+def _rotation(axis: np.ndarray, angle: float) -> np.ndarray:
+    """(3, 3) the turn by ``angle`` (rad) about the unit ``axis``."""
+    return pin.AngleAxis(float(angle), np.asarray(axis, dtype=float)).matrix()
+
+
+def _turned(point: np.ndarray, axis: np.ndarray, angle: float) -> np.ndarray:
+    """``point`` (3,) turned about the unit ``axis`` through the origin by ``angle``."""
+    along = axis * float(axis @ point)
+    return along + (point - along) * np.cos(angle) + np.cross(axis, point) * np.sin(angle)
+
+
+def _both_lengths(link: LinkageSpec) -> bool:
+    return link.rocker.length is not None and link.coupler.length is not None
+
+
+def _bracket_lengths(
+    link: LinkageSpec, drawn: tuple[float, float], source: str, where: str
+) -> tuple[float, float]:
+    """The rocker's and the coupler's lengths (m): those given, else the drawn pins'
+    distances. One given alone must be the drawn one to CLOSURE; with both, the loop they
+    close must meet the drawn pin (checked once the linkage is solved)."""
+    brackets = (("rocker", link.rocker), ("coupler", link.coupler))
+    if not _both_lengths(link):
+        for (name, bracket), distance in zip(brackets, drawn, strict=True):
+            if bracket.length is not None and abs(bracket.length - distance) > CLOSURE:
+                raise InputError(
+                    source,
+                    f"{where}.{name}.length",
+                    f"is {bracket.length:.4f} m, but the drawn pins put the common pin "
+                    f"{distance:.4f} m from the {name}'s pivot across the joint axis "
+                    f"({_miss(abs(bracket.length - distance))} off): correct the pins or the "
+                    "length",
+                )
+    return tuple(  # type: ignore[return-value]
+        distance if bracket.length is None else bracket.length
+        for (_, bracket), distance in zip(brackets, drawn, strict=True)
+    )
+
+
+def _check_closure(
+    geometry: FourBarGeometry,
+    rocker_angle: float,
+    pin_drawn: np.ndarray,
+    drawn: tuple[float, float],
+    joint: str,
+    q: float,
+    source: str,
+    where: str,
+) -> None:
+    """With both brackets' lengths given, the loop they close at ``drawn_at`` must meet the
+    drawn common pin (across the axis) to CLOSURE."""
+    e1, e2, axis = geometry.body_rotation().T
+    closed = geometry.rocker_pivot + geometry.rocker_length * (
+        np.cos(rocker_angle) * e1 + np.sin(rocker_angle) * e2
+    )
+    miss = closed - pin_drawn
+    miss = float(np.linalg.norm(miss - (miss @ axis) * axis))
+    if miss > CLOSURE:
+        raise InputError(
+            source,
+            f"{where}.linkage.pin",
+            f"the loop does not close as drawn: at {joint} {np.degrees(q):.4g} deg (drawn_at) "
+            f"brackets of {geometry.rocker_length:.4f} m (rocker) and "
+            f"{geometry.coupler_length:.4f} m (coupler) meet {_miss(miss)} from this pin, "
+            f"which is {drawn[0]:.4f} m and {drawn[1]:.4f} m from their pivots: correct the "
+            "pin, drawn_at or the lengths",
+        )
+
+
+def _miss(metres: float) -> str:
+    return f"{metres * 1e3:.4g} mm" if metres < 0.1 else f"{metres:.4f} m"
+
+
+def _with_rod_end(
+    geometry: FourBarGeometry,
+    bracket: str,
+    rod: np.ndarray,
+    angles: list[float],
+    q: float,
+    source: str,
+    where: str,
+) -> FourBarGeometry:
+    """The geometry with its rod end at the drawn point ``rod`` (3,) of a bracket, held in
+    that bracket's frame (origin at its pivot, x towards the common pin) as drawn."""
+    e1, e2, axis = geometry.body_rotation().T
+    if bracket == "rocker":
+        origin, angle = geometry.rocker_pivot, angles[0]
+    else:
+        origin, angle = _turned(geometry.coupler_pivot, axis, q), angles[1]
+    x = np.cos(angle) * e1 + np.sin(angle) * e2
+    offset = rod - origin
+    local = np.array([offset @ x, offset @ np.cross(axis, x), offset @ axis])
+    field = f"{where}.linkage.rod_end"
+    if bracket == "rocker" and float(np.hypot(local[0], local[1])) < MIN_LINK:
+        raise InputError(
+            source,
+            field,
+            f"lies on the rocker's pivot axis ({float(np.hypot(local[0], local[1])) * 1e3:.3g}"
+            " mm from it): the cylinder could not turn the rocker",
+        )
+    if float(np.linalg.norm(rod - geometry.base_point)) < MIN_LINK:
+        raise InputError(
+            source, field, "is on the cylinder's base end as drawn: a cylinder of no length"
+        )
+    return dataclasses.replace(geometry, rod_bracket=bracket, rod_point=local)
 
 
 def _check_drawing(source: str, where: str, spans: dict[str, tuple[str, float]]) -> None:
@@ -699,10 +830,17 @@ def _check_drawing(source: str, where: str, spans: dict[str, tuple[str, float]])
             )
 
 
-def _inertia(body: MassSpec | None) -> pin.Inertia:
+def _inertia(bracket: BracketSpec, drawn: pin.SE3, drawing: pin.SE3) -> pin.Inertia:
+    """A bracket's body in its body frame; given in the drawing's link frame (``frame:
+    parent``), moved from there (``drawing``, in the parent joint's frame) into the body
+    frame as drawn (``drawn``, likewise)."""
+    body = bracket.body
     if body is None:
         return pin.Inertia.Zero()
-    return pin.Inertia(body.mass, np.asarray(body.com, dtype=float), body.inertia_matrix())
+    inertia = pin.Inertia(body.mass, np.asarray(body.com, dtype=float), body.inertia_matrix())
+    if bracket.frame == "parent":
+        return (drawn.inverse() * drawing).act(inertia)
+    return inertia
 
 
 def _table_geometry(

@@ -396,9 +396,30 @@ class BracketSpec(Strict):
 
     pivot: AttachmentSpec
     """Its pin: on the driven joint's parent body (the rocker) or on its child (the coupler)."""
+    length: PositiveLength | None = None
+    """Pivot to common pin across the joint axis, as a drawing's table gives it; none: the
+    drawn pins' distance. Given, the drawn pins must agree with it to 1e-6 m (with both
+    brackets' lengths: the loop must close at the drawn pin)."""
     body: MassSpec | None = None
-    """Mass, centre of mass and inertia in the bracket's frame: the origin at its pivot, x
-    towards the common pin, z along the joint axis. None: a massless bracket."""
+    """Mass, centre of mass and inertia in the frame ``frame`` says. None: a massless
+    bracket."""
+    frame: Literal["bracket", "parent"] = "bracket"
+    """The frame of ``body``: ``bracket``, the bracket's own (origin at its pivot, x towards
+    the common pin, z along the joint axis); ``parent``, the frame of the link the
+    linkage's ``pin`` is given on, with the machine at the drawn pose (``drawn_at``), as a
+    drawing of the whole linkage gives it."""
+
+
+class RodEndSpec(Strict):
+    """Where the cylinder's rod end is pinned on a bracket, as drawn."""
+
+    bracket: Literal["rocker", "coupler"]
+    """The bracket it is pinned to (it turns with it)."""
+    link: Name
+    """The link the drawing gives the point on: one of the driven joint's parent body, as
+    for the ``pin``."""
+    point: Vector3
+    """Position in that link's frame with the machine at the drawn pose (m)."""
 
 
 class LinkageSpec(Strict):
@@ -409,24 +430,28 @@ class LinkageSpec(Strict):
     coupler: BracketSpec
     """The bracket pinned to the driven joint's child body."""
     pin: AttachmentSpec
-    """The common pin of the brackets, where the rod end acts, on the parent body's link as
-    drawn: across the joint axis it gives the brackets' lengths and the side they assemble
-    on; along the axis, the height the rod end acts at (the brackets may be stacked)."""
+    """The common pin of the brackets, on the parent body's link as drawn: across the joint
+    axis it gives the brackets' lengths and the side they assemble on; along the axis, the
+    height the rod end acts at (the brackets may be stacked)."""
+    rod_end: RodEndSpec | None = None
+    """Where the rod end acts, if not at the common pin: a point of the rocker or the
+    coupler, as drawn (in the parent body's link, at ``drawn_at``). None: the common pin."""
     drawn_at: Angle = 0.0
     """The joint variable q at which the drawing's pins are given (as a path point's
     ``joints`` give it: without the DH offset or theta)."""
 
 
 class FourBarCylinderSpec(CylinderBase):
-    """A cylinder between a point on the driven joint's parent body and the common pin of a
-    four-bar linkage (two brackets) that turns the joint."""
+    """A cylinder between a point on the driven joint's parent body and a four-bar linkage
+    (two brackets) that turns the joint: at the brackets' common pin, or at a point of one
+    of them."""
 
     type: Literal["cylinder_fourbar"]
     """A cylinder acting through a four-bar (bracket) linkage."""
     base_end: AttachmentSpec
     """The barrel's pin, on the driven joint's parent body."""
     linkage: LinkageSpec
-    """The brackets and their common pin (where the rod acts)."""
+    """The brackets, their common pin and where the rod acts."""
 
 
 class MotorSpec(Strict):
@@ -686,7 +711,7 @@ def _check_task(task: TaskSpec, source: str) -> TaskSpec:
 _SCHEMAS: tuple[type[BaseModel], ...] = (
     InertiaSpec, MassSpec, BodySpec, DHJointSpec, DHSpec, URDFSpec, CouplingSpec, AttachmentSpec,
     CylinderSpec, TableCylinderSpec, LengthTableSpec, MotorSpec, PumpSpec, MachineSpec,
-    BracketSpec, LinkageSpec, FourBarCylinderSpec,
+    BracketSpec, RodEndSpec, LinkageSpec, FourBarCylinderSpec,
     LoadSpec, PathPointSpec, TimingSpec, TrajectorySpec, IKSpec, TaskSpec,
 )  # fmt: skip
 _KNOWN_FIELDS = sorted({name for schema in _SCHEMAS for name in schema.model_fields})

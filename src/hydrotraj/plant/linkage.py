@@ -10,10 +10,15 @@ P_j(q) (radius l2, turning with the child), on the side the assembly names:
     C = P_b + a d/D + σ h ⊥(d)/D        (σ = +1: the side of axis × d),
 
 in the plane perpendicular to the joint axis; along the axis the pin keeps the height it
-was drawn at (it is a shaft through both brackets, and the rod end acts there). The derivatives
-follow from the two circle constraints, (C − P_b)·C' = 0 and (C − P_j)·(C' − P_j') = 0 (and
-once more for C''), a 2×2 system that is singular exactly at a dead point, where the two
-brackets line up. The cylinder's length is L = |C − A|, its lever arm r = (C − A)·C'/L.
+was drawn at (it is a shaft through both brackets). The derivatives follow from the two
+circle constraints, (C − P_b)·C' = 0 and (C − P_j)·(C' − P_j') = 0 (and once more for C''), a
+2×2 system that is singular exactly at a dead point, where the two brackets line up.
+
+The rod end R acts at the common pin, or at a point of one bracket (a plate: the rod end of
+a forestry crane's tilt cylinder a few centimetres off the pin): fixed in that bracket's
+frame (origin at its pivot O, x towards C), it turns with the bracket's angle ψ about O,
+R' = O' + ψ' axis × (R − O). The cylinder's length is L = |R − A|, its lever arm
+r = (R − A)·R'/L.
 
 The brackets' own angles, φ(q) (the rocker's relative to the parent, the coupler's relative to
 the child) with φ' and φ'', make them passive joints of the Pinocchio model with a nonlinear
@@ -110,6 +115,9 @@ class FourBarGeometry:
         pin_height: the common pin's coordinate along the axis (m): it is a shaft through
             both brackets, and the rod end acts at the height it was drawn at, whatever the
             pivots' heights (stacked brackets). None: the rocker pivot's.
+        rod_bracket, rod_point: where the rod end acts: None, the common pin; else
+            ``"rocker"`` or ``"coupler"`` and the (3,) point in that bracket's frame (origin
+            at its pivot, x towards the common pin in the plane, z along the axis).
     """
 
     base_point: np.ndarray
@@ -121,11 +129,15 @@ class FourBarGeometry:
     axis: np.ndarray
     name: str = "linkage"
     pin_height: float | None = None
+    rod_bracket: str | None = None
+    rod_point: np.ndarray | None = None
     _plane: tuple[np.ndarray, np.ndarray] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         for array in (self.base_point, self.rocker_pivot, self.coupler_pivot, self.axis):
             array.setflags(write=False)
+        if self.rod_point is not None:
+            self.rod_point.setflags(write=False)
         object.__setattr__(self, "_plane", _basis(self.axis))
 
     def _in_plane(self, point: np.ndarray) -> np.ndarray:
@@ -175,17 +187,27 @@ class FourBarGeometry:
         b2 = -_dot(rel, rel) + _dot(v, ddpj)
         ddc = np.column_stack([v[:, 1] * b1 - u1[:, 1] * b2, -v[:, 0] * b1 + u1[:, 0] * b2])
         ddc /= det[:, None]
-        # The common pin in 3D, at its drawn height along the axis.
-        height = self.rocker_pivot @ self.axis if self.pin_height is None else self.pin_height
-        pin = c[:, :1] * e1 + c[:, 1:] * e2 + height * self.axis
-        dpin = dc[:, :1] * e1 + dc[:, 1:] * e2
-        span = pin - self.base_point
+        dv, ddv = dc - dpj, ddc - ddpj
+        if self.rod_bracket is None:
+            # The common pin in 3D, at its drawn height along the axis.
+            height = self.rocker_pivot @ self.axis if self.pin_height is None else self.pin_height
+            rod, drod = c, dc
+        elif self.rod_bracket == "rocker":
+            height = self.rocker_pivot @ self.axis
+            rod, drod = _on_bracket(self.rod_point, pb, np.zeros_like(pb), u1, dc, l1)
+        else:
+            height = self.coupler_pivot @ self.axis
+            rod, drod = _on_bracket(self.rod_point, pj, dpj, v, dv, l2)
+        if self.rod_point is not None:
+            height = height + self.rod_point[2]
+        end = rod[:, :1] * e1 + rod[:, 1:] * e2 + height * self.axis
+        dend = drod[:, :1] * e1 + drod[:, 1:] * e2
+        span = end - self.base_point
         length = np.sqrt(np.sum(span * span, axis=1))
-        lever = np.sum(span * dpin, axis=1) / length
+        lever = np.sum(span * dend, axis=1) / length
         rocker = BracketMotion(
             np.arctan2(u1[:, 1], u1[:, 0]), _cross(u1, dc) / (l1 * l1), _cross(u1, ddc) / (l1 * l1)
         )
-        dv, ddv = dc - dpj, ddc - ddpj
         # The coupler's angle relative to the child, which has turned by q.
         coupler = BracketMotion(
             np.arctan2(v[:, 1], v[:, 0]) - q,
@@ -210,11 +232,44 @@ class FourBarGeometry:
         state = self.solve(q_joint)
         return state.length, state.lever
 
+    def rod_end_in_bracket(self) -> tuple[str, np.ndarray]:
+        """(bracket, (3,) point in its frame): where the rod end acts, the common pin being
+        the rocker's length along the rocker's x axis at the pin's height."""
+        if self.rod_bracket is not None and self.rod_point is not None:
+            return self.rod_bracket, self.rod_point.copy()
+        height = 0.0
+        if self.pin_height is not None:
+            height = self.pin_height - float(self.rocker_pivot @ self.axis)
+        return "rocker", np.array([self.rocker_length, 0.0, height])
+
     def body_rotation(self) -> np.ndarray:
         """(3, 3) the brackets' body frame in their joint frame at angle 0: x along e1, z along
         the axis (so the body's x axis points from its pivot to the common pin)."""
         e1, e2 = self._plane
         return np.column_stack([e1, e2, self.axis])
+
+
+def _on_bracket(
+    point: np.ndarray,
+    pivot: np.ndarray,
+    pivot_rate: np.ndarray,
+    to_pin: np.ndarray,
+    to_pin_rate: np.ndarray,
+    length: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """(N, 2) a bracket's point in the plane and its rate d/dq: ``point`` (3,) in the
+    bracket's frame, whose (N, 2) pivot moves at ``pivot_rate`` and whose x axis is
+    ``to_pin`` / ``length`` (pivot to common pin), turning at cross(to_pin, to_pin_rate) / l²."""
+    x = to_pin / length
+    at = pivot + point[0] * x + point[1] * _perp(x)
+    turn = _cross(to_pin, to_pin_rate) / (length * length)
+    return at, pivot_rate + turn[:, None] * _perp(at - pivot)
+
+
+def bracket_angles(state: FourBarState, q_joint: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(N,) the rocker's and the coupler's x axes (pivot to common pin) as angles in the
+    plane of the joint frame (e1 at 0), at the (N,) joint angles ``state`` was solved at."""
+    return state.rocker.angle, state.coupler.angle + np.asarray(q_joint, dtype=float)
 
 
 def assembly_of(

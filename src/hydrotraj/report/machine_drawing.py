@@ -158,8 +158,13 @@ def _pose(run: Result, frames: Placements, i: int, label: str, sample: int, wors
         elif isinstance(geometry, FourBarGeometry):
             rocker, coupler = brackets[act.name]
             pin = _common_pin(geometry, frames, i, rocker)
-            cylinders[act.name] = np.array([base, pin])
+            bracket, local = geometry.rod_end_in_bracket()
+            carrier = rocker if bracket == "rocker" else coupler
+            rod = _on_bracket(geometry, frames, i, carrier, local)
+            cylinders[act.name] = np.array([base, rod])
             segments += [(joints[rocker], pin), (joints[coupler], pin)]
+            if geometry.rod_bracket is not None:  # the rod end on the bracket's plate
+                segments += [(joints[carrier], rod), (rod, pin)]
         elif act.kind == "motor":
             motors[act.name] = joints[k].copy()
     return Pose(
@@ -188,12 +193,19 @@ def _bracket_joints(run: Result) -> dict[str, tuple[int, int]]:
 def _common_pin(geometry: FourBarGeometry, frames: Placements, i: int, rocker: int) -> np.ndarray:
     """(3,) the four-bar's common pin: the rocker's length along the rocker body's x axis
     (which points from its pivot to the pin), at the pin's height along the joint axis."""
-    e1 = geometry.body_rotation()[:, 0]
     height = 0.0
     if geometry.pin_height is not None:
         height = geometry.pin_height - float(geometry.rocker_pivot @ geometry.axis)
-    local = geometry.rocker_length * e1 + height * geometry.axis
-    return frames.rotation[i, rocker] @ local + frames.origin[i, rocker]
+    return _on_bracket(geometry, frames, i, rocker, np.array([geometry.rocker_length, 0, height]))
+
+
+def _on_bracket(
+    geometry: FourBarGeometry, frames: Placements, i: int, joint: int, local: np.ndarray
+) -> np.ndarray:
+    """(3,) a point (3,) of a bracket's body frame (x from its pivot to the common pin, z
+    along the axis) in the base frame, the bracket being joint ``joint``."""
+    in_joint = geometry.body_rotation() @ local
+    return frames.rotation[i, joint] @ in_joint + frames.origin[i, joint]
 
 
 # --- views: projections of the base-frame points ----------------------------------------------
