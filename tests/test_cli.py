@@ -201,6 +201,27 @@ def test_failed_run_leaves_earlier_output_untouched(tmp_path: Path) -> None:
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".out.hydrotraj-")]
 
 
+@pytest.mark.parametrize(
+    ("crane", "verdicts"),
+    [
+        # The extension crane's pump is short of flow at 8 s; the forestry crane's at 6 s.
+        ("extension", ["8 s: NOT FEASIBLE", "12 s: FEASIBLE"]),
+        ("forestry", ["6 s: NOT FEASIBLE", "10 s: FEASIBLE"]),
+    ],
+)
+def test_the_other_example_cranes_are_written_and_checked(
+    tmp_path: Path, crane: str, verdicts: list[str]
+) -> None:
+    written = run("example", "--write", str(tmp_path), "--crane", crane)
+    assert written.returncode == 0, written.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["machine.yaml", "task.yaml"]
+    checked = run("check", str(tmp_path / "machine.yaml"), str(tmp_path / "task.yaml"))
+    assert checked.returncode == 0, checked.stderr
+    for verdict in verdicts:
+        assert verdict in checked.stdout
+    _assert_clean_error(run("example", "--write", str(tmp_path), "--crane", "tower"), ["tower"])
+
+
 def test_example_refuses_to_overwrite(tmp_path: Path) -> None:
     assert run("example", "--write", str(tmp_path)).returncode == 0
     _assert_clean_error(run("example", "--write", str(tmp_path)), ["exist", "--force"])

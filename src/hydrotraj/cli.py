@@ -556,7 +556,8 @@ def example(
         typer.Option(
             "--crane",
             help="loader: the built-in example (and a study); extension: the same crane with "
-            "a telescopic extension in its jib.",
+            "a telescopic extension in its jib; forestry: a forestry crane whose tilt "
+            "cylinder acts through a four-bar linkage.",
         ),
     ] = "loader",
 ) -> None:

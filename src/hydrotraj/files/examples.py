@@ -1,5 +1,6 @@
 """The built-in examples, shipped inside the package: a 5-DOF loader crane and its task (the
-example every command runs without files), and the same crane with a telescopic extension."""
+example every command runs without files), the same crane with a telescopic extension, and a
+forestry crane whose tilt cylinder acts through a four-bar linkage."""
 
 from __future__ import annotations
 
@@ -12,7 +13,11 @@ from hydrotraj.files.atomic import write_text_atomically
 EXAMPLE = "loader_crane"
 MACHINE_SOURCE = "example machine.yaml"
 TASK_SOURCE = "example task.yaml"
-CRANES = {"loader": (EXAMPLE, "study.yaml"), "extension": ("extension_crane", None)}
+CRANES = {
+    "loader": (EXAMPLE, "study.yaml"),
+    "extension": ("extension_crane", None),
+    "forestry": ("forestry_crane", None),
+}
 """The examples ``hydrotraj example --write DIR --crane NAME`` writes: folder, and the study
 file it has beside its machine and task (None: none)."""
 
