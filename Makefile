@@ -35,10 +35,12 @@ bench: $(STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[bench]'
 	$(BIN)/python benchmarks/run_all.py
 
-# The generated documentation: the file-format reference and the frames figure.
+# The generated documentation: the file-format reference and its figures.
 docs: $(STAMP)
 	$(BIN)/hydrotraj file-format > docs/file-format.md
 	$(BIN)/python docs/figures/frames.py
+	$(BIN)/python docs/figures/extension.py
+	$(BIN)/python docs/figures/fourbar.py
 
 clean:
 	rm -rf $(VENV) $(OUT) .pytest_cache .ruff_cache .hypothesis

@@ -78,11 +78,31 @@ def test_quantities_give_their_unit_kind_and_bounds() -> None:
     assert "200 Hz" in rows["sample_rate"][0]
 
 
-def test_the_frames_figure_is_drawn_from_the_model(tmp_path: Path) -> None:
-    figure = DOCS / "figures" / "frames.svg"
+@pytest.mark.parametrize("name", ["frames", "extension", "fourbar"])
+def test_the_figures_are_drawn_from_the_models(tmp_path: Path, name: str) -> None:
+    # Each figure the reference shows is committed and drawn by its script from the built
+    # model: the script runs, and draws what is committed.
+    figure = DOCS / "figures" / f"{name}.svg"
     assert figure.is_file()
-    assert "figures/frames.svg" in file_format_reference()
-    out = tmp_path / "frames.svg"
-    draw = runpy.run_path(str(DOCS / "figures" / "frames.py"))["draw"]
+    assert f"figures/{name}.svg" in file_format_reference()
+    out = tmp_path / f"{name}.svg"
+    draw = runpy.run_path(str(DOCS / "figures" / f"{name}.py"))["draw"]
     draw(out)
     assert out.read_text(encoding="utf-8").lstrip().startswith("<?xml")
+    assert out.read_bytes() == figure.read_bytes(), f"run docs/figures/{name}.py"
+
+
+def test_the_worked_examples_quote_the_shipped_files() -> None:
+    # The reference quotes the example files as shipped (a line of each part it explains).
+    reference = file_format_reference()
+    quoted = [
+        ("extension_crane", "machine.yaml", "    - name: extension"),
+        ("extension_crane", "machine.yaml", "    base_end: {link: jib, point: [0.40 m"),
+        ("extension_crane", "task.yaml", "  redundancy:"),
+        ("forestry_crane", "machine.yaml", "      rod_end:"),
+        ("forestry_crane", "machine.yaml", "        frame: parent"),
+    ]
+    for example, name, start in quoted:
+        lines = example_text(name, example).splitlines()
+        line = next(line for line in lines if line.startswith(start))
+        assert line.rstrip() in reference, line

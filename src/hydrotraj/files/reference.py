@@ -24,7 +24,7 @@ from typing import Any, Literal
 from pydantic import BaseModel
 from pydantic.fields import FieldInfo
 
-from hydrotraj.files import schema
+from hydrotraj.files import examples, schema
 from hydrotraj.plant.params import ParamField
 from hydrotraj.units import EXAMPLES, SI_UNITS, Bounds
 
@@ -73,6 +73,160 @@ unless `load_link` says otherwise); the path points are in the base frame.
 
 *The example crane (modified DH) at boom 30°, jib -60°: each link's frame (x red, z blue),
 the bodies' centres of mass (●), the cylinders' pins (○) and the load's centre of mass (■).*
+"""
+
+
+def _excerpt(example: str, name: str, first: str, stop: str | None = None) -> str:
+    """The lines of a built-in example's file from the one starting with ``first`` to the one
+    before the one starting with ``stop`` (the file's end), as a YAML block: the reference
+    quotes the files as shipped, so the two cannot drift apart."""
+    lines = examples.example_text(name, example).splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith(first))
+    end = len(lines)
+    if stop is not None:
+        end = next(
+            i for i, line in enumerate(lines[start + 1 :], start + 1) if line.startswith(stop)
+        )
+    body = "\n".join(line.rstrip() for line in lines[start:end]).rstrip()
+    return f"```yaml\n{body}\n```"
+
+
+def _worked_examples() -> str:
+    """The hand-written sections on telescopes, path points and four-bars, with the
+    examples' files quoted."""
+    extension, forestry = "extension_crane", "forestry_crane"
+    return (
+        TELESCOPES.format(
+            rows=_excerpt(extension, "machine.yaml", "    - name: jib", "    - name: rotator"),
+            cylinder=_excerpt(
+                extension, "machine.yaml", "  - name: extension_cylinder", "  - name: slew_motor"
+            ),
+        )
+        + POINTS.format(
+            path=_excerpt(extension, "task.yaml", "path:", "timing:"),
+            ik=_excerpt(extension, "task.yaml", "ik:"),
+        )
+        + FOURBARS.format(
+            tilt=_excerpt(
+                forestry, "machine.yaml", "  - name: tilt_cylinder", "  - name: extension_"
+            ),
+        )
+    )
+
+
+TELESCOPES = """\
+## Telescopic extensions
+
+A telescopic stage is a `prismatic` DH row with `axis: x`: it slides by q + `offset` along
+the x axis of the frame its `a`, `alpha`, `theta` and `d` reach. With `theta` and `alpha` 0
+that is the x axis of the row before it, along which that row's link runs: the stage slides
+along the boom or jib it extends, and needs no turning of frames (a stage sliding along z
+would take theta −90° on the jib, alpha −90° on the stage and theta +90° on the next row).
+The stage's body, the pins on it and every row after it are in the stage's frame, so they
+move out with it; the next row's `a` is measured from the stage's frame. In a URDF file a
+stage is a `<joint type="prismatic">` whose `<axis xyz="1 0 0"/>` runs along its link.
+
+The example loader crane with an extension (`hydrotraj example --write DIR --crane
+extension`), its jib, its stage and the row at the stage's tip:
+
+{rows}
+
+- `jib`: the outer tube; its frame's x points along the jib (the next rows' `a`).
+- `extension`: slides along the jib's x (`type: prismatic`, `axis: x`), q from 0 m to 1.6 m
+  (`limits`, the stage's travel), at most 0.4 m/s (`max_speed`); with `a: 0 m` its frame is
+  the jib's at q = 0. Its `body` (the inner stage) is in its own frame, so its centre of mass
+  moves out with q.
+- `level`: `a: 3.0 m` along the stage's frame: the stage's tip, 3.0 m + q from the jib's
+  pivot.
+
+Its cylinder is a `cylinder` whose pins lie on a line along the stage's axis: the same y and z
+in the jib's frame and in the stage's (which differ by q along x), so its length is
+L = 1.5 m + q and its lever arm exactly 1: its force is the stage's axial drive (the weight
+of the stage and all it carries, times the sine of the jib's elevation, plus their
+inertia), its flow the piston or annulus area times the extension's speed.
+
+{cylinder}
+
+Several stages are one row each, each with `axis: x` along the one before. Stages driven
+**together** by one cylinder (ropes or chains move each stage out as far as the one before
+it) are `couplings` of factor 1 (`{{joint: ext2, masters: {{ext1: 1}}}}`) with one cylinder
+on the first stage, whose force is, by virtual work, the sum of the stages' axial loads.
+Stages with **a cylinder each** are independent joints, each driven by its own; moved **in
+sequence**, the task moves one at a time: a path point gives the stage that moves in its
+`joints`, and `ik.redundancy: hold` keeps the others where they are. A circuit that sequences
+the stages by itself (sequence valves, or parallel cylinders extending in the order of their
+loads) is not modelled: the switch from one stage to the next is a kink in each stage's motion,
+an infinite acceleration no smooth profile carries.
+
+![The extension crane at its path points](figures/extension.svg)
+
+*The extension crane at S, M and E (`docs/figures/extension.py`), each pose in the vertical
+plane through the slew axis and the load: the path points are the load's centre of mass (■);
+at S the frames of the jib, the stage (q = 1.2 m along the jib's x) and the level joint.*
+
+"""
+
+POINTS = """\
+## What a path point fixes
+
+A path point gives any of `position`, `yaw`, `pitch` and `joints`; together they must fix
+every independent joint, each component setting a joint of its own (the IK takes the ranks of
+the Jacobian's rows and says what is missing). So a knuckle-boom crane (slew, boom, jib,
+rotator) takes the load's position and yaw; with a telescopic extension it has one joint
+more, which the point gives beside its position, or a rule keeps:
+
+{path}
+
+{ik}
+
+- `joints` beside a position, yaw or pitch give those joints (here the extension at S and E);
+  the IK solves the others. Alone, `joints` give every independent joint.
+- `ik.redundancy: {{extension: hold}}`: at a point that does not give the extension, it keeps
+  its value from the point before (at M: 1.2 m). At the first point it starts at the middle
+  of its limits (0 where it has none) and the verdict's notes say so: give it there to choose.
+- A one-joint machine takes the angle its joint sets: a boom on a horizontal pivot its
+  `pitch` alone, a slewing column its `yaw` alone; slew and boom, a `yaw` and a `pitch`.
+- A point that fixes too little is refused with what would do: an angle that sets a joint,
+  or which joints to give beside it (telescopic stages first), or the joint angles. One that
+  gives more (a yaw on a machine without a rotator) is accepted only if the extra component
+  matches, else the error gives the matching value. One out of reach with joints it gives or
+  holds: the error gives values of those joints that reach it.
+
+"""
+
+FOURBARS = """\
+## Four-bar linkages as drawn
+
+A `cylinder_fourbar` takes its linkage as a drawing of it gives it: the pins at one pose of
+the joint, the brackets' lengths, the rod end's pin and the brackets' bodies in the parent
+boom's frame. The example forestry crane's tilt cylinder (`hydrotraj example --write DIR
+--crane forestry`):
+
+{tilt}
+
+- `drawn_at`: the tilt joint's value at which the drawing gives the pins (0: the outer boom in
+  line with the lift boom).
+- `rocker.pivot`, `pin`, `rod_end`: on the lift boom's link, at the drawn pose;
+  `coupler.pivot`: on the outer boom's link, in its own frame (where it is pinned to it).
+- `pin`: the brackets' common pin. Across the joint axis its distances to the two pivots are
+  the brackets' lengths, and its side of the line between them the way the linkage assembles.
+- `length`: optional, as a drawing's table gives them. One given must agree with the drawn
+  pin to 1e-6 m (else refused at that `length`, with both values); with both given, the loop
+  they close at `drawn_at` must meet the drawn pin within 1e-6 m (else refused at `pin`, with
+  the distance).
+- `rod_end`: where the rod acts, a pin on the `rocker` (or the `coupler`), as drawn; it turns
+  with that bracket. Without it, the rod acts at the common pin.
+- `frame: parent`: the bracket's `body` (centre of mass and inertia tensor) is given in the
+  frame of the link the `pin` is on, at the drawn pose, and converted inside; `frame:
+  bracket` (the default) is the bracket's own frame: its origin at its pivot, x towards the
+  common pin, z along the joint axis.
+
+![The forestry crane's tilt linkage](figures/fourbar.svg)
+
+*The tilt linkage in the lift boom's frame (`docs/figures/fourbar.py`): the pins as drawn
+(tilt 0), the brackets' centres of mass, and the linkage at tilt −90 deg as hydrotraj closes
+its loop (faint).*
+
 """
 
 
@@ -311,7 +465,7 @@ def file_format_reference() -> str:
     """The whole reference, as Markdown."""
     roots = (("Machine file", schema.MachineSpec), ("Task file", schema.TaskSpec))
     sections = _sections(roots)
-    parts = [INTRO]
+    parts = [INTRO, _worked_examples()]
     for title, _ in roots:
         parts.append(f"## {title}\n")
         parts += [_section_text(s) + "\n" for s in sections if s.root == title]
