@@ -1,6 +1,7 @@
 """Every reachable pose is solved: random joint configurations inside the limits and on the
 branch, their forward kinematics given back as path points (position with the angles each
-machine can set), must come back solved to the IK's tolerance.
+machine can set, and a telescopic stage's value beside them), must come back solved to the
+IK's tolerance.
 
 The expected poses come from Pinocchio's forward kinematics of the drawn configurations, not
 from the IK; the seeds are fixed, so the same poses are drawn on every run.
@@ -19,7 +20,8 @@ from hydrotraj.motion.ik import TOLERANCE, branch_signs, load_poses, solve_point
 from hydrotraj.motion.task import Target
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "machines"
-EXAMPLE = Path(__file__).resolve().parents[2] / "src" / "hydrotraj" / "examples" / "loader_crane"
+EXAMPLES = Path(__file__).resolve().parents[2] / "src" / "hydrotraj" / "examples"
+EXAMPLE = EXAMPLES / "loader_crane"
 
 MACHINES = {
     "example crane (yaw)": (EXAMPLE / "machine.yaml", EXAMPLE / "task.yaml", ("yaw",)),
@@ -29,6 +31,16 @@ MACHINES = {
         DATA / "crane_5dof.yaml",
         DATA / "crane_5dof_task.yaml",
         ("yaw", "pitch"),
+    ),
+    "extension crane (yaw, the extension beside)": (
+        EXAMPLES / "extension_crane" / "machine.yaml",
+        EXAMPLES / "extension_crane" / "task.yaml",
+        ("yaw", "extension"),
+    ),
+    "forestry crane (yaw, the extension beside)": (
+        EXAMPLES / "forestry_crane" / "machine.yaml",
+        EXAMPLES / "forestry_crane" / "task.yaml",
+        ("yaw", "extension"),
     ),
 }
 POSES = 80
@@ -55,7 +67,19 @@ def test_every_reachable_pose_is_solved(name: str) -> None:
             continue  # a coupled joint beyond its limits: not a reachable pose
         position, angles = load_poses(loaded, full[None, :])
         given = {c: float(angles[0, i]) for i, c in enumerate(("yaw", "pitch")) if c in components}
-        target = Target("X", tuple(map(float, position[0])), given.get("yaw"), given.get("pitch"))
+        # A joint named among the components is given beside the position (a stage).
+        joints = tuple(
+            (name, float(q[j]))
+            for j, name in enumerate(plant.independent_names)
+            if name in components
+        )
+        target = Target(
+            "X",
+            tuple(map(float, position[0])),
+            given.get("yaw"),
+            given.get("pitch"),
+            joints or None,
+        )
         solution = solve_point_with_note(plant, loaded, 0, target, signs)
         got_position, got_angles = load_poses(loaded, plant.coupling.full(solution.q_ind[None, :]))
         assert np.max(np.abs(got_position - position)) <= TOLERANCE

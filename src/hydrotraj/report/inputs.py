@@ -391,6 +391,8 @@ def _timing_table(case: Case, durations_s: Sequence[float]) -> InputTable:
     if task.profile == "trapezoidal":
         rows.append(("blend fraction", number(task.blend_fraction)))
     rows.append(("IK branch", _branch_text(task.branch)))
+    if task.redundancy:
+        rows.append(("IK redundancy", _branch_text(task.redundancy)))
     return InputTable("Task, timing and trajectory", ("item", "value"), tuple(rows))
 
 
