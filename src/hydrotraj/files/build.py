@@ -744,10 +744,11 @@ def _bracket_lengths(
                     f"({_miss(abs(bracket.length - distance))} off): correct the pins or the "
                     "length",
                 )
-    return tuple(  # type: ignore[return-value]
+    rocker, coupler = (
         distance if bracket.length is None else bracket.length
         for (_, bracket), distance in zip(brackets, drawn, strict=True)
     )
+    return rocker, coupler
 
 
 def _check_closure(

@@ -654,8 +654,11 @@ def _freed(
     fixed = np.array([space.fixed[j] for j in columns])
     best = min(solutions, key=lambda q: float(np.sum(np.abs(q[columns] - fixed))))
     moved = [j for j in columns if abs(best[j] - space.fixed[j]) > DISTINCT]
+    if not moved:
+        return f"; that is with {as_fixed}"
     values = ", ".join(f"{names[j]}: {_file_value(best[j], kinds[j])}" for j in moved)
-    return f"; that is with {as_fixed}: it is reachable with (joints: {{{values}}})"
+    said = ", ".join(f"{names[j]} {_file_value(best[j], kinds[j])}" for j in moved)
+    return f"; that is with {as_fixed}: it is reachable with {said} (joints: {{{values}}})"
 
 
 class _Search:
