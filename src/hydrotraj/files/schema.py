@@ -235,7 +235,12 @@ class DHJointSpec(Strict):
     name: Name
     """The joint's name."""
     type: Literal["revolute", "prismatic"] = "revolute"
-    """Revolute (turns about z) or prismatic (slides along z: a telescope)."""
+    """Revolute (turns about z) or prismatic (slides along its ``axis``: a telescope)."""
+    axis: Literal["z", "x"] = "z"
+    """Prismatic only: ``z`` slides along the row's z axis (a mast); ``x`` along the x axis
+    of the frame the row's ``a``, ``alpha``, ``theta`` and ``d`` reach (with ``theta`` and
+    ``alpha`` 0: the x axis of the link before it, along which its ``a`` runs), by
+    q + offset: a telescopic stage along a boom or jib (see *Telescopic extensions*)."""
     a: Length = 0.0
     """Link length: along x (modified: of the previous frame; standard: of this one)."""
     alpha: Angle = 0.0
@@ -257,6 +262,12 @@ class DHJointSpec(Strict):
 
     @model_validator(mode="after")
     def _joint_variable_units(self) -> DHJointSpec:
+        if self.type == "revolute" and self.axis != "z":
+            raise _FieldProblemError(
+                "axis",
+                "a revolute row turns about its z axis (alpha and theta orient it); "
+                "'axis: x' is for a prismatic row, a telescopic stage sliding along its link",
+            )
         kind = "angle" if self.type == "revolute" else "length"
         bounds = ANGLE if kind == "angle" else LENGTH
         offset = _si_at("offset", kind, bounds, self.offset)
@@ -386,9 +397,30 @@ class BracketSpec(Strict):
 
     pivot: AttachmentSpec
     """Its pin: on the driven joint's parent body (the rocker) or on its child (the coupler)."""
+    length: PositiveLength | None = None
+    """Pivot to common pin across the joint axis, as a drawing's table gives it; none: the
+    drawn pins' distance. Given, the drawn pins must agree with it to 1e-6 m (with both
+    brackets' lengths: the loop must close at the drawn pin)."""
     body: MassSpec | None = None
-    """Mass, centre of mass and inertia in the bracket's frame: the origin at its pivot, x
-    towards the common pin, z along the joint axis. None: a massless bracket."""
+    """Mass, centre of mass and inertia in the frame ``frame`` says. None: a massless
+    bracket."""
+    frame: Literal["bracket", "parent"] = "bracket"
+    """The frame of ``body``: ``bracket``, the bracket's own (origin at its pivot, x towards
+    the common pin, z along the joint axis); ``parent``, the frame of the link the
+    linkage's ``pin`` is given on, with the machine at the drawn pose (``drawn_at``), as a
+    drawing of the whole linkage gives it."""
+
+
+class RodEndSpec(Strict):
+    """Where the cylinder's rod end is pinned on a bracket, as drawn."""
+
+    bracket: Literal["rocker", "coupler"]
+    """The bracket it is pinned to (it turns with it)."""
+    link: Name
+    """The link the drawing gives the point on: one of the driven joint's parent body, as
+    for the ``pin``."""
+    point: Vector3
+    """Position in that link's frame with the machine at the drawn pose (m)."""
 
 
 class LinkageSpec(Strict):
@@ -399,24 +431,28 @@ class LinkageSpec(Strict):
     coupler: BracketSpec
     """The bracket pinned to the driven joint's child body."""
     pin: AttachmentSpec
-    """The common pin of the brackets, where the rod end acts, on the parent body's link as
-    drawn: across the joint axis it gives the brackets' lengths and the side they assemble
-    on; along the axis, the height the rod end acts at (the brackets may be stacked)."""
+    """The common pin of the brackets, on the parent body's link as drawn: across the joint
+    axis it gives the brackets' lengths and the side they assemble on; along the axis, the
+    height the rod end acts at (the brackets may be stacked)."""
+    rod_end: RodEndSpec | None = None
+    """Where the rod end acts, if not at the common pin: a point of the rocker or the
+    coupler, as drawn (in the parent body's link, at ``drawn_at``). None: the common pin."""
     drawn_at: Angle = 0.0
     """The joint variable q at which the drawing's pins are given (as a path point's
     ``joints`` give it: without the DH offset or theta)."""
 
 
 class FourBarCylinderSpec(CylinderBase):
-    """A cylinder between a point on the driven joint's parent body and the common pin of a
-    four-bar linkage (two brackets) that turns the joint."""
+    """A cylinder between a point on the driven joint's parent body and a four-bar linkage
+    (two brackets) that turns the joint: at the brackets' common pin, or at a point of one
+    of them."""
 
     type: Literal["cylinder_fourbar"]
     """A cylinder acting through a four-bar (bracket) linkage."""
     base_end: AttachmentSpec
     """The barrel's pin, on the driven joint's parent body."""
     linkage: LinkageSpec
-    """The brackets and their common pin (where the rod acts)."""
+    """The brackets, their common pin and where the rod acts."""
 
 
 class MotorSpec(Strict):
@@ -526,9 +562,10 @@ class LoadSpec(MassSpec):
 
 
 class PathPointSpec(Strict):
-    """A path point: the load's centre of mass in the base frame, with optionally its yaw
-    about z and its pitch (the load link's x axis above the horizontal); or the angles of every
-    independent joint."""
+    """A path point: any of the load's centre of mass in the base frame, its yaw about z,
+    its pitch (the load link's x axis above the horizontal) and the values of some
+    independent joints, which together fix every independent joint (with the task's
+    ``ik.redundancy``); or the values of every independent joint alone."""
 
     name: Name
     """The point's name (S, M, E)."""
@@ -539,14 +576,17 @@ class PathPointSpec(Strict):
     pitch: Pitch | None = None
     """The load link's x axis above the horizontal (a bucket's or fork's tilt)."""
     joints: Annotated[dict[Name, JointValue], Field(max_length=MAX_JOINTS)] | None = None
-    """Angle (or length, for a sliding joint) of every independent joint: ``{boom: 20 deg}``."""
+    """Angle (or length, for a sliding joint) of independent joints: every one alone
+    (``{boom: 20 deg, ...}``), or beside a position, yaw or pitch those they leave free (a
+    telescopic extension: ``{extension: 0.8 m}``)."""
 
     @model_validator(mode="after")
     def _one_form(self) -> PathPointSpec:
-        if (self.position is None) == (self.joints is None):
-            raise ValueError("give either 'position' (with 'yaw', 'pitch') or 'joints'")
-        if self.joints is not None and (self.yaw is not None or self.pitch is not None):
-            raise ValueError("'joints' fix the yaw and pitch: give them with 'position' only")
+        if self.position is None and self.joints is None and self.yaw is self.pitch is None:
+            raise ValueError(
+                "give either 'position' (and beside it any of 'yaw', 'pitch', 'joints'), or "
+                "'yaw', 'pitch' or 'joints' without it"
+            )
         if self.yaw is not None and self.pitch is not None and abs(self.pitch) >= PITCH.high:
             raise _FieldProblemError(
                 "yaw", "with a pitch of ±90 deg the load's x axis is vertical: it has no yaw"
@@ -630,6 +670,11 @@ class IKSpec(Strict):
 
     branch: dict[Name, Literal["positive", "negative"]] = {}
     """Sign a joint must have where the IK has two branches (``{jib: negative}``)."""
+    redundancy: dict[Name, Literal["hold"]] = {}
+    """What fixes an independent joint at a path point that does not give it in its
+    ``joints``: ``hold`` keeps its value from the point before (at the first point, the
+    middle of its limits, 0 if it has none: a note says so). ``{extension: hold}``: the load's
+    position and yaw then fix the other joints of a crane with a telescopic extension."""
 
 
 class TaskSpec(Strict):
@@ -667,7 +712,7 @@ def _check_task(task: TaskSpec, source: str) -> TaskSpec:
 _SCHEMAS: tuple[type[BaseModel], ...] = (
     InertiaSpec, MassSpec, BodySpec, DHJointSpec, DHSpec, URDFSpec, CouplingSpec, AttachmentSpec,
     CylinderSpec, TableCylinderSpec, LengthTableSpec, MotorSpec, PumpSpec, MachineSpec,
-    BracketSpec, LinkageSpec, FourBarCylinderSpec,
+    BracketSpec, RodEndSpec, LinkageSpec, FourBarCylinderSpec,
     LoadSpec, PathPointSpec, TimingSpec, TrajectorySpec, IKSpec, TaskSpec,
 )  # fmt: skip
 _KNOWN_FIELDS = sorted({name for schema in _SCHEMAS for name in schema.model_fields})
