@@ -239,7 +239,7 @@ def test_a_stages_cylinder_carries_the_weight_it_pushes_along_the_jib(name: str)
 
 def test_a_stages_flow_is_its_area_times_its_speed() -> None:
     # Along the one-stage task at 12 s: A_piston v extending, A_annulus |v| retracting (the
-    # extension's q̇; η_v = 1), the cylinder's length 1.5 m + q.
+    # extension's q̇; η_v = 1), the cylinder's length 1.7 m + q.
     case = _case(*one_stage())
     run = api.check(case, 12.0, shortest=False)
     j = case.plant.independent_names.index("extension")
@@ -248,7 +248,7 @@ def test_a_stages_flow_is_its_area_times_its_speed() -> None:
     expected = np.where(speed >= 0, piston * speed, annulus * -speed)
     demand = run.actuators["extension_cylinder"]
     np.testing.assert_allclose(demand.flow, expected, rtol=1e-12, atol=1e-18)
-    np.testing.assert_allclose(demand.length, 1.5 + travel, rtol=1e-12)
+    np.testing.assert_allclose(demand.length, 1.7 + travel, rtol=1e-12)
     assert speed.min() < -0.05  # the extension is drawn in on the way to E
 
 

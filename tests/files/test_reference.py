@@ -96,7 +96,7 @@ def test_the_worked_examples_quote_the_shipped_files() -> None:
     reference = file_format_reference()
     quoted = [
         ("extension_crane", "machine.yaml", "    - name: extension"),
-        ("extension_crane", "machine.yaml", "    base_end: {link: jib, point: [0.40 m"),
+        ("extension_crane", "machine.yaml", "    base_end: {link: jib, point: [0.20 m"),
         ("extension_crane", "task.yaml", "  redundancy:"),
         ("forestry_crane", "machine.yaml", "      rod_end:"),
         ("forestry_crane", "machine.yaml", "        frame: parent"),

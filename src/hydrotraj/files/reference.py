@@ -141,7 +141,7 @@ extension`), its jib, its stage and the row at the stage's tip:
 
 Its cylinder is a `cylinder` whose pins lie on a line along the stage's axis: the same y and z
 in the jib's frame and in the stage's (which differ by q along x), so its length is
-L = 1.5 m + q and its lever arm exactly 1: its force is the stage's axial drive (the weight
+L = 1.7 m + q and its lever arm exactly 1: its force is the stage's axial drive (the weight
 of the stage and all it carries, times the sine of the jib's elevation, plus their
 inertia), its flow the piston or annulus area times the extension's speed.
 

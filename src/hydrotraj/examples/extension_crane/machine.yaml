@@ -64,11 +64,11 @@ actuators:
   - name: extension_cylinder   # along the extension's axis: both pins at y = 0.12 m, z = 0
     type: cylinder
     joint: extension
-    base_end: {link: jib, point: [0.40 m, 0.12 m, 0 m]}     # on the outer tube
-    rod_end: {link: stage, point: [1.90 m, 0.12 m, 0 m]}    # on the stage: L = 1.5 m + q
+    base_end: {link: jib, point: [0.20 m, 0.12 m, 0 m]}     # on the outer tube
+    rod_end: {link: stage, point: [1.90 m, 0.12 m, 0 m]}    # on the stage: L = 1.7 m + q
     bore: 63 mm
     rod: 40 mm
-    closed_length: 1.50 m
+    closed_length: 1.70 m
     stroke: 1.60 m
     eta_m: 0.95
   - name: slew_motor
