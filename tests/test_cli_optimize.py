@@ -38,6 +38,28 @@ def test_json_gives_the_duration_the_active_limits_and_the_verdict(files) -> Non
     assert doc["active"][-1]["t_end"] == pytest.approx(doc["duration_s"], rel=2e-3)
 
 
+def test_json_imports_neither_toppra_nor_pyplot_nor_interpolate(files) -> None:
+    """toppra (which imports scipy.interpolate and matplotlib.pyplot, some 0.7 s) is the
+    tests' cross-check only: ``optimize --json`` solves without it."""
+    code = (
+        "import sys\n"
+        "from hydrotraj.cli import main\n"
+        "sys.argv = ['hydrotraj', 'optimize', sys.argv[1], sys.argv[2], '--json']\n"
+        "try:\n"
+        "    main()\n"
+        "except SystemExit as stop:\n"
+        "    assert not stop.code, stop.code\n"
+        "heavy = ('toppra', 'matplotlib.pyplot', 'scipy.interpolate')\n"
+        "print(sorted(m for m in heavy if m in sys.modules), file=sys.stderr)\n"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", code, *map(str, files)], capture_output=True, text=True, timeout=300
+    )
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout)["feasible"] is True
+    assert result.stderr.strip().splitlines()[-1] == "[]"
+
+
 def test_out_writes_the_motion_its_figures_and_a_report(files, tmp_path: Path) -> None:
     out = tmp_path / "out"
     result = run("optimize", *map(str, files), "--out", str(out))

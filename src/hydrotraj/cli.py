@@ -301,7 +301,7 @@ def optimize(
         bool, typer.Option("--force", help="Overwrite the --write-task file.")
     ] = False,
 ) -> None:
-    """The fastest motion along the task's path: time-optimal timing (toppra) under every
+    """The fastest motion along the task's path: time-optimal timing (TOPP-RA) under every
     limit, re-checked densely by the verdict, beside the task's profile uniformly scaled."""
     try:
         _check_profile(profile)

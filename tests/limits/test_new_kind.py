@@ -117,7 +117,7 @@ def test_the_time_optimal_solver_keeps_the_rod_speed(
     example_case: Case, with_rod_speed: None
 ) -> None:
     """The confirmed motion never exceeds the cap, touches it (the cap sets the pace
-    somewhere) and is slower than without the kind (4.38 s); toppra's profile met it without
+    somewhere) and is slower than without the kind (4.38 s); the solver's profile met it without
     the re-check's stretch."""
     run = api.optimize(example_case)
     assert run.feasible, run.reason

@@ -18,7 +18,7 @@ from hydrotraj.files.reading import parse_yaml
 from hydrotraj.files.schema import machine_from_dict
 from hydrotraj.motion.timelaw import GridTimeLaw
 from hydrotraj.motion.trajectory import sample
-from hydrotraj.optimal.run import OptimalRun
+from hydrotraj.optimal.run import OptimalRun, optimize_path
 from hydrotraj.optimal.solve import dense_times
 
 
@@ -188,17 +188,17 @@ def test_a_path_no_speed_makes_feasible_is_reported_as_such(example_case: Case) 
     assert "jib_cylinder" in run.reason
 
 
-def test_a_toppra_failure_is_reported_not_raised(example_case: Case, monkeypatch) -> None:
-    """Should toppra find no parameterization, the run says so: no duration, the reason."""
+def test_a_solver_failure_is_reported_not_raised(example_case: Case, monkeypatch) -> None:
+    """Should the solver find no parameterization, the run says so: no duration, the
+    reason."""
     from hydrotraj.optimal import solve
-    from hydrotraj.optimal.toppra_solve import Solved
+    from hydrotraj.optimal.topp_ra import Solved
 
-    monkeypatch.setattr(
-        solve, "solve_toppra", lambda *a, **k: Solved(None, "toppra found no parameterization")
-    )
+    why = "no speed along the path satisfies every limit near s = 0.412"
+    monkeypatch.setattr(solve, "solve_topp_ra", lambda *a, **k: Solved(None, why))
     run = api.optimize(example_case)
     assert not run.feasible and run.duration_s is None
-    assert run.reason == "toppra found no parameterization"
+    assert run.reason == why
     assert run.to_dict()["feasible"] is False
 
 
@@ -270,3 +270,57 @@ def test_a_path_of_many_points_closer_than_a_millisecond_is_fine(tmp_path: Path)
     torque = 50e5 * 80e-6 * 50 * 0.9 / (2 * math.pi)
     bang_bang = 2 * math.sqrt(math.pi / 2 * inertia / torque)
     assert bang_bang <= run.duration_s <= bang_bang * 1.012
+
+
+def _one_joint(tmp_path: Path) -> Case:
+    (tmp_path / "m.yaml").write_text(ONE_JOINT)
+    (tmp_path / "t.yaml").write_text(ONE_JOINT_TASK)
+    return api.load_case(tmp_path / "m.yaml", tmp_path / "t.yaml")
+
+
+def _many_points(tmp_path: Path) -> Case:
+    (tmp_path / "m.yaml").write_text(ONE_JOINT)
+    points = "\n".join(
+        f"  - {{name: P{i}, joints: {{turn: {90 * i / 299:.6f} deg}}}}" for i in range(300)
+    )
+    fractions = ", ".join(f"{i / 299:.10f}" for i in range(300))
+    task = (
+        f"name: many\npath:\n{points}\ntiming:\n  fractions: [{fractions}]\n  durations: [20 s]\n"
+    )
+    (tmp_path / "t.yaml").write_text(task)
+    return api.load_case(tmp_path / "m.yaml", tmp_path / "t.yaml")
+
+
+CROSS_CHECK = {
+    "example": lambda tmp: api.load_case(None, None),
+    "example, 30 kW main pump": lambda tmp: api.load_case(None, None).replace(
+        "pumps.main_pump.max_power", "30 kW"
+    ),
+    "one joint, bang-bang": _one_joint,
+    "one joint, 300 points": _many_points,
+    **{name: (lambda tmp, make=make: make()) for name, make in SWEEP.items()},
+}
+
+
+@pytest.mark.parametrize("name", sorted(CROSS_CHECK))
+def test_toppra_gives_the_same_profile_and_durations(name: str, tmp_path: Path) -> None:
+    """hydrotraj's TOPP-RA and toppra's on the same rows: the same profile (toppra's LPs
+    are within ~1e-4 of exact near the path's ends only, where the motion spends little
+    time), the same durations before and after the re-check, to 1e-6."""
+    case = CROSS_CHECK[name](tmp_path)
+    uniform = api.check(case, case.task.durations_s[0])
+    ours, theirs = (
+        optimize_path(
+            case.plant, case.params, case.path(), uniform, case.task.sample_rate_hz, solver=solver
+        )
+        for solver in ("topp_ra", "toppra")
+    )
+    assert ours.feasible and theirs.feasible, (ours.reason, theirs.reason)
+    assert ours.profile.solver == "topp_ra" and theirs.profile.solver == "toppra"
+    raw = [GridTimeLaw(run.profile.grid, run.profile.x).duration_s for run in (ours, theirs)]
+    assert raw[0] == pytest.approx(raw[1], rel=1e-6)
+    assert ours.duration_s == pytest.approx(theirs.duration_s, rel=1e-6)
+    x, x_toppra = ours.profile.x, theirs.profile.x
+    assert np.allclose(x, x_toppra, rtol=1e-4, atol=1e-6 * float(np.max(x_toppra)))
+    assert ours.to_dict()["method"]["solver"].startswith("TOPP-RA (")
+    assert theirs.to_dict()["method"]["solver"].startswith("toppra (")

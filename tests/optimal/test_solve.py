@@ -30,7 +30,7 @@ from hydrotraj.plant.plant import Plant
 
 @pytest.fixture(scope="module")
 def profile(example_case: Case) -> Profile:
-    """toppra's profile of the example (before any re-check)."""
+    """The solver's profile of the example (before any re-check)."""
     return api.optimize(example_case).profile
 
 

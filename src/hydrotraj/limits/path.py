@@ -3,7 +3,7 @@
 On a path q(s) traversed with path acceleration u = s̈ and squared speed x = ṡ², every drive
 is a(s) u + b(s) x + c(s) (:mod:`hydrotraj.physics.phase`) and every flow and joint speed is
 proportional to ṡ. Each limit kind states its constraints at the points of a path
-(:class:`AlongPath`) in the forms of toppra's constraint objects:
+(:class:`AlongPath`) in TOPP-RA's canonical forms (those of toppra's constraint objects):
 
 - **drive bands** (:class:`PathConstraints` ``bands``): lo ≤ drive ≤ hi per actuator, toppra's
   canonical form a u + b x + c = v, F v ≤ g with F = [1; −1], g = [hi; −lo]. The solver
@@ -60,10 +60,11 @@ class Rows:
         return Rows(self.a[index], self.b[index], self.c[index], self.labels)
 
     def normalized(self) -> Rows:
-        """Each row divided by |(a, b)|, so that its normal is a unit vector: toppra's solver
-        works with absolute tolerances and a bounded search, and a row whose coefficients
-        are tiny (near the ends of a rest-to-rest path, on a slow path) would read as
-        infeasible. A row with a = b = 0 keeps only the sign of c (−1: always met)."""
+        """Each row divided by |(a, b)|, so that its normal is a unit vector: the solvers
+        work with absolute tolerances (distances in (u, x)) and a bounded search, and a row
+        whose coefficients are tiny (near the ends of a rest-to-rest path, on a slow path)
+        would read as infeasible. A row with a = b = 0 keeps only the sign of c (−1: always
+        met)."""
         norm = np.hypot(self.a, self.b)
         flat = norm == 0.0
         safe = np.where(flat, 1.0, norm)

@@ -7,7 +7,7 @@ the curve itself. Two searches over the interior fractions, each within
 
 (a) the shortest duration of the task's profile under uniform time scaling: one evaluation and
     the closed-form scale factor per candidate (:func:`~hydrotraj.shortest.scale_factor`);
-(b) the shortest time-optimal traversal: toppra's profile on a coarser grid per candidate
+(b) the shortest time-optimal traversal: the TOPP-RA profile on a coarser grid per candidate
     (:data:`SEARCH_INTERVALS`), seeded from (a) and from the task's own fractions.
 
 With a single via point each search scans its range on a grid, then refines by bounded
@@ -49,7 +49,7 @@ MIN_GAP = 0.02
 SCAN_POINTS = 19
 """Grid of the first scan of a single via point (5 % steps over 5 %–95 %)."""
 SEARCH_INTERVALS = 300
-"""Grid steps of toppra's profile while searching (the confirmed run uses the full grid)."""
+"""Grid steps of the TOPP-RA profile while searching (the confirmed run uses the full grid)."""
 SEARCH_END_RATIO = 1.3
 """Growth of the search grid's steps near the ends (the confirmed run's: 1.05)."""
 SETTLED = 1e-5
@@ -142,10 +142,11 @@ def _optimal_objective(
     unit_s: float,
     uniform: Callable[[np.ndarray], float],
 ) -> Callable[[np.ndarray], float]:
-    """Interior fractions -> toppra's time-optimal duration on the search grid (s).
+    """Interior fractions -> the time-optimal duration on the search grid (s).
 
     ``uniform`` (the objective of (a)) first: a path that leaves a stroke or a joint range
-    (which toppra does not see: no speed changes them) or cannot be held is no candidate."""
+    (which the solver does not see: no speed changes them) or cannot be held is no
+    candidate."""
 
     def objective(interior: np.ndarray) -> float:
         if uniform(interior) >= PENALTY:

@@ -1,7 +1,7 @@
 """The limits along a path as the solver's rows on (u, x) = (s̈, ṡ²) at each grid point.
 
 Every limit kind states its constraints at the points of a path (:mod:`hydrotraj.limits.path`):
-drive bands, a bound on ṡ², further rows. Here they become what toppra's solver takes: the
+drive bands, a bound on ṡ², further rows. Here they become what the TOPP-RA solver takes: the
 bands intersected per actuator and written as two rows each (:func:`limit_rows`), the rows
 of each stage at both its ends (:func:`stage_rows`), the speed bound at each stage's
 midpoint as a row (:func:`midpoint_rows`), a margin near the rest-to-rest ends

@@ -1,7 +1,7 @@
 """The time-optimal run of a path: its confirmed motion, what sets its pace, the comparison.
 
 :func:`optimize_path` is what ``hydrotraj optimize`` computes for one path: the time-optimal
-profile (toppra, :mod:`hydrotraj.optimal.solve`), its dense re-check through the normal
+profile (TOPP-RA, :mod:`hydrotraj.optimal.solve`), its dense re-check through the normal
 verdict, the active limits along it, and, to compare, the shortest duration of the task's
 own profile under uniform time scaling.
 """
@@ -15,7 +15,14 @@ import numpy as np
 
 from hydrotraj.motion.path import JointPath
 from hydrotraj.optimal.active import ActiveSpan, active_spans
-from hydrotraj.optimal.solve import Optimal, Profile, confirmed, time_optimal_profile
+from hydrotraj.optimal.solve import (
+    SOLVER_METHODS,
+    Optimal,
+    Profile,
+    Solver,
+    confirmed,
+    time_optimal_profile,
+)
 from hydrotraj.plant.params import Params
 from hydrotraj.plant.plant import Plant
 from hydrotraj.result import Result
@@ -88,7 +95,7 @@ class OptimalRun:
                 "shortest_reason": uniform.shortest_reason,
             },
             "method": {
-                "solver": "toppra (TOPP-RA, interpolation discretisation, seidel LP)",
+                "solver": SOLVER_METHODS[self.profile.solver],
                 "grid_points": len(self.profile.grid),
                 "power_linearisations": self.profile.power_rounds,
                 "recheck_samples": len(self.result.t) if self.optimal.result is not None else 0,
@@ -117,10 +124,12 @@ def optimize_path(
     sample_rate_hz: float,
     intervals: int = GRID_INTERVALS,
     limit_curve: bool = False,
+    solver: Solver = "topp_ra",
 ) -> OptimalRun:
     """The time-optimal traversal of ``path``, confirmed, with ``uniform`` (the task's own
     timing, its shortest duration filled in) to compare with. ``limit_curve``: also compute
-    the limit curve (for the path-speed figure).
+    the limit curve (for the path-speed figure); ``solver``: whose TOPP-RA (toppra's: the
+    cross-check).
 
     Where no speed makes the path feasible (a stroke, a joint limit, a load the machine
     cannot hold), the run says so without solving; so it does where no limit depends on the
@@ -129,11 +138,13 @@ def optimize_path(
     k, why = scale_factor(uniform.limits)
     if math.isinf(k) or k == 0.0:
         reason = f"infeasible at any speed: {why}" if math.isinf(k) else why
-        profile = Profile(np.array([0.0, 1.0]), None, reason)
+        profile = Profile(np.array([0.0, 1.0]), None, reason, solver=solver)
         return OptimalRun(Optimal(None, None, profile, reason=reason), uniform, ())
     unit = uniform.verdict.shortest_duration_s or k * uniform.verdict.duration_s
     for _ in range(REFINEMENTS + 1):
-        profile = time_optimal_profile(plant, params, path, unit, intervals, limit_curve)
+        profile = time_optimal_profile(
+            plant, params, path, unit, intervals, limit_curve, solver=solver
+        )
         optimal = confirmed(plant, params, path, profile, sample_rate_hz)
         if optimal.law is None or optimal.stretch <= REFINE_ABOVE:
             break

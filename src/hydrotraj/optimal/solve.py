@@ -3,10 +3,11 @@
 1. The path dynamics at the grid points in three batched RNEA passes
    (:func:`~hydrotraj.physics.phase.path_dynamics`), every limit kind's constraints as rows
    on (s̈, ṡ²) (:mod:`hydrotraj.limits.path`, :mod:`hydrotraj.optimal.rows`).
-2. TOPP-RA without the linearised limits (the pumps' power); then with them, linearised at
-   the last profile and solved again until the duration settles (each profile is feasible
-   for the next linearisation, so the duration never rises; the power is exact at the
-   fixed point).
+2. TOPP-RA (:mod:`hydrotraj.optimal.topp_ra`, or toppra with ``solver="toppra"``) without
+   the linearised limits (the pumps' power); then with them, linearised at the last
+   profile and solved again until the duration settles (each profile is feasible for the
+   next linearisation, so the duration never rises; the power is exact at the fixed
+   point).
 3. The profile as a time law, sampled densely (every grid segment in
    :data:`DENSE_PER_SEGMENT` steps, both sides of each grid instant) and judged by
    :func:`~hydrotraj.evaluation.evaluate`. Where a limit is exceeded between grid points,
@@ -21,6 +22,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Literal
 
 import numpy as np
 
@@ -32,7 +34,7 @@ from hydrotraj.motion.timelaw import GridTimeLaw
 from hydrotraj.motion.trajectory import Trajectory, sample
 from hydrotraj.optimal.grid import END_RATIO, path_grid
 from hydrotraj.optimal.rows import limit_rows, midpoint_rows, stage_rows, tightened
-from hydrotraj.optimal.toppra_solve import Solved, solve_toppra
+from hydrotraj.optimal.topp_ra import Solved, solve_topp_ra
 from hydrotraj.physics.phase import PathDynamics, path_dynamics, path_motion
 from hydrotraj.plant.params import Params
 from hydrotraj.plant.plant import Plant
@@ -58,10 +60,21 @@ END_MARGIN = 0.01
 capacity."""
 
 PRE_STRETCH = 1.0 + 1e-5
-"""Uniform stretch of toppra's profile before its first re-check."""
+"""Uniform stretch of the solver's profile before its first re-check."""
 
 BACK_OFFS = 6
 """Uniform stretches tried at most before the re-check gives up."""
+
+Solver = Literal["topp_ra", "toppra"]
+"""Which TOPP-RA solves the profile: hydrotraj's own with closed-form stage LPs
+(:mod:`.topp_ra`), or toppra's (:mod:`.toppra_solve`, the cross-check in the tests; it
+imports toppra, and with it scipy.interpolate and matplotlib.pyplot)."""
+
+SOLVER_METHODS: dict[Solver, str] = {
+    "topp_ra": "TOPP-RA (interpolation discretisation, closed-form stage LPs)",
+    "toppra": "toppra (TOPP-RA, interpolation discretisation, seidel LP)",
+}
+"""How each solver is named in ``hydrotraj optimize --json``'s method."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -72,6 +85,7 @@ class Profile:
         grid: (G,) path parameters; x: (G,) ṡ² (1/s²); None with ``reason`` on failure.
         limit_x: (G,) the largest ṡ² at which some s̈ satisfies every limit (the limit curve).
         power_rounds: linearisations of the power limits solved (0 without power limits).
+        solver: which solver gave it (:data:`Solver`).
     """
 
     grid: np.ndarray
@@ -79,6 +93,7 @@ class Profile:
     reason: str
     limit_x: np.ndarray | None = None
     power_rounds: int = 0
+    solver: Solver = "topp_ra"
 
 
 @dataclass(frozen=True, eq=False)
@@ -87,7 +102,7 @@ class Optimal:
 
     Attributes:
         law: the time law (None on failure); result: its dense re-check, FEASIBLE.
-        profile: what toppra gave before the re-check.
+        profile: what the solver gave before the re-check.
         stretch: the uniform factor the re-check needed (1.0: none).
         reason: why there is no traversal (empty on success).
     """
@@ -116,14 +131,17 @@ def _with_sides(grid: np.ndarray, jumps: np.ndarray) -> tuple[np.ndarray, np.nda
 
 @dataclass(frozen=True, eq=False)
 class _Problem:
-    """One path's limits on its grid as toppra's rows (solver units), and how to solve them.
+    """One path's limits on its grid as the solver's rows (solver units), and how to solve
+    them.
 
     Attributes:
         grid: (G,); points: (E,) the grid with each q'' jump twice; right, left: (G,) indices
             of each grid point's right and left limits in ``points``.
         pd: the path dynamics at ``points``; base: the pressure rows there.
-        x_max: (G,) speed bounds; mid_rows: the speed bounds at the stage midpoints;
+        x_max: (G,) speed bounds; mid_rows: the speed bounds at the stage midpoints (unit
+            normals);
         margin: (E,) the share of its rest margin each point's rows keep.
+        solver: which TOPP-RA solves them.
     """
 
     plant: Plant
@@ -139,14 +157,20 @@ class _Problem:
     x_max: np.ndarray
     mid_rows: Rows
     margin: np.ndarray
+    solver: Solver = "topp_ra"
 
     def solve(self, rows: Rows, curve: bool = False) -> Solved:
-        """toppra on ``rows`` (at ``points``), with the speed bounds."""
+        """TOPP-RA on ``rows`` (at ``points``), with the speed bounds."""
         rows = tightened(rows, self.margin)
         spans = np.diff(self.grid)
-        staged = stage_rows(rows.take(self.right), rows.take(self.left), spans)
-        rows = (staged + self.mid_rows).normalized()
-        return solve_toppra(self.path, self.grid, rows, self.x_max, curve)
+        # stage_rows gives unit normals, and so does mid_rows.
+        rows = stage_rows(rows.take(self.right), rows.take(self.left), spans) + self.mid_rows
+        if self.solver == "toppra":
+            # Only here: importing toppra costs some 0.7 s (scipy.interpolate, pyplot).
+            from hydrotraj.optimal.toppra_solve import solve_toppra
+
+            return solve_toppra(self.path, self.grid, rows, self.x_max, curve)
+        return solve_topp_ra(self.grid, rows, self.x_max, curve)
 
     def with_power(self, x_lin: np.ndarray, x_top: np.ndarray | None = None) -> Rows:
         """The rows of every limit, those that are linearised (the pumps' power) at (G,)
@@ -168,6 +192,7 @@ def _problem(
     unit_s: float,
     intervals: int,
     end_ratio: float,
+    solver: Solver,
 ) -> _Problem:
     grid = path_grid(path, intervals, end_ratio)
     points, right, left = _with_sides(grid, path.jumps)
@@ -197,8 +222,9 @@ def _problem(
         pd,
         base,
         np.minimum(x_all[right], x_all[left]),
-        midpoint_rows(np.diff(grid), x_mid),
+        midpoint_rows(np.diff(grid), x_mid).normalized(),
         margin,
+        solver,
     )
 
 
@@ -210,8 +236,9 @@ def time_optimal_profile(
     intervals: int = 300,
     limit_curve: bool = False,
     end_ratio: float = END_RATIO,
+    solver: Solver = "topp_ra",
 ) -> Profile:
-    """toppra's time-optimal rest-to-rest ṡ² along ``path`` under every speed-dependent limit.
+    """The time-optimal rest-to-rest ṡ² along ``path`` under every speed-dependent limit.
 
     Args:
         unit_s: the time unit of the solver: the uniformly scaled shortest duration (so
@@ -221,19 +248,20 @@ def time_optimal_profile(
         limit_curve: also compute the limit curve (the feasible ṡ² at each grid point).
         end_ratio: growth of the grid's steps away from the ends (coarser: faster, less
             accurate near the ends).
+        solver: hydrotraj's TOPP-RA, or toppra's (the cross-check).
     """
-    problem = _problem(plant, params, path, unit_s, intervals, end_ratio)
+    problem = _problem(plant, params, path, unit_s, intervals, end_ratio, solver)
     grid = problem.grid
     power = limits.linearised(plant, params)
     solved = problem.solve(problem.base, limit_curve and not power)
     if solved.x is None:
-        return Profile(grid, None, solved.reason, _limit(solved.feasible, unit_s))
+        return Profile(grid, None, solved.reason, _limit(solved.feasible, unit_s), 0, solver)
     x, feasible, rounds = solved.x, solved.feasible, 0
     if power:
         x, feasible, rounds, reason = _relinearised(problem, x, limit_curve)
         if x is None:
-            return Profile(grid, None, reason, _limit(feasible, unit_s), rounds)
-    return Profile(grid, x / unit_s**2, "", _limit(feasible, unit_s), rounds)
+            return Profile(grid, None, reason, _limit(feasible, unit_s), rounds, solver)
+    return Profile(grid, x / unit_s**2, "", _limit(feasible, unit_s), rounds, solver)
 
 
 def _limit(feasible: np.ndarray | None, unit_s: float) -> np.ndarray | None:
@@ -253,11 +281,13 @@ def _relinearised(
     same (a unit that is not that duration), they are taken at a quarter of it, and so on.
 
     Each profile is feasible for the next linearisation, so in exact arithmetic the
-    duration only falls. toppra's solver works with absolute tolerances and can refuse, or
-    do worse than, a profile that touches every tangent: such a round is solved again with
-    power rows only where the power can bind (where even ``free``, an upper bound of every
-    solution, leaves a cap below the pump's relief); a round that still fails or is slower
-    ends the iteration with the best profile found.
+    duration only falls. In floating point a round can refuse, or do worse than, a profile
+    that touches every tangent (toppra's seidel solver works with absolute tolerances; the
+    closed-form solver is exact to round-off but keeps toppra's margin inside the
+    controllable sets, and the tangents move by round-off): such a round is solved again
+    with power rows only where the power can bind (where even ``free``, an upper bound of
+    every solution, leaves a cap below the pump's relief); a round that still fails or is
+    slower ends the iteration with the best profile found.
 
     Returns (x on the grid or None, the limit curve or None, rounds, reason)."""
     starts = [free, np.minimum(free, 1.0)]
@@ -323,8 +353,8 @@ def confirmed(
     other instants (a quarter of their step later)."""
     if profile.x is None:
         return Optimal(None, None, profile, reason=profile.reason)
-    # toppra leaves its limits at equality at the grid points; the samples between them sit
-    # within ~1e-6 of it either way: a 1e-5 stretch spares most runs a second round.
+    # The solver leaves its limits at equality at the grid points; the samples between them
+    # sit within ~1e-6 of it either way: a 1e-5 stretch spares most runs a second round.
     law = GridTimeLaw(profile.grid, profile.x).scaled(PRE_STRETCH)
     stretch, rechecks = PRE_STRETCH, 0
     for _ in range(BACK_OFFS):

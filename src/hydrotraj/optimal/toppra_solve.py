@@ -1,32 +1,24 @@
-"""TOPP-RA (toppra) on rows built by :mod:`hydrotraj.optimal.rows`.
+"""TOPP-RA by toppra on rows built by :mod:`hydrotraj.optimal.rows`: the cross-check of
+:mod:`hydrotraj.optimal.topp_ra` (``solver="toppra"``).
 
 toppra's reachability algorithm computes, backwards from the end at rest, the controllable
 set of ṡ² at each grid point and then goes forwards greedily with the largest admissible
-path acceleration: the time-optimal profile of the discretised problem. hydrotraj gives it
-the rows in toppra's canonical linear form (a u + b x + c = v, F v ≤ g with F = I, g = 0)
-already in the interpolation discretisation, and the speed bounds as toppra's x bounds.
+path acceleration, each stage's LP by its seidel solver in a Python loop over the stages.
+hydrotraj gives it the rows in toppra's canonical linear form (a u + b x + c = v, F v ≤ g
+with F = I, g = 0) already in the interpolation discretisation, and the speed bounds as
+toppra's x bounds. ``import toppra`` imports ``scipy.interpolate`` and
+``matplotlib.pyplot``: this module imports it only when it solves.
 
 Shapes: grid (G,); rows (G, m); x_max (G,); the profile x (G,).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from hydrotraj.motion.path import JointPath
 from hydrotraj.optimal.rows import Rows
-
-
-@dataclass(frozen=True)
-class Solved:
-    """toppra's answer: ``x`` (G,) ṡ² in solver units, or None with ``reason``; ``feasible``
-    (G, 2) the feasible sets of ṡ² (the limit curve: x_max at each point)."""
-
-    x: np.ndarray | None
-    reason: str
-    feasible: np.ndarray | None = None
+from hydrotraj.optimal.topp_ra import Solved
 
 
 def solve_toppra(
@@ -40,15 +32,15 @@ def solve_toppra(
         [_constraint(toppra, rows, x_max)], _geometric_path(toppra, path), grid, "seidel"
     )
     feasible = algorithm.compute_feasible_sets() if limit_curve else None
-    _, sd, _ = algorithm.compute_parameterization(0.0, 0.0)
+    # With return_data toppra hands back its controllable sets even when they fail.
+    _, sd, _, controllable = algorithm.compute_parameterization(0.0, 0.0, return_data=True)
     if sd is None or not np.all(np.isfinite(sd)):
-        return Solved(None, _why(algorithm), feasible)
+        return Solved(None, _why(algorithm, controllable), feasible)
     return Solved(np.asarray(sd, dtype=float) ** 2, "", feasible)
 
 
-def _why(algorithm) -> str:
+def _why(algorithm, controllable: np.ndarray | None) -> str:
     code = algorithm.problem_data.return_code
-    controllable = algorithm.problem_data.K
     if controllable is not None and np.isnan(controllable).any():
         stuck = int(np.flatnonzero(np.isnan(controllable).any(axis=1)).max())
         s = float(algorithm.gridpoints[stuck])

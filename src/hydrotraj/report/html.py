@@ -402,7 +402,7 @@ def render_optimal_html(
     rows = [
         table_row(
             [
-                "time-optimal (toppra, re-checked)",
+                "time-optimal (TOPP-RA, re-checked)",
                 "none" if run.duration_s is None else shortest_display(run.duration_s),
                 "FEASIBLE" if run.feasible else escape(run.reason),
             ],
