@@ -492,7 +492,21 @@ def _pump_layouts(spec: MachineSpec, source: str) -> tuple[PumpLayout, ...]:
                 f"actuator '{act.name}' is fed by no pump and has no relief_pressure of its "
                 "own; list it in a pump's 'feeds' or give its relief_pressure",
             )
+    _counterbalances_on_cylinders(spec, source)
     return tuple(PumpLayout(p.name, tuple(p.feeds)) for p in spec.pumps)
+
+
+def _counterbalances_on_cylinders(spec: MachineSpec, source: str) -> None:
+    """A counterbalance valve holds one side of a cylinder: a section of a motor has none."""
+    motors = {a.name for a in spec.actuators if isinstance(a, MotorSpec)}
+    for i, pump in enumerate(spec.pumps):
+        for name, section in getattr(pump, "sections", {}).items():
+            if section.counterbalance is not None and name in motors:
+                raise InputError(
+                    source,
+                    f"pumps[{i}].sections.{name}.counterbalance",
+                    f"a counterbalance valve sits on a cylinder's side; '{name}' is a motor",
+                )
 
 
 def _check_one_drive_per_joint(

@@ -22,7 +22,9 @@ from pydantic import (
     BaseModel,
     BeforeValidator,
     ConfigDict,
+    Discriminator,
     Field,
+    Tag,
     ValidationError,
     field_validator,
     model_validator,
@@ -32,17 +34,23 @@ from hydrotraj.errors import InputError, format_location
 from hydrotraj.motion.task import PROFILES
 from hydrotraj.plant.params import (
     BOX_EDGE,
+    COUNTERBALANCE_FIELDS,
     CYLINDER_FIELDS,
     INERTIA,
     LENGTH,
     LOAD_FIELDS,
+    LOAD_SENSING_FIELDS,
     MOTOR_FIELDS,
     PUMP_FIELDS,
+    SECTION_FIELDS,
+    CounterbalanceParams,
     CylinderParams,
     LoadParams,
+    LoadSensingPumpParams,
     MotorParams,
     ParamField,
     PumpParams,
+    SectionParams,
     check_inertia,
     inertia_matrix,
 )
@@ -457,9 +465,10 @@ class PumpSpec(Strict):
     name: Name
     """The pump's name."""
     type: Literal["ideal"] = "ideal"
-    """The circuit between the pump and its actuators. ``ideal`` (the study's model): the
-    pump delivers the sum of the fed actuators' flows at the highest of their pressures plus
-    the load-sensing margin, with no valve losses and no flow sharing."""
+    """The circuit between the pump and its actuators. ``ideal`` (the study's model, the
+    default): the pump delivers the sum of the fed actuators' flows at the highest of their
+    pressures plus the load-sensing margin, with no valve losses and no flow sharing;
+    ``load_sensing``: sectional valves with compensators (see below)."""
     max_flow: _param(_P["max_flow"]) = None
     displacement: _param(_P["displacement"]) = None
     speed: _param(_P["speed"]) = None
@@ -477,11 +486,108 @@ class PumpSpec(Strict):
         _first_problem(self.as_params().problems())
         return self
 
+    def _numbers(self) -> dict[str, Any]:
+        return {f.attribute: getattr(self, f.name) for f in _P.values()}
+
     def as_params(self) -> PumpParams:
         """The pump's capacity as parameters (SI)."""
-        return PumpParams(
-            name=self.name, **{f.attribute: getattr(self, f.name) for f in _P.values()}
+        return PumpParams(name=self.name, **self._numbers())
+
+
+_S = SECTION_FIELDS
+_V = COUNTERBALANCE_FIELDS
+
+
+class CounterbalanceSpec(Strict):
+    """A counterbalance (overcentre) valve on one side of a cylinder: it holds that chamber
+    and opens when p_held + pilot_ratio · p_other = setting, so lowering a load through it
+    needs an inlet pressure that the setting and the pilot ratio set. Typical values (valve
+    data sheets of PVG 32 / L90LS-class crane valves and their cartridge counterbalance
+    valves): pilot ratio 3:1 to 4.5:1 on booms (up to 8:1 or 10:1 for stable loads), setting
+    1.3 times the highest load-holding pressure."""
+
+    side: Literal["piston", "rod"]
+    """The chamber it holds: ``piston`` for a boom lifted by extending its cylinder (the
+    load pushes on the piston side), ``rod`` for a load hanging on the rod side."""
+    pilot_ratio: _param(_V["pilot_ratio"])
+    setting: _param(_V["setting"])
+
+    def as_params(self) -> CounterbalanceParams:
+        return CounterbalanceParams(self.side, self.pilot_ratio, self.setting)
+
+
+class SectionSpec(Strict):
+    """The valve section that feeds one actuator of a load-sensing pump. Typical values (PVG 32
+    / L90LS-class sectional valve data sheets): a metering drop of 5 to 15 bar at rated
+    spool flow, below the pump's margin."""
+
+    compensator: Literal["pre", "post"] = "post"
+    """``post`` (flow sharing, LUDV): the compensator after the metering edge; when the pump
+    saturates every section slows in proportion and the load stays on its path. ``pre``: the
+    compensator before it; the section with the highest load pressure starves first. All
+    sections of one pump share one kind."""
+    metering_pressure_drop: _param(_S["metering_pressure_drop"])
+    counterbalance: CounterbalanceSpec | None = None
+    """A counterbalance valve on one of the cylinder's sides (cylinders only); none: the
+    outflow of an overrunning load is throttled by the metering edge alone."""
+
+    def as_params(self, actuator: str) -> SectionParams:
+        valve = None if self.counterbalance is None else self.counterbalance.as_params()
+        return SectionParams(actuator, self.compensator, self.metering_pressure_drop, valve)
+
+
+class LoadSensingPumpSpec(PumpSpec):
+    """A load-sensing pump feeding its actuators through pressure-compensated proportional
+    sections (PVG 32 / L90LS class): its pressure is the highest inlet (meter-in) pressure of
+    the sections that move plus the load-sensing margin (typically 15-25 bar), standby
+    pressure when none moves; each section's metering edge drops its metering pressure and
+    its compensator throttles the rest."""
+
+    type: Literal["load_sensing"]  # type: ignore[assignment]
+    """A load-sensing pump with compensated valve sections."""
+    standby_pressure: _param(LOAD_SENSING_FIELDS["standby_pressure"]) = 0.0
+    sections: Annotated[dict[Name, SectionSpec], Field(max_length=MAX_COMPONENTS)]
+    """One per fed actuator, by its name: ``{lift_cylinder: {compensator: post,
+    metering_pressure_drop: 8 bar, counterbalance: {side: piston, pilot_ratio: 3, setting:
+    280 bar}}}``."""
+
+    @model_validator(mode="after")
+    def _sections_fed(self) -> LoadSensingPumpSpec:
+        for name in self.sections:
+            if name not in self.feeds:
+                raise _FieldProblemError(
+                    f"sections.{name}", f"'{name}' is not among the actuators this pump feeds"
+                )
+        missing = [name for name in self.feeds if name not in self.sections]
+        if missing:
+            raise _FieldProblemError(
+                "sections",
+                f"no section for {', '.join(map(repr, missing))}: give one per fed actuator",
+            )
+        return self
+
+    def as_params(self) -> LoadSensingPumpParams:
+        """The pump and its sections as parameters (SI), sections in the order of ``feeds``."""
+        sections = tuple(self.sections[n].as_params(n) for n in self.feeds if n in self.sections)
+        return LoadSensingPumpParams(
+            name=self.name, standby_pa=self.standby_pressure, sections=sections, **self._numbers()
         )
+
+
+def _pump_type(value: Any) -> str:
+    """The circuit type a pump entry asks for (``ideal`` where it gives none)."""
+    kind = value.get("type", "ideal") if isinstance(value, dict) else getattr(value, "type", None)
+    return kind if isinstance(kind, str) else "ideal"
+
+
+PumpEntry = Annotated[
+    Annotated[PumpSpec, Tag("ideal")] | Annotated[LoadSensingPumpSpec, Tag("load_sensing")],
+    Discriminator(
+        _pump_type,
+        custom_error_type="pump_type",
+        custom_error_message="expected type 'ideal' or 'load_sensing'",
+    ),
+]
 
 
 class MachineSpec(Strict):
@@ -501,7 +607,7 @@ class MachineSpec(Strict):
     """Passive joints that follow others (a pantograph that keeps the rotator vertical)."""
     actuators: Annotated[list[ActuatorSpec], Field(max_length=MAX_COMPONENTS)] = []
     """One per independent joint: cylinders and motors, told apart by ``type``."""
-    pumps: Annotated[list[PumpSpec], Field(max_length=MAX_COMPONENTS)] = []
+    pumps: Annotated[list[PumpEntry], Field(max_length=MAX_COMPONENTS)] = []
     """None: actuator limits alone (each actuator then needs its ``relief_pressure``)."""
 
     @model_validator(mode="after")
@@ -666,11 +772,12 @@ def _check_task(task: TaskSpec, source: str) -> TaskSpec:
 _SCHEMAS: tuple[type[BaseModel], ...] = (
     InertiaSpec, MassSpec, BodySpec, DHJointSpec, DHSpec, URDFSpec, CouplingSpec, AttachmentSpec,
     CylinderSpec, TableCylinderSpec, LengthTableSpec, MotorSpec, PumpSpec, MachineSpec,
+    LoadSensingPumpSpec, SectionSpec, CounterbalanceSpec,
     BracketSpec, LinkageSpec, FourBarCylinderSpec,
     LoadSpec, PathPointSpec, TimingSpec, TrajectorySpec, IKSpec, TaskSpec,
 )  # fmt: skip
 _KNOWN_FIELDS = sorted({name for schema in _SCHEMAS for name in schema.model_fields})
-_TAGS = {"cylinder", "cylinder_table", "cylinder_fourbar", "motor"}
+_TAGS = {"cylinder", "cylinder_table", "cylinder_fourbar", "motor", "ideal", "load_sensing"}
 
 
 def _quantity_kind(schema: type[BaseModel], name: str) -> str | None:
@@ -699,6 +806,11 @@ def _describe(error: dict[str, Any]) -> tuple[str, str]:
     field = format_location(loc)
     kind = error["type"]
     found = error.get("input")
+    if kind == "pump_type":
+        given = found.get("type") if isinstance(found, dict) else found
+        return format_location(
+            [*loc, "type"]
+        ), f"expected 'ideal' or 'load_sensing', found {shown(given)}"
     if kind == "missing":
         expected = _expected(str(loc[-1])) if loc else ""
         return field, "required field is missing" + (f"; expected {expected}" if expected else "")

@@ -9,7 +9,7 @@ from typing import ClassVar
 import numpy as np
 
 from hydrotraj.limits.base import Limit, ScaleBound, drive_split, force_scale_bound
-from hydrotraj.limits.needs import Need, need, smallest_bore, within_pressure
+from hydrotraj.limits.needs import Need, OwnPressure, need, smallest_bore, within_pressure
 from hydrotraj.limits.path import AlongPath, PathConstraints
 from hydrotraj.physics.actuators import ActuatorDemand, ActuatorModel, CylinderModel, MotorModel
 from hydrotraj.physics.state import PlantState
@@ -77,7 +77,7 @@ class ActuatorPressure(Limit):
             now = model.size.displacement_m3
             found.append(need(params, name, self.kind, f"{path}.displacement", now, displacement))
         elif isinstance(model, CylinderModel) and self.demand.force is not None:
-            bore = smallest_bore(model, self.demand.force, model.p_relief_pa)
+            bore = smallest_bore(model, OwnPressure(self.demand), model.p_relief_pa)
             if bore is not None:
                 method = "exact (bisection on the pressure formula)"
                 now = model.size.bore_m
@@ -85,7 +85,8 @@ class ActuatorPressure(Limit):
         return found
 
     def held(self, plant: Plant, params: Params) -> list[Need]:
-        return within_pressure(params, self.model, self.demand, self.model.p_relief_pa, self.kind)
+        relief = self.model.p_relief_pa
+        return within_pressure(params, self.model, OwnPressure(self.demand), relief, self.kind)
 
     def demand_text(self, sample: int) -> str:
         return display("pressure", float(self.demand.pressure[sample]))

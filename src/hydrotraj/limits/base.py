@@ -228,7 +228,9 @@ def force_scale_bound(
     if np.any(empty):
         i = int(np.argmax(empty))
         return ScaleBound(math.inf, f"{component} can deliver no force at all (t = {t[i]:.2f} s)")
-    undefined = ~(np.isfinite(static) & np.isfinite(dynamic) & np.isfinite(low) & np.isfinite(high))
+    # An infinite side of the band is no bound there (a load-sensing section's band is
+    # one-sided); a NaN one is a force that is not defined.
+    undefined = ~(np.isfinite(static) & np.isfinite(dynamic) & ~np.isnan(low) & ~np.isnan(high))
     if np.any(undefined):
         i = int(np.argmax(undefined))
         return ScaleBound(

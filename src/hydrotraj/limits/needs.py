@@ -10,12 +10,14 @@ bounds and its written unit come from the parameter catalogue (:mod:`hydrotraj.p
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from hydrotraj.errors import DomainError
 from hydrotraj.physics.actuators import ActuatorDemand, ActuatorModel, CylinderModel, MotorModel
+from hydrotraj.physics.circuits import Circuit
 from hydrotraj.plant.params import BORE, CylinderParams, MotorParams, ParamField, Params
 from hydrotraj.units import written
 
@@ -92,9 +94,44 @@ def need(
     return Need(component, limit, parameter, params.field(parameter), now_si, needed_si, method)
 
 
-def smallest_bore(model: CylinderModel, force: np.ndarray, cap_pa: float) -> float | None:
-    """The smallest bore (m) ≥ the model's at which one cylinder's pressure for the (N,) rod
-    forces is within ``cap_pa`` at every sample; None beyond the largest bore there is.
+@dataclass(frozen=True, eq=False)
+class OwnPressure:
+    """An actuator's own pressure series as a function of its size: what its circuit's valves
+    make of it where they change it (:attr:`ActuatorDemand.pressure_of`), else the loaded
+    side's pressure of its rod forces (a motor's: its pressure at its present size)."""
+
+    demand: ActuatorDemand
+
+    def __call__(self, model: ActuatorModel) -> np.ndarray:
+        if self.demand.pressure_of is not None and isinstance(model, CylinderModel):
+            return self.demand.pressure_of(model)
+        if isinstance(model, CylinderModel):
+            assert self.demand.force is not None
+            return model.pressure_of_force(self.demand.force)
+        return self.demand.pressure
+
+
+@dataclass(frozen=True, eq=False)
+class FedPressure:
+    """A fed actuator's entry in its pump's pressure (its circuit's
+    :meth:`~hydrotraj.physics.circuits.Circuit.section_pressure`) as a function of its size,
+    at (N,) drives, lever arms (None: a motor) and its (2, N) direction."""
+
+    circuit: Circuit
+    drive: np.ndarray
+    lever: np.ndarray | None
+    direction: np.ndarray
+
+    def __call__(self, model: ActuatorModel) -> np.ndarray:
+        return self.circuit.section_pressure(model, self.drive, self.lever, self.direction)
+
+
+def smallest_bore(
+    model: CylinderModel, pressure: Callable[[CylinderModel], np.ndarray], cap_pa: float
+) -> float | None:
+    """The smallest bore (m) ≥ the model's at which its ``pressure`` series (a function of
+    the model, e.g. :class:`OwnPressure`) is within ``cap_pa`` at every sample; None beyond
+    the largest bore there is.
 
     The pressure at a given force falls as the bore grows (both areas grow, the rod stays),
     so the bore is found by bisection on the pressure formula to 1e-12 m."""
@@ -102,7 +139,7 @@ def smallest_bore(model: CylinderModel, force: np.ndarray, cap_pa: float) -> flo
     def within(bore: float) -> bool:
         size = dataclasses.replace(model.size, bore_m=bore)
         trial = dataclasses.replace(model, size=size)
-        return bool(np.max(trial.pressure_of_force(force)) <= cap_pa)
+        return bool(np.max(pressure(trial)) <= cap_pa)
 
     lo, hi = model.size.bore_m, BORE.high
     if within(lo):
@@ -116,10 +153,15 @@ def smallest_bore(model: CylinderModel, force: np.ndarray, cap_pa: float) -> flo
 
 
 def within_pressure(
-    params: Params, model: ActuatorModel, demand: ActuatorDemand, cap_pa: float, limit: str
+    params: Params,
+    model: ActuatorModel,
+    pressure: Callable[[ActuatorModel], np.ndarray],
+    cap_pa: float,
+    limit: str,
 ) -> list[Need]:
-    """The bore or displacement that keeps an actuator's pressure along ``demand`` within
-    ``cap_pa`` (the force it must deliver held); [] where it already is.
+    """The bore or displacement that keeps an actuator's ``pressure`` series (a function of
+    its model: :class:`OwnPressure`, :class:`FedPressure`) within ``cap_pa`` (the force it
+    must deliver held); [] where it already is.
 
     A motor's pressure difference is inversely proportional to its displacement, so the
     displacement is D·Δp_max/cap; a cylinder's bore comes from :func:`smallest_bore`.
@@ -130,13 +172,13 @@ def within_pressure(
     name, size = model.name, model.size
     if isinstance(model, MotorModel):
         assert isinstance(size, MotorParams)
-        needed = size.displacement_m3 * float(np.max(demand.pressure)) / cap_pa
+        needed = size.displacement_m3 * float(np.max(pressure(model))) / cap_pa
         if needed <= size.displacement_m3:
             return []
         path = f"actuators.{name}.displacement"
         return [need(params, name, limit, path, size.displacement_m3, needed)]
-    assert demand.force is not None and isinstance(size, CylinderParams)
-    bore = smallest_bore(model, demand.force, cap_pa)
+    assert isinstance(size, CylinderParams)
+    bore = smallest_bore(model, pressure, cap_pa)
     if bore is None:
         raise SizingError(
             "--duration",

@@ -34,13 +34,15 @@ class _Scaled:
     dynamic: tuple[np.ndarray, ...]
     lever: tuple[np.ndarray | None, ...]
     flow: np.ndarray
+    direction: tuple[np.ndarray, ...]
+    """(2, N) each actuator's direction of motion, the same at every k."""
 
     def pressure(self, u: np.ndarray | float) -> np.ndarray:
         """Pump pressure (Pa): (N,) for a scalar u, (K, N) for u of shape (K, 1)."""
         pressures = [
-            m.pressure(s + d * u, lever)
-            for m, s, d, lever in zip(
-                self.models, self.static, self.dynamic, self.lever, strict=True
+            self.circuit.section_pressure(m, s + d * u, lever, way)
+            for m, s, d, lever, way in zip(
+                self.models, self.static, self.dynamic, self.lever, self.direction, strict=True
             )
         ]
         return self.circuit.pressure(np.array(pressures))
@@ -53,6 +55,7 @@ class _Scaled:
             tuple(d[mask] for d in self.dynamic),
             tuple(None if r is None else r[mask] for r in self.lever),
             self.flow[mask],
+            tuple(way[:, mask] for way in self.direction),
         )
 
 
@@ -92,7 +95,9 @@ class PumpPower(Limit):
                 *(drive_split(state, m.layout.column) for m in models), strict=True
             )
             lever = tuple(state.actuators[m.name].lever for m in models)
-            scaled = _Scaled(circuit, models, static, dynamic, lever, demand.flow)
+            sections = state.sections()
+            way = tuple(sections[m.name].direction for m in models)
+            scaled = _Scaled(circuit, models, static, dynamic, lever, demand.flow, way)
             ratio = np.nan_to_num(demand.power / circuit.max_power_w, nan=np.inf)
             limits.append(cls(circuit.name, None, ratio, circuit, demand, scaled))
         return limits
@@ -182,7 +187,7 @@ class PumpPower(Limit):
                 if model.name not in circuit.feeds:
                     continue
                 p0 = circuit.fed_pressure(tangent, model.name)
-                rows += _power_band_rows(pd, model, p0, p1, active, unit_s, circuit.name)
+                rows += _power_band_rows(pd, circuit, model, p0, p1, active, unit_s)
         return PathConstraints(rows=rows)
 
     def needs(self, params: Params) -> list[Need]:
@@ -202,28 +207,36 @@ class PumpPower(Limit):
 
 def _power_band_rows(
     pd: PathDynamics,
+    circuit: Circuit,
     model: ActuatorModel,
     p0: np.ndarray,
     p1: np.ndarray,
     active,
     unit_s: float,
-    pump: str,
 ) -> Rows:
-    """Two rows (G, 1) each: the actuator's drive within the band it delivers at the pressure
-    p0 − p1 x (the band is affine in the pressure), where ``active``."""
+    """Two rows (G, 1) per piece of the actuator's band within its share of the pump's
+    pressure (:meth:`Circuit.fed_band_affine`: each piece affine in the pressure), the drive
+    within it at the pressure p0 − p1 x, where ``active``; a piece's side with a coefficient
+    that is not finite (no bound there) has none."""
     j = model.layout.column
     unit = pd.unit[model.name]
     lever = unit.lever if unit.lever is not None else unit.drive_min
-    lo0, lo1, hi0, hi1 = model.drive_band_affine(lever)
     a, b, c = pd.a[:, j] / unit_s**2, pd.b[:, j] / unit_s**2, pd.c[:, j]
-    upper = (a, b + hi1 * p1, c - hi0 - hi1 * p0)
-    lower = (-a, -b - lo1 * p1, lo0 + lo1 * p0 - c)
     rows = Rows.empty(len(a))
-    for (ra, rb, rc), label in ((upper, "upper"), (lower, "lower")):
-        rows += Rows(
-            np.where(active, ra, 0.0)[:, None],
-            np.where(active, rb, 0.0)[:, None],
-            np.where(active, rc, -1.0)[:, None],
-            (f"{pump} power via {model.name} {label}",),
-        )
+    pieces = circuit.fed_band_affine(model, lever, pd.direction(j))
+    for n, (lo0, lo1, hi0, hi1) in enumerate(pieces):
+        upper = (a, b + hi1 * p1, c - hi0 - hi1 * p0)
+        lower = (-a, -b - lo1 * p1, lo0 + lo1 * p0 - c)
+        piece = f" {n + 1}" if len(pieces) > 1 else ""
+        for (ra, rb, rc), label, bound in (
+            (upper, "upper", np.isfinite(hi0) & np.isfinite(hi1)),
+            (lower, "lower", np.isfinite(lo0) & np.isfinite(lo1)),
+        ):
+            on = active & bound
+            rows += Rows(
+                np.where(on, ra, 0.0)[:, None],
+                np.where(on, rb, 0.0)[:, None],
+                np.where(on, rc, -1.0)[:, None],
+                (f"{circuit.name} power via {model.name} {label}{piece}",),
+            )
     return rows

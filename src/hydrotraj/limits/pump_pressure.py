@@ -11,7 +11,7 @@ from typing import ClassVar
 import numpy as np
 
 from hydrotraj.limits.base import Limit, ScaleBound, drive_split, force_scale_bound
-from hydrotraj.limits.needs import Need, need, within_pressure
+from hydrotraj.limits.needs import FedPressure, Need, need, within_pressure
 from hydrotraj.limits.path import AlongPath, PathConstraints
 from hydrotraj.physics.circuits import Circuit, PumpDemand
 from hydrotraj.physics.state import PlantState
@@ -54,6 +54,7 @@ class PumpPressure(Limit):
 
     def scale_bound(self, floor: float) -> ScaleBound:
         k = 0.0
+        sections = self.state.sections()
         for model in self.state.models:
             if model.name not in self.demand.feeds:
                 continue
@@ -64,7 +65,9 @@ class PumpPressure(Limit):
                 )
             static, dynamic = drive_split(self.state, model.layout.column)
             lever = self.state.actuators[model.name].lever
-            low, high = model.drive_band(static if lever is None else lever, available)
+            way = sections[model.name].direction
+            lever = static if lever is None else lever
+            low, high = self.circuit.fed_band(model, lever, way, self.circuit.relief_pa)
             name = f"{model.name} (fed by {self.component})"
             bound = force_scale_bound(name, self.state.t, static, dynamic, low, high)
             if bound.reason:
@@ -80,8 +83,8 @@ class PumpPressure(Limit):
         for circuit in along.motion.circuits:
             for name in circuit.feeds:
                 lever = unit[name].lever if unit[name].lever is not None else unit[name].drive_min
-                share = circuit.fed_pressure(circuit.relief_pa, name)
-                bands[name] = models[name].drive_band(lever, share)
+                way = along.motion.direction(models[name].layout.column)
+                bands[name] = circuit.fed_band(models[name], lever, way, circuit.relief_pa)
         return PathConstraints(bands)
 
     def needs(self, params: Params) -> list[Need]:
@@ -91,11 +94,15 @@ class PumpPressure(Limit):
 
     def held(self, plant: Plant, params: Params) -> list[Need]:
         found: list[Need] = []
+        sections = self.state.sections()
         for model in self.state.models:
             if model.name in self.demand.feeds:
-                demand = self.state.actuators[model.name]
+                section = sections[model.name]
                 share = self._share(model.name)
-                found += within_pressure(params, model, demand, share, self.kind)
+                pressure = FedPressure(
+                    self.circuit, section.drive, section.demand.lever, section.direction
+                )
+                found += within_pressure(params, model, pressure, share, self.kind)
         return found
 
     def demand_text(self, sample: int) -> str:

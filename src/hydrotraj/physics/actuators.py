@@ -15,6 +15,7 @@ flow = count D i |q̇| / (2π η_v).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -35,6 +36,9 @@ class ActuatorDemand:
             its relief pressure (N·m or N).
         length, lever, force, force_static: cylinders only (m, m/rad, N per cylinder); None
             for motors.
+        pressure_of: the pressure series at another size of the same actuator (a model ->
+            (N,) Pa), where a valve of its circuit changes it (sizing solves it for a bore);
+            None: the loaded side's pressure of ``force``.
     """
 
     name: str
@@ -48,6 +52,7 @@ class ActuatorDemand:
     lever: np.ndarray | None = None
     force: np.ndarray | None = None
     force_static: np.ndarray | None = None
+    pressure_of: Callable[[CylinderModel], np.ndarray] | None = None
 
 
 @dataclass(frozen=True, eq=False)

@@ -24,8 +24,9 @@ import numpy as np
 from hydrotraj.motion.trajectory import Trajectory
 from hydrotraj.physics.actuators import ActuatorDemand, ActuatorModel, actuator_models
 from hydrotraj.physics.circuits import Circuit, circuit_models
+from hydrotraj.physics.circuits.chambers import directions
 from hydrotraj.physics.dynamics import dynamics_of
-from hydrotraj.physics.state import drive_reduction, linkage_motion
+from hydrotraj.physics.state import drive_reduction, fed_sections, linkage_motion
 from hydrotraj.plant.params import Params
 from hydrotraj.plant.plant import Plant
 
@@ -41,6 +42,7 @@ class PathMotion:
         models: the actuators at their parameters, relief pressures resolved.
         circuits: each pump with the actuators it feeds, at its parameters.
         pump_flow: per pump, its flow at ṡ = 1 (m³/s per 1/s), (G,).
+        ddq: (G, n_ind) q''(s), or None where only speeds are asked.
     """
 
     s: np.ndarray
@@ -49,6 +51,13 @@ class PathMotion:
     models: tuple[ActuatorModel, ...]
     circuits: tuple[Circuit, ...]
     pump_flow: dict[str, np.ndarray]
+    ddq: np.ndarray | None
+
+    def direction(self, column: int) -> np.ndarray:
+        """(2, G) the direction of motion of q_ind column ``column`` just after and just
+        before each point (:func:`~hydrotraj.physics.circuits.chambers.directions`)."""
+        accel = None if self.ddq is None else self.ddq[:, column]
+        return directions(self.dq[:, column], accel)
 
 
 @dataclass(frozen=True, eq=False)
@@ -97,8 +106,13 @@ def path_dynamics(
             q[:, j], dq[:, j], speed[:, j] + static[:, j], along_motion=True
         )
     circuits = circuit_models(plant, params)
+    # The circuit's valves (a counterbalance valve) change the bands as along a motion: the
+    # direction is q'(s)'s, fixed whatever the path speed.
+    sections = fed_sections(models, unit, speed + static, dq, ddq)
+    for circuit in circuits:
+        unit |= circuit.actuator_demands(sections)
     flows = _pump_flows(circuits, {name: demand.flow for name, demand in unit.items()})
-    return PathDynamics(s, q, dq, models, circuits, flows, accel, speed, static, unit)
+    return PathDynamics(s, q, dq, models, circuits, flows, ddq, accel, speed, static, unit)
 
 
 def _drives(
@@ -132,4 +146,4 @@ def path_motion(
         j = model.layout.column
         flows[model.name] = model.demand(q[:, j], dq[:, j], zero).flow
     circuits = circuit_models(plant, params)
-    return PathMotion(s, q, dq, models, circuits, _pump_flows(circuits, flows))
+    return PathMotion(s, q, dq, models, circuits, _pump_flows(circuits, flows), None)

@@ -15,7 +15,8 @@ import numpy as np
 
 from hydrotraj.motion.trajectory import Trajectory
 from hydrotraj.physics.actuators import ActuatorDemand, ActuatorModel, actuator_models
-from hydrotraj.physics.circuits import Circuit, PumpDemand, circuit_models
+from hydrotraj.physics.circuits import Circuit, PumpDemand, Section, circuit_models
+from hydrotraj.physics.circuits.chambers import directions
 from hydrotraj.physics.dynamics import DynamicsResult, inverse_dynamics
 from hydrotraj.plant.kinematics import BodyPoint
 from hydrotraj.plant.linkage import LinkageError
@@ -38,6 +39,8 @@ class PlantState:
         load_point: the load point on its link (the load's centre of mass, or the load
             link's origin for the bare machine: what the path points are for); its position
             and velocity are computed when first asked for (they cost ~40 % of an evaluation).
+        potential: (2, 2) potential energy (J) at the first and last sample (rows), of the
+            machine with its load and of the load alone (columns), by Pinocchio.
     """
 
     trajectory: Trajectory
@@ -51,10 +54,16 @@ class PlantState:
     pumps: dict[str, PumpDemand]
     params: Params
     load_point: BodyPoint
+    potential: np.ndarray
 
     @property
     def t(self) -> np.ndarray:
         return self.trajectory.t
+
+    def sections(self) -> dict[str, Section]:
+        """Every actuator as a circuit sees it (model, demand, drive, rate)."""
+        traj = self.trajectory
+        return fed_sections(self.models, self.actuators, self.dynamics.drive, traj.qd, traj.qdd)
 
     @cached_property
     def _load_motion(self) -> tuple[np.ndarray, np.ndarray]:
@@ -149,8 +158,48 @@ def demand_along(
             along_motion=True,
         )
     circuits = circuit_models(plant, params)
-    pumps = {circuit.name: circuit.demand(actuators) for circuit in circuits}
+    sections = fed_sections(models, actuators, dyn.drive, trajectory.qd, trajectory.qdd)
+    for circuit in circuits:
+        actuators |= circuit.actuator_demands(sections)
+    sections = fed_sections(models, actuators, dyn.drive, trajectory.qd, trajectory.qdd)
+    pumps = {circuit.name: circuit.demand(sections) for circuit in circuits}
     point = load_body_point(plant, params.load)
+    potential = potential_energy(plant, params.load, q)
     return PlantState(
-        trajectory, q, qd, qdd, dyn, models, circuits, actuators, pumps, params, point
+        trajectory, q, qd, qdd, dyn, models, circuits, actuators, pumps, params, point, potential
     )
+
+
+def fed_sections(
+    models: tuple[ActuatorModel, ...],
+    demands: dict[str, ActuatorDemand],
+    drive: np.ndarray,
+    rate: np.ndarray,
+    accel: np.ndarray | None,
+) -> dict[str, Section]:
+    """Every actuator as a circuit sees it: its model, demand, and its joint's (N,) drive,
+    rate and direction (columns of (N, n_ind) ``drive``, ``rate`` and ``accel``: q̇ and q̈,
+    or along a path q'(s) and q''(s))."""
+    sections = {}
+    for m in models:
+        j = m.layout.column
+        way = directions(rate[:, j], None if accel is None else accel[:, j])
+        sections[m.name] = Section(m, demands[m.name], drive[:, j], rate[:, j], way)
+    return sections
+
+
+def potential_energy(plant: Plant, load: LoadParams | None, q: np.ndarray) -> np.ndarray:
+    """(2, 2) the potential energy (J) at the first and last of (N, nq) configurations
+    (rows), of the machine with its load and of the load alone (columns), by Pinocchio:
+    the load's is the loaded model's less the bare machine's."""
+    import pinocchio as pin
+
+    ends = q[[0, -1]]
+    energy = np.zeros((2, 2))
+    models = [plant.loaded_model(load)] + ([plant.loaded_model(None)] if load is not None else [])
+    for column, loaded in enumerate(models):
+        for row, qi in enumerate(ends):
+            energy[row, column] = pin.computePotentialEnergy(loaded.model, loaded.data, qi)
+    if load is not None:
+        energy[:, 1] = energy[:, 0] - energy[:, 1]
+    return energy

@@ -176,6 +176,37 @@ PUMP_FIELDS = _fields(
     ),
 )  # fmt: skip
 
+STANDBY_PRESSURE = Bounds(0.0, 1e8, "bar", "pressure")
+"""A load-sensing pump's standby pressure: 0 to 1 000 bar."""
+PILOT_RATIO = Bounds(0.5, 100.0)
+"""A counterbalance valve's pilot ratio (pilot area / load area)."""
+
+LOAD_SENSING_FIELDS = PUMP_FIELDS | _fields(
+    ParamField(
+        "standby_pressure", "standby_pa", "pressure", STANDBY_PRESSURE,
+        description="pump pressure when no section moves (typically 20-30 bar)",
+    ),
+)  # fmt: skip
+
+SECTION_FIELDS = _fields(
+    ParamField(
+        "metering_pressure_drop", "metering_pa", "pressure", LOW_PRESSURE,
+        description="pressure drop across the section's metering edge (typically 5-15 bar)",
+    ),
+)  # fmt: skip
+
+COUNTERBALANCE_FIELDS = _fields(
+    ParamField(
+        "pilot_ratio", "pilot_ratio", "dimensionless", PILOT_RATIO,
+        description="pilot area over load area (typically 3-10, booms 3-4.5)",
+    ),
+    ParamField(
+        "setting", "setting_pa", "pressure", PRESSURE,
+        description="cracking pressure without pilot (typically 1.3x the highest holding "
+        "pressure)",
+    ),
+)  # fmt: skip
+
 LOAD_FIELDS = _fields(
     ParamField("mass", "mass_kg", "mass", MASS, description="mass"),
     ParamField(
@@ -375,6 +406,18 @@ class PumpParams(_Component):
         if (self.max_flow_m3s is not None) == by_speed or partly:
             yield "max_flow", "give either 'max_flow' or both 'displacement' and 'speed', not both"
 
+    def entry(self, field: str) -> ParamField:
+        """The catalogue entry of a field (``max_flow``)."""
+        return self.FIELDS[field]
+
+    def has(self, field: str) -> bool:
+        """True if ``field`` is one of this pump's fields."""
+        return field in self.FIELDS
+
+    def fields(self) -> list[str]:
+        """Every field :meth:`replaced` takes, in order."""
+        return list(self.FIELDS)
+
     def replaced(self, field: str, value: Any, path: str) -> PumpParams:
         new = super().replaced(field, value, path)
         # A pump is sized one way or the other: a new maximum flow replaces displacement ×
@@ -385,6 +428,183 @@ class PumpParams(_Component):
         if field in ("displacement", "speed") and value is not None:
             return dataclasses.replace(new, max_flow_m3s=None)
         return new
+
+
+@dataclass(frozen=True)
+class CounterbalanceParams(_Component):
+    """A counterbalance (overcentre) valve on one side of a cylinder (SI).
+
+    It holds that side's chamber closed and opens when p_side + pilot_ratio · p_other =
+    setting: lowering a load through it needs an inlet pressure that the setting and the
+    pilot ratio set (see :mod:`hydrotraj.physics.circuits.load_sensing`).
+
+    Attributes:
+        side: ``"piston"`` or ``"rod"``: the chamber it holds.
+    """
+
+    FIELDS: ClassVar[dict[str, ParamField]] = COUNTERBALANCE_FIELDS
+    side: str
+    pilot_ratio: float
+    setting_pa: float
+    name: str = "counterbalance"
+
+    def rules(self) -> Iterator[tuple[str, str]]:
+        if self.side not in SIDES:
+            yield "side", f"expected one of {', '.join(map(repr, SIDES))}, found {shown(self.side)}"
+
+
+SIDES = ("piston", "rod")
+"""The cylinder sides a counterbalance valve sits on."""
+COMPENSATORS = ("pre", "post")
+"""Where a section's pressure compensator sits: before its metering edge (``pre``: each
+section holds its own metering drop; when the pump saturates the most loaded section
+starves) or after it (``post``, flow sharing: every section slows in proportion)."""
+
+
+@dataclass(frozen=True)
+class SectionParams(_Component):
+    """One valve section of a load-sensing circuit: the actuator it feeds (``name``), its
+    compensator, its metering edge's pressure drop and an optional counterbalance valve."""
+
+    FIELDS: ClassVar[dict[str, ParamField]] = SECTION_FIELDS
+    name: str
+    compensator: str
+    metering_pa: float
+    counterbalance: CounterbalanceParams | None = None
+
+    def problems(self) -> Iterator[tuple[str, str]]:
+        yield from super().problems()
+        if self.counterbalance is not None:
+            for field, problem in self.counterbalance.problems():
+                yield f"counterbalance.{field}", problem
+
+    def rules(self) -> Iterator[tuple[str, str]]:
+        if self.compensator not in COMPENSATORS:
+            yield (
+                "compensator",
+                f"expected one of {', '.join(map(repr, COMPENSATORS))}, "
+                f"found {shown(self.compensator)}",
+            )
+
+    def entry(self, field: str) -> ParamField:
+        """The catalogue entry of ``metering_pressure_drop`` or ``counterbalance.<field>``."""
+        if field.startswith("counterbalance."):
+            return COUNTERBALANCE_FIELDS[field.removeprefix("counterbalance.")]
+        return self.FIELDS[field]
+
+    def value(self, field: str) -> Any:
+        if field.startswith("counterbalance."):
+            if self.counterbalance is None:
+                return None
+            return self.counterbalance.value(field.removeprefix("counterbalance."))
+        return super().value(field)
+
+    def replaced(self, field: str, value: Any, path: str) -> SectionParams:
+        if field.startswith("counterbalance."):
+            if self.counterbalance is None:
+                raise ParameterError(
+                    path, f"section {self.name!r} has no counterbalance valve to change"
+                )
+            valve = self.counterbalance.replaced(field.removeprefix("counterbalance."), value, path)
+            return dataclasses.replace(self, counterbalance=valve)
+        return super().replaced(field, value, path)
+
+    def fields(self) -> list[str]:
+        """Every field :meth:`replaced` takes, in order."""
+        valve = [] if self.counterbalance is None else list(COUNTERBALANCE_FIELDS)
+        return [*SECTION_FIELDS, *(f"counterbalance.{f}" for f in valve)]
+
+
+@dataclass(frozen=True)
+class LoadSensingPumpParams(PumpParams):
+    """A load-sensing pump and its valve sections (SI): the pump holds its pressure at the
+    highest inlet pressure of the moving sections plus the load-sensing margin, standby
+    pressure when none moves (see :mod:`hydrotraj.physics.circuits.load_sensing`).
+
+    Attributes:
+        standby_pa: the pump's pressure when no section moves.
+        sections: one per fed actuator, by the actuator's name.
+    """
+
+    FIELDS: ClassVar[dict[str, ParamField]] = LOAD_SENSING_FIELDS
+    type: ClassVar[str] = "load_sensing"
+    standby_pa: float = 0.0
+    sections: tuple[SectionParams, ...] = ()
+
+    def section(self, actuator: str) -> SectionParams:
+        return _named(self.sections, actuator, "sections")
+
+    def problems(self) -> Iterator[tuple[str, str]]:
+        yield from super().problems()
+        for section in self.sections:
+            for field, problem in section.problems():
+                yield f"sections.{section.name}.{field}", problem
+
+    def rules(self) -> Iterator[tuple[str, str]]:
+        yield from super().rules()
+        if not self.standby_pa < self.p_relief_pa:
+            yield "standby_pressure", "the standby pressure must be below the relief pressure"
+        for section in self.sections:
+            if section.metering_pa > self.margin_pa:
+                # The compensator throttles what the margin leaves above the metering edge:
+                # a drop above the margin would leave the most loaded section short of flow.
+                yield (
+                    f"sections.{section.name}.metering_pressure_drop",
+                    f"the metering drop ({section.metering_pa / 1e5:g} bar) must not exceed "
+                    f"the pump's load-sensing margin ({self.margin_pa / 1e5:g} bar)",
+                )
+        kinds = {section.compensator for section in self.sections}
+        if len(kinds) > 1:
+            # A valve block is flow sharing or it is not: which section gets the flow when the
+            # pump saturates is then a property of the whole block.
+            name = next(
+                s.name for s in self.sections if s.compensator != self.sections[0].compensator
+            )
+            yield (
+                f"sections.{name}.compensator",
+                "the sections of one pump must share one compensator kind ('pre' or 'post')",
+            )
+
+    def entry(self, field: str) -> ParamField:
+        parts = field.split(".")
+        if parts[0] == "sections" and len(parts) >= 3:
+            return self.section(parts[1]).entry(".".join(parts[2:]))
+        return self.FIELDS[field]
+
+    def has(self, field: str) -> bool:
+        """True if ``field`` (``max_flow``, ``sections.<name>.metering_pressure_drop``) is one
+        of this pump's fields."""
+        parts = field.split(".")
+        if parts[0] == "sections" and len(parts) >= 3:
+            section = next((s for s in self.sections if s.name == parts[1]), None)
+            return section is not None and ".".join(parts[2:]) in section.fields()
+        return field in self.FIELDS
+
+    def value(self, field: str) -> Any:
+        parts = field.split(".")
+        if parts[0] == "sections":
+            return self.section(parts[1]).value(".".join(parts[2:]))
+        return super().value(field)
+
+    def replaced(self, field: str, value: Any, path: str) -> PumpParams:
+        parts = field.split(".")
+        if parts[0] == "sections":
+            changed = self.section(parts[1]).replaced(".".join(parts[2:]), value, path)
+            sections = tuple(changed if s.name == changed.name else s for s in self.sections)
+            return dataclasses.replace(self, sections=sections)
+        return super().replaced(field, value, path)
+
+    def fields(self) -> list[str]:
+        return [
+            *self.FIELDS,
+            *(f"sections.{s.name}.{f}" for s in self.sections for f in s.fields()),
+        ]
+
+
+PUMP_TYPES: dict[str, type[PumpParams]] = {
+    kind.type: kind for kind in (PumpParams, LoadSensingPumpParams)
+}
+"""The parameters of each circuit type, by its name in the machine file."""
 
 
 @dataclass(frozen=True)
@@ -543,12 +763,8 @@ class Params:
 
     def paths(self) -> list[str]:
         """Every dotted path :meth:`replace` takes, in order."""
-        paths = [
-            f"{section}.{item.name}.{field}"
-            for section, items in (("actuators", self.actuators), ("pumps", self.pumps))
-            for item in items
-            for field in item.FIELDS
-        ]
+        paths = [f"actuators.{a.name}.{field}" for a in self.actuators for field in a.FIELDS]
+        paths += [f"pumps.{p.name}.{field}" for p in self.pumps for field in p.fields()]
         if self.load is not None:
             paths += [f"load.{field}" for field in LOAD_FIELDS]
             paths += ["load.inertia", *(f"load.inertia.{k}" for k in INERTIA_FIELDS)]
@@ -561,6 +777,8 @@ class Params:
             ParameterError: an unknown path.
         """
         component, field = self._locate(path)
+        if isinstance(component, PumpParams):
+            return component.entry(field)
         return component.FIELDS[field.split(".")[0]]
 
     def get(self, path: str) -> Any:
@@ -631,11 +849,15 @@ class Params:
                 or (len(parts) == 3 and parts[1] == "inertia" and parts[2] in INERTIA_FIELDS)
             ):
                 return self.load, field
-        elif parts[0] in ("actuators", "pumps") and len(parts) == 3:
-            items = self.actuators if parts[0] == "actuators" else self.pumps
-            item = next((i for i in items if i.name == parts[1]), None)
+        elif parts[0] == "actuators" and len(parts) == 3:
+            item = next((i for i in self.actuators if i.name == parts[1]), None)
             if item is not None and parts[2] in item.FIELDS:
                 return item, parts[2]
+        elif parts[0] == "pumps" and len(parts) >= 3:
+            pump = next((i for i in self.pumps if i.name == parts[1]), None)
+            field = ".".join(parts[2:])
+            if pump is not None and pump.has(field):
+                return pump, field
         close = difflib.get_close_matches(path, self.paths(), n=1, cutoff=0.6)
         hint = f"; did you mean '{close[0]}'?" if close else ""
         raise ParameterError(

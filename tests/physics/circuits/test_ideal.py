@@ -17,8 +17,9 @@ from hydrotraj.files.build import case_from_specs
 from hydrotraj.files.reading import parse_yaml
 from hydrotraj.files.schema import TaskSpec, machine_from_dict
 from hydrotraj.limits import PumpFlow, PumpPower, PumpPressure
-from hydrotraj.physics.actuators import ActuatorDemand, actuator_models
-from hydrotraj.physics.circuits import Circuit, IdealCircuit, circuit_models
+from hydrotraj.physics.actuators import actuator_models
+from hydrotraj.physics.circuits import Circuit, IdealCircuit, Section, circuit_models
+from hydrotraj.physics.circuits.chambers import directions
 from hydrotraj.physics.state import demand_along
 
 SOURCE = examples.MACHINE_SOURCE
@@ -26,12 +27,15 @@ SOURCE = examples.MACHINE_SOURCE
 
 def _all_demands(
     case: Case, q: np.ndarray, qd: np.ndarray, drive: np.ndarray
-) -> dict[str, ActuatorDemand]:
-    """Every actuator's demand from (N, n_ind) independent positions, rates and drive forces."""
+) -> dict[str, Section]:
+    """Every actuator as its circuit sees it from (N, n_ind) independent positions, rates and
+    drive forces."""
     out = {}
     for model in actuator_models(case.plant, case.params):
         j = model.layout.column
-        out[model.name] = model.demand(q[:, j], qd[:, j], drive[:, j])
+        demand = model.demand(q[:, j], qd[:, j], drive[:, j])
+        way = directions(qd[:, j])
+        out[model.name] = Section(model, demand, drive[:, j], qd[:, j], way)
     return out
 
 
@@ -59,8 +63,8 @@ def test_pump_demand_sums_flow_and_takes_highest_pressure(example_task_spec: Tas
     fed = ["lift_cylinder", "jib_cylinder", "rotator_motor"]
     assert list(main.feeds) == fed
     pd = _circuit(case, "main_pump").demand(demands)
-    flow = sum(demands[n].flow for n in fed)
-    pressure = np.maximum.reduce([demands[n].pressure for n in fed]) + 20e5
+    flow = sum(demands[n].demand.flow for n in fed)
+    pressure = np.maximum.reduce([demands[n].demand.pressure for n in fed]) + 20e5
     np.testing.assert_allclose(pd.flow, flow, rtol=1e-12)
     np.testing.assert_allclose(pd.pressure, pressure, rtol=1e-12)
     np.testing.assert_allclose(pd.power, pressure * flow / 0.85, rtol=1e-12)
@@ -82,8 +86,8 @@ def test_pump_demand_sums_flow_and_takes_highest_pressure(example_task_spec: Tas
     slew = case.plant.pumps[1]
     assert slew.name == "slew_pump"
     sd = _circuit(case, "slew_pump").demand(demands)
-    np.testing.assert_allclose(sd.flow, demands["slew_motor"].flow, rtol=1e-12)
-    np.testing.assert_allclose(sd.pressure, demands["slew_motor"].pressure, rtol=1e-12)
+    np.testing.assert_allclose(sd.flow, demands["slew_motor"].demand.flow, rtol=1e-12)
+    np.testing.assert_allclose(sd.pressure, demands["slew_motor"].demand.pressure, rtol=1e-12)
     slew_flow = _limit(PumpFlow.collect(plant, state), "slew_pump")
     np.testing.assert_allclose(slew_flow.ratio, sd.flow / (30e-3 / 60), rtol=1e-12)
 

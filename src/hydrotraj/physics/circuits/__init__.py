@@ -6,12 +6,15 @@ circuits at its parameters.
 
 from __future__ import annotations
 
-from hydrotraj.physics.circuits.base import Circuit, PumpDemand
+from hydrotraj.physics.circuits.base import POWER_TERMS, Circuit, PumpDemand, Section
 from hydrotraj.physics.circuits.ideal import IdealCircuit
+from hydrotraj.physics.circuits.load_sensing import LoadSensingCircuit
 from hydrotraj.plant.params import Params
 from hydrotraj.plant.plant import Plant
 
-CIRCUIT_TYPES: dict[str, type[Circuit]] = {kind.type: kind for kind in (IdealCircuit,)}
+CIRCUIT_TYPES: dict[str, type[Circuit]] = {
+    kind.type: kind for kind in (IdealCircuit, LoadSensingCircuit)
+}
 """Every circuit type, by its name in the machine file."""
 
 
@@ -24,4 +27,13 @@ def circuit_models(plant: Plant, params: Params) -> tuple[Circuit, ...]:
     )
 
 
-__all__ = ["CIRCUIT_TYPES", "Circuit", "IdealCircuit", "PumpDemand", "circuit_models"]
+__all__ = [
+    "CIRCUIT_TYPES",
+    "POWER_TERMS",
+    "Circuit",
+    "IdealCircuit",
+    "LoadSensingCircuit",
+    "PumpDemand",
+    "Section",
+    "circuit_models",
+]

@@ -4,16 +4,26 @@ Its flow is the sum of the fed actuators' flows, its pressure what the most load
 needs plus the load-sensing margin, its input (shaft) power p·Q/η_total: a load-sensing pump
 with no valve losses and no flow sharing. The functions broadcast over leading axes, so the
 time scaling evaluates many scale factors at once with the same formulas.
+
+A fed actuator's entry in the pump's pressure is its loaded side's pressure whatever its
+direction (:meth:`IdealCircuit.section_pressure`), so its band within a pump pressure is the
+two-sided band it delivers at that pressure minus the margin. For the energy balance the
+margin is what each metering edge drops, and the compensator throttles the rest down to the
+section's inlet pressure (:mod:`.chambers`); where a light load and a return pressure put a
+section's inlet above its loaded side, that term is negative: the study's model charges the
+pump less than the chambers need there.
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
 
-from hydrotraj.physics.circuits.base import Circuit
+from hydrotraj.physics.actuators import ActuatorModel
+from hydrotraj.physics.circuits.base import Circuit, PumpDemand, Section
 
 
 @dataclass(frozen=True, eq=False)
@@ -37,3 +47,33 @@ class IdealCircuit(Circuit):
 
     def pressure_at_power(self, power_w: float, flow: np.ndarray) -> np.ndarray:
         return power_w * self.params.eta_total / flow
+
+    def section_pressure(
+        self,
+        model: ActuatorModel,
+        drive: np.ndarray,
+        lever: np.ndarray | None,
+        direction: np.ndarray,
+    ) -> np.ndarray:
+        return model.pressure(drive, lever)
+
+    def fed_band(
+        self,
+        model: ActuatorModel,
+        lever: np.ndarray,
+        direction: np.ndarray,
+        pump_pressure: float,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        return model.drive_band(lever, self.fed_pressure(pump_pressure, model.name))
+
+    def fed_band_affine(
+        self, model: ActuatorModel, lever: np.ndarray, direction: np.ndarray
+    ) -> tuple[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray], ...]:
+        return (model.drive_band_affine(lever),)
+
+    def demand(self, sections: Mapping[str, Section]) -> PumpDemand:
+        # The fed actuators' own pressures are their entries (section_pressure), as computed.
+        fed = [sections[name].demand for name in self.feeds]
+        flow = self.flow(np.array([d.flow for d in fed]))
+        pressure = self.pressure(np.array([d.pressure for d in fed]))
+        return PumpDemand(self.name, self.feeds, flow, pressure, self.power(pressure, flow))
