@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from functools import cached_property
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -17,6 +18,7 @@ from hydrotraj.motion.trajectory import Trajectory
 from hydrotraj.physics.actuators import ActuatorDemand
 from hydrotraj.physics.circuits import Circuit, PumpDemand
 from hydrotraj.physics.dynamics import DynamicsResult
+from hydrotraj.physics.energy import CycleEnergy, PowerFlow, cycle_energy, power_flow
 from hydrotraj.physics.state import PlantState
 from hydrotraj.plant.params import Params
 from hydrotraj.plant.plant import Layout
@@ -25,6 +27,8 @@ from hydrotraj.verdict import Verdict
 if TYPE_CHECKING:
     import pandas
     from matplotlib.figure import Figure
+
+    from hydrotraj.achieved import Achieved
 
 
 @dataclass(frozen=True, eq=False)
@@ -46,6 +50,9 @@ class Result:
         dynamics: tau, tau_static (N, nv), drive, drive_static (N, n_ind), wrenches if asked.
         actuators, pumps: demand per actuator and per pump, by name (pressure, flow (N,), ...).
         params: the parameters evaluated (SI).
+        achieved: where a load-sensing pump cannot deliver the commanded flow, the motion
+            that results (:mod:`hydrotraj.achieved`; filled in by a check, None otherwise).
+        energy: the energy of the motion and where it goes (:mod:`hydrotraj.physics.energy`).
         load_position: (N, 3) the load point in the base frame (m): the load's centre of
             mass, or the load link's origin for the bare machine.
         load_velocity, load_speed: (N, 3) its velocity and (N,) its speed (m/s).
@@ -55,6 +62,7 @@ class Result:
     limits: tuple[Limit, ...]
     verdict: Verdict
     layout: Layout
+    achieved: Achieved | None = None
 
     def __repr__(self) -> str:
         """One line (the arrays behind it would fill a screen; Jupyter shows the summary)."""
@@ -116,6 +124,15 @@ class Result:
         raise KeyError(
             f"no pump named {pump!r}; expected one of {[p.name for p in self.layout.pumps]}"
         )
+
+    @cached_property
+    def energy(self) -> CycleEnergy:
+        """The energy of the motion and where it goes (J; computed when first asked for)."""
+        return cycle_energy(self.state)
+
+    def power_flow(self) -> PowerFlow:
+        """Where the power goes at every sample (W): the terms :attr:`energy` integrates."""
+        return power_flow(self.state)
 
     @property
     def load_position(self) -> np.ndarray:

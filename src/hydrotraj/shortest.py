@@ -11,12 +11,14 @@ found until it passes: the duration reported is one a user can type back and get
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from hydrotraj.achieved import achieved_motion
 from hydrotraj.evaluation import evaluate
 from hydrotraj.limits import Limit
 from hydrotraj.motion.path import JointPath
@@ -103,14 +105,18 @@ def check_path(
     shortest: bool = True,
     wrenches: bool = False,
 ) -> Result:
-    """``path`` timed by ``law``: sampled at ``sample_rate_hz``, evaluated, and with
-    ``shortest`` its shortest feasible duration under uniform time scaling in the verdict
-    (confirmed, see :func:`shortest_duration`): what every driver asks of one path.
+    """``path`` timed by ``law``: sampled at ``sample_rate_hz``, evaluated (with the motion a
+    saturated load-sensing pump gives, :mod:`hydrotraj.achieved`), and with ``shortest`` its
+    shortest feasible duration under uniform time scaling in the verdict (confirmed, see
+    :func:`shortest_duration`): what every driver asks of one path.
 
     Args:
         wrenches: also compute the (N, nv, 6) joint reaction wrenches (about 4× the cost).
     """
     result = evaluate(plant, params, sample(path, law, sample_rate_hz), wrenches=wrenches)
+    achieved = achieved_motion(plant, result, path, law)
+    if achieved is not None:
+        result = dataclasses.replace(result, achieved=achieved)
     if not shortest:
         return result
     found = shortest_duration(plant, params, path, law, sample_rate_hz, result.limits)

@@ -172,7 +172,8 @@ PUMP_FIELDS = _fields(
     ),
     ParamField(
         "load_sensing_margin", "margin_pa", "pressure", LOW_PRESSURE,
-        description="pump pressure above the highest actuator pressure",
+        description="pump pressure above the highest actuator pressure (load sensing: the "
+        "highest moving inlet pressure; typically 15-25 bar)",
     ),
 )  # fmt: skip
 

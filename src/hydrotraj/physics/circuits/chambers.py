@@ -21,8 +21,10 @@ the load needs from one cylinder (drive / (lever · count); for a motor the join
   pilot pressure at the inlet whatever the load. (Each piece is affine in F_m, so a bound on
   p_in is a set of linear bounds on the drive.) A counterbalance valve on the inlet side
   passes the inflow through its check valve and changes nothing;
-- **outlet pressure** from the balance: p_out = (p_in A_in − F_m) / A_out (= p_t where the
-  section drives; the holding pressure where the load overruns or the valve modulates).
+- **outlet pressure**, each regime by its own formula: p_t where the section drives; the
+  holding pressure (p_t A_in − F_m) / A_out where the load overruns with the inlet at p_t;
+  the valve's equation p_setting − ψ p_in where it modulates. (Each satisfies the force
+  balance if the inlet's formulas are right: the energy balance's tests check it.)
 
 A motor has no return-line pressure of its own (its pressure is the difference across it):
 p_t = 0 there. Shapes: everything broadcasts; series (..., N) with lever and rate (N,).
@@ -130,24 +132,51 @@ def valve_on_outlet(valve: CounterbalanceParams | None, m: Motion) -> np.ndarray
     return outlet & m.moving
 
 
-def inlet_pressure(unit: Unit, m: Motion, valve: CounterbalanceParams | None = None) -> np.ndarray:
-    """(..., N) the inlet (meter-in) pressure (Pa) of a moving section: the largest of the
-    return pressure, the pressure that carries the load with the outlet at the return
-    pressure, and with a counterbalance valve on the outlet side the valve's pilot pressure
-    c_cb. Meaningless where the section is at rest (see :attr:`Motion.moving`)."""
+def inlet_pieces(
+    unit: Unit, m: Motion, valve: CounterbalanceParams | None = None
+) -> np.ndarray:
+    """(3, ..., N) the pressures the inlet may be held at: the return pressure (an
+    overrunning load, the outlet holding it), the load's pressure with the outlet at the
+    return pressure (driving), and the counterbalance valve's pilot pressure c_cb where it
+    sits on the outlet side (−inf elsewhere). The inlet is at the largest of them."""
     p_t = unit.p_return
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        p_in = np.maximum(p_t, (m.fm + p_t * m.a_out) / m.a_in)
+        driving = (m.fm + p_t * m.a_out) / m.a_in
+        pilot = np.full(np.shape(driving), -np.inf)
         if valve is not None:
-            pilot = (m.fm + valve.setting_pa * m.a_out) / (m.a_in + valve.pilot_ratio * m.a_out)
-            p_in = np.where(valve_on_outlet(valve, m), np.maximum(p_in, pilot), p_in)
-    return p_in
+            ratio = (m.fm + valve.setting_pa * m.a_out) / (m.a_in + valve.pilot_ratio * m.a_out)
+            pilot = np.where(valve_on_outlet(valve, m), ratio, -np.inf)
+    return np.stack(np.broadcast_arrays(np.full(np.shape(driving), p_t), driving, pilot))
 
 
-def outlet_pressure(m: Motion, p_in: np.ndarray) -> np.ndarray:
-    """(..., N) the outlet chamber's pressure (Pa) from the force balance."""
+def inlet_pressure(
+    unit: Unit, m: Motion, valve: CounterbalanceParams | None = None
+) -> np.ndarray:
+    """(..., N) the inlet (meter-in) pressure (Pa) of a moving section: the largest of its
+    :func:`inlet_pieces`. Meaningless where the section is at rest (see
+    :attr:`Motion.moving`)."""
+    return np.max(inlet_pieces(unit, m, valve), axis=0)
+
+
+def outlet_pressure(
+    unit: Unit, m: Motion, valve: CounterbalanceParams | None = None
+) -> np.ndarray:
+    """(..., N) the outlet chamber's pressure (Pa), each regime by its own formula: the
+    return pressure where the section drives the load; the valve's equation
+    p_setting − ψ p_in where the counterbalance valve modulates; where the load overruns
+    with the inlet at the return pressure, the holding pressure (p_t A_in − F_m) / A_out.
+    (The force balance p_in A_in − p_out A_out = F_m then holds in each, which the energy
+    balance's tests check.)"""
+    pieces = inlet_pieces(unit, m, valve)
+    regime = np.argmax(pieces, axis=0)
+    p_t = unit.p_return
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        return (p_in * m.a_in - m.fm) / m.a_out
+        holding = (p_t * m.a_in - m.fm) / m.a_out
+        if valve is not None:
+            valve_set = valve.setting_pa - valve.pilot_ratio * pieces[2]
+        else:
+            valve_set = np.full(np.shape(holding), np.nan)
+    return np.where(regime == 1, p_t, np.where(regime == 2, valve_set, holding))
 
 
 def inverse_friction(limit: np.ndarray, eta_m: float) -> np.ndarray:
@@ -217,7 +246,7 @@ def section_powers(
     :data:`hydrotraj.physics.circuits.base.POWER_TERMS`); zero at rest."""
     p_t = unit.p_return
     p_in = inlet_pressure(unit, m, valve)
-    p_out = outlet_pressure(m, p_in)
+    p_out = outlet_pressure(unit, m, valve)
     on_valve = valve_on_outlet(valve, m)
     with np.errstate(invalid="ignore", over="ignore"):
         q_in_geo = unit.count * m.a_in * m.speed

@@ -223,7 +223,7 @@ class CounterbalancedPressure:
         for way in _ways(self.direction):
             m = chambers.motion(unit, self.drive, self.lever, way)
             p_in = chambers.inlet_pressure(unit, m, self.valve)
-            chamber = np.maximum(p_in, chambers.outlet_pressure(m, p_in))
+            chamber = np.maximum(p_in, chambers.outlet_pressure(unit, m, self.valve))
             acts = chambers.valve_on_outlet(self.valve, m)
             pressure = np.where(acts, np.maximum(pressure, chamber), pressure)
         return pressure
