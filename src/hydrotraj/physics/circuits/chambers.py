@@ -132,9 +132,7 @@ def valve_on_outlet(valve: CounterbalanceParams | None, m: Motion) -> np.ndarray
     return outlet & m.moving
 
 
-def inlet_pieces(
-    unit: Unit, m: Motion, valve: CounterbalanceParams | None = None
-) -> np.ndarray:
+def inlet_pieces(unit: Unit, m: Motion, valve: CounterbalanceParams | None = None) -> np.ndarray:
     """(3, ..., N) the pressures the inlet may be held at: the return pressure (an
     overrunning load, the outlet holding it), the load's pressure with the outlet at the
     return pressure (driving), and the counterbalance valve's pilot pressure c_cb where it
@@ -149,18 +147,14 @@ def inlet_pieces(
     return np.stack(np.broadcast_arrays(np.full(np.shape(driving), p_t), driving, pilot))
 
 
-def inlet_pressure(
-    unit: Unit, m: Motion, valve: CounterbalanceParams | None = None
-) -> np.ndarray:
+def inlet_pressure(unit: Unit, m: Motion, valve: CounterbalanceParams | None = None) -> np.ndarray:
     """(..., N) the inlet (meter-in) pressure (Pa) of a moving section: the largest of its
     :func:`inlet_pieces`. Meaningless where the section is at rest (see
     :attr:`Motion.moving`)."""
     return np.max(inlet_pieces(unit, m, valve), axis=0)
 
 
-def outlet_pressure(
-    unit: Unit, m: Motion, valve: CounterbalanceParams | None = None
-) -> np.ndarray:
+def outlet_pressure(unit: Unit, m: Motion, valve: CounterbalanceParams | None = None) -> np.ndarray:
     """(..., N) the outlet chamber's pressure (Pa), each regime by its own formula: the
     return pressure where the section drives the load; the valve's equation
     p_setting − ψ p_in where the counterbalance valve modulates; where the load overruns
