@@ -100,6 +100,7 @@ class OptimalRun:
             verdict.pop("shortest_duration_s")
             verdict.pop("shortest_reason")
             doc["verdict"] = verdict
+            doc["energy"] = self.optimal.result.energy.to_dict()
         return doc
 
     def _repr_html_(self) -> str:

@@ -96,7 +96,8 @@ class Drawn:
 def figure_kinds(run: Result) -> list[tuple[str, str | None]]:
     """Every figure of a run as (kind, component), in the report's order: the machine at the
     path points (side, top), the load's motion, per independent joint its motion, per actuator
-    drive vs time and vs joint angle, per pump flow, pressure and power."""
+    drive vs time and vs joint angle, per pump flow, pressure and power; with pumps the
+    energy of the cycle, and where a load-sensing pump saturates the motion achieved."""
     kinds: list[tuple[str, str | None]] = [("machine_side", None), ("machine_top", None)]
     kinds.append(("load_motion", None))
     kinds += [("joint_motion", name) for name in run.layout.independent_names]
@@ -104,6 +105,10 @@ def figure_kinds(run: Result) -> list[tuple[str, str | None]]:
         kinds += [("drive_vs_time", act.name), ("drive_vs_angle", act.name)]
     for pump in run.layout.pumps:
         kinds += [("pump_flow", pump.name), ("pump_pressure", pump.name), ("pump_power", pump.name)]
+    if run.layout.pumps:
+        kinds.append(("energy", None))
+    if run.achieved is not None:
+        kinds.append(("achieved", None))
     return kinds
 
 
@@ -138,6 +143,12 @@ def draw(run: Result, kind: str, component: str | None = None) -> Drawn:
             return motion_figures.joint_motion(run, component)
         if kind == "load_motion":
             return motion_figures.load_motion(run)
+        if kind in ("energy", "achieved"):
+            from hydrotraj.report import energy_figures
+
+            if kind == "energy":
+                return energy_figures.energy_breakdown(run)
+            return energy_figures.achieved_motion(run)
         return motion_figures.machine_view(run, "side" if kind == "machine_side" else "top")
 
 
@@ -151,6 +162,8 @@ FIGURE_KINDS = (
     "pump_flow",
     "pump_pressure",
     "pump_power",
+    "energy",
+    "achieved",
 )
 """What :func:`draw` (and ``Result.plot``) can draw."""
 

@@ -49,6 +49,8 @@ def run_document(
                 name: {"t": float(t), "q": dict(zip(names, map(float, q), strict=True))}
                 for name, t, q in zip(traj.point_names, traj.knots, traj.waypoints, strict=True)
             },
+            "energy": run.energy.to_dict(),
+            "achieved": None if run.achieved is None else run.achieved.to_dict(),
         }
     )
     if provenance:

@@ -190,14 +190,78 @@ def _run_section(run: Result, figures: Sequence[tuple[str, Path]]) -> str:
             f"<p><strong>Shortest feasible duration</strong> (uniform time scaling of this path): "
             f"{escape(shortest_text(v))}</p>",
             _notes_html(v.notes),
+            _achieved_html(run),
             "<h3>Violations</h3>",
             _violations_table(run, kinds),
             "<h3>Margins</h3>",
             _margins_table(run),
+            _energy_html(run),
             "<h3>Figures</h3>",
             _figures_html(figures),
             "</section>",
         ]
+    )
+
+
+_ENERGY_ROWS = (
+    ("work on the load", "work"),
+    ("compensators", "compensator"),
+    ("metering edges", "metering"),
+    ("counterbalance valves", "counterbalance"),
+    ("return lines", "return"),
+    ("actuators (leakage, friction)", "actuators"),
+    ("pumps (1/η − 1)", "pump"),
+)
+
+
+def energy_rows(run: Result) -> list[str]:
+    """The rows of the energy table: the shaft energy, where it goes, the potential energy."""
+    energy = run.energy
+    shaft = energy.shaft_j
+    rows = [table_row(["pump shaft", f"{shaft / 1e3:.1f}", "100 %"], css="total", numeric=(1, 2))]
+    for title, kind in _ENERGY_ROWS:
+        value = energy.kinds[kind]
+        share = f"{value / shaft:.1%}" if shaft > 0 else ""
+        rows.append(table_row([title, f"{value / 1e3:.1f}", share], numeric=(1, 2)))
+    rows.append(
+        table_row(
+            [
+                "potential energy: load, machine",
+                f"{energy.potential_load_j / 1e3:.1f}, {energy.potential_machine_j / 1e3:.1f}",
+                "",
+            ],
+            numeric=(1,),
+        )
+    )
+    return rows
+
+
+def _energy_html(run: Result) -> str:
+    """The energy of the cycle and where it goes (kJ); nothing without pumps."""
+    if not run.layout.pumps:
+        return ""
+    table = table_html(["energy per cycle", "kJ", "share"], energy_rows(run))
+    return f"<h3>Energy per cycle</h3>{table}"
+
+
+def _achieved_html(run: Result) -> str:
+    """What a saturated load-sensing pump makes of the motion: the achieved cycle time."""
+    achieved = run.achieved
+    if achieved is None:
+        return ""
+    late = ", ".join(f"{escape(n)} {d:.2f} s" for n, d in achieved.point_delays.items())
+    pumps = escape(", ".join(achieved.pumps))
+    if achieved.mode == "flow sharing":
+        what = "the same path"
+    else:
+        what = (
+            "the most loaded section lags and the load leaves its path by up to "
+            f"{1e3 * achieved.max_deviation_m:.0f} mm"
+        )
+    return (
+        f'<p class="achieved"><strong>Achieved</strong> ({escape(achieved.mode)}, {pumps} '
+        f"saturated): {what}, in {achieved.duration_s:.2f} s instead of "
+        f"{achieved.commanded_s:g} s (late at {late}).</p>"
     )
 
 

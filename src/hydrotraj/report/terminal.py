@@ -315,13 +315,76 @@ def _notes(notes: tuple[str, ...]) -> list[RenderableType]:
     return [Wrapped(f"Note: {printable(note)}.", style="yellow") for note in notes]
 
 
+_ENERGY_ROWS = (
+    ("actuator work", "work"),
+    ("compensators", "compensator"),
+    ("metering edges", "metering"),
+    ("counterbalance valves", "counterbalance"),
+    ("return lines", "return"),
+    ("actuators (leakage, friction)", "actuators"),
+    ("pumps (1/η − 1)", "pump"),
+)
+
+
+def energy_table(run: Result) -> Table:
+    """Where the pumps' shaft energy of the motion goes, in kJ and as a share of it; the
+    change of potential energy beside it."""
+    energy = run.energy
+    table = _table("Energy per cycle", "bold")
+    table.add_column("", no_wrap=True)
+    table.add_column("kJ", justify="right", no_wrap=True)
+    table.add_column("share", justify="right", no_wrap=True)
+    shaft = energy.shaft_j
+    table.add_row(Text("pump shaft", style="bold"), f"{shaft / 1e3:.1f}", "100%")
+    for title, kind in _ENERGY_ROWS:
+        value = energy.kinds[kind]
+        share = f"{value / shaft:.0%}" if shaft > 0 else ""
+        table.add_row(f"  {title}", f"{value / 1e3:.1f}", share)
+    table.add_row(
+        "potential energy: load, machine",
+        f"{energy.potential_load_j / 1e3:.1f}, {energy.potential_machine_j / 1e3:.1f}",
+        "",
+    )
+    return table
+
+
+def achieved_text(run: Result) -> Wrapped | None:
+    """What the machine does where a load-sensing pump cannot deliver the commanded flow."""
+    achieved = run.achieved
+    if achieved is None:
+        return None
+    pumps = ", ".join(achieved.pumps)
+    late = ", ".join(f"{name} {delay:.2f} s" for name, delay in achieved.point_delays.items())
+    if achieved.mode == "flow sharing":
+        return Wrapped(
+            f"Achieved with flow sharing ({pumps} saturated): the same path in "
+            f"{achieved.duration_s:.2f} s instead of {achieved.commanded_s:g} s "
+            f"(late at {late}).",
+            style="yellow",
+        )
+    worst = achieved.to_dict()
+    return Wrapped(
+        f"Achieved with pre-compensated sections ({pumps} saturated): the most loaded section "
+        f"lags, the motion takes {achieved.duration_s:.2f} s instead of "
+        f"{achieved.commanded_s:g} s and the load leaves its path by up to "
+        f"{1e3 * achieved.max_deviation_m:.0f} mm (at {worst['t_max_path_deviation']:.2f} s; "
+        f"late at {late}).",
+        style="yellow",
+    )
+
+
 def run_view(case: Case, run: Result) -> Group:
     """The whole terminal view of one run of a case."""
     about = f"{printable(case.task.name)} · {run.trajectory.label} · {len(run.t)} samples"
     parts = [Headline(verdict_headline(run), about), shortest_text(run), *_notes(run.verdict.notes)]
+    achieved = achieved_text(run)
+    if achieved is not None:
+        parts.append(achieved)
     if run.verdict.violations:
         parts += [violations_table(run), worst_instants(run)]
     parts.append(margins_table(run))
+    if run.layout.pumps:
+        parts.append(energy_table(run))
     return Group(*parts)
 
 
@@ -369,13 +432,16 @@ def optimal_view(case: Case, run: OptimalRun) -> Group:
         ("FEASIBLE", "bold green"),
         (f" (re-checked at {samples:,} samples)", "dim"),
     )
-    return Group(
+    parts: list[RenderableType] = [
         Headline(head, about),
         comparison_text(run),
         *_notes(run.result.verdict.notes),
         active_table(run),
         margins_table(run.result),
-    )
+    ]
+    if run.result.layout.pumps:
+        parts.append(energy_table(run.result))
+    return Group(*parts)
 
 
 def _fractions_text(fractions: tuple[float, ...]) -> str:

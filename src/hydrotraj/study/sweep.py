@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 from hydrotraj.case import Case
 from hydrotraj.errors import InputError
+from hydrotraj.physics.energy import LOSS_KINDS
 from hydrotraj.study.spec import Axis, Study, batches
 from hydrotraj.study.store import Store
 
@@ -62,6 +63,30 @@ def case_row(
         "shortest_duration_s": math.nan if shortest is None else shortest,
         "shortest_reason": verdict.shortest_reason,
         "error": "",
+        **_energy_columns(run),
+    }
+
+
+ENERGY_COLUMNS = (
+    "pump_energy_kj",
+    "actuator_work_kj",
+    *(f"loss_{kind}_kj" for kind in LOSS_KINDS),
+    "potential_energy_kj",
+    "achieved_duration_s",
+)
+"""The energy columns of a row (kJ): the pumps' shaft energy, the work on the actuators,
+each kind of loss, the change of potential energy; and the achieved cycle time where a
+load-sensing pump saturates (s; NaN where the motion is as commanded)."""
+
+
+def _energy_columns(run) -> dict:
+    energy = run.energy
+    return {
+        "pump_energy_kj": energy.shaft_j / 1e3,
+        "actuator_work_kj": energy.work_j / 1e3,
+        **{f"loss_{kind}_kj": energy.kinds[kind] / 1e3 for kind in LOSS_KINDS},
+        "potential_energy_kj": (energy.potential_load_j + energy.potential_machine_j) / 1e3,
+        "achieved_duration_s": math.nan if run.achieved is None else run.achieved.duration_s,
     }
 
 
@@ -85,6 +110,7 @@ def _failed(message: str) -> dict:
         "shortest_duration_s": math.nan,
         "shortest_reason": "",
         "error": message,
+        **dict.fromkeys(ENERGY_COLUMNS, math.nan),
     }
 
 
