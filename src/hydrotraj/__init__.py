@@ -41,6 +41,7 @@ _API = {
     "check": "hydrotraj.api",
     "evaluate": "hydrotraj.evaluation",
     "free_timing": "hydrotraj.api",
+    "least_energy": "hydrotraj.api",
     "load_case": "hydrotraj.files.build",
     "optimize": "hydrotraj.api",
     "sample": "hydrotraj.motion.trajectory",

@@ -7,9 +7,9 @@
 - :func:`evaluate` judges a plant at its parameters along any trajectory: the pure core.
 - :func:`check` is the task's question for one duration: the task's profile over that
   duration, evaluated, with the shortest feasible duration under uniform time scaling.
-- :func:`optimize`, :func:`free_timing`, :func:`size`, :func:`scan_durations`: the other
-  questions; :func:`write_found_task` and :func:`write_proposed_machine` write back what
-  they found, checked before it is written.
+- :func:`optimize`, :func:`free_timing`, :func:`least_energy`, :func:`size`,
+  :func:`scan_durations`: the other questions; :func:`write_found_task` and
+  :func:`write_proposed_machine` write back what they found, checked before it is written.
 
 Stage errors (an unreachable path point, a duration that cannot be sampled, a parameter
 that breaks a rule) become an :class:`~hydrotraj.errors.InputError` naming the file and the
@@ -41,6 +41,7 @@ from hydrotraj.shortest import check_path
 
 if TYPE_CHECKING:
     from hydrotraj.durations import DurationScan
+    from hydrotraj.optimal.energy import LeastEnergy
     from hydrotraj.optimal.free_timing import FreeTiming
     from hydrotraj.optimal.run import OptimalRun
     from hydrotraj.sizing import Sizing
@@ -53,6 +54,7 @@ __all__ = [
     "check",
     "evaluate",
     "free_timing",
+    "least_energy",
     "load_case",
     "optimize",
     "scan_durations",
@@ -188,6 +190,40 @@ def optimize(
             case.task.sample_rate_hz,
             limit_curve=limit_curve,
         )
+
+
+def least_energy(case: Case, duration_s: float) -> LeastEnergy:
+    """The least-energy traversal of the task's path in ``duration_s`` (the pumps' shaft
+    energy; :mod:`hydrotraj.optimal.energy`), confirmed by the verdict, with the energy of
+    the time-optimal traversal and of the task's own profile at ``duration_s`` beside it
+    (``comparison``, J; None where that motion is not feasible).
+
+    Raises:
+        InputError: as :func:`check`; a machine without pumps (no energy to least).
+    """
+    import dataclasses as _dataclasses
+
+    from hydrotraj.optimal import energy
+    from hydrotraj.optimal.run import optimize_path
+
+    duration_s = check_duration(duration_s)
+    if not case.plant.pumps:
+        raise InputError(
+            case.machine_source, "pumps", "the energy objective needs the pumps that supply it"
+        )
+    uniform = check(case, duration_s)
+    with input_errors(case):
+        found = energy.least_energy(
+            case.plant, case.params, case.path(), duration_s, case.task.sample_rate_hz
+        )
+        fastest = optimize_path(
+            case.plant, case.params, case.path(), uniform, case.task.sample_rate_hz
+        )
+    comparison = {
+        "time_optimal": None if fastest.duration_s is None else fastest.result.energy.shaft_j,
+        "task_profile": uniform.energy.shaft_j if uniform.verdict.feasible else None,
+    }
+    return _dataclasses.replace(found, comparison=comparison)
 
 
 def free_timing(case: Case, *, limit_curve: bool = False) -> FreeTiming:

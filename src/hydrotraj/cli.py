@@ -300,10 +300,32 @@ def optimize(
     force: Annotated[
         bool, typer.Option("--force", help="Overwrite the --write-task file.")
     ] = False,
+    objective: Annotated[
+        str,
+        typer.Option(
+            "--objective",
+            help="time: the fastest motion; energy: the motion along the same path that "
+            "takes the least pump shaft energy in --duration.",
+        ),
+    ] = "time",
+    duration: Annotated[
+        str | None,
+        typer.Option("--duration", help="With --objective energy: the duration (e.g. 10s)."),
+    ] = None,
 ) -> None:
     """The fastest motion along the task's path: time-optimal timing (toppra) under every
-    limit, re-checked densely by the verdict, beside the task's profile uniformly scaled."""
+    limit, re-checked densely by the verdict, beside the task's profile uniformly scaled;
+    or with --objective energy the least-energy one in a given duration."""
+    if objective == "energy":
+        _least_energy(machine, task, duration, out, json, figures, profile, free)
+        return
     try:
+        if objective != "time":
+            raise InputError(
+                "command line", "--objective", f"expected 'time' or 'energy', found {objective!r}"
+            )
+        if duration is not None:
+            raise InputError("command line", "--duration", "is for --objective energy")
         _check_profile(profile)
         folder = _out_folder(out)
         if write_task is not None and not free:
@@ -348,6 +370,43 @@ def optimize(
 
     view = optimal_view(case, run) if found is None else free_timing_view(case, found)
     Console().print(view)
+
+
+def _least_energy(machine, task, duration, out, json: bool, figures: bool, profile, free) -> None:
+    """``optimize --objective energy``: the least-energy motion in ``--duration``."""
+    try:
+        if free:
+            raise InputError("command line", "--free-timing", "is for --objective time")
+        if duration is None:
+            raise InputError(
+                "command line", "--duration", "--objective energy needs the duration (e.g. 10s)"
+            )
+        (seconds,) = _parse_durations([duration])
+        _check_profile(profile)
+        folder = _out_folder(out)
+        from hydrotraj import api
+
+        case = api.load_case(machine, task)
+        if profile is not None:
+            case = case.with_profile(profile)
+        run = api.least_energy(case, seconds)
+    except InputError as err:
+        raise _fail(err) from None
+    if folder is not None and run.optimal.result is not None:
+        _write(case, [run.optimal.result], folder, figures, quiet=json)
+    if json:
+        from hydrotraj.files.provenance import provenance_document
+        from hydrotraj.report.files import to_json
+
+        document = run.to_dict() | {"machine": case.plant.name, "task": case.task.name}
+        document["provenance"] = provenance_document(case)
+        sys.stdout.write(to_json(document) + "\n")
+        return
+    from rich.console import Console
+
+    from hydrotraj.report.terminal import least_energy_view
+
+    Console().print(least_energy_view(case, run))
 
 
 def _write_optimal(case, run, out: Path, figures: bool, quiet: bool) -> None:

@@ -31,6 +31,7 @@ from hydrotraj.units import joint_value
 from hydrotraj.verdict import Margin, Violation
 
 if TYPE_CHECKING:
+    from hydrotraj.optimal.energy import LeastEnergy
     from hydrotraj.optimal.free_timing import FreeTiming
     from hydrotraj.optimal.run import OptimalRun
     from hydrotraj.sizing import Sizing
@@ -442,6 +443,39 @@ def optimal_view(case: Case, run: OptimalRun) -> Group:
     if run.result.layout.pumps:
         parts.append(energy_table(run.result))
     return Group(*parts)
+
+
+def least_energy_view(case: Case, run: LeastEnergy) -> Group:
+    """The terminal view of ``optimize --objective energy``."""
+    about = f"{printable(case.task.name)} · least energy along the task's path"
+    target = f"{run.target_s:g} s"
+    if run.duration_s is None or run.optimal.result is None:
+        head = Text.assemble((f"Least energy in {target}: ", "bold"), ("NONE", "bold red"))
+        why = run.reason or run.optimal.reason
+        return Group(Headline(head, about), Wrapped(f"{printable(why)}.", style="red"))
+    energy = run.energy_j or 0.0
+    head = Text.assemble(
+        (f"Least energy in {target}: ", "bold"),
+        (f"{energy / 1e3:.1f} kJ ", "bold"),
+        ("FEASIBLE", "bold green"),
+        (f" ({shortest_display(run.duration_s)}, re-checked)", "dim"),
+    )
+    lines = []
+    for name, value in (
+        ("the time-optimal motion", run.comparison.get("time_optimal")),
+        (f"the task's profile in {target}", run.comparison.get("task_profile")),
+    ):
+        if value is None:
+            lines.append(f"{name}: not feasible")
+        else:
+            lines.append(f"{name}: {value / 1e3:.1f} kJ ({value / energy - 1:+.1%})")
+    result = run.optimal.result
+    return Group(
+        Headline(head, about),
+        Wrapped("Beside it, " + "; ".join(lines) + "."),
+        *_notes(result.verdict.notes),
+        energy_table(result),
+    )
 
 
 def _fractions_text(fractions: tuple[float, ...]) -> str:
