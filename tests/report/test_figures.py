@@ -20,8 +20,10 @@ TALL_SIZE_PX = {
     "machine_side": (880, 605),
     "machine_top": (880, 605),
     "load_point_motion": (880, 605),
+    "machine_energy": (880, 528),
 }
-"""8 x 5.5 in: the machine's views and the load's two panels."""
+"""8 x 5.5 in: the machine's views and the load's two panels; 8 x 4.8 in: the energy's
+bars."""
 JOINT_MOTION_PX = (880, 770)
 """8 x 7 in: a joint's three panels."""
 
@@ -65,7 +67,8 @@ def test_every_figure_is_a_png(runs: dict[float, Result], tmp_path: Path, durati
     run = runs[duration]
     written = render_figures(run, tmp_path)
     layout = run.layout
-    figures = 3 + len(layout.independent_names) + 2 * len(layout.actuators) + 3 * len(layout.pumps)
+    # With pumps, the energy of the cycle.
+    figures = 4 + len(layout.independent_names) + 2 * len(layout.actuators) + 3 * len(layout.pumps)
     assert len(written) == figures
     assert {name for _, name in written} == _expected_names(run)
     assert {p.name for p in tmp_path.iterdir()} == _expected_names(run)

@@ -33,7 +33,7 @@ single slew against its closed-form optimum, 8 %, 5.7 %, 4.2 %, 2.8 % above it a
 is a feasible one within a few per cent of the least energy, never below it, and its energy
 the verdict's.
 
-Shapes: grid (G,); levels (M+1,); per stage (M+1, M+1).
+Shapes: grid (G,); levels (G, M+1); a stage's transitions (P,).
 """
 
 from __future__ import annotations

@@ -554,13 +554,12 @@ class LoadSensingPumpParams(PumpParams):
                     f"the metering drop ({section.metering_pa / 1e5:g} bar) must not exceed "
                     f"the pump's load-sensing margin ({self.margin_pa / 1e5:g} bar)",
                 )
-        kinds = {section.compensator for section in self.sections}
-        if len(kinds) > 1:
+        kinds = [section.compensator for section in self.sections]
+        if len(set(kinds)) > 1:
             # A valve block is flow sharing or it is not: which section gets the flow when the
-            # pump saturates is then a property of the whole block.
-            name = next(
-                s.name for s in self.sections if s.compensator != self.sections[0].compensator
-            )
+            # pump saturates is then a property of the whole block. The odd one out is named.
+            odd = min(set(kinds), key=lambda kind: (kinds.count(kind), kinds.index(kind)))
+            name = self.sections[kinds.index(odd)].name
             yield (
                 f"sections.{name}.compensator",
                 "the sections of one pump must share one compensator kind ('pre' or 'post')",
