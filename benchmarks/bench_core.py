@@ -12,8 +12,12 @@ timed round-robin in one run:
   pump's maximum flow, a pump's relief pressure, the load's mass; and, for information, the
   load's centre of mass, which moves the IK solutions and so solves them again.
 
+- the same plain evaluation of the example's load-sensing variant
+  (tests/data/load_sensing/machine.yaml: the same crane, its pumps ``type: load_sensing`` with
+  sections and counterbalance valves), and of each with its energy per cycle asked for.
+
 Goals: one parameter changed ≤ 1.2× a plain evaluation; a plain evaluation ≤ 2× the two
-RNEA passes.
+RNEA passes; the load-sensing circuit's evaluation ≤ 1.3× the ideal circuit's.
 
 Run: ``.venv/bin/python benchmarks/bench_core.py [--repeats 15] [--json out.json]``.
 """
@@ -49,6 +53,8 @@ N = 1_000
 DURATION = 6.0
 CHANGE_GOAL = 1.2
 RNEA_GOAL = 2.0
+LOAD_SENSING_GOAL = 1.3
+LOAD_SENSING = Path(__file__).resolve().parents[1] / "tests/data/load_sensing/machine.yaml"
 CALLS_PER_SAMPLE = 20
 """Each timed sample is this many calls: single calls of ~2 ms are too short to time alone."""
 
@@ -96,6 +102,17 @@ def main() -> None:
             lambda: evaluate(plant, params, case.trajectory(DURATION, t=t))
         ),
     }
+    sensing = load_case(LOAD_SENSING, None)
+    sensing_trajectory = sensing.trajectory(DURATION, t=t)
+    candidates["load sensing: sample + evaluate"] = repeat(
+        lambda: evaluate(sensing.plant, sensing.params, sensing.trajectory(DURATION, t=t))
+    )
+    candidates["plain + energy per cycle"] = repeat(
+        lambda: evaluate(plant, params, case.trajectory(DURATION, t=t)).energy
+    )
+    candidates["load sensing + energy per cycle"] = repeat(
+        lambda: evaluate(sensing.plant, sensing.params, sensing_trajectory).energy
+    )
     for label, path, values, _ in CHANGES:
         cycle = itertools.cycle(values)
 
@@ -148,6 +165,18 @@ def main() -> None:
                 f"{seconds * 1e3:.2f} ms vs plain {plain * 1e3:.2f} ms",
             )
         )
+    sensing_s = per_call["load sensing: sample + evaluate"]
+    goals.append(
+        Goal(
+            "load-sensing circuit vs the ideal one (sample + evaluate)",
+            f"{sensing_s / plain:.2f}×",
+            f"≤ {LOAD_SENSING_GOAL:g}×",
+            sensing_s / plain <= LOAD_SENSING_GOAL,
+            f"{sensing_s * 1e3:.2f} ms vs {plain * 1e3:.2f} ms; with the energy per cycle "
+            f"{per_call['load sensing + energy per cycle'] * 1e3:.2f} ms vs "
+            f"{per_call['plain + energy per cycle'] * 1e3:.2f} ms",
+        )
+    )
     console.print(goal_table(goals, "Evaluation-core goals"))
     write_goals(args.json, "bench_core", goals)
 

@@ -110,7 +110,9 @@ def path_dynamics(
     # direction is q'(s)'s, fixed whatever the path speed.
     sections = fed_sections(models, unit, speed + static, dq, ddq)
     for circuit in circuits:
-        unit |= circuit.actuator_demands(sections)
+        changed = circuit.actuator_demands(sections)
+        unit |= changed
+        sections |= {name: sections[name].with_demand(d) for name, d in changed.items()}
     flows = _pump_flows(circuits, {name: demand.flow for name, demand in unit.items()})
     return PathDynamics(s, q, dq, models, circuits, flows, ddq, accel, speed, static, unit)
 

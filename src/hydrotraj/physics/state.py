@@ -16,7 +16,6 @@ import numpy as np
 from hydrotraj.motion.trajectory import Trajectory
 from hydrotraj.physics.actuators import ActuatorDemand, ActuatorModel, actuator_models
 from hydrotraj.physics.circuits import Circuit, PumpDemand, Section, circuit_models
-from hydrotraj.physics.circuits.chambers import directions
 from hydrotraj.physics.dynamics import DynamicsResult, inverse_dynamics
 from hydrotraj.plant.kinematics import BodyPoint
 from hydrotraj.plant.linkage import LinkageError
@@ -41,6 +40,7 @@ class PlantState:
             and velocity are computed when first asked for (they cost ~40 % of an evaluation).
         potential: (2, 2) potential energy (J) at the first and last sample (rows), of the
             machine with its load and of the load alone (columns), by Pinocchio.
+        fed: every actuator as its circuit sees it (:meth:`sections`).
     """
 
     trajectory: Trajectory
@@ -55,15 +55,15 @@ class PlantState:
     params: Params
     load_point: BodyPoint
     potential: np.ndarray
+    fed: dict[str, Section]
 
     @property
     def t(self) -> np.ndarray:
         return self.trajectory.t
 
     def sections(self) -> dict[str, Section]:
-        """Every actuator as a circuit sees it (model, demand, drive, rate)."""
-        traj = self.trajectory
-        return fed_sections(self.models, self.actuators, self.dynamics.drive, traj.qd, traj.qdd)
+        """Every actuator as a circuit sees it (model, demand, drive, rate, direction)."""
+        return self.fed
 
     @cached_property
     def _load_motion(self) -> tuple[np.ndarray, np.ndarray]:
@@ -160,13 +160,26 @@ def demand_along(
     circuits = circuit_models(plant, params)
     sections = fed_sections(models, actuators, dyn.drive, trajectory.qd, trajectory.qdd)
     for circuit in circuits:
-        actuators |= circuit.actuator_demands(sections)
-    sections = fed_sections(models, actuators, dyn.drive, trajectory.qd, trajectory.qdd)
+        changed = circuit.actuator_demands(sections)
+        actuators |= changed
+        sections |= {name: sections[name].with_demand(d) for name, d in changed.items()}
     pumps = {circuit.name: circuit.demand(sections) for circuit in circuits}
     point = load_body_point(plant, params.load)
     potential = potential_energy(plant, params.load, q)
     return PlantState(
-        trajectory, q, qd, qdd, dyn, models, circuits, actuators, pumps, params, point, potential
+        trajectory,
+        q,
+        qd,
+        qdd,
+        dyn,
+        models,
+        circuits,
+        actuators,
+        pumps,
+        params,
+        point,
+        potential,
+        sections,
     )
 
 
@@ -183,8 +196,8 @@ def fed_sections(
     sections = {}
     for m in models:
         j = m.layout.column
-        way = directions(rate[:, j], None if accel is None else accel[:, j])
-        sections[m.name] = Section(m, demands[m.name], drive[:, j], rate[:, j], way)
+        along = None if accel is None else accel[:, j]
+        sections[m.name] = Section(m, demands[m.name], drive[:, j], rate[:, j], along)
     return sections
 
 

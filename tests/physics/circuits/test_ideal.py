@@ -19,7 +19,6 @@ from hydrotraj.files.schema import TaskSpec, machine_from_dict
 from hydrotraj.limits import PumpFlow, PumpPower, PumpPressure
 from hydrotraj.physics.actuators import actuator_models
 from hydrotraj.physics.circuits import Circuit, IdealCircuit, Section, circuit_models
-from hydrotraj.physics.circuits.chambers import directions
 from hydrotraj.physics.state import demand_along
 
 SOURCE = examples.MACHINE_SOURCE
@@ -34,8 +33,7 @@ def _all_demands(
     for model in actuator_models(case.plant, case.params):
         j = model.layout.column
         demand = model.demand(q[:, j], qd[:, j], drive[:, j])
-        way = directions(qd[:, j])
-        out[model.name] = Section(model, demand, drive[:, j], qd[:, j], way)
+        out[model.name] = Section(model, demand, drive[:, j], qd[:, j])
     return out
 
 

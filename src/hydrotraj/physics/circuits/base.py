@@ -36,6 +36,7 @@ import math
 from abc import ABC, abstractmethod
 from collections.abc import Mapping
 from dataclasses import dataclass
+from functools import cached_property
 from typing import ClassVar
 
 import numpy as np
@@ -60,15 +61,35 @@ class Section:
         model: the actuator at its parameters; demand: its demand series.
         drive: (N,) its joint's drive (N·m or N).
         rate: (N,) its joint's rate q̇ (rad/s or m/s); along a path q'(s).
+        accel: (N,) its joint's acceleration q̈ (or q''(s)); None: unknown (an instant at
+            rest is then at rest).
         direction: (2, N) its direction of motion just after and just before each sample
-            (:func:`.chambers.directions`).
+            (:func:`.chambers.directions`), computed when first asked for.
+        ways: the (N,) directions its pressures are judged in (:func:`.chambers.ways`).
     """
 
     model: ActuatorModel
     demand: ActuatorDemand
     drive: np.ndarray
     rate: np.ndarray
-    direction: np.ndarray
+    accel: np.ndarray | None = None
+
+    @cached_property
+    def direction(self) -> np.ndarray:
+        return chambers.directions(self.rate, self.accel)
+
+    @cached_property
+    def ways(self) -> list[np.ndarray]:
+        return chambers.ways(self.direction)
+
+    def with_demand(self, demand: ActuatorDemand) -> Section:
+        """The same section with another demand (a valve of its circuit changed it); its
+        directions, where already computed, carried over."""
+        section = Section(self.model, demand, self.drive, self.rate, self.accel)
+        for known in ("direction", "ways"):
+            if known in self.__dict__:
+                section.__dict__[known] = self.__dict__[known]
+        return section
 
 
 @dataclass(frozen=True, eq=False)

@@ -109,14 +109,18 @@ def motion(unit: Unit, drive: np.ndarray, lever: np.ndarray | None, rate: np.nda
             force = drive / (lever * unit.count)
             per_force = np.sign(rate) * np.abs(lever) * unit.count
         extending = v > 0
-        f0 = np.where(extending, force, -force)
-        fm = np.where(f0 > 0, f0 / unit.eta_m, f0 * unit.eta_m)
+        # Arithmetic rather than np.where: these run for every section of every evaluation.
+        ext = extending.astype(float)
+        f0 = force * (2.0 * ext - 1.0)
+        eta = unit.eta_m
+        fm = f0 * (eta + (1.0 / eta - eta) * (f0 > 0))
+        spread = unit.a_piston - unit.a_rod
     return Motion(
         moving=v != 0,
         extending=extending,
         speed=np.abs(v),
-        a_in=np.where(extending, unit.a_piston, unit.a_rod),
-        a_out=np.where(extending, unit.a_rod, unit.a_piston),
+        a_in=unit.a_rod + spread * ext,
+        a_out=unit.a_piston - spread * ext,
         f0=f0,
         fm=fm,
         scale=per_force,
@@ -149,19 +153,54 @@ def inlet_pieces(unit: Unit, m: Motion, valve: CounterbalanceParams | None = Non
 
 def inlet_pressure(unit: Unit, m: Motion, valve: CounterbalanceParams | None = None) -> np.ndarray:
     """(..., N) the inlet (meter-in) pressure (Pa) of a moving section: the largest of its
-    :func:`inlet_pieces`. Meaningless where the section is at rest (see
+    :func:`inlet_pieces` (computed here without stacking them: this runs for every section
+    of every evaluation). Meaningless where the section is at rest (see
     :attr:`Motion.moving`)."""
-    return np.max(inlet_pieces(unit, m, valve), axis=0)
+    p_t = unit.p_return
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        p_in = np.maximum((m.fm + p_t * m.a_out) / m.a_in, p_t)
+        if valve is not None:
+            pilot = (m.fm + valve.setting_pa * m.a_out) / (m.a_in + valve.pilot_ratio * m.a_out)
+            p_in = np.where(valve_on_outlet(valve, m), np.maximum(p_in, pilot), p_in)
+    return p_in
 
 
-def outlet_pressure(unit: Unit, m: Motion, valve: CounterbalanceParams | None = None) -> np.ndarray:
+def chamber_pressures(
+    unit: Unit, m: Motion, valve: CounterbalanceParams
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(p_in, p_out, acts), each (..., N): a counterbalanced section's inlet and outlet
+    pressures as :func:`inlet_pressure` and :func:`outlet_pressure` give them, and where the
+    valve sits on its outlet side, in one pass."""
+    p_t = unit.p_return
+    acts = valve_on_outlet(valve, m)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        driving = (m.fm + p_t * m.a_out) / m.a_in
+        pilot = (m.fm + valve.setting_pa * m.a_out) / (m.a_in + valve.pilot_ratio * m.a_out)
+        pilot = np.where(acts, pilot, -np.inf)
+        p_in = np.maximum(np.maximum(driving, p_t), pilot)
+        holding = (p_t * m.a_in - m.fm) / m.a_out
+    # The regimes as :func:`outlet_pressure` orders them (the first largest piece).
+    return_floor = (p_t >= driving) & (p_t >= pilot)
+    by_valve = ~return_floor & (pilot > driving)
+    p_out = np.where(
+        return_floor, holding, np.where(by_valve, valve.setting_pa - valve.pilot_ratio * pilot, p_t)
+    )
+    return p_in, p_out, acts
+
+
+def outlet_pressure(
+    unit: Unit,
+    m: Motion,
+    valve: CounterbalanceParams | None = None,
+    pieces: np.ndarray | None = None,
+) -> np.ndarray:
     """(..., N) the outlet chamber's pressure (Pa), each regime by its own formula: the
     return pressure where the section drives the load; the valve's equation
     p_setting − ψ p_in where the counterbalance valve modulates; where the load overruns
     with the inlet at the return pressure, the holding pressure (p_t A_in − F_m) / A_out.
     (The force balance p_in A_in − p_out A_out = F_m then holds in each, which the energy
-    balance's tests check.)"""
-    pieces = inlet_pieces(unit, m, valve)
+    balance's tests check.) ``pieces``: the :func:`inlet_pieces`, where already known."""
+    pieces = inlet_pieces(unit, m, valve) if pieces is None else pieces
     regime = np.argmax(pieces, axis=0)
     p_t = unit.p_return
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
@@ -270,11 +309,26 @@ def directions(rate: np.ndarray, accel: np.ndarray | None = None) -> np.ndarray:
     scaled copies and its path all say the same."""
     rate = np.asarray(rate, dtype=float)
     moving = np.sign(rate)
-    if accel is None:
+    still = rate == 0
+    if accel is None or not still.any():
         return np.stack([moving, moving])
-    turning = np.where(rate == 0, np.sign(accel), 0.0)
-    after = np.where(rate == 0, turning, moving)
-    before = np.where(rate == 0, -turning, moving)
-    after[..., -1:] = np.where(rate[..., -1:] == 0, 0.0, after[..., -1:])
-    before[..., :1] = np.where(rate[..., :1] == 0, 0.0, before[..., :1])
+    turning = np.sign(accel) * still
+    after, before = moving + turning, moving - turning
+    if still[..., -1:].all():
+        after[..., -1] = 0.0
+    if still[..., :1].all():
+        before[..., 0] = 0.0
     return np.stack([after, before])
+
+
+def ways(direction: np.ndarray) -> list[np.ndarray]:
+    """The (N,) directions to judge a section's pressures in, from its (2, N) direction: just
+    after each sample, and just before where that differs (an instant of rest between two
+    motions, or the motion's end); a second only where some sample needs it."""
+    after, before = np.asarray(direction[0]), np.asarray(direction[1])
+    differ = after != before
+    if not differ.any():
+        return [after]
+    first = np.where(after != 0, after, before)
+    second = np.where(differ & (after != 0) & (before != 0), before, 0.0)
+    return [first, second] if second.any() else [first]

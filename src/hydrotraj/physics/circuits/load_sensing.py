@@ -33,14 +33,14 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import ClassVar
 
 import numpy as np
 
 from hydrotraj.physics.actuators import ActuatorDemand, ActuatorModel, CylinderModel
 from hydrotraj.physics.circuits import chambers
-from hydrotraj.physics.circuits.base import Circuit, Section
+from hydrotraj.physics.circuits.base import Circuit, PumpDemand, Section
 from hydrotraj.plant.params import CounterbalanceParams, LoadSensingPumpParams, SectionParams
 
 
@@ -50,6 +50,9 @@ class LoadSensingCircuit(Circuit):
 
     type: ClassVar[str] = "load_sensing"
     params: LoadSensingPumpParams
+    _inlets: dict = field(default_factory=dict, repr=False, compare=False)
+    """Inlet pressures :meth:`actuator_demands` found, by section, for :meth:`demand` to
+    reuse (keyed on the drive array they were found for)."""
 
     def section(self, actuator: str) -> SectionParams:
         return self.params.section(actuator)
@@ -96,7 +99,7 @@ class LoadSensingCircuit(Circuit):
         unit = chambers.unit_of(model)
         valve = self.valve(model.name)
         found = None
-        for way in _ways(direction):
+        for way in chambers.ways(direction):
             m = chambers.motion(unit, drive, _lever(model, lever), way)
             p_in = np.where(m.moving, chambers.inlet_pressure(unit, m, valve), -np.inf)
             found = p_in if found is None else np.maximum(found, p_in)
@@ -112,7 +115,7 @@ class LoadSensingCircuit(Circuit):
         unit = chambers.unit_of(model)
         cap = self.fed_pressure(pump_pressure, model.name)
         lo, hi = -np.inf, np.inf
-        for way in _ways(direction):
+        for way in chambers.ways(direction):
             m = chambers.motion(unit, np.zeros(np.shape(way)), _lever(model, lever), way)
             low, high = chambers.section_band(unit, m, self.valve(model.name), cap)
             lo, hi = np.maximum(lo, low), np.minimum(hi, high)
@@ -128,12 +131,33 @@ class LoadSensingCircuit(Circuit):
         pieces only where a path has one."""
         unit = chambers.unit_of(model)
         pieces = []
-        for way in _ways(direction):
+        for way in chambers.ways(direction):
             m = chambers.motion(unit, np.zeros(np.shape(way)), _lever(model, lever), way)
             for k0, k1 in chambers.inlet_caps(unit, m, self.valve(model.name)):
                 for factor in (unit.eta_m, 1.0 / unit.eta_m):
                     pieces.append(_one_sided(m.scale, factor * k0, factor * k1))
         return tuple(pieces)
+
+    def demand(self, sections: Mapping[str, Section]) -> PumpDemand:
+        # As the base's, with each section's directions as it has them (computed once).
+        fed = [sections[name] for name in self.feeds]
+        flow = self.flow(np.array([s.demand.flow for s in fed]))
+        pressure = self.pressure(np.array([self._inlet(s) for s in fed]))
+        return PumpDemand(self.name, self.feeds, flow, pressure, self.power(pressure, flow))
+
+    def _inlet(self, section: Section) -> np.ndarray:
+        known = self._inlets.get(section.model.name)
+        if known is not None and known[0] is section.drive:
+            return known[1]
+        unit = chambers.unit_of(section.model)
+        valve = self.valve(section.model.name)
+        lever = _lever(section.model, section.demand.lever)
+        found = None
+        for way in section.ways:
+            m = chambers.motion(unit, section.drive, lever, way)
+            p_in = np.where(m.moving, chambers.inlet_pressure(unit, m, valve), -np.inf)
+            found = p_in if found is None else np.maximum(found, p_in)
+        return found
 
     def actuator_demands(self, sections: Mapping[str, Section]) -> dict[str, ActuatorDemand]:
         """Where a counterbalance valve sits on a moving cylinder's outlet side, its
@@ -147,7 +171,8 @@ class LoadSensingCircuit(Circuit):
             section = sections[name]
             if valve is None or not isinstance(section.model, CylinderModel):
                 continue
-            changed[name] = _counterbalanced(section, valve)
+            changed[name], inlet = _counterbalanced(section, valve)
+            self._inlets[name] = (section.drive, inlet)
         return changed
 
     def shares(self, flows: np.ndarray, pressures: np.ndarray) -> np.ndarray:
@@ -175,15 +200,6 @@ class LoadSensingCircuit(Circuit):
 def _lever(model: ActuatorModel, lever: np.ndarray | None) -> np.ndarray | None:
     """A motor has no lever arm (callers pass any (N,) array for the shape)."""
     return lever if isinstance(model, CylinderModel) else None
-
-
-def _ways(direction: np.ndarray) -> list[np.ndarray]:
-    """The (N,) directions to judge a section in: just after each sample, and just before
-    where that differs (an instant of rest between two motions, or the motion's end)."""
-    after, before = np.asarray(direction[0]), np.asarray(direction[1])
-    first = np.where(after != 0, after, before)
-    second = np.where((before != 0) & (before != first), before, 0.0)
-    return [first, second] if np.any(second != 0) else [first]
 
 
 def _one_sided(scale: np.ndarray, k0: np.ndarray, k1: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -220,26 +236,39 @@ class CounterbalancedPressure:
         """(N,) the actuator's pressure (Pa) with ``model``'s size."""
         pressure = model.pressure(self.drive, self.lever)
         unit = chambers.unit_of(model)
-        for way in _ways(self.direction):
+        for way in chambers.ways(self.direction):
             m = chambers.motion(unit, self.drive, self.lever, way)
-            p_in = chambers.inlet_pressure(unit, m, self.valve)
-            chamber = np.maximum(p_in, chambers.outlet_pressure(unit, m, self.valve))
-            acts = chambers.valve_on_outlet(self.valve, m)
-            pressure = np.where(acts, np.maximum(pressure, chamber), pressure)
+            pressure = _raised(unit, m, self.valve, pressure)
         return pressure
 
 
-def _counterbalanced(section: Section, valve: CounterbalanceParams) -> ActuatorDemand:
+def _raised(
+    unit: chambers.Unit, m: chambers.Motion, valve: CounterbalanceParams, pressure: np.ndarray
+) -> np.ndarray:
+    """(N,) ``pressure`` raised to the larger chamber pressure where the valve acts."""
+    p_in, p_out, acts = chambers.chamber_pressures(unit, m, valve)
+    return np.where(acts, np.maximum(pressure, np.maximum(p_in, p_out)), pressure)
+
+
+def _counterbalanced(
+    section: Section, valve: CounterbalanceParams
+) -> tuple[ActuatorDemand, np.ndarray]:
     """The demand of a cylinder with a counterbalance valve (see
-    :meth:`LoadSensingCircuit.actuator_demands`)."""
+    :meth:`LoadSensingCircuit.actuator_demands`), and its section's entry in the pump's
+    pressure (:meth:`LoadSensingCircuit.section_pressure`), found on the way."""
     demand, model = section.demand, section.model
     assert isinstance(model, CylinderModel) and demand.lever is not None
-    pressure_of = CounterbalancedPressure(valve, section.drive, demand.lever, section.direction)
     unit = chambers.unit_of(model)
     relief, p_t, p_s, psi = model.p_relief_pa, unit.p_return, valve.setting_pa, valve.pilot_ratio
     drive_min, drive_max = demand.drive_min, demand.drive_max
-    for way in _ways(section.direction):
+    pressure = demand.pressure
+    inlet = None
+    for way in section.ways:
         m = chambers.motion(unit, section.drive, demand.lever, way)
+        p_in, p_out, acts = chambers.chamber_pressures(unit, m, valve)
+        pressure = np.where(acts, np.maximum(pressure, np.maximum(p_in, p_out)), pressure)
+        entry = np.where(m.moving, p_in, -np.inf)
+        inlet = entry if inlet is None else np.maximum(inlet, entry)
         with np.errstate(invalid="ignore"):
             upper = np.minimum(
                 relief * m.a_in - p_t * m.a_out,
@@ -252,13 +281,14 @@ def _counterbalanced(section: Section, valve: CounterbalanceParams) -> ActuatorD
         f_lo = chambers.inverse_friction(lower, unit.eta_m)
         f_hi = chambers.inverse_friction(upper, unit.eta_m)
         lo, hi = chambers.drive_limits(m, f_lo, f_hi, p_t <= relief)
-        acts = chambers.valve_on_outlet(valve, m)
         drive_min = np.where(acts, np.maximum(drive_min, lo), drive_min)
         drive_max = np.where(acts, np.minimum(drive_max, hi), drive_max)
-    return dataclasses.replace(
+    pressure_of = CounterbalancedPressure(valve, section.drive, demand.lever, section.direction)
+    changed = dataclasses.replace(
         demand,
-        pressure=pressure_of(model),
+        pressure=pressure,
         drive_min=drive_min,
         drive_max=drive_max,
         pressure_of=pressure_of,
     )
+    return changed, inlet
