@@ -606,22 +606,26 @@ def example(
     write: Annotated[
         Path,
         typer.Option(
-            "--write", help="Folder to write machine.yaml, task.yaml and study.yaml into."
+            "--write",
+            help="Folder to write machine.yaml, task.yaml, study.yaml and "
+            "machine_load_sensing.yaml into.",
         ),
     ],
     force: Annotated[bool, typer.Option("--force", help="Overwrite existing files.")] = False,
 ) -> None:
-    """Write the built-in example's machine.yaml, task.yaml and study.yaml to start from."""
+    """Write the built-in example's machine.yaml, task.yaml and study.yaml to start from, and
+    machine_load_sensing.yaml: the same crane with load-sensing circuits."""
     from hydrotraj.files.examples import write_example
 
     try:
         targets = write_example(write, force)
     except InputError as err:
         raise _fail(err) from None
-    machine, task, study = targets
+    machine, task, study, sensing = targets
     _say(
-        f"wrote {machine}, {task} and {study}; run: hydrotraj check {machine} {task}, "
-        f"or: hydrotraj sweep {study} --out {study.parent / 'study-out'}"
+        f"wrote {machine}, {task}, {study} and {sensing}; run: hydrotraj check {machine} "
+        f"{task}, or: hydrotraj sweep {study} --out {study.parent / 'study-out'}; the same "
+        f"crane with load-sensing circuits: hydrotraj check {sensing} {task}"
     )
 
 

@@ -227,3 +227,13 @@ def test_the_command_line_refuses_a_bad_section_with_exit_2(tmp_path, machine: d
     assert done.returncode == 2
     assert "Traceback" not in done.stderr
     assert "pumps[0].sections.lift_cylinder.counterbalance.pilot_ratio" in done.stderr
+
+
+def test_the_shipped_variant_is_the_tests_one() -> None:
+    from importlib import resources
+
+    shipped = resources.files("hydrotraj").joinpath(
+        "examples/loader_crane/machine_load_sensing.yaml"
+    )
+    case = api.load_case(str(shipped), None)
+    assert case.params == api.load_case(MACHINE, None).params

@@ -19,8 +19,9 @@ def example_text(name: str) -> str:
 
 
 def write_example(folder: Path, force: bool = False) -> list[Path]:
-    """Write the example's ``machine.yaml``, ``task.yaml`` and ``study.yaml`` (a small sweep
-    of load mass × duration) into ``folder``; returns their paths in that order.
+    """Write the example's ``machine.yaml``, ``task.yaml``, ``study.yaml`` (a small sweep
+    of load mass × duration) and ``machine_load_sensing.yaml`` (the same crane with
+    load-sensing circuits) into ``folder``; returns their paths in that order.
 
     Each file is written at once (:func:`~hydrotraj.files.atomic.write_text_atomically`).
     Existing files are replaced only with ``force``.
@@ -28,7 +29,8 @@ def write_example(folder: Path, force: bool = False) -> list[Path]:
     Raises:
         InputError: the files exist (without ``force``), or the folder cannot be written.
     """
-    targets = [folder / "machine.yaml", folder / "task.yaml", folder / "study.yaml"]
+    names = ("machine.yaml", "task.yaml", "study.yaml", "machine_load_sensing.yaml")
+    targets = [folder / name for name in names]
     existing = [str(p) for p in targets if p.exists() or p.is_symlink()]
     if existing and not force:
         raise InputError(
