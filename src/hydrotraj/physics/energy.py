@@ -168,7 +168,7 @@ def cycle_energy(state: PlantState) -> CycleEnergy:
             kinds[term] += terms[term]
         kinds["actuators"] += terms["leakage"] + terms["friction"]
     kinds["pump"] = sum(p["pump_loss"] for p in pumps.values())
-    (start_total, start_load), (end_total, end_load) = state.potential
+    (start_total, start_load), (end_total, end_load) = state.potential.tolist()
     load = end_load - start_load
     return CycleEnergy(
         shaft_j=sum(p["shaft"] for p in pumps.values()),
