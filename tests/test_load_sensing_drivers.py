@@ -75,7 +75,7 @@ def test_views_show_the_energy_and_the_achieved_motion(case) -> None:
     kinds = run.figure_kinds()
     assert ("energy", None) in kinds and ("achieved", None) in kinds
     figure = run.plot("achieved")
-    assert "6.34 s" in figure.axes[0].get_title()
+    assert "6.34 s" in figure.axes[0].get_title(loc="left")
     # The ideal circuit draws no achieved motion.
     ideal = api.check(api.load_case(None, None), 6.0)
     assert ideal.achieved is None and ("achieved", None) not in ideal.figure_kinds()
