@@ -615,13 +615,14 @@ def example(
 ) -> None:
     """Write the built-in example's machine.yaml, task.yaml and study.yaml to start from, and
     machine_load_sensing.yaml: the same crane with load-sensing circuits."""
-    from hydrotraj.files.examples import write_example
+    from hydrotraj.files.examples import LOAD_SENSING, write_example
 
     try:
         targets = write_example(write, force)
     except InputError as err:
         raise _fail(err) from None
-    machine, task, study, sensing = targets
+    machine, task, study = targets
+    sensing = machine.parent / LOAD_SENSING
     _say(
         f"wrote {machine}, {task}, {study} and {sensing}; run: hydrotraj check {machine} "
         f"{task}, or: hydrotraj sweep {study} --out {study.parent / 'study-out'}; the same "

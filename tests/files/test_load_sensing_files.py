@@ -237,3 +237,12 @@ def test_the_shipped_variant_is_the_tests_one() -> None:
     )
     case = api.load_case(str(shipped), None)
     assert case.params == api.load_case(MACHINE, None).params
+
+
+def test_example_write_writes_the_variant_beside_the_others(tmp_path) -> None:
+    from hydrotraj.files.examples import LOAD_SENSING, write_example
+
+    machine, task, _ = write_example(tmp_path)
+    written = tmp_path / LOAD_SENSING
+    assert api.load_case(written, task).params == api.load_case(MACHINE, None).params
+    assert api.load_case(machine, task).params.pump("main_pump").type == "ideal"

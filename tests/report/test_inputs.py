@@ -213,7 +213,7 @@ HOSTILE = "<script>alert('x')</script>&amp;\"'"
 
 def test_inputs_html_escapes_what_the_files_say(tmp_path: Path) -> None:
     folder = tmp_path / "a<b>&c"
-    machine, task, *_ = examples.write_example(folder)
+    machine, task, _ = examples.write_example(folder)
     # A JSON string is a YAML double-quoted scalar: the name exactly as HOSTILE says.
     machine.write_text(
         machine.read_text().replace(

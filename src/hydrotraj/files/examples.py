@@ -18,10 +18,14 @@ def example_text(name: str) -> str:
     return resources.files("hydrotraj").joinpath(f"examples/{EXAMPLE}/{name}").read_text("utf-8")
 
 
+LOAD_SENSING = "machine_load_sensing.yaml"
+"""The example crane with load-sensing circuits, written beside the others."""
+
+
 def write_example(folder: Path, force: bool = False) -> list[Path]:
     """Write the example's ``machine.yaml``, ``task.yaml``, ``study.yaml`` (a small sweep
-    of load mass × duration) and ``machine_load_sensing.yaml`` (the same crane with
-    load-sensing circuits) into ``folder``; returns their paths in that order.
+    of load mass × duration) and :data:`LOAD_SENSING` (the same crane with load-sensing
+    circuits) into ``folder``; returns the first three's paths in that order.
 
     Each file is written at once (:func:`~hydrotraj.files.atomic.write_text_atomically`).
     Existing files are replaced only with ``force``.
@@ -29,7 +33,7 @@ def write_example(folder: Path, force: bool = False) -> list[Path]:
     Raises:
         InputError: the files exist (without ``force``), or the folder cannot be written.
     """
-    names = ("machine.yaml", "task.yaml", "study.yaml", "machine_load_sensing.yaml")
+    names = ("machine.yaml", "task.yaml", "study.yaml", LOAD_SENSING)
     targets = [folder / name for name in names]
     existing = [str(p) for p in targets if p.exists() or p.is_symlink()]
     if existing and not force:
@@ -46,4 +50,4 @@ def write_example(folder: Path, force: bool = False) -> list[Path]:
         raise InputError(
             str(folder), "--write", f"cannot write there ({err.strerror or err})"
         ) from None
-    return targets
+    return targets[:3]
