@@ -45,7 +45,7 @@ NON_NEGATIVE = ("counterbalance", "return", "leakage", "friction")
 def _case(name: str, circuit: str) -> Case:
     machine_path, task_path = CASES[name]
     case = api.load_case(machine_path, task_path)
-    if circuit == "ideal" or name.startswith("ls "):
+    if circuit == "as it is":
         return case
     machine = read(machine_path) if machine_path else _example_dict()
     task = read(task_path) if task_path else _example_task_dict()
@@ -65,11 +65,14 @@ def _example_task_dict() -> dict:
     return yaml.safe_load(example_text("task.yaml"))
 
 
-@pytest.mark.parametrize("circuit", ["ideal", "load_sensing"])
-@pytest.mark.parametrize("name", list(CASES))
+# Every machine as it is, and every ideal one turned load sensing (the "ls" ones are already).
+RUNS = [(name, "as it is") for name in CASES] + [
+    (name, "load_sensing") for name in CASES if not name.startswith("ls ")
+]
+
+
+@pytest.mark.parametrize(("name", "circuit"), RUNS)
 def test_shaft_energy_is_the_sum_of_its_terms(name: str, circuit: str) -> None:
-    if circuit == "load_sensing" and name.startswith("ls "):
-        pytest.skip("already load sensing (its ideal run is the file as it is)")
     base = _case(name, circuit)
     for profile in PROFILES:
         case = base.with_profile(profile)
