@@ -345,10 +345,32 @@ def optimize(
     force: Annotated[
         bool, typer.Option("--force", help="Overwrite the --write-task file.")
     ] = False,
+    objective: Annotated[
+        str,
+        typer.Option(
+            "--objective",
+            help="time: the fastest motion; energy: the motion along the same path that "
+            "takes the least pump shaft energy in --duration.",
+        ),
+    ] = "time",
+    duration: Annotated[
+        str | None,
+        typer.Option("--duration", help="With --objective energy: the duration (e.g. 10s)."),
+    ] = None,
 ) -> None:
     """The fastest motion along the task's path: time-optimal timing (TOPP-RA) under every
-    limit, re-checked densely by the verdict, beside the task's profile uniformly scaled."""
+    limit, re-checked densely by the verdict, beside the task's profile uniformly scaled;
+    or with --objective energy the least-energy one in a given duration."""
+    if objective == "energy":
+        _least_energy(machine, task, duration, out, json, figures, profile, free)
+        return
     try:
+        if objective != "time":
+            raise InputError(
+                "command line", "--objective", f"expected 'time' or 'energy', found {objective!r}"
+            )
+        if duration is not None:
+            raise InputError("command line", "--duration", "is for --objective energy")
         _check_profile(profile)
         folder = _out_folder(out)
         if write_task is not None and not free:
@@ -393,6 +415,43 @@ def optimize(
 
     view = optimal_view(case, run) if found is None else free_timing_view(case, found)
     Console().print(view)
+
+
+def _least_energy(machine, task, duration, out, json: bool, figures: bool, profile, free) -> None:
+    """``optimize --objective energy``: the least-energy motion in ``--duration``."""
+    try:
+        if free:
+            raise InputError("command line", "--free-timing", "is for --objective time")
+        if duration is None:
+            raise InputError(
+                "command line", "--duration", "--objective energy needs the duration (e.g. 10s)"
+            )
+        (seconds,) = _parse_durations([duration])
+        _check_profile(profile)
+        folder = _out_folder(out)
+        from hydrotraj import api
+
+        case = api.load_case(machine, task)
+        if profile is not None:
+            case = case.with_profile(profile)
+        run = api.least_energy(case, seconds)
+    except InputError as err:
+        raise _fail(err) from None
+    if folder is not None and run.optimal.result is not None:
+        _write(case, [run.optimal.result], folder, figures, quiet=json)
+    if json:
+        from hydrotraj.files.provenance import provenance_document
+        from hydrotraj.report.files import to_json
+
+        document = run.to_dict() | {"machine": case.plant.name, "task": case.task.name}
+        document["provenance"] = provenance_document(case)
+        sys.stdout.write(to_json(document) + "\n")
+        return
+    from rich.console import Console
+
+    from hydrotraj.report.terminal import least_energy_view
+
+    Console().print(least_energy_view(case, run))
 
 
 def _write_optimal(case, run, out: Path, figures: bool, quiet: bool) -> None:
@@ -586,7 +645,9 @@ def example(
     write: Annotated[
         Path,
         typer.Option(
-            "--write", help="Folder to write machine.yaml, task.yaml and study.yaml into."
+            "--write",
+            help="Folder to write machine.yaml, task.yaml, study.yaml and "
+            "machine_load_sensing.yaml into.",
         ),
     ],
     force: Annotated[bool, typer.Option("--force", help="Overwrite existing files.")] = False,
@@ -600,18 +661,23 @@ def example(
         ),
     ] = "loader",
 ) -> None:
-    """Write a built-in example's machine.yaml, task.yaml (and study.yaml) to start from."""
-    from hydrotraj.files.examples import write_example
+    """Write a built-in example's machine.yaml and task.yaml to start from; the loader crane's
+    with study.yaml and machine_load_sensing.yaml (the same crane with load-sensing
+    circuits)."""
+    from hydrotraj.files.examples import LOAD_SENSING, write_example
 
     try:
         targets = write_example(write, force, crane)
     except InputError as err:
         raise _fail(err) from None
     machine, task, *study = targets
+    sensing = machine.parent / LOAD_SENSING
     if study:
         _say(
-            f"wrote {machine}, {task} and {study[0]}; run: hydrotraj check {machine} {task}, "
-            f"or: hydrotraj sweep {study[0]} --out {study[0].parent / 'study-out'}"
+            f"wrote {machine}, {task}, {study[0]} and {sensing}; run: hydrotraj check "
+            f"{machine} {task}, or: hydrotraj sweep {study[0]} --out "
+            f"{study[0].parent / 'study-out'}; the same crane with load-sensing circuits: "
+            f"hydrotraj check {sensing} {task}"
         )
     else:
         _say(f"wrote {machine} and {task}; run: hydrotraj check {machine} {task}")
