@@ -30,8 +30,8 @@ actuators:
     rod_end: {link: tube, point: [0.2 m, 0 m, 0 m]}    # 1.1 m + q above the base end
     bore: 80 mm
     rod: 50 mm
-    closed_length: 1.0 m
-    stroke: 1.6 m
+    closed_length: 1.2 m
+    stroke: 1.1 m
     eta_m: 0.95
     eta_v: 0.98
 pumps:
