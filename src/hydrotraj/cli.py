@@ -550,27 +550,37 @@ def sweep(
         bool,
         typer.Option("--optimal", help="Also the time-optimal duration of every case (slower)."),
     ] = False,
+    verbose: Annotated[
+        bool, typer.Option("--verbose", help="Show Dask's own log lines (silenced otherwise).")
+    ] = False,
 ) -> None:
     """Run every case of a study on Dask (a local cluster, or --scheduler), writing each
     finished batch to OUT/cases/ as it finishes; rerun the same command to resume."""
     try:
         folder = _out_folder(out)
         assert folder is not None
+        from hydrotraj.report.lock import output_lock
         from hydrotraj.study.spec import load_study
         from hydrotraj.study.store import Store
         from hydrotraj.study.sweep import run_sweep
 
+        if scheduler is not None:
+            from hydrotraj.study.cluster import check_address
+
+            check_address(scheduler)
         checked = load_study(study)
-        store = Store(folder, checked, optimal)
-        summary = _with_progress(
-            lambda progress: run_sweep(
-                checked, store, scheduler, workers, progress, optimal=optimal
+        # One writer at a time, for the whole run: the cases, the maps and the report.
+        with output_lock(folder, "hydrotraj sweep"):
+            store = Store(folder, checked, optimal)
+            summary = _with_progress(
+                lambda progress: run_sweep(
+                    checked, store, scheduler, workers, progress, optimal=optimal, verbose=verbose
+                )
             )
-        )
+            frame = store.frame()
+            _write_study_report(checked, frame, folder)
     except InputError as err:
         raise _fail(err) from None
-    frame = store.frame()
-    _write_study_report(checked, frame, folder)
     from rich.console import Console
 
     from hydrotraj.report.terminal import sweep_summary
@@ -595,8 +605,8 @@ def _write_study_report(study, frame, folder: Path) -> None:
     try:
         publish_report(folder, render)
     except OSError as err:
-        raise _fail(
-            InputError(str(folder), "--out", f"cannot write there ({err.strerror or err})")
+        raise InputError(
+            str(folder), "--out", f"cannot write there ({err.strerror or err})"
         ) from None
 
 

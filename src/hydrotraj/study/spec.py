@@ -306,6 +306,10 @@ def load_study(path: Path) -> Study:
         given = base / getattr(spec, field)
         if not given.is_file():
             raise InputError(source, field, f"expected a {field} file, found no file {given}")
+    # The count first: a study over the cap is refused before any value is validated.
+    count = math.prod(_value_count(a, i, source) for i, a in enumerate(spec.axes))
+    if count > MAX_CASES:
+        raise InputError(source, "axes", f"{count:,} cases; a study runs at most {MAX_CASES:,}")
     case = load_case(base / spec.machine, base / spec.task)
     case = dataclasses.replace(case, inputs=(study_file, *case.inputs))
     axes = tuple(_axis(a, i, case, source) for i, a in enumerate(spec.axes))
@@ -313,12 +317,26 @@ def load_study(path: Path) -> Study:
         raise InputError(source, "axes", "the duration is varied by one axis at most")
     if len({a.path for a in axes}) != len(axes):
         raise InputError(source, "axes", "each path is varied by one axis only")
-    count = math.prod(len(a.values) for a in axes)
-    if count > MAX_CASES:
-        raise InputError(source, "axes", f"{count:,} cases; a study runs at most {MAX_CASES:,}")
     return Study(case, axes, spec.batch, source)
 
 
-def batches(numbers: list[int], size: int) -> list[list[int]]:
-    """``numbers`` in runs of ``size``."""
-    return [numbers[i : i + size] for i in range(0, len(numbers), size)]
+def _value_count(spec: AxisSpec, index: int, source: str) -> int:
+    """How many values an axis gives, from its spec alone (nothing validated yet).
+
+    Raises:
+        InputError: a grid of more than :data:`MAX_AXIS_VALUES` positions.
+    """
+    if spec.values is not None:
+        return len(spec.values)
+    if spec.grid is not None:
+        return spec.grid.steps
+    if spec.random is not None:
+        return spec.random.count
+    assert spec.positions is not None
+    grids = (spec.positions.x, spec.positions.y, spec.positions.z)
+    count = math.prod(g.steps for g in grids if g is not None)
+    if count > MAX_AXIS_VALUES:
+        raise InputError(
+            source, f"axes[{index}].positions", f"{count:,} positions; at most {MAX_AXIS_VALUES:,}"
+        )
+    return count
