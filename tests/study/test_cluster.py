@@ -148,7 +148,36 @@ def test_nothing_listening_is_one_line(folder: Path) -> None:
         probe.bind(("127.0.0.1", 0))
         port = probe.getsockname()[1]  # free once closed: nothing listens there
     line = _error_line(_sweep(folder, "--scheduler", f"tcp://127.0.0.1:{port}"))
-    assert f"cannot reach tcp://127.0.0.1:{port}" in line
+    # Refused connections are tried again until the timeout (a scheduler may be starting).
+    assert f"cannot reach tcp://127.0.0.1:{port}: no connection within 10 s (" in line
+
+
+def test_a_scheduler_that_starts_after_the_sweep_is_waited_for(folder: Path) -> None:
+    """A script may start the scheduler and the sweep together: a refused connection is
+    tried again within the 10 s (this made the lost-scheduler test fail under load)."""
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    dask = str(Path(sys.executable).parent / "dask")
+    address = f"tcp://127.0.0.1:{port}"
+    sweep = subprocess.Popen(
+        [*HYDROTRAJ, "sweep", str(folder / "study.yaml"), "--out", str(folder / "out"),
+         "--scheduler", address],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+    scheduler = [dask, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"]
+    worker = [dask, "worker", address, "--nthreads", "1", "--no-nanny"]
+    started = []
+    try:
+        time.sleep(2)  # the sweep is trying, and refused, meanwhile
+        started += [subprocess.Popen(scheduler, **quiet), subprocess.Popen(worker, **quiet)]
+        _, err = sweep.communicate(timeout=300)
+    finally:
+        for process in started:
+            process.kill()
+            process.wait()
+    assert sweep.returncode == 0, err
 
 
 def test_the_local_cluster_admits_only_this_runs_credentials() -> None:

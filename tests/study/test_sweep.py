@@ -449,7 +449,11 @@ def two_workers():
 
     with (
         LocalCluster(
-            n_workers=2, threads_per_worker=1, dashboard_address=None, host="127.0.0.1"
+            n_workers=2,
+            threads_per_worker=1,
+            host="127.0.0.1",
+            dashboard_address=None,
+            scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},  # not 8787, maybe taken
         ) as cluster,
         Client(cluster, set_as_default=False) as client,
     ):
@@ -559,6 +563,13 @@ def test_a_second_sweep_on_a_running_sweeps_folder_is_refused_and_harms_nothing(
     assert feasible and int(feasible.group(1)) == int(frame["feasible"].sum())
 
 
+def _running(process: subprocess.Popen) -> bool:
+    """True while ``process`` runs; the test fails with its error output if it ended."""
+    if process.poll() is None:
+        return True
+    pytest.fail(f"the sweep ended with {process.returncode}: {process.communicate()[1]}")
+
+
 @contextlib.contextmanager
 def _dask_cluster(port: int) -> Iterator[Callable[[], subprocess.Popen]]:
     """`dask scheduler` on ``port``; yields a function that starts a `dask worker` there.
@@ -601,7 +612,7 @@ def test_the_only_worker_holding_the_base_case_killed_costs_a_retry(folder: Path
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
         )  # fmt: skip
         parts = folder / "out" / "cases"
-        _wait_for(lambda: len(list(parts.glob("part-*"))) >= 2, "parts")
+        _wait_for(lambda: _running(sweep) and len(list(parts.glob("part-*"))) >= 2, "parts")
         first.kill()
         first.wait()
         worker()
@@ -624,7 +635,7 @@ def test_a_lost_scheduler_ends_the_sweep_in_one_line_and_the_same_command_resume
     with _dask_cluster(port) as worker:
         worker()
         sweep = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        _wait_for(lambda: len(list(parts.glob("part-*"))) >= 2, "parts")
+        _wait_for(lambda: _running(sweep) and len(list(parts.glob("part-*"))) >= 2, "parts")
     # The scheduler and its worker are gone for good.
     _, err = sweep.communicate(timeout=120)
     assert sweep.returncode == 2 and "Traceback" not in err, err

@@ -186,8 +186,9 @@ def _handshake_within(address: str, host: str, port: int, security, timeout_s: f
     err = outcome.get("error")
     if err is None or isinstance(err, TimeoutError):
         stage = outcome.get("stage", "connect")
+        refused = f" ({outcome['refused']})" if "refused" in outcome else ""
         problem = (
-            f"cannot reach {address}: no connection within {timeout_s:g} s"
+            f"cannot reach {address}: no connection within {timeout_s:g} s{refused}"
             if stage == "connect"
             else f"{address} accepted the connection but did not answer as a Dask scheduler "
             f"within {timeout_s:g} s"
@@ -215,13 +216,19 @@ async def _handshake(address: str, host: str, port: int, security, outcome: dict
     """A TCP connection first (so that a silence can be told from no connection), then
     Dask's handshake; ``outcome["stage"]`` says which one is under way."""
     import asyncio
+    import socket
 
     from distributed.comm import connect as dask_connect
 
-    try:
-        _, writer = await asyncio.open_connection(host, port)
-    except OSError as err:
-        raise _UnreachableError(err.strerror or str(err)) from None
+    while True:  # a scheduler still starting refuses for a moment: tried until the deadline
+        try:
+            _, writer = await asyncio.open_connection(host, port)
+            break
+        except socket.gaierror as err:  # no such host: waiting will not make one
+            raise _UnreachableError(err.strerror or str(err)) from None
+        except OSError as err:
+            outcome["refused"] = err.strerror or str(err)
+            await asyncio.sleep(0.2)
     writer.close()
     outcome["stage"] = "handshake"
     comm = await dask_connect(address, **security.get_connection_args("client"))
