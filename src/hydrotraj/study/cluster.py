@@ -13,7 +13,8 @@ reached within a bounded time; Dask's own log lines kept off the terminal.
   deadline), so a peer that accepts and never answers would hang the client, and a peer
   that answers in another protocol (a web server) is read as a frame count of exabytes. The
   address is therefore first tried by a handshake in a thread of its own under a hard
-  deadline; only a peer that answers as Dask does becomes the client's.
+  deadline (a refused connection is tried again within it: the scheduler may be starting);
+  only a peer that answers as Dask does becomes the client's.
 - :func:`quiet_dask`: Dask's loggers and warnings silenced for the run (unless verbose),
   and restored after it.
 """
