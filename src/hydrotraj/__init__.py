@@ -42,6 +42,7 @@ _API = {
     "evaluate": "hydrotraj.evaluation",
     "free_timing": "hydrotraj.api",
     "load_case": "hydrotraj.files.build",
+    "loadchart": "hydrotraj.api",
     "optimize": "hydrotraj.api",
     "sample": "hydrotraj.motion.trajectory",
     "scan_durations": "hydrotraj.api",

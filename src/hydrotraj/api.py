@@ -43,6 +43,7 @@ from hydrotraj.shortest import check_path
 
 if TYPE_CHECKING:
     from hydrotraj.durations import DurationScan
+    from hydrotraj.loadchart import LoadChart
     from hydrotraj.optimal.free_timing import FreeTiming
     from hydrotraj.optimal.run import OptimalRun
     from hydrotraj.sizing import Sizing
@@ -58,6 +59,7 @@ __all__ = [
     "free_timing",
     "load_case",
     "load_motion",
+    "loadchart",
     "optimize",
     "scan_durations",
     "size",
@@ -255,6 +257,59 @@ def size(case: Case, duration_s: float, *, iso_bores: bool = False) -> Sizing:
         optimal.duration_s,
         iso_bores,
         tuple(unresolved),
+    )
+
+
+def loadchart(
+    machine: Case | str | Path,
+    task: str | Path | None = None,
+    *,
+    dynamic_factor: float = 1.0,
+    step_m: float = 0.5,
+) -> LoadChart:
+    """The load chart of a machine: over its reach (a grid of outreach × height, ``step_m``
+    apart; per extension state for a crane with telescopic stages) the largest load it holds
+    at rest with every actuator within its relief and its pump's, every stroke and range
+    kept; the limiting actuator at each position; the rated lifting moment. The capacities
+    are divided by ``dynamic_factor`` (≥ 1). See :mod:`hydrotraj.loadchart`.
+
+    Args:
+        machine: a case (its load and ``ik.branch``), or a machine file; with a machine file,
+            ``task`` is the task file whose load and branch the chart is for (None: a point
+            load at the load link's origin, no branch).
+
+    Raises:
+        InputError: a file, a step or a factor that is not what is expected.
+    """
+    from hydrotraj.files.build import load_machine
+    from hydrotraj.loadchart import ChartError, load_chart
+
+    if isinstance(machine, Case):
+        case: Case | None = machine
+    elif task is not None:
+        case = load_case(machine, task)
+    else:
+        case = None
+    if case is not None:
+        plant, params, branch = case.plant, case.params, case.task.branch
+        sources, inputs = (case.machine_source, case.task_source), case.inputs
+    else:
+        plant, params, inputs = load_machine(machine)
+        branch, sources = (), (str(machine), None)
+    for name, value in (("--dynamic-factor", dynamic_factor), ("--step", step_m)):
+        if isinstance(value, bool) or not isinstance(value, Real):
+            raise InputError("command line", name, f"expected a number, found {value!r:.40}")
+    try:
+        chart = load_chart(
+            plant, params, branch, step_m=float(step_m), dynamic_factor=float(dynamic_factor)
+        )
+    except ChartError as err:
+        source = "command line" if err.field.startswith("--") else sources[0]
+        raise InputError(source, err.field, err.problem) from None
+    except DomainError as err:  # ik.branch naming no independent joint
+        raise InputError.from_domain(sources[1] or sources[0], err) from None
+    return dataclasses.replace(
+        chart, machine_source=sources[0], task_source=sources[1], inputs=tuple(inputs)
     )
 
 

@@ -480,6 +480,83 @@ def size(
 
 
 @app.command()
+def loadchart(
+    machine: Annotated[Path, typer.Argument(help="Machine file (YAML).")],
+    task: Annotated[
+        Path | None,
+        typer.Argument(help="Task file (YAML): the load and ik.branch the chart is for."),
+    ] = None,
+    out: OutOption = None,
+    json: JsonOption = False,
+    figures: FiguresOption = True,
+    dynamic_factor: Annotated[
+        float,
+        typer.Option(
+            "--dynamic-factor",
+            help="Divide every capacity by this factor (≥ 1; printed on the chart).",
+        ),
+    ] = 1.0,
+    step: Annotated[
+        str, typer.Option("--step", help="Grid step of outreach and height, e.g. '0.25 m'.")
+    ] = "0.5 m",
+) -> None:
+    """The load chart: over the machine's reach (outreach × height, per extension state)
+    the largest load it holds at rest, what limits it there, and the rated lifting moment."""
+    try:
+        folder = _out_folder(out)
+        step_m = _length_option(step, "--step")
+        from hydrotraj import api
+
+        if folder is not None:
+            from hydrotraj.report.files import LOADCHART_FILES
+
+            _check_out_entries(folder, list(LOADCHART_FILES))
+        chart = api.loadchart(machine, task, dynamic_factor=dynamic_factor, step_m=step_m)
+    except InputError as err:
+        raise _fail(err) from None
+    if folder is not None:
+        _write_loadchart(chart, folder, figures, quiet=json)
+    if json:
+        from hydrotraj.report.files import loadchart_document, to_json
+
+        sys.stdout.write(to_json(loadchart_document(chart)) + "\n")
+        return
+    from rich.console import Console
+
+    from hydrotraj.report.terminal import loadchart_view
+
+    Console().print(loadchart_view(chart))
+
+
+def _length_option(value: str, option: str) -> float:
+    """A length given on the command line with its unit (``0.5 m``), in m."""
+    from hydrotraj.units import UnitError, to_si
+
+    try:
+        return to_si(value, "length", unit_required=True, unit="m")
+    except UnitError as err:
+        raise InputError("command line", option, str(err)) from None
+
+
+def _write_loadchart(chart, out: Path, figures: bool, quiet: bool) -> None:
+    from hydrotraj.report import files
+    from hydrotraj.report.html import render_loadchart_html
+
+    render = None
+    if figures:
+        from hydrotraj.report.loadchart_figures import render_chart_figures as render
+
+    _publish(
+        out,
+        quiet,
+        lambda progress: files.write_loadchart_outputs(
+            chart, out, render, render_loadchart_html, progress
+        ),
+        "loadchart.csv, loadchart.json, figures, report.html",
+    )
+
+
+@app.command()
 def sweep(
     study: Annotated[Path, typer.Argument(help="Study file (YAML): base files and axes.")],
     out: Annotated[

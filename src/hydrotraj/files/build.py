@@ -144,12 +144,14 @@ def _with_linkages(
     return with_brackets(chain, brackets), coupling.with_passive(len(brackets)), tuple(linkages)
 
 
-def build_params(spec: MachineSpec, task: TaskSpec) -> Params:
-    """The numbers of the machine's actuators and pumps and the task's load (SI)."""
+def build_params(spec: MachineSpec, task: TaskSpec | None) -> Params:
+    """The numbers of the machine's actuators and pumps and the task's load (SI); without a
+    task (None), no load."""
+    load = None if task is None or task.load is None else task.load.as_load(task.load.name)
     return Params(
         actuators=tuple(a.as_params() for a in spec.actuators),
         pumps=tuple(p.as_params() for p in spec.pumps),
-        load=None if task.load is None else task.load.as_load(task.load.name),
+        load=load,
     )
 
 
@@ -343,6 +345,25 @@ def _top_mapping(data: object, source: str) -> dict[str, Any]:
     data = dict(data)
     check_size(data, source)
     return data
+
+
+def load_machine(machine_path: str | Path) -> tuple[Plant, Params, tuple[InputFile, ...]]:
+    """A machine file alone: its plant, its parameters without a load, and the files read
+    (the machine and its URDF), for what needs no task (a load chart).
+
+    Raises:
+        InputError: naming the file and the field of anything wrong.
+    """
+    source = str(machine_path)
+    spec, read = _read_machine(machine_path)
+    urdf: list[InputFile] = []
+    plant = build_plant(spec, source, Path(machine_path).parent, urdf)
+    params = build_params(spec, None)
+    try:
+        plant.check(params)
+    except ParameterError as err:
+        raise InputError(source, file_field(plant, err.field, source, "")[1], err.problem) from None
+    return plant, params, in_order([read, *urdf])
 
 
 def load_case(machine_path: str | Path | None, task_path: str | Path | None) -> Case:

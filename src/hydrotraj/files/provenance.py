@@ -80,10 +80,19 @@ def provenance_document(case: Case, created: str | None = None) -> dict:
     [{"role", "path", "sha256", "size_bytes"}], "changes": [{"file", "change"}]}``; a case
     not built from files has no inputs.
     """
-    changes = [{"file": file, "change": change} for file, change in case.changes]
+    return provenance_of(case.inputs, case.changes, created)
+
+
+def provenance_of(
+    inputs: tuple[InputFile, ...],
+    changes: tuple[tuple[str, str], ...] = (),
+    created: str | None = None,
+) -> dict:
+    """:func:`provenance_document` of the files read and the changes made, whatever was
+    made from them (a case, a load chart)."""
     return {
         "hydrotraj_version": __version__,
         "created": created or now_utc(),
-        "inputs": [f.to_dict() for f in case.inputs],
-        "changes": changes,
+        "inputs": [f.to_dict() for f in inputs],
+        "changes": [{"file": file, "change": change} for file, change in changes],
     }

@@ -8,7 +8,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from hydrotraj.limits.base import Limit, ScaleBound, drive_split, force_scale_bound
+from hydrotraj.limits.base import Limit, ScaleBound, band_load, drive_split, force_scale_bound
 from hydrotraj.limits.needs import Need, need, smallest_bore, within_pressure
 from hydrotraj.limits.path import AlongPath, PathConstraints
 from hydrotraj.physics.actuators import ActuatorDemand, ActuatorModel, CylinderModel, MotorModel
@@ -86,6 +86,11 @@ class ActuatorPressure(Limit):
 
     def held(self, plant: Plant, params: Params) -> list[Need]:
         return within_pressure(params, self.model, self.demand, self.model.p_relief_pa, self.kind)
+
+    def static_load(self, per_kg: np.ndarray, mass_kg: float) -> np.ndarray:
+        j = self.model.layout.column
+        no_load = self.state.dynamics.drive_static[:, j] - mass_kg * per_kg[:, j]
+        return band_load(no_load, per_kg[:, j], self.demand.drive_min, self.demand.drive_max)
 
     def demand_text(self, sample: int) -> str:
         return display("pressure", float(self.demand.pressure[sample]))

@@ -17,6 +17,8 @@ that owns everything about it:
   exact, and ``held(plant, params)``, what the combined proposal changes with the system's
   pressures held (:mod:`hydrotraj.limits.needs`); ``unresolved``, why no size removes a
   violation of a kind that no parameter changes;
+- **the load chart**: ``static_load(per_kg, mass_kg)``, the largest load mass it allows at
+  each sample taken as a pose at rest (the drive at rest is linear in the load's mass);
 - **the reports**: ``demand_text(i)`` and ``capacity_text(i)`` at sample i, in the units
   engineers read; its title, and whether it is geometric (a property of the path that no
   duration changes); a geometric limit also says how far the path is from its nearer end
@@ -126,6 +128,18 @@ class Limit(ABC):
         displacement within a pressure, the flow or power a pump must deliver; [] where
         nothing needs to change."""
         return []
+
+    def static_load(self, per_kg: np.ndarray, mass_kg: float) -> np.ndarray | None:
+        """(N,) the largest load mass (kg) at which this limit holds at each of its samples
+        taken as a pose at rest, or None for a kind no load at rest bounds (flows, speeds;
+        a geometric kind holds at a pose or not, whatever the load).
+
+        At rest the drive is linear in the load's mass: at mass m it is
+        ``drive_static + (m − mass_kg) · per_kg`` with ``mass_kg`` the load of this limit's
+        state and ``per_kg`` (N, n_ind) the drive per kg of load (N·m/kg, N/kg). inf where the
+        load does not bound it, −inf where not even no load holds (see :func:`band_load`).
+        """
+        return None
 
 
 @dataclass(frozen=True)
@@ -256,6 +270,27 @@ def force_scale_bound(
     if u_star <= 0.0:
         return ScaleBound(math.inf, f"{component} is at its limit even at rest (t = {t[i]:.2f} s)")
     return ScaleBound(0.0 if math.isinf(u_star) else 1.0 / math.sqrt(u_star), "")
+
+
+def band_load(
+    no_load: np.ndarray, per_kg: np.ndarray, low: np.ndarray, high: np.ndarray
+) -> np.ndarray:
+    """(N,) the largest mass m ≥ 0 (kg) for which low ≤ no_load + m · per_kg ≤ high, each
+    (N,) in N·m or N (and N·m/kg, N/kg).
+
+    The drive at rest is linear in the load's mass, so each edge of the band bounds m in
+    closed form: the edge the load pushes the drive towards. inf where the load does not
+    move the drive (or moves it towards an unbounded edge); −inf where not even no load
+    is within the band, or the band is empty or undefined (a lever arm through zero).
+    """
+    with np.errstate(divide="ignore", invalid="ignore"):
+        mass = np.where(
+            per_kg > 0,
+            (high - no_load) / per_kg,
+            np.where(per_kg < 0, (low - no_load) / per_kg, np.inf),
+        )
+    inside = np.isfinite(no_load) & (no_load >= low) & (no_load <= high)
+    return np.where(inside, np.maximum(np.nan_to_num(mass, nan=np.inf), 0.0), -np.inf)
 
 
 def nearer_stop(

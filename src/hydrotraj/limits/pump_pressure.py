@@ -10,7 +10,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from hydrotraj.limits.base import Limit, ScaleBound, drive_split, force_scale_bound
+from hydrotraj.limits.base import Limit, ScaleBound, band_load, drive_split, force_scale_bound
 from hydrotraj.limits.needs import Need, need, within_pressure
 from hydrotraj.limits.path import AlongPath, PathConstraints
 from hydrotraj.physics.circuits import Circuit, PumpDemand
@@ -97,6 +97,23 @@ class PumpPressure(Limit):
                 share = self._share(model.name)
                 found += within_pressure(params, model, demand, share, self.kind)
         return found
+
+    def static_load(self, per_kg: np.ndarray, mass_kg: float) -> np.ndarray:
+        """The least, over the fed actuators, of the load within each one's share of the
+        relief (the band it delivers at relief − margin)."""
+        largest = np.full(len(self.state.t), np.inf)
+        for model in self.state.models:
+            if model.name not in self.demand.feeds:
+                continue
+            j = model.layout.column
+            static = self.state.dynamics.drive_static[:, j]
+            lever = self.state.actuators[model.name].lever
+            low, high = model.drive_band(
+                static if lever is None else lever, self._share(model.name)
+            )
+            no_load = static - mass_kg * per_kg[:, j]
+            largest = np.minimum(largest, band_load(no_load, per_kg[:, j], low, high))
+        return largest
 
     def demand_text(self, sample: int) -> str:
         return display("pressure", float(self.demand.pressure[sample]))

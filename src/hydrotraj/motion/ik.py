@@ -264,6 +264,8 @@ RETRY_SEED = 20261213
 """The wider search for a point the first round did not solve: this many other seeds."""
 CRAWL = 1e-3
 """A step that lowers the sum of squares by less than this fraction ends the seed's search."""
+OUT_OF_REACH = "out of reach (no solution from the seeds inside the limits, on the branch)"
+"""The reason of a point a quick search (:func:`solve_point_with_note`) did not solve."""
 STATIONARY = 1e-12
 """A gradient of the half sum of squares below this (m², every free joint) is a minimum."""
 
@@ -480,11 +482,15 @@ def solve_point_with_note(
     previous: np.ndarray | None = None,
     seeds: int = SEEDS,
     held: dict[int, float] | None = None,
+    quick: bool = False,
 ) -> PointSolution:
     """IK for one target, with a note when several solutions were left to choose from.
 
     ``held``: column of q_ind -> value (rad or m) of the joints a redundancy rule fixes where
     the target does not give them; ``previous`` and ``branch_sign`` are (n_ind,).
+    ``quick``: for maps of many points (a load chart), a point the first round of seeds does
+    not solve is out of reach at once, without the wider search and without saying why
+    (``reason`` :data:`OUT_OF_REACH`): about ten times cheaper for such a point.
     """
     given = _given(plant, index, target)
     fixed = {**{j: v for j, v in (held or {}).items() if j not in given}, **given}
@@ -511,9 +517,10 @@ def solve_point_with_note(
             branch_sign[free],
             None if previous is None else previous[free],
             seeds,
+            quick,
         )
     except UnreachableError as err:
-        if not fixed:
+        if not fixed or quick:
             raise
         hint = _freed(plant, loaded, target, space, branch_sign, previous)
         raise UnreachableError(index, target.name, err.reason + hint) from None
@@ -572,9 +579,11 @@ def _solve_in(
     branch_sign: np.ndarray,
     previous: np.ndarray | None,
     seeds: int = SEEDS,
+    quick: bool = False,
 ) -> PointSolution:
     """IK of a target's position and angles in a space's free coordinates: (n,) ``q_ind``
-    of the solution (``branch_sign`` and ``previous`` are (n,) too)."""
+    of the solution (``branch_sign`` and ``previous`` are (n,) too); ``quick``: the first
+    round of seeds alone (see :func:`solve_point_with_note`)."""
     ranks = _Ranks.of(space, loaded, target)
     if ranks.given < ranks.n:
         raise PathPointError(index, target.name, _underdetermined(space, target, ranks))
@@ -587,6 +596,8 @@ def _solve_in(
     if previous is not None:
         candidates = np.vstack([previous, candidates])
     search.run(candidates, ITERATIONS, CRAWL)
+    if quick and not search.solutions:
+        raise UnreachableError(index, target.name, OUT_OF_REACH)
     if not search.solutions and not search.reasons:
         # Before calling a point unreachable, a wider search that never gives up early: a
         # seed can crawl along a limit towards a solution the first round cut short.

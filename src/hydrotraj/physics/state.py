@@ -126,9 +126,17 @@ def drive_reduction(
 
 
 def demand_along(
-    plant: Plant, params: Params, trajectory: Trajectory, wrenches: bool = False
+    plant: Plant,
+    params: Params,
+    trajectory: Trajectory,
+    wrenches: bool = False,
+    along_motion: bool = True,
 ) -> PlantState:
-    """Joint forces and hydraulic demand of the plant along the trajectory."""
+    """Joint forces and hydraulic demand of the plant along the trajectory.
+
+    ``along_motion``: the samples follow one another along a motion, so a dead point between
+    two of them is put on one; False for samples that are separate poses (a load chart's
+    grid), each judged as it is."""
     coupling = plant.coupling
     q = coupling.full(trajectory.q)
     qd = coupling.full_rate(trajectory.qd)
@@ -146,7 +154,7 @@ def demand_along(
             trajectory.qd[:, j],
             dyn.drive[:, j],
             dyn.drive_static[:, j],
-            along_motion=True,
+            along_motion=along_motion,
         )
     circuits = circuit_models(plant, params)
     pumps = {circuit.name: circuit.demand(actuators) for circuit in circuits}

@@ -24,6 +24,7 @@ from hydrotraj.report.publish import publishing
 from hydrotraj.result import Result
 
 if TYPE_CHECKING:
+    from hydrotraj.loadchart import LoadChart
     from hydrotraj.optimal.run import OptimalRun
 
 
@@ -236,6 +237,86 @@ def write_optimal_outputs(
         if render_html is not None:
             progress("report.html")
             page = render_html(case, run, figures, created=created)
+            (staging / "report.html").write_text(page, encoding="utf-8")
+            written.append(out_dir / "report.html")
+    return written
+
+
+LOADCHART_FILES = ("loadchart.csv", "loadchart.json", "report.html")
+"""What ``hydrotraj loadchart --out`` writes whatever the chart gives (its figures aside)."""
+
+
+def loadchart_document(chart: LoadChart, created: str | None = None) -> dict:
+    """The JSON document of a load chart (``loadchart --json``, loadchart.json): the chart
+    (:meth:`LoadChart.to_dict`) and what produced it."""
+    from hydrotraj.files.provenance import provenance_of
+
+    return {**chart.to_dict(), "provenance": provenance_of(chart.inputs, (), created)}
+
+
+def write_loadchart_csv(chart: LoadChart, path: Path) -> None:
+    """One row per grid position, each column's unit in its header (``capacity [kg]``):
+    the extension state, outreach and height (m), whether it is reached, the largest load
+    and the static one (kg, empty out of reach), the load's moment (kN·m), what limits it
+    (or why it is out of reach), and the pose (deg; mm for a telescopic stage)."""
+    kinds = dict(zip(chart.joint_names, chart.joint_kinds, strict=True))
+    joints = [f"q.{name} [{'mm' if kinds[name] == 'prismatic' else 'deg'}]" for name in kinds]
+    head = ["state", "outreach [m]", "height [m]", "reachable", "capacity [kg]",
+            "static capacity [kg]", "lifting moment [kN·m]", "limiting", *joints]  # fmt: skip
+
+    def cell(value: float | None, factor: float = 1.0, digits: int = 6) -> str:
+        return "" if value is None else f"{value * factor:.{digits}g}"
+
+    with path.open("w", newline="", encoding="utf-8") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(head)
+        for row in chart.rows():
+            angles = [
+                cell(row[f"q.{name}"], 1e3 if kind == "prismatic" else 180 / math.pi)
+                for name, kind in kinds.items()
+            ]
+            writer.writerow(
+                [
+                    row["state"],
+                    f"{row['outreach_m']:g}",
+                    f"{row['height_m']:g}",
+                    "yes" if row["reachable"] else "no",
+                    cell(row["capacity_kg"], digits=7),
+                    cell(row["static_capacity_kg"], digits=7),
+                    cell(row["moment_nm"], 1e-3),
+                    row["limiting"],
+                    *angles,
+                ]
+            )
+
+
+def write_loadchart_outputs(
+    chart: LoadChart,
+    out_dir: Path,
+    render_figures: Callable[[LoadChart, Path], list[tuple[str, str]]] | None = None,
+    render_html: Callable[..., str] | None = None,
+    progress: Callable[[str], None] = lambda message: None,
+) -> list[Path]:
+    """Write loadchart.csv, loadchart.json, the figures (one per extension state) and
+    report.html into ``out_dir``, published like :func:`write_outputs`, dated alike."""
+    created = now_utc()
+    written = []
+    with publishing(out_dir) as staging:
+        progress("the chart's table")
+        write_loadchart_csv(chart, staging / "loadchart.csv")
+        (staging / "loadchart.json").write_text(
+            to_json(loadchart_document(chart, created)) + "\n", encoding="utf-8"
+        )
+        written += [out_dir / "loadchart.csv", out_dir / "loadchart.json"]
+        figures: list[tuple[str, Path]] = []
+        if render_figures is not None:
+            progress("the chart's figures")
+            for title, name in render_figures(chart, staging):
+                figures.append((title, staging / name))
+                written.append(out_dir / name)
+        if render_html is not None:
+            progress("report.html")
+            page = render_html(chart, figures, created=created)
             (staging / "report.html").write_text(page, encoding="utf-8")
             written.append(out_dir / "report.html")
     return written

@@ -17,6 +17,8 @@ from collections.abc import Collection, Iterable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from hydrotraj.limits import title_of
 from hydrotraj.report.common import demand_and_capacity, end_stop_text, shortest_display
 from hydrotraj.text import html_text
@@ -24,6 +26,7 @@ from hydrotraj.units import DISPLAY
 
 if TYPE_CHECKING:
     from hydrotraj.case import Case
+    from hydrotraj.loadchart import LoadChart
     from hydrotraj.optimal.run import OptimalRun
     from hydrotraj.result import Result
     from hydrotraj.verdict import Verdict
@@ -483,3 +486,97 @@ def _axis_range(axis) -> str:
         return f"{min(axis.values):g} … {max(axis.values):g} (SI)"
     spans = zip(*axis.values, strict=True)
     return ", ".join(f"{c} {min(v):g} … {max(v):g} m" for c, v in zip("xyz", spans, strict=True))
+
+
+def render_loadchart_html(
+    chart: LoadChart, figures: Sequence[tuple[str, Path]], *, created: str | None = None
+) -> str:
+    """The report page of a load chart: the rated lifting moment of each extension state,
+    the largest load against outreach, the figures, what the chart assumes, and the inputs
+    (dated ``created``, ISO 8601; None: now)."""
+    from hydrotraj.files.provenance import now_utc
+    from hydrotraj.report.html_inputs import chart_inputs_html
+
+    load = (
+        f"the load of {chart.task_source} ({chart.load_name}), its centre of mass at each position"
+        if chart.task_source is not None
+        else "a point load at the load link's origin (no task given)"
+    )
+    parts = [
+        _page_head(f"hydrotraj load chart: {chart.machine}"),
+        f'<p class="sub">Machine: {html_text(chart.machine_source)}. For {html_text(load)}. '
+        f"Dynamic factor {chart.dynamic_factor:.2f}.</p>",
+        _rated_table(chart),
+        _chart_assumptions(chart),
+    ]
+    for s, state in enumerate(chart.states):
+        heading = f"Largest load at outreach{', ' + state.name if state.name else ''}"
+        parts += [f"<h2>{html_text(heading)}</h2>", _outreach_table(chart, s)]
+    parts += ["<h2>Figures</h2>", _figures_html(figures)]
+    parts += [chart_inputs_html(chart, created or now_utc()), "</body></html>"]
+    return "\n".join(parts)
+
+
+def _rated_table(chart: LoadChart) -> str:
+    rows = []
+    for s, state in enumerate(chart.states):
+        rated = chart.rated_by_state[s]
+        if rated is None:
+            rows.append(table_row([state.name or "—", "nothing held", "", "", "", ""]))
+            continue
+        rows.append(
+            table_row(
+                [
+                    state.name or "—",
+                    f"{rated.tonne_metres:.2f}",
+                    f"{rated.moment_nm / 1e3:.1f}",
+                    f"{rated.load_kg:,.0f}",
+                    f"{rated.outreach_m:g}",
+                    f"{rated.height_m:g}",
+                ],
+                numeric={1, 2, 3, 4, 5},
+            )
+        )
+    head = ["extension", "rated moment (t·m)", "(kN·m)", "load (kg)", "outreach (m)",
+            "height (m)"]  # fmt: skip
+    return table_html(head, rows)
+
+
+def _chart_assumptions(chart: LoadChart) -> str:
+    items = [
+        "The machine at rest at each position (no dynamics): the largest load with every "
+        "actuator within its relief pressure and within its share of its pump's relief, every "
+        "stroke and joint range kept; the load's position is its centre of mass.",
+        f"Every capacity is the static one divided by the dynamic factor {chart.dynamic_factor:g}.",
+        "Outreach is the horizontal distance from the "
+        + ("slew axis" if chart.slewing else "base")
+        + "; height is above the base frame's origin. A position no pose reaches within the "
+        "limits is out of reach (blank), not zero.",
+    ]
+    return _notes_html(items)
+
+
+def _outreach_table(chart: LoadChart, state: int) -> str:
+    low, high = chart.at_outreach(state)
+    capacity = chart.capacity_kg[state]
+    rows = []
+    for r, outreach in enumerate(chart.outreach_m):
+        if not math.isfinite(low[r]):
+            continue
+        column = np.where(np.isfinite(capacity[:, r]), capacity[:, r], np.inf)
+        h_low = int(np.argmin(column))
+        h_high = int(np.nanargmax(np.where(np.isfinite(capacity[:, r]), capacity[:, r], -1)))
+        rows.append(
+            table_row(
+                [
+                    f"{outreach:g}",
+                    f"{low[r]:,.0f}",
+                    str(chart.limiting[state, h_low, r]),
+                    f"{high[r]:,.0f}",
+                    f"{chart.height_m[h_high]:g}",
+                ],
+                numeric={0, 1, 3, 4},
+            )
+        )
+    head = ["outreach (m)", "at every height (kg)", "limited by", "best (kg)", "at height (m)"]
+    return table_html(head, rows)

@@ -13,13 +13,14 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
-from hydrotraj.files.provenance import provenance_document
+from hydrotraj.files.provenance import provenance_document, provenance_of
 from hydrotraj.report.html import table_html, table_row
-from hydrotraj.report.inputs import InputTable, input_tables
+from hydrotraj.report.inputs import InputTable, input_tables, load_table, machine_tables_of
 from hydrotraj.text import html_text
 
 if TYPE_CHECKING:
     from hydrotraj.case import Case
+    from hydrotraj.loadchart import LoadChart
 
 
 def inputs_html(case: Case, created: str, durations_s: Sequence[float] | None = None) -> str:
@@ -35,6 +36,25 @@ def inputs_html(case: Case, created: str, durations_s: Sequence[float] | None = 
     ]
     parts += [_input_table_html(table) for table in input_tables(case, durations_s)]
     parts.append("</section>")
+    return "\n".join(parts)
+
+
+def chart_inputs_html(chart: LoadChart, created: str) -> str:
+    """The ``<section id="inputs">`` of a load chart's report: the provenance, the machine's
+    tables and the load the chart is for."""
+    assert chart.plant is not None and chart.params is not None
+    document = provenance_of(chart.inputs, (), created)
+    tables = machine_tables_of(chart.plant, chart.params, chart.machine_source)
+    if chart.task_source is not None:
+        tables.append(load_table(chart.params.load))
+    parts = [
+        '<section id="inputs"><h2>Inputs</h2>',
+        "<h3>Provenance</h3>",
+        table_html(["item", "value"], _about_rows(document)),
+        _files_table(document["inputs"]),
+        *(_input_table_html(t) for t in tables if t.rows),
+        "</section>",
+    ]
     return "\n".join(parts)
 
 

@@ -32,7 +32,7 @@ from hydrotraj.units import DISPLAY, to_si
 
 if TYPE_CHECKING:
     from hydrotraj.case import Case
-    from hydrotraj.plant.params import LoadParams
+    from hydrotraj.plant.params import LoadParams, Params
     from hydrotraj.plant.plant import Plant
 
 SIGNIFICANT = 10
@@ -129,24 +129,33 @@ def joint_quantity(kind: str, value: float, rate: bool = False) -> str:
 
 def machine_tables(case: Case) -> list[InputTable]:
     """Overview, joints, bodies, cylinders, motors and pumps of the case's machine."""
-    plant = case.plant
+    return machine_tables_of(case.plant, case.params, case.machine_source)
+
+
+def machine_tables_of(plant: Plant, params: Params, source: str) -> list[InputTable]:
+    """:func:`machine_tables` of a machine without a task: its plant, its parameters and
+    the file it was read from."""
     return [
-        _machine_table(case),
+        _machine_table(plant, source),
         _joints_table(plant),
         _dh_table(plant),
         _bodies_table(plant),
-        _actuator_table(case, cylinders=True),
-        _actuator_table(case, cylinders=False),
-        _pumps_table(case),
+        _actuator_table(plant, params, cylinders=True),
+        _actuator_table(plant, params, cylinders=False),
+        _pumps_table(plant, params),
     ]
 
 
-def _machine_table(case: Case) -> InputTable:
-    plant = case.plant
+def load_table(load: LoadParams | None) -> InputTable:
+    """The load as read (none: the bare machine)."""
+    return _load_table(load)
+
+
+def _machine_table(plant: Plant, source: str) -> InputTable:
     gravity = np.asarray(plant.chain.model.gravity.linear, dtype=float)
     rows = (
         ("name", plant.name),
-        ("read from", case.machine_source),
+        ("read from", source),
         ("joints", f"{plant.chain.nq} ({len(plant.coupling.independent)} driven)"),
         ("load link", plant.load_link),
         ("gravity (m/s²)", numbers(gravity)),
@@ -273,8 +282,7 @@ def _bodies_table(plant: Plant) -> InputTable:
     )
 
 
-def _actuator_table(case: Case, cylinders: bool) -> InputTable:
-    plant, params = case.plant, case.params
+def _actuator_table(plant: Plant, params: Params, cylinders: bool) -> InputTable:
     fields = CYLINDER_FIELDS if cylinders else MOTOR_FIELDS
     head = ["name", "type", "joint", "fed by"] if cylinders else ["name", "joint", "fed by"]
     head += [_field_head(f, "actuators") for f in fields.values()]
@@ -291,7 +299,7 @@ def _actuator_table(case: Case, cylinders: bool) -> InputTable:
     return InputTable(title, tuple(head), tuple(rows))
 
 
-def _pumps_table(case: Case) -> InputTable:
+def _pumps_table(plant: Plant, params: Params) -> InputTable:
     head = ("name", *(_field_head(f, "pumps") for f in PUMP_FIELDS.values()), "feeds")
     rows = tuple(
         (
@@ -299,7 +307,7 @@ def _pumps_table(case: Case) -> InputTable:
             *(_field_cell(f, "pumps", values.value(n)) for n, f in PUMP_FIELDS.items()),
             ", ".join(layout.feeds),
         )
-        for layout, values in zip(case.plant.pumps, case.params.pumps, strict=True)
+        for layout, values in zip(plant.pumps, params.pumps, strict=True)
     )
     return InputTable("Pumps", head, rows)
 

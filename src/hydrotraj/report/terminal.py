@@ -31,6 +31,7 @@ from hydrotraj.units import joint_value
 from hydrotraj.verdict import Margin, Violation
 
 if TYPE_CHECKING:
+    from hydrotraj.loadchart import LoadChart
     from hydrotraj.optimal.free_timing import FreeTiming
     from hydrotraj.optimal.run import OptimalRun
     from hydrotraj.sizing import Sizing
@@ -551,3 +552,53 @@ def sweep_summary(study, frame, summary, folder) -> Group:
             )
     where = Wrapped(f"results: {printable(str(folder))}/cases (Parquet, one row per case)")
     return Group(table, where)
+
+
+def loadchart_view(chart: LoadChart) -> Group:
+    """The terminal view of ``hydrotraj loadchart``: the rated lifting moment, then per
+    extension state the largest load against outreach (at every height reached, and at the
+    best height)."""
+    import numpy as np
+
+    head = Text.assemble(
+        ("Load chart", "bold"), (f", dynamic factor {chart.dynamic_factor:.2f}", "")
+    )
+    about = printable(chart.machine)
+    parts: list[RenderableType] = [Headline(head, about)]
+    rated = chart.rated
+    if rated is None:
+        parts.append(Wrapped("It holds no load at any position of its reach.", style="red"))
+    else:
+        state = chart.states[rated.state].name
+        parts.append(
+            Wrapped(
+                f"Rated lifting moment {rated.tonne_metres:.2f} t·m "
+                f"({rated.moment_nm / 1e3:.1f} kN·m): {rated.load_kg:,.0f} kg at "
+                f"{rated.outreach_m:g} m outreach, {rated.height_m:g} m height"
+                + (f" ({printable(state)})" if state else "")
+                + "."
+            )
+        )
+    for s, state in enumerate(chart.states):
+        title = "Largest load at outreach" + (f", {printable(state.name)}" if state.name else "")
+        table = _table(title, "bold")
+        for name in ("outreach", "at every height", "limited by", "best", "at height"):
+            right = name != "limited by"
+            table.add_column(name, justify="right" if right else "left", no_wrap=right)
+        low, high = chart.at_outreach(s)
+        capacity = chart.capacity_kg[s]
+        for r, outreach in enumerate(chart.outreach_m):
+            if not math.isfinite(low[r]):
+                continue
+            column = capacity[:, r]
+            h_low = int(np.argmin(np.where(np.isfinite(column), column, np.inf)))
+            h_high = int(np.argmax(np.where(np.isfinite(column), column, -1.0)))
+            table.add_row(
+                f"{outreach:g} m",
+                f"{low[r]:,.0f} kg",
+                printable(str(chart.limiting[s, h_low, r])),
+                f"{high[r]:,.0f} kg",
+                f"{chart.height_m[h_high]:g} m",
+            )
+        parts.append(table)
+    return Group(*parts)
