@@ -53,6 +53,15 @@ ProfileOption = Annotated[
         help="Trajectory profile: cubic-via, quintic or trapezoidal. Default: the task's.",
     ),
 ]
+UnitsOption = Annotated[
+    str,
+    typer.Option(
+        "--units",
+        help="With --out: timeseries.csv in 'si' (names as they are; units in "
+        "timeseries.units.json) or 'display' (bar, L/min, kN, kN·m, kW, deg; each header "
+        "with its unit, e.g. 'pressure.lift_cylinder [bar]').",
+    ),
+]
 FiguresOption = Annotated[
     bool, typer.Option("--figures/--no-figures", help="With --out: draw the figures.")
 ]
@@ -126,6 +135,17 @@ def _parse_durations(values: list[str] | None) -> list[float] | None:
     return durations
 
 
+def _check_units(units: str) -> None:
+    from hydrotraj.report.files import UNIT_SYSTEMS
+
+    if units not in UNIT_SYSTEMS:
+        raise InputError(
+            "command line",
+            "--units",
+            f"expected one of {', '.join(UNIT_SYSTEMS)}, found {shown(units)}",
+        )
+
+
 def _check_profile(profile: str | None) -> None:
     from hydrotraj.motion.task import PROFILES
 
@@ -191,10 +211,12 @@ def _run(
     figures: bool,
     profile: str | None = None,
     motion: Path | None = None,
+    units: str = "si",
 ) -> None:
     try:
         seconds = _parse_durations(durations)
         _check_profile(profile)
+        _check_units(units)
         folder = _out_folder(out)
         if motion is not None and (seconds is not None or profile is not None):
             given = "--duration" if seconds is not None else "--profile"
@@ -223,11 +245,11 @@ def _run(
     except InputError as err:
         raise _fail(err) from None
     if folder is not None:
-        _write(case, runs, folder, figures, quiet=as_json)
+        _write(case, runs, folder, figures, quiet=as_json, units=units)
     _show(case, runs, as_json)
 
 
-def _write(case, runs, out: Path, figures: bool, quiet: bool) -> None:
+def _write(case, runs, out: Path, figures: bool, quiet: bool, units: str = "si") -> None:
     from hydrotraj.report import files
     from hydrotraj.report.html import render_html
 
@@ -240,7 +262,7 @@ def _write(case, runs, out: Path, figures: bool, quiet: bool) -> None:
         out,
         quiet,
         lambda progress: files.write_outputs(
-            case, runs, out, render_figures, render_html, progress, render_comparison
+            case, runs, out, render_figures, render_html, progress, render_comparison, units
         ),
         f"{folders}, report.html",
     )
@@ -300,9 +322,10 @@ def check(
             "the task.",
         ),
     ] = None,
+    units: UnitsOption = "si",
 ) -> None:
     """Check a machine against a task: feasible or not, where, why, and the shortest duration."""
-    _run(machine, task, duration, out, json, figures, profile, trajectory)
+    _run(machine, task, duration, out, json, figures, profile, trajectory, units)
 
 
 @app.command()
@@ -312,9 +335,10 @@ def demo(
     json: JsonOption = False,
     figures: FiguresOption = True,
     profile: ProfileOption = None,
+    units: UnitsOption = "si",
 ) -> None:
     """Run the built-in example crane at 6 s and 10 s (the study's two cases)."""
-    _run(None, None, duration, out, json, figures, profile)
+    _run(None, None, duration, out, json, figures, profile, units=units)
 
 
 @app.command()
@@ -345,11 +369,13 @@ def optimize(
     force: Annotated[
         bool, typer.Option("--force", help="Overwrite the --write-task file.")
     ] = False,
+    units: UnitsOption = "si",
 ) -> None:
     """The fastest motion along the task's path: time-optimal timing (toppra) under every
     limit, re-checked densely by the verdict, beside the task's profile uniformly scaled."""
     try:
         _check_profile(profile)
+        _check_units(units)
         folder = _out_folder(out)
         if write_task is not None and not free:
             raise InputError(
@@ -378,7 +404,7 @@ def optimize(
     except InputError as err:
         raise _fail(err) from None
     if folder is not None:
-        _write_optimal(case, run, folder, figures, quiet=json)
+        _write_optimal(case, run, folder, figures, quiet=json, units=units)
     if json:
         from hydrotraj.report.files import optimal_document, to_json
 
@@ -395,7 +421,7 @@ def optimize(
     Console().print(view)
 
 
-def _write_optimal(case, run, out: Path, figures: bool, quiet: bool) -> None:
+def _write_optimal(case, run, out: Path, figures: bool, quiet: bool, units: str = "si") -> None:
     from hydrotraj.report import files
     from hydrotraj.report.html import render_optimal_html
 
@@ -407,7 +433,7 @@ def _write_optimal(case, run, out: Path, figures: bool, quiet: bool) -> None:
         out,
         quiet,
         lambda progress: files.write_optimal_outputs(
-            case, run, out, render, render_optimal_html, progress
+            case, run, out, render, render_optimal_html, progress, units
         ),
         f"{files.OPTIMAL_FOLDER}, report.html",
     )

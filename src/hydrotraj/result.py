@@ -149,6 +149,13 @@ class Result:
         """Time series by column name, SI units (the columns of ``timeseries.csv``)."""
         return timeseries_columns(self)
 
+    def column_kinds(self) -> dict[str, str]:
+        """What each time-series column is (its unit follows), by column name: ``time``,
+        ``length``, ``speed``, ``angle``, ``angular_speed``, ``angular_acceleration``,
+        ``acceleration``, ``force``, ``torque``, ``pressure``, ``flow``, ``power``,
+        ``lever`` (m/rad) or ``dimensionless``."""
+        return timeseries_kinds(self)
+
     def to_pandas(self) -> pandas.DataFrame:
         """The time series as a DataFrame, one row per sample (pandas is imported here)."""
         import pandas as pd
@@ -231,3 +238,46 @@ def timeseries_columns(result: Result) -> dict[str, np.ndarray]:
         cols[f"pressure.{p.name}"] = p.pressure
         cols[f"power.{p.name}"] = p.power
     return cols
+
+
+_JOINT_KINDS = {
+    # prefix: (revolute kind, prismatic kind)
+    "q": ("angle", "length"),
+    "qd": ("angular_speed", "speed"),
+    "qdd": ("angular_acceleration", "acceleration"),
+    "tau": ("torque", "force"),
+    "tau_static": ("torque", "force"),
+    "drive": ("torque", "force"),
+    "drive_static": ("torque", "force"),
+}
+
+
+def timeseries_kinds(result: Result) -> dict[str, str]:
+    """The kind of every column of :func:`timeseries_columns`, in the same order (see
+    :meth:`Result.column_kinds`)."""
+    layout = result.layout
+    kinds = dict(zip(layout.joint_names, layout.joint_kinds, strict=True))
+    found: dict[str, str] = {}
+    for column in timeseries_columns(result):
+        prefix, _, rest = column.partition(".")
+        if column == "t":
+            found[column] = "time"
+        elif prefix == "load":
+            found[column] = "speed" if rest == "speed" else "length"
+        elif prefix in _JOINT_KINDS:
+            revolute, prismatic = _JOINT_KINDS[prefix]
+            found[column] = prismatic if kinds.get(rest) == "prismatic" else revolute
+        elif prefix == "wrench":
+            found[column] = "force" if rest.endswith((".fx", ".fy", ".fz")) else "torque"
+        elif prefix == "lever":
+            joint = next(a.joint for a in layout.actuators if a.name == rest)
+            found[column] = "dimensionless" if kinds[joint] == "prismatic" else "lever"
+        elif prefix in ("force", "force_static"):
+            found[column] = "force"
+        elif prefix in ("pressure", "pressure_static", "flow", "power"):
+            found[column] = prefix.removesuffix("_static")
+        elif prefix == "length":
+            found[column] = "length"
+        else:  # ratio
+            found[column] = "dimensionless"
+    return found

@@ -103,16 +103,64 @@ def _finite(value: object) -> object:
     return value
 
 
-def write_timeseries_csv(run: Result, path: Path) -> None:
-    """One row per sample, SI units; columns as :func:`hydrotraj.result.timeseries_columns`."""
+COLUMN_UNITS: dict[str, tuple[str, str, float]] = {
+    "time": ("s", "s", 1.0),
+    "length": ("m", "m", 1.0),
+    "speed": ("m/s", "m/s", 1.0),
+    "acceleration": ("m/s^2", "m/s^2", 1.0),
+    "angle": ("rad", "deg", 180.0 / math.pi),
+    "angular_speed": ("rad/s", "deg/s", 180.0 / math.pi),
+    "angular_acceleration": ("rad/s^2", "deg/s^2", 180.0 / math.pi),
+    "force": ("N", "kN", 1e-3),
+    "torque": ("N·m", "kN·m", 1e-3),
+    "pressure": ("Pa", "bar", 1e-5),
+    "flow": ("m3/s", "L/min", 6e4),
+    "power": ("W", "kW", 1e-3),
+    "lever": ("m/rad", "m/rad", 1.0),
+    "dimensionless": ("", "", 1.0),
+}
+"""Per kind of time-series column (:meth:`Result.column_kinds`): its SI unit, the unit
+``--units display`` writes it in, and that unit per SI unit (SI × factor = shown)."""
+UNIT_SYSTEMS = ("si", "display")
+"""What ``--units`` takes: SI (the default, names as they are, a units sidecar) or the
+units engineers read, each column's in its header (``pressure.lift_cylinder [bar]``)."""
+UNITS_SIDECAR = "timeseries.units.json"
+"""Beside every timeseries.csv: each column's unit, as written."""
+
+
+def timeseries_units(run: Result, units: str = "si") -> dict[str, str]:
+    """Column name -> the unit it is written in (``""`` for a ratio), SI or display."""
+    index = UNIT_SYSTEMS.index(units)
+    return {name: COLUMN_UNITS[kind][index] for name, kind in run.column_kinds().items()}
+
+
+def write_timeseries_csv(run: Result, path: Path, units: str = "si") -> None:
+    """One row per sample; columns as :func:`hydrotraj.result.timeseries_columns`. In SI
+    (``units="si"``) the names are bare; in ``"display"`` units (bar, L/min, kN, kN·m, kW,
+    deg) each header carries its unit, ``pressure.lift_cylinder [bar]``, which
+    ``check --trajectory`` reads back. Beside it, :data:`UNITS_SIDECAR` gives each column's
+    unit as written."""
     columns = run.columns()
+    kinds = run.column_kinds()
+    display = units == "display"
+    factors = np.array([COLUMN_UNITS[kinds[name]][2] if display else 1.0 for name in columns])
+    written = timeseries_units(run, units)
+    header = [
+        f"{name} [{written[name]}]" if display and written[name] else name for name in columns
+    ]
     with path.open("w", newline="", encoding="utf-8") as handle:
-        csv.writer(handle).writerow(columns.keys())
+        csv.writer(handle).writerow(header)
         # In blocks of rows, so a long run never holds its whole table as Python floats.
         values = list(columns.values())
         for start in range(0, len(run.t), 10_000):
-            block = np.column_stack([v[start : start + 10_000] for v in values])
+            block = np.column_stack([v[start : start + 10_000] for v in values]) * factors
             np.savetxt(handle, block, delimiter=",", fmt="%.17g")
+    sidecar = {
+        "file": path.name,
+        "units": "SI" if not display else "display",
+        "columns": {h: written[name] for h, name in zip(header, columns, strict=True)},
+    }
+    (path.parent / UNITS_SIDECAR).write_text(json.dumps(sidecar, indent=1) + "\n", "utf-8")
 
 
 COMPARISON_FILE = "durations_worst_ratio.png"
@@ -131,7 +179,7 @@ def planned_files(durations_s: Sequence[float], comparison: bool) -> list[str]:
     return files
 
 
-RUN_FILES = ("timeseries.csv", "verdict.json")
+RUN_FILES = ("timeseries.csv", UNITS_SIDECAR, "verdict.json")
 """What every run folder holds, beside its figures."""
 
 
@@ -147,10 +195,11 @@ def write_outputs(
     render_html: Callable[..., str] | None = None,
     progress: Callable[[str], None] = lambda message: None,
     render_comparison: ComparisonRenderer | None = None,
+    units: str = "si",
 ) -> list[Path]:
-    """Write each run's folder (timeseries.csv, verdict.json, figures), with several runs the
-    comparison of the durations (``durations_worst_ratio.png``), and report.html; every
-    document dated alike.
+    """Write each run's folder (timeseries.csv in ``units``, its units, verdict.json,
+    figures), with several runs the comparison of the durations
+    (``durations_worst_ratio.png``), and report.html; every document dated alike.
 
     Returns the paths written, as they are after the move into ``out_dir``.
     """
@@ -163,7 +212,7 @@ def write_outputs(
             folder = staging / name
             folder.mkdir()
             progress(f"{name}: time series and verdict")
-            write_timeseries_csv(run, folder / "timeseries.csv")
+            write_timeseries_csv(run, folder / "timeseries.csv", units)
             (folder / "verdict.json").write_text(
                 to_json(run_document(case, run, created)) + "\n", encoding="utf-8"
             )
@@ -215,9 +264,11 @@ def write_optimal_outputs(
     render_figures: Callable[[OptimalRun, Path], list[tuple[str, str]]] | None = None,
     render_html: Callable[..., str] | None = None,
     progress: Callable[[str], None] = lambda message: None,
+    units: str = "si",
 ) -> list[Path]:
-    """Write the time-optimal run's folder (timeseries.csv, verdict.json, figures) and
-    report.html, published like :func:`write_outputs`, dated alike."""
+    """Write the time-optimal run's folder (timeseries.csv in ``units`` and its units,
+    verdict.json, figures) and report.html, published like :func:`write_outputs`, dated
+    alike."""
     created = now_utc()
     written = []
     with publishing(out_dir) as staging:
@@ -226,7 +277,7 @@ def write_optimal_outputs(
         figures: list[tuple[str, Path]] = []
         if run.optimal.result is not None:
             progress(f"{OPTIMAL_FOLDER}: time series and verdict")
-            write_timeseries_csv(run.result, folder / "timeseries.csv")
+            write_timeseries_csv(run.result, folder / "timeseries.csv", units)
         (folder / "verdict.json").write_text(
             to_json(optimal_document(case, run, created)) + "\n", encoding="utf-8"
         )
