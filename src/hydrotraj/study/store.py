@@ -43,6 +43,30 @@ def fingerprint(study: Study, optimal: bool = False) -> dict:
     return {"study": study.source, "cases": study.count, "sha256": digest}
 
 
+RESULT_UNITS = {
+    "duration_s": "s",
+    "worst_ratio": "",
+    "shortest_duration_s": "s",
+    "optimal_duration_s": "s",
+}
+"""The SI unit of each result column with one (the others are names, flags, text)."""
+
+
+def column_units(study: Study) -> dict[str, str]:
+    """Column -> its SI unit (``""`` for a ratio): the varied values (a parameter's unit
+    from the catalogue, m for a position) and the results."""
+    from hydrotraj.units import SI_UNITS
+
+    units = dict(RESULT_UNITS)
+    for axis in study.axes:
+        if axis.target is not None:
+            units |= dict.fromkeys(axis.columns, "m")
+        elif axis.parameter is not None:
+            kind = study.case.params.field(axis.parameter).kind
+            units[axis.column] = SI_UNITS.get(kind, "")
+    return units
+
+
 class Store:
     """The result folder of one study (see the module docstring)."""
 
@@ -53,6 +77,7 @@ class Store:
         # Beside the fingerprint, not in it: the date differs between a run and its resume.
         self.provenance = provenance_document(study.case)
         self.marker = folder / "study.json"
+        self.units = column_units(study)
         if folder.exists() and not folder.is_dir():
             raise InputError(str(folder), "--out", "expected a folder, found a file")
         try:
@@ -110,7 +135,7 @@ class Store:
         fd, temporary = tempfile.mkstemp(prefix=".part-", dir=self.parts)
         os.close(fd)
         try:
-            pq.write_table(pa.Table.from_pylist(rows), temporary)
+            pq.write_table(with_units(pa.Table.from_pylist(rows), self.units), temporary)
             os.replace(temporary, target)
         except BaseException:
             with contextlib.suppress(OSError):
@@ -127,6 +152,20 @@ class Store:
             return pd.DataFrame()
         frame = pd.concat([pd.read_parquet(p) for p in parts], ignore_index=True)
         return frame.sort_values("case", ignore_index=True)
+
+
+def with_units(table, units: dict[str, str]):
+    """The pyarrow table with each column's SI unit in its field's metadata (``unit``) and
+    all of them in the schema's (``hydrotraj.units``, JSON), for readers of the Parquet."""
+    import pyarrow as pa
+
+    fields = [
+        field.with_metadata({"unit": units[field.name]}) if field.name in units else field
+        for field in table.schema
+    ]
+    known = {name: unit for name, unit in units.items() if name in table.schema.names}
+    schema = pa.schema(fields, metadata={"hydrotraj.units": json.dumps(known)})
+    return table.cast(schema)
 
 
 def publish_report(folder: Path, render) -> list[Path]:
