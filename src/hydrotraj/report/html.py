@@ -465,7 +465,7 @@ def render_study_html(
     from hydrotraj.report.html_inputs import inputs_html
 
     title = f"hydrotraj sweep: {study.case.plant.name}, task {study.case.task.name}"
-    axes = [table_row([a.path, f"{len(a.values):,}", _axis_range(a)]) for a in study.axes]
+    axes = [table_row([a.path, f"{len(a.values):,}", _axis_range(study, a)]) for a in study.axes]
     feasible = int(frame["feasible"].sum()) if len(frame) else 0
     parts = [
         _page_head(title),
@@ -480,12 +480,27 @@ def render_study_html(
     return "\n".join(parts)
 
 
-def _axis_range(axis) -> str:
-    """``200 … 1600 (SI)``, or per coordinate for a grid of positions."""
-    if axis.target is None:
-        return f"{min(axis.values):g} … {max(axis.values):g} (SI)"
-    spans = zip(*axis.values, strict=True)
-    return ", ".join(f"{c} {min(v):g} … {max(v):g} m" for c, v in zip("xyz", spans, strict=True))
+def _axis_range(study, axis) -> str:
+    """``60 … 160 L/min``, ``6 … 10 s``: an axis's values in the unit engineers read (a
+    parameter's as in the inputs tables), or per coordinate for a grid of positions (m)."""
+    from hydrotraj.report.inputs import field_unit, number
+
+    if axis.target is not None:
+        spans = zip(*axis.values, strict=True)
+        return ", ".join(
+            f"{c} {_span(min(v), max(v), number)} m" for c, v in zip("xyz", spans, strict=True)
+        )
+    if axis.parameter is None:
+        unit, factor = "s", 1.0
+    else:
+        field = study.case.params.field(axis.parameter)
+        unit, factor = field_unit(field, axis.parameter.split(".")[0])
+    low, high = min(axis.values) * factor, max(axis.values) * factor
+    return f"{_span(low, high, number)} {unit}".strip()
+
+
+def _span(low: float, high: float, number) -> str:
+    return number(low) if low == high else f"{number(low)} … {number(high)}"
 
 
 def render_loadchart_html(

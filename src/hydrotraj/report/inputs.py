@@ -85,7 +85,7 @@ def numbers(values: Iterable[float], factor: float = 1.0) -> str:
     return ", ".join(number(0.0 if abs(v) < tiny else v) for v in scaled)
 
 
-def _field_unit(field: ParamField, section: str) -> tuple[str, float]:
+def field_unit(field: ParamField, section: str) -> tuple[str, float]:
     """(unit shown, factor: SI × factor = shown) of a parameter field."""
     if field.kind in ("count", "dimensionless"):
         return "", 1.0
@@ -98,7 +98,7 @@ def _field_unit(field: ParamField, section: str) -> tuple[str, float]:
 
 
 def _field_head(field: ParamField, section: str) -> str:
-    unit, _ = _field_unit(field, section)
+    unit, _ = field_unit(field, section)
     return f"{field.name} ({unit})" if unit else field.name
 
 
@@ -109,7 +109,7 @@ def _field_cell(field: ParamField, section: str, value: object) -> str:
         return field.none_means or "—"
     if field.kind == "count":
         return str(value)
-    _, factor = _field_unit(field, section)
+    _, factor = field_unit(field, section)
     if isinstance(value, tuple):
         return numbers(value, factor)
     return number(float(value) * factor)  # type: ignore[arg-type]
