@@ -83,15 +83,18 @@ def test_a_motor_needs_displacement_in_proportion_to_its_pressure(example_case: 
     assert float(np.max(result.limit("actuator_pressure", "slew_motor").ratio)) > 1.0
 
 
-def test_the_combined_proposal_is_feasible_and_grows_the_pump_with_the_bore(six: Sizing) -> None:
-    proposal = six.proposal
+def test_the_combined_proposal_is_feasible_and_grows_the_pump_with_the_bore(
+    example_case: Case, six: Sizing
+) -> None:
+    grown = api.size(example_case, TARGET, both_ways=False)
+    proposal = grown.proposal
     assert proposal is not None and proposal.result.verdict.feasible
     assert set(proposal.changes) == {
         "actuators.lift_cylinder.bore",
         "pumps.main_pump.max_flow",
         "pumps.main_pump.max_power",
     }
-    flow_alone = next(n for n in six.needs if n.parameter == "pumps.main_pump.max_flow")
+    flow_alone = next(n for n in grown.needs if n.parameter == "pumps.main_pump.max_flow")
     # A larger bore needs more flow than the flow violation alone asked for.
     assert proposal.params.pump("main_pump").max_flow_m3s > flow_alone.needed_si
     # Pressures are held at their ratings.
@@ -145,7 +148,10 @@ def test_the_written_machine_passes_check_at_the_target(tmp_path: Path) -> None:
     assert check.returncode == 0, check.stderr
     assert json.loads(check.stdout)["runs"][0]["feasible"] is True
     text = written.read_text()
-    assert "bore: 103.9 mm" in text and "max_flow: 181.7 L/min" in text
+    # Both ways: the lift cylinder grows, the jib cylinder (pressure to spare) shrinks and
+    # the pump needs less flow than for the lift cylinder alone grown (181.7 L/min).
+    assert "bore: 103.9 mm" in text and "bore: 64.7 mm" in text
+    assert "max_flow: 160.5 L/min" in text
     view = subprocess.run([*HYDROTRAJ, *args[:-2]], capture_output=True, text=True)
     assert "Combined proposal" in view.stdout and "FEASIBLE at 6 s" in view.stdout
 

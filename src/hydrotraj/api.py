@@ -218,10 +218,25 @@ def free_timing(case: Case, *, limit_curve: bool = False) -> FreeTiming:
         )
 
 
-def size(case: Case, duration_s: float, *, iso_bores: bool = False) -> Sizing:
+def size(
+    case: Case,
+    duration_s: float,
+    *,
+    iso_bores: bool = False,
+    margin: float = 0.0,
+    both_ways: bool = True,
+) -> Sizing:
     """What would make the task's profile feasible over ``duration_s``: per violation the
     parameter value that removes it, one combined proposal (verified), and what the machine
     as it is can do (the largest load in that time, the shortest duration of the task's load).
+
+    Args:
+        iso_bores: proposed bores rounded up to the next ISO 3320 size.
+        margin: size for a worst ratio of 1 − margin (0.1: every pressure, flow and power
+            at 90 % of its capacity at most); from 0 to 0.5.
+        both_ways: where a pump's flow is over its target, the actuators it feeds get their
+            exact size within the pressures, smaller where those leave room (less flow);
+            False: sizes only grow.
 
     Raises:
         InputError: as :func:`check`; a target no size of pump, cylinder or motor reaches
@@ -230,15 +245,19 @@ def size(case: Case, duration_s: float, *, iso_bores: bool = False) -> Sizing:
     from hydrotraj import sizing
     from hydrotraj.optimal.run import optimize_path
 
+    if isinstance(margin, bool) or not isinstance(margin, Real) or not 0 <= margin <= 0.5:
+        raise InputError("command line", "--margin", f"expected 0 % to 50 %, found {margin!r:.40}")
     run = check(case, duration_s)
     plant, params = case.plant, case.params
     with input_errors(case):
-        needs, unresolved = sizing.needs_of(params, run)
+        needs, unresolved = sizing.needs_of(params, run, margin)
         trajectory = run.trajectory
         proposal = None
-        if not run.verdict.feasible:
+        if sizing.over_target(run, margin):
             try:
-                proposal = sizing.combined_proposal(plant, params, trajectory, iso_bores)
+                proposal = sizing.combined_proposal(
+                    plant, params, trajectory, iso_bores, float(margin), both_ways
+                )
             except sizing.SizingError as err:
                 raise InputError("command line", err.field, err.problem) from None
         largest, reason = (None, "the task has no load")
@@ -257,6 +276,8 @@ def size(case: Case, duration_s: float, *, iso_bores: bool = False) -> Sizing:
         optimal.duration_s,
         iso_bores,
         tuple(unresolved),
+        float(margin),
+        both_ways,
     )
 
 
@@ -446,7 +467,10 @@ def write_proposed_machine(
     written = case_from_specs(spec, task_spec, str(target), task_name, target.resolve().parent)
     if case.task.profile != written.task.profile:
         written = written.with_profile(case.task.profile)
-    if not check(written, sizing.duration_s, shortest=False).verdict.feasible:
+    from hydrotraj.sizing import over_target
+
+    checked = check(written, sizing.duration_s, shortest=False)
+    if not checked.verdict.feasible or over_target(checked, sizing.margin):
         raise InputError(
             str(target), "--write-machine", "the written machine did not pass its check"
         )

@@ -8,6 +8,7 @@ control characters are shown as escapes.
 
 from __future__ import annotations
 
+import math
 import sys
 import warnings
 from pathlib import Path
@@ -454,6 +455,23 @@ def size(
             "--iso-bores", help="Round proposed bores up to the next ISO 3320 size (40, 50, 63 …)."
         ),
     ] = False,
+    margin: Annotated[
+        str,
+        typer.Option(
+            "--margin",
+            help="Design margin: size for a worst utilisation of 100 % minus this, e.g. "
+            "'10%' (every pressure, flow and power at 90 % of its capacity at most).",
+        ),
+    ] = "0%",
+    grow_only: Annotated[
+        bool,
+        typer.Option(
+            "--grow-only",
+            help="Only make things bigger (by default, where a pump's flow is short, the "
+            "actuators it feeds may get smaller bores or displacements within their "
+            "pressures, which cuts the flow they need).",
+        ),
+    ] = False,
     write_machine: Annotated[
         Path | None,
         typer.Option(
@@ -470,6 +488,7 @@ def size(
     try:
         (seconds,) = _parse_durations([duration])
         _check_profile(profile)
+        fraction = _fraction(margin, "--margin")
         if write_machine is not None:
             from hydrotraj.files.writing import check_new_file
 
@@ -480,7 +499,9 @@ def size(
         if profile is not None:
             case = case.with_profile(profile)
         try:
-            found = api.size(case, seconds, iso_bores=iso_bores)
+            found = api.size(
+                case, seconds, iso_bores=iso_bores, margin=fraction, both_ways=not grow_only
+            )
         except InputError as err:
             if not _about_the_duration(err):
                 raise
@@ -552,6 +573,20 @@ def loadchart(
     from hydrotraj.report.terminal import loadchart_view
 
     Console().print(loadchart_view(chart))
+
+
+def _fraction(value: str, option: str) -> float:
+    """``"10%"``, ``"10 %"`` or ``"0.1"`` as 0.1, from 0 to 0.5."""
+    text = value.strip()
+    try:
+        number = float(text[:-1]) / 100.0 if text.endswith("%") else float(text)
+    except ValueError:
+        number = math.nan
+    if not (0.0 <= number <= 0.5):
+        raise InputError(
+            "command line", option, f"expected a margin from 0 % to 50 %, found {shown(value)}"
+        )
+    return number
 
 
 def _length_option(value: str, option: str) -> float:

@@ -33,12 +33,14 @@ from dataclasses import dataclass
 
 from hydrotraj.errors import DomainError
 from hydrotraj.evaluation import evaluate
+from hydrotraj.limits.base import Limit
 from hydrotraj.limits.needs import Need, SizingError
 from hydrotraj.motion.trajectory import Trajectory
 from hydrotraj.plant.params import CYLINDER_FIELDS, MASS, Params
 from hydrotraj.plant.plant import Plant
 from hydrotraj.result import Result
-from hydrotraj.units import written
+from hydrotraj.units import to_si, written
+from hydrotraj.verdict import RATIO_TOLERANCE
 
 ISO_3320_BORES_MM = (8, 10, 12, 16, 20, 25, 32, 40, 50, 63, 80, 100, 125, 160, 200, 250, 320)
 """Cylinder bores of ISO 3320 (mm)."""
@@ -48,22 +50,35 @@ ROUNDS = 8
 __all__ = ["Need", "Proposal", "Sizing", "SizingError", "combined_proposal", "needs_of"]
 
 
-def needs_of(params: Params, result: Result) -> tuple[list[Need], list[str]]:
-    """Per violation of ``result``, the parameter values that remove it one at a time (its
-    limit's :meth:`~hydrotraj.limits.base.Limit.needs`); and the violations no size removes
-    (strokes, joint ranges, joint speeds), each said why."""
+def needs_of(params: Params, result: Result, margin: float = 0.0) -> tuple[list[Need], list[str]]:
+    """Per limit over its target (:func:`over_target`: a violation; with a ``margin``, a
+    ratio above 1 − margin of a kind sizes change), the parameter values that bring it
+    there one at a time (its limit's :meth:`~hydrotraj.limits.base.Limit.needs`); and the
+    violations no size removes (strokes, joint ranges, joint speeds), each said why."""
     needs: list[Need] = []
     unresolved: list[str] = []
-    for violation in result.verdict.violations:
-        limit = result.limit(violation.limit, violation.component)
-        assert limit is not None
-        found = limit.needs(params)
+    for limit in over_target(result, margin):
+        found = limit.needs(params, margin)
         if found:
             needs += found
         else:
             why = limit.unresolved or "not a matter of size"
-            unresolved.append(f"{violation.component} {limit.title} ({why})")
+            unresolved.append(f"{limit.component} {limit.title} ({why})")
     return [need.bounded() for need in needs], unresolved
+
+
+def over_target(result: Result, margin: float = 0.0) -> list[Limit]:
+    """The limits of ``result`` above their target, worst first: a ratio above
+    1 − ``margin`` for a kind a size changes, above 1 for the others (no size moves a
+    stroke or a range away from its end stop, so a margin is not asked of them)."""
+    found = []
+    for m in result.verdict.margins:
+        limit = result.limit(m.limit, m.component)
+        assert limit is not None
+        target = 1.0 if limit.unresolved else 1.0 - margin
+        if not m.worst_ratio <= target * (1.0 + RATIO_TOLERANCE):
+            found.append(limit)
+    return found
 
 
 def current_value(params: Params, path: str) -> str:
@@ -99,30 +114,66 @@ def _iso_bore(bore_m: float) -> str:
     return written(bore_m, "mm")
 
 
-def _held_step(plant: Plant, params: Params, result: Result, iso: bool) -> dict[str, str]:
+def _held_step(
+    plant: Plant,
+    params: Params,
+    result: Result,
+    iso: bool,
+    margin: float = 0.0,
+    both_ways: bool = True,
+) -> dict[str, str]:
     """One round of the combined proposal: every limit's change with the pressures held
     (:meth:`~hydrotraj.limits.base.Limit.held`), the largest value of each parameter, as a
-    file writes it, in the parameters' order."""
-    largest: dict[str, Need] = {}
-    for limit in result.limits:
-        for need in limit.held(plant, params):
-            known = largest.get(need.parameter)
-            if known is None or need.needed_si > known.needed_si:
-                largest[need.parameter] = need
-    order = {path: i for i, path in enumerate(params.paths())}
-    step = {}
-    for path in sorted(largest, key=order.__getitem__):
-        need = largest[path]
-        bore = need.field is CYLINDER_FIELDS["bore"]
-        step[path] = _iso_bore(need.needed_si) if iso and bore else need.written()
-    return step
+    file writes it, in the parameters' order; what changes nothing as written left out.
+
+    The actuators' sizes come first; the limits that supply them (:attr:`Limit.supplies`:
+    a pump's flow and power) are asked only once those are settled, so a pump is sized
+    for the actuators it will feed. With ``both_ways``, the actuators whose smaller size
+    eases a limit over its target (:meth:`Limit.eased_by_smaller`: a pump's flow) get
+    their exact size within the pressures, smaller where those leave room."""
+    over = over_target(result, margin)
+    eased = (
+        frozenset(a for limit in over for a in limit.eased_by_smaller())
+        if both_ways
+        else frozenset()
+    )
+    for supplies in (False, True):
+        largest: dict[str, Need] = {}
+        for limit in result.limits:
+            if limit.supplies != supplies:
+                continue
+            for need in limit.held(plant, params, margin, eased):
+                known = largest.get(need.parameter)
+                if known is None or need.needed_si > known.needed_si:
+                    largest[need.parameter] = need
+        order = {path: i for i, path in enumerate(params.paths())}
+        step = {}
+        for path in sorted(largest, key=order.__getitem__):
+            need = largest[path]
+            bore = need.field is CYLINDER_FIELDS["bore"]
+            value = _iso_bore(need.needed_si) if iso and bore else need.written()
+            # A size with headroom shrunk by less than the file's rounding stays as it is.
+            if not math.isclose(to_si(value, need.field.kind), need.now_si, rel_tol=1e-12):
+                step[path] = value
+        if step:
+            return step
+    return {}
 
 
 def combined_proposal(
-    plant: Plant, params: Params, trajectory: Trajectory, iso_bores: bool = False
+    plant: Plant,
+    params: Params,
+    trajectory: Trajectory,
+    iso_bores: bool = False,
+    margin: float = 0.0,
+    both_ways: bool = True,
 ) -> Proposal | None:
-    """The least change (pressures held) that makes ``trajectory`` FEASIBLE, verified; None
+    """The least change (pressures held) that brings every limit a size changes to a worst
+    ratio of 1 − ``margin`` along ``trajectory`` (and the verdict FEASIBLE), verified; None
     when a violation is not a matter of size (a stroke, a joint range or speed).
+    ``both_ways``: where a pump's flow is over its target, the actuators it feeds are sized
+    exactly within the pressures, smaller where those leave room (less flow); else sizes
+    only grow.
 
     Raises:
         SizingError: a value beyond any component's bounds, or no proposal that passed.
@@ -131,13 +182,13 @@ def combined_proposal(
     current = params
     for rounds in range(1, ROUNDS + 1):
         result = evaluate(plant, current, trajectory)
-        if result.verdict.feasible:
+        if result.verdict.feasible and not over_target(result, margin):
             now = {path: current_value(params, path) for path in changes}
             return Proposal(changes, current, result, rounds, now)
-        _, unresolved = needs_of(current, result)
+        _, unresolved = needs_of(current, result, margin)
         if unresolved:
             return None
-        step = _held_step(plant, current, result, iso_bores)
+        step = _held_step(plant, current, result, iso_bores, margin, both_ways)
         if not step:
             raise SizingError(
                 "--duration", "the proposal leaves a violation that no size it changes removes"
@@ -235,6 +286,7 @@ class Sizing:
         largest_load_kg: the heaviest load carried in the target duration (None: none),
             with ``load_reason``; shortest_s: the task's load uniformly scaled (s);
             optimal_s: its time-optimal duration (s).
+        iso_bores, margin, both_ways: how the proposal was sized (:meth:`options`).
     """
 
     duration_s: float
@@ -248,6 +300,17 @@ class Sizing:
     optimal_s: float | None
     iso_bores: bool = False
     unresolved: tuple[str, ...] = ()
+    margin: float = 0.0
+    both_ways: bool = True
+
+    def options(self) -> dict:
+        """How the proposal was sized: ``{"iso_3320_bores", "margin" (0.1: for a worst
+        ratio of 90 %), "both_ways" (sizes may shrink where a pump's flow binds)}``."""
+        return {
+            "iso_3320_bores": self.iso_bores,
+            "margin": self.margin,
+            "both_ways": self.both_ways,
+        }
 
     def to_dict(self) -> dict:
         proposal = None
@@ -258,11 +321,12 @@ class Sizing:
                 "feasible": self.proposal.result.verdict.feasible,
                 "rounds": self.proposal.rounds,
                 "worst_ratio": max(m.worst_ratio for m in self.proposal.result.verdict.margins),
-                "iso_3320_bores": self.iso_bores,
+                **self.options(),
             }
         return {
             "duration_s": self.duration_s,
             "feasible": self.result.verdict.feasible,
+            "options": self.options(),
             "needs": [need.to_dict() for need in self.needs],
             "unresolved": list(self.unresolved),
             "proposal": proposal,

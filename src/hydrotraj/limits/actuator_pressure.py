@@ -65,27 +65,37 @@ class ActuatorPressure(Limit):
         }
         return PathConstraints(bands)
 
-    def needs(self, params: Params) -> list[Need]:
+    def needs(self, params: Params, margin: float = 0.0) -> list[Need]:
         model, name = self.model, self.component
         pressure = float(np.max(self.demand.pressure))
+        cap = model.p_relief_pa * (1.0 - margin)
         path = f"actuators.{name}"
+        relief = pressure / (1.0 - margin)
         found = [
-            need(params, name, self.kind, f"{path}.relief_pressure", model.p_relief_pa, pressure)
+            need(params, name, self.kind, f"{path}.relief_pressure", model.p_relief_pa, relief)
         ]
         if isinstance(model, MotorModel):
-            displacement = model.size.displacement_m3 * pressure / model.p_relief_pa
+            displacement = model.size.displacement_m3 * pressure / cap
             now = model.size.displacement_m3
             found.append(need(params, name, self.kind, f"{path}.displacement", now, displacement))
         elif isinstance(model, CylinderModel) and self.demand.force is not None:
-            bore = smallest_bore(model, self.demand.force, model.p_relief_pa)
+            bore = smallest_bore(model, self.demand.force, cap)
             if bore is not None:
                 method = "exact (bisection on the pressure formula)"
                 now = model.size.bore_m
                 found.append(need(params, name, self.kind, f"{path}.bore", now, bore, method))
         return found
 
-    def held(self, plant: Plant, params: Params) -> list[Need]:
-        return within_pressure(params, self.model, self.demand, self.model.p_relief_pa, self.kind)
+    def held(
+        self,
+        plant: Plant,
+        params: Params,
+        margin: float = 0.0,
+        both_ways: frozenset[str] = frozenset(),
+    ) -> list[Need]:
+        cap = self.model.p_relief_pa * (1.0 - margin)
+        two_way = self.component in both_ways
+        return within_pressure(params, self.model, self.demand, cap, self.kind, two_way)
 
     def static_load(self, per_kg: np.ndarray, mass_kg: float) -> np.ndarray:
         j = self.model.layout.column

@@ -74,6 +74,9 @@ class Limit(ABC):
     unresolved: ClassVar[str] = ""
     """Why no size of pump, cylinder or motor removes a violation of this kind (a stroke, a
     design speed); empty where :meth:`needs` says which size does."""
+    supplies: ClassVar[bool] = False
+    """True for a kind whose :meth:`held` change supplies what the actuators demand (a
+    pump's flow, its power): the combined proposal settles the actuators' sizes first."""
 
     component: str
     joint: str | None
@@ -116,18 +119,31 @@ class Limit(ABC):
         solver solves again at each new profile until the duration settles."""
         return False
 
-    def needs(self, params: Params) -> list[Need]:
-        """Per parameter that changes this limit, the value that alone removes its
-        violation, everything else held (exact); [] where no size does
-        (:attr:`unresolved` says why)."""
+    def needs(self, params: Params, margin: float = 0.0) -> list[Need]:
+        """Per parameter that changes this limit, the value that alone brings its worst
+        ratio to 1 − ``margin`` (0: removes its violation), everything else held (exact);
+        [] where no size does (:attr:`unresolved` says why)."""
         return []
 
-    def held(self, plant: Plant, params: Params) -> list[Need]:
+    def held(
+        self,
+        plant: Plant,
+        params: Params,
+        margin: float = 0.0,
+        both_ways: frozenset[str] = frozenset(),
+    ) -> list[Need]:
         """What the combined proposal changes for this limit with the hydraulic system's
-        pressures held (relief valves and margins are ratings): the smallest bore or
-        displacement within a pressure, the flow or power a pump must deliver; [] where
-        nothing needs to change."""
+        pressures held (relief valves and margins are ratings), for a worst ratio of
+        1 − ``margin``: the smallest bore or displacement within a pressure, the flow or
+        power a pump must deliver; [] where nothing needs to change. The actuators in
+        ``both_ways`` get their exact size also where it is smaller than now."""
         return []
+
+    def eased_by_smaller(self) -> tuple[str, ...]:
+        """The actuators a smaller bore or displacement of which lowers this limit's demand
+        (a pump's flow: the flows of what it feeds); () where none does. Where such a limit
+        is exceeded, the combined proposal sizes them both ways."""
+        return ()
 
     def static_load(self, per_kg: np.ndarray, mass_kg: float) -> np.ndarray | None:
         """(N,) the largest load mass (kg) at which this limit holds at each of its samples

@@ -92,9 +92,18 @@ def need(
     return Need(component, limit, parameter, params.field(parameter), now_si, needed_si, method)
 
 
-def smallest_bore(model: CylinderModel, force: np.ndarray, cap_pa: float) -> float | None:
-    """The smallest bore (m) ≥ the model's at which one cylinder's pressure for the (N,) rod
-    forces is within ``cap_pa`` at every sample; None beyond the largest bore there is.
+MAX_AREA_RATIO = 5.0
+"""The largest piston to annulus area ratio a bore is shrunk to (ISO 7181's largest): the
+bore stays at least rod / √(1 − 1/5), 1.118 times the rod."""
+
+
+def smallest_bore(
+    model: CylinderModel, force: np.ndarray, cap_pa: float, both_ways: bool = False
+) -> float | None:
+    """The smallest bore (m) at which one cylinder's pressure for the (N,) rod forces is
+    within ``cap_pa`` at every sample: at least the model's own (``both_ways``: at least
+    the bore of :data:`MAX_AREA_RATIO` on its rod, so a bore with headroom shrinks); None
+    beyond the largest bore there is.
 
     The pressure at a given force falls as the bore grows (both areas grow, the rod stays),
     so the bore is found by bisection on the pressure formula to 1e-12 m."""
@@ -105,6 +114,8 @@ def smallest_bore(model: CylinderModel, force: np.ndarray, cap_pa: float) -> flo
         return bool(np.max(trial.pressure_of_force(force)) <= cap_pa)
 
     lo, hi = model.size.bore_m, BORE.high
+    if both_ways:
+        lo = max(BORE.low, model.size.rod_m / np.sqrt(1.0 - 1.0 / MAX_AREA_RATIO))
     if within(lo):
         return lo
     if not within(hi):
@@ -116,10 +127,17 @@ def smallest_bore(model: CylinderModel, force: np.ndarray, cap_pa: float) -> flo
 
 
 def within_pressure(
-    params: Params, model: ActuatorModel, demand: ActuatorDemand, cap_pa: float, limit: str
+    params: Params,
+    model: ActuatorModel,
+    demand: ActuatorDemand,
+    cap_pa: float,
+    limit: str,
+    both_ways: bool = False,
 ) -> list[Need]:
     """The bore or displacement that keeps an actuator's pressure along ``demand`` within
-    ``cap_pa`` (the force it must deliver held); [] where it already is.
+    ``cap_pa`` (the force it must deliver held); [] where it already is. ``both_ways``:
+    the exact size within ``cap_pa`` also where it is smaller than now (an actuator with
+    pressure headroom whose flow a pump cannot deliver).
 
     A motor's pressure difference is inversely proportional to its displacement, so the
     displacement is D·Δp_max/cap; a cylinder's bore comes from :func:`smallest_bore`.
@@ -131,19 +149,19 @@ def within_pressure(
     if isinstance(model, MotorModel):
         assert isinstance(size, MotorParams)
         needed = size.displacement_m3 * float(np.max(demand.pressure)) / cap_pa
-        if needed <= size.displacement_m3:
+        if needed <= size.displacement_m3 and not (both_ways and needed > 0):
             return []
         path = f"actuators.{name}.displacement"
         return [need(params, name, limit, path, size.displacement_m3, needed)]
     assert demand.force is not None and isinstance(size, CylinderParams)
-    bore = smallest_bore(model, demand.force, cap_pa)
+    bore = smallest_bore(model, demand.force, cap_pa, both_ways)
     if bore is None:
         raise SizingError(
             "--duration",
             f"{name} would need a bore beyond {BORE.show(BORE.high)} to stay within "
             f"{written(cap_pa, 'bar', up=False)}: the target duration is out of reach",
         )
-    if bore <= size.bore_m:
+    if bore == size.bore_m or (bore < size.bore_m and not both_ways):
         return []
     method = "exact (bisection on the pressure formula)"
     return [need(params, name, limit, f"actuators.{name}.bore", size.bore_m, bore, method)]

@@ -15,16 +15,20 @@ from hydrotraj.physics.state import PlantState
 from hydrotraj.plant.params import Params
 from hydrotraj.plant.plant import Plant
 from hydrotraj.units import display
+from hydrotraj.verdict import RATIO_TOLERANCE
 
 
 @dataclass(frozen=True, eq=False)
 class PumpFlow(Limit):
     """ratio = flow / max flow (N,). Flows scale as 1/k: k ≥ max(Q) / Q_max, in closed form;
     along a path a flow is F(s)·ṡ, so ṡ² ≤ (Q_max / F)². The pump's maximum flow (or its
-    displacement, in proportion) equal to the largest demand removes a violation."""
+    displacement, in proportion) equal to the largest demand removes a violation; so would
+    smaller actuators (:meth:`eased_by_smaller`), which the combined proposal sizes both ways
+    where their pressures leave room."""
 
     kind: ClassVar[str] = "pump_flow"
     title: ClassVar[str] = "pump flow"
+    supplies: ClassVar[bool] = True
 
     circuit: Circuit
     demand: PumpDemand
@@ -52,9 +56,9 @@ class PumpFlow(Limit):
                 x_max = np.minimum(x_max, np.where(flow > 0, (capacity / flow) ** 2, NO_BOUND))
         return x_max
 
-    def needs(self, params: Params) -> list[Need]:
+    def needs(self, params: Params, margin: float = 0.0) -> list[Need]:
         pump, name = self.circuit.params, self.component
-        flow = float(np.max(self.demand.flow))
+        flow = float(np.max(self.demand.flow)) / (1.0 - margin)
         if pump.max_flow_m3s is not None:
             path = f"pumps.{name}.max_flow"
             return [need(params, name, self.kind, path, pump.max_flow_m3s, flow)]
@@ -63,8 +67,20 @@ class PumpFlow(Limit):
         path = f"pumps.{name}.displacement"
         return [need(params, name, self.kind, path, pump.displacement_m3, needed)]
 
-    def held(self, plant: Plant, params: Params) -> list[Need]:
-        return self.needs(params) if float(np.max(self.ratio)) > 1.0 else []
+    def held(
+        self,
+        plant: Plant,
+        params: Params,
+        margin: float = 0.0,
+        both_ways: frozenset[str] = frozenset(),
+    ) -> list[Need]:
+        over = float(np.max(self.ratio)) > (1.0 - margin) * (1.0 + RATIO_TOLERANCE)
+        return self.needs(params, margin) if over else []
+
+    def eased_by_smaller(self) -> tuple[str, ...]:
+        """Every actuator the pump feeds: a flow is its area (or displacement) times its
+        speed, and the pump's is their sum."""
+        return tuple(self.circuit.feeds)
 
     def demand_text(self, sample: int) -> str:
         return display("flow", float(self.demand.flow[sample]))

@@ -19,6 +19,7 @@ from hydrotraj.physics.state import PlantState
 from hydrotraj.plant.params import Params
 from hydrotraj.plant.plant import Plant
 from hydrotraj.units import display
+from hydrotraj.verdict import RATIO_TOLERANCE
 
 
 @dataclass(frozen=True, eq=False)
@@ -75,6 +76,7 @@ class PumpPower(Limit):
     kind: ClassVar[str] = "pump_power"
     title: ClassVar[str] = "pump power"
     monotone: ClassVar[bool] = False
+    supplies: ClassVar[bool] = True
 
     circuit: Circuit
     demand: PumpDemand
@@ -185,13 +187,20 @@ class PumpPower(Limit):
                 rows += _power_band_rows(pd, model, p0, p1, active, unit_s, circuit.name)
         return PathConstraints(rows=rows)
 
-    def needs(self, params: Params) -> list[Need]:
-        power = float(np.max(self.demand.power))
+    def needs(self, params: Params, margin: float = 0.0) -> list[Need]:
+        power = float(np.max(self.demand.power)) / (1.0 - margin)
         path = f"pumps.{self.component}.max_power"
         return [need(params, self.component, self.kind, path, self.circuit.max_power_w, power)]
 
-    def held(self, plant: Plant, params: Params) -> list[Need]:
-        return self.needs(params) if float(np.max(self.ratio)) > 1.0 else []
+    def held(
+        self,
+        plant: Plant,
+        params: Params,
+        margin: float = 0.0,
+        both_ways: frozenset[str] = frozenset(),
+    ) -> list[Need]:
+        over = float(np.max(self.ratio)) > (1.0 - margin) * (1.0 + RATIO_TOLERANCE)
+        return self.needs(params, margin) if over else []
 
     def demand_text(self, sample: int) -> str:
         return display("power", float(self.demand.power[sample]))

@@ -84,18 +84,26 @@ class PumpPressure(Limit):
                 bands[name] = models[name].drive_band(lever, share)
         return PathConstraints(bands)
 
-    def needs(self, params: Params) -> list[Need]:
-        pressure = float(np.max(self.demand.pressure))
+    def needs(self, params: Params, margin: float = 0.0) -> list[Need]:
+        pressure = float(np.max(self.demand.pressure)) / (1.0 - margin)
         path = f"pumps.{self.component}.relief_pressure"
         return [need(params, self.component, self.kind, path, self.circuit.relief_pa, pressure)]
 
-    def held(self, plant: Plant, params: Params) -> list[Need]:
+    def held(
+        self,
+        plant: Plant,
+        params: Params,
+        margin: float = 0.0,
+        both_ways: frozenset[str] = frozenset(),
+    ) -> list[Need]:
         found: list[Need] = []
+        at = self.circuit.relief_pa * (1.0 - margin)  # the pump pressure sized for
         for model in self.state.models:
             if model.name in self.demand.feeds:
                 demand = self.state.actuators[model.name]
-                share = self._share(model.name)
-                found += within_pressure(params, model, demand, share, self.kind)
+                share = float(self.circuit.fed_pressure(at, model.name))
+                two_way = model.name in both_ways
+                found += within_pressure(params, model, demand, share, self.kind, two_way)
         return found
 
     def static_load(self, per_kg: np.ndarray, mass_kg: float) -> np.ndarray:

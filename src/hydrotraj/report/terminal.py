@@ -470,9 +470,16 @@ def sizing_view(case: Case, sizing: Sizing) -> Group:
     """The terminal view of ``hydrotraj size``."""
     target = f"{sizing.duration_s:g} s"
     about = f"{printable(case.task.name)} · {sizing.result.trajectory.label}"
-    if sizing.result.verdict.feasible:
+    if sizing.result.verdict.feasible and sizing.proposal is None:
         head = Text.assemble((f"{target}: ", "bold"), ("FEASIBLE as it is", "bold green"))
         parts: list[RenderableType] = [Headline(head, about), Wrapped("Nothing to change.")]
+    elif sizing.result.verdict.feasible:
+        head = Text.assemble(
+            (f"{target}: ", "bold"),
+            ("FEASIBLE as it is", "bold green"),
+            (f", above the {sizing.margin:.0%} margin", "bold"),
+        )
+        parts = [Headline(head, about), needs_table(sizing)]
     else:
         head = Text.assemble((f"{target}: ", "bold"), ("NOT FEASIBLE as it is", "bold red"))
         parts = [Headline(head, about), needs_table(sizing)]
@@ -485,16 +492,20 @@ def sizing_view(case: Case, sizing: Sizing) -> Group:
                     style="red",
                 )
             )
-        if sizing.proposal is not None:
-            worst = max(m.worst_ratio for m in sizing.proposal.result.verdict.margins)
-            parts += [
-                proposal_table(sizing),
-                Wrapped(
-                    f"Checked: FEASIBLE at {target} with the proposal "
-                    f"(worst utilisation {worst:.1%}).",
-                    style="green",
-                ),
-            ]
+    if sizing.proposal is not None:
+        worst = max(m.worst_ratio for m in sizing.proposal.result.verdict.margins)
+        how = [f"for at most {1 - sizing.margin:.0%} utilisation"] if sizing.margin else []
+        how += ["only growing"] if not sizing.both_ways else []
+        how += ["ISO 3320 bores"] if sizing.iso_bores else []
+        parts += [
+            proposal_table(sizing),
+            Wrapped(
+                f"Checked: FEASIBLE at {target} with the proposal"
+                + (f" ({', '.join(how)})" if how else "")
+                + f"; worst utilisation {worst:.1%}.",
+                style="green",
+            ),
+        ]
     parts.append(_as_it_is_text(sizing))
     return Group(*parts)
 
