@@ -170,13 +170,25 @@ def _out_folder(out: str | None) -> Path | None:
     return Path(out)
 
 
-def _check_out_entries(folder: Path | None, files: list[str]) -> None:
+ForceOutOption = Annotated[
+    bool,
+    typer.Option(
+        "--force",
+        help="Replace the results of another command (or of other input files) in --out.",
+    ),
+]
+
+
+def _check_out_entries(
+    folder: Path | None, files: list[str], producer=None, force: bool = False
+) -> None:
     """Where the run will write in --out: no link, nothing of the user's, nothing of the
-    other kind there (checked again when publishing, with every file)."""
+    other kind there; no sweep's folder, nor another command's or other inputs' results
+    without ``force`` (checked again when publishing, with every file)."""
     if folder is not None:
         from hydrotraj.report.publish import check_target
 
-        check_target(folder, files)
+        check_target(folder, files, producer, force)
 
 
 def _about_the_duration(err: InputError) -> bool:
@@ -213,6 +225,7 @@ def _run(
     profile: str | None = None,
     motion: Path | None = None,
     units: str = "si",
+    force: bool = False,
 ) -> None:
     try:
         seconds = _parse_durations(durations)
@@ -232,13 +245,14 @@ def _run(
         if motion is not None:
             case, given_motion = api.load_motion(case, motion)
         if folder is not None:
-            from hydrotraj.report.files import planned_files
+            from hydrotraj.report.files import check_producer, planned_files
 
             if motion is not None:
                 durations = [given_motion.duration_s]
             else:
                 durations = seconds if seconds is not None else list(case.task.durations_s)
-            _check_out_entries(folder, planned_files(durations, comparison=figures))
+            planned = planned_files(durations, comparison=figures)
+            _check_out_entries(folder, planned, check_producer(case), force)
         if motion is not None:
             runs = [api.check_motion(case, given_motion, wrenches=folder is not None)]
         else:
@@ -246,11 +260,13 @@ def _run(
     except InputError as err:
         raise _fail(err) from None
     if folder is not None:
-        _write(case, runs, folder, figures, quiet=as_json, units=units)
+        _write(case, runs, folder, figures, quiet=as_json, units=units, force=force)
     _show(case, runs, as_json)
 
 
-def _write(case, runs, out: Path, figures: bool, quiet: bool, units: str = "si") -> None:
+def _write(
+    case, runs, out: Path, figures: bool, quiet: bool, units: str = "si", force: bool = False
+) -> None:
     from hydrotraj.report import files
     from hydrotraj.report.html import render_html
 
@@ -263,7 +279,7 @@ def _write(case, runs, out: Path, figures: bool, quiet: bool, units: str = "si")
         out,
         quiet,
         lambda progress: files.write_outputs(
-            case, runs, out, render_figures, render_html, progress, render_comparison, units
+            case, runs, out, render_figures, render_html, progress, render_comparison, units, force
         ),
         f"{folders}, report.html",
     )
@@ -324,9 +340,10 @@ def check(
         ),
     ] = None,
     units: UnitsOption = "si",
+    force: ForceOutOption = False,
 ) -> None:
     """Check a machine against a task: feasible or not, where, why, and the shortest duration."""
-    _run(machine, task, duration, out, json, figures, profile, trajectory, units)
+    _run(machine, task, duration, out, json, figures, profile, trajectory, units, force)
 
 
 @app.command()
@@ -337,9 +354,10 @@ def demo(
     figures: FiguresOption = True,
     profile: ProfileOption = None,
     units: UnitsOption = "si",
+    force: ForceOutOption = False,
 ) -> None:
     """Run the built-in example crane at 6 s and 10 s (the study's two cases)."""
-    _run(None, None, duration, out, json, figures, profile, units=units)
+    _run(None, None, duration, out, json, figures, profile, units=units, force=force)
 
 
 @app.command()
@@ -368,7 +386,12 @@ def optimize(
         ),
     ] = None,
     force: Annotated[
-        bool, typer.Option("--force", help="Overwrite the --write-task file.")
+        bool,
+        typer.Option(
+            "--force",
+            help="Overwrite the --write-task file; replace the results of another command (or "
+            "of other input files) in --out.",
+        ),
     ] = False,
     units: UnitsOption = "si",
 ) -> None:
@@ -392,9 +415,9 @@ def optimize(
         if profile is not None:
             case = case.with_profile(profile)
         if folder is not None:
-            from hydrotraj.report.files import planned_optimal_files
+            from hydrotraj.report.files import optimal_producer, planned_optimal_files
 
-            _check_out_entries(folder, planned_optimal_files())
+            _check_out_entries(folder, planned_optimal_files(), optimal_producer(case), force)
         curve = folder is not None and figures  # the path-speed figure draws the limit curve
         found = api.free_timing(case, limit_curve=curve) if free else None
         run = found.optimal if found is not None else api.optimize(case, limit_curve=curve)
@@ -405,7 +428,7 @@ def optimize(
     except InputError as err:
         raise _fail(err) from None
     if folder is not None:
-        _write_optimal(case, run, folder, figures, quiet=json, units=units)
+        _write_optimal(case, run, folder, figures, quiet=json, units=units, force=force)
     if json:
         from hydrotraj.report.files import optimal_document, to_json
 
@@ -422,7 +445,9 @@ def optimize(
     Console().print(view)
 
 
-def _write_optimal(case, run, out: Path, figures: bool, quiet: bool, units: str = "si") -> None:
+def _write_optimal(
+    case, run, out: Path, figures: bool, quiet: bool, units: str = "si", force: bool = False
+) -> None:
     from hydrotraj.report import files
     from hydrotraj.report.html import render_optimal_html
 
@@ -434,7 +459,7 @@ def _write_optimal(case, run, out: Path, figures: bool, quiet: bool, units: str 
         out,
         quiet,
         lambda progress: files.write_optimal_outputs(
-            case, run, out, render, render_optimal_html, progress, units
+            case, run, out, render, render_optimal_html, progress, units, force
         ),
         f"{files.OPTIMAL_FOLDER}, report.html",
     )
@@ -546,6 +571,7 @@ def loadchart(
     step: Annotated[
         str, typer.Option("--step", help="Grid step of outreach and height, e.g. '0.25 m'.")
     ] = "0.5 m",
+    force: ForceOutOption = False,
 ) -> None:
     """The load chart: over the machine's reach (outreach × height, per extension state)
     the largest load it holds at rest, what limits it there, and the rated lifting moment."""
@@ -556,13 +582,15 @@ def loadchart(
 
         if folder is not None:
             from hydrotraj.report.files import LOADCHART_FILES
+            from hydrotraj.report.publish import Producer
 
-            _check_out_entries(folder, list(LOADCHART_FILES))
+            # Its inputs are read with the chart: compared when publishing.
+            _check_out_entries(folder, list(LOADCHART_FILES), Producer("loadchart", None), force)
         chart = api.loadchart(machine, task, dynamic_factor=dynamic_factor, step_m=step_m)
     except InputError as err:
         raise _fail(err) from None
     if folder is not None:
-        _write_loadchart(chart, folder, figures, quiet=json)
+        _write_loadchart(chart, folder, figures, quiet=json, force=force)
     if json:
         from hydrotraj.report.files import loadchart_document, to_json
 
@@ -599,7 +627,7 @@ def _length_option(value: str, option: str) -> float:
         raise InputError("command line", option, str(err)) from None
 
 
-def _write_loadchart(chart, out: Path, figures: bool, quiet: bool) -> None:
+def _write_loadchart(chart, out: Path, figures: bool, quiet: bool, force: bool = False) -> None:
     from hydrotraj.report import files
     from hydrotraj.report.html import render_loadchart_html
 
@@ -611,7 +639,7 @@ def _write_loadchart(chart, out: Path, figures: bool, quiet: bool) -> None:
         out,
         quiet,
         lambda progress: files.write_loadchart_outputs(
-            chart, out, render, render_loadchart_html, progress
+            chart, out, render, render_loadchart_html, progress, force
         ),
         "loadchart.csv, loadchart.json, figures, report.html",
     )

@@ -20,12 +20,26 @@ import numpy as np
 from hydrotraj.case import Case
 from hydrotraj.files.provenance import now_utc, provenance_document
 from hydrotraj.report.common import end_stop
-from hydrotraj.report.publish import publishing
+from hydrotraj.report.publish import Producer, publishing
 from hydrotraj.result import Result
 
 if TYPE_CHECKING:
     from hydrotraj.loadchart import LoadChart
     from hydrotraj.optimal.run import OptimalRun
+
+
+def check_producer(case: Case) -> Producer:
+    """What ``check`` (and ``demo``) --out folders are written by: the command and the
+    case's inputs and changes."""
+    return Producer.of("check", case.inputs, case.changes)
+
+
+def optimal_producer(case: Case) -> Producer:
+    return Producer.of("optimize", case.inputs, case.changes)
+
+
+def loadchart_producer(chart: LoadChart) -> Producer:
+    return Producer.of("loadchart", chart.inputs)
 
 
 def run_folder_name(duration_s: float) -> str:
@@ -196,16 +210,19 @@ def write_outputs(
     progress: Callable[[str], None] = lambda message: None,
     render_comparison: ComparisonRenderer | None = None,
     units: str = "si",
+    force: bool = False,
 ) -> list[Path]:
     """Write each run's folder (timeseries.csv in ``units``, its units, verdict.json,
     figures), with several runs the comparison of the durations
-    (``durations_worst_ratio.png``), and report.html; every document dated alike.
+    (``durations_worst_ratio.png``), and report.html; every document dated alike. The
+    folder's manifest names ``check`` and the case's inputs (:func:`check_producer`); with
+    ``force`` another command's results there are replaced.
 
     Returns the paths written, as they are after the move into ``out_dir``.
     """
     created = now_utc()
     written = []
-    with publishing(out_dir) as staging:
+    with publishing(out_dir, check_producer(case), force) as staging:
         figures: dict[float, list[tuple[str, Path]]] = {}
         for run in runs:
             name = run_folder_name(run.duration_s)
@@ -265,13 +282,14 @@ def write_optimal_outputs(
     render_html: Callable[..., str] | None = None,
     progress: Callable[[str], None] = lambda message: None,
     units: str = "si",
+    force: bool = False,
 ) -> list[Path]:
     """Write the time-optimal run's folder (timeseries.csv in ``units`` and its units,
     verdict.json, figures) and report.html, published like :func:`write_outputs`, dated
     alike."""
     created = now_utc()
     written = []
-    with publishing(out_dir) as staging:
+    with publishing(out_dir, optimal_producer(case), force) as staging:
         folder = staging / OPTIMAL_FOLDER
         folder.mkdir()
         figures: list[tuple[str, Path]] = []
@@ -347,12 +365,13 @@ def write_loadchart_outputs(
     render_figures: Callable[[LoadChart, Path], list[tuple[str, str]]] | None = None,
     render_html: Callable[..., str] | None = None,
     progress: Callable[[str], None] = lambda message: None,
+    force: bool = False,
 ) -> list[Path]:
     """Write loadchart.csv, loadchart.json, the figures (one per extension state) and
     report.html into ``out_dir``, published like :func:`write_outputs`, dated alike."""
     created = now_utc()
     written = []
-    with publishing(out_dir) as staging:
+    with publishing(out_dir, loadchart_producer(chart), force) as staging:
         progress("the chart's table")
         write_loadchart_csv(chart, staging / "loadchart.csv")
         (staging / "loadchart.json").write_text(

@@ -25,6 +25,13 @@ so that runs publish one after another:
 5. *complete*: the manifest, ``"state": "complete"``, lists the new files; the stage (with
    the old entries) is removed.
 
+One folder holds one command's results for one set of inputs: the manifest names its
+:class:`Producer` (the command, its input files' hashes, the changes made to them), and a
+run of another command, or of other inputs, is refused (:func:`check_target`), saying
+which; with ``force`` it replaces them: hydrotraj's files of the old results that the new
+run does not write are removed once its entries are in (the user's entries stay). A
+sweep's folder (``study.json``, no manifest) is refused to every other command.
+
 Killed before 3 the folder is exactly as it was (the dead run's stage is removed by the
 next). From 3 on, each of hydrotraj's entries is either old or new, whole, never half
 written; the set is complete when the manifest says ``"complete"``, and the next publish
@@ -47,6 +54,7 @@ import stat
 import sys
 import time
 from collections.abc import Iterable, Iterator
+from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 
@@ -263,6 +271,75 @@ def _ours(files: Iterable[str], relative: str) -> bool:
     return any(f == relative or f.startswith(relative + "/") for f in files)
 
 
+# --- who wrote a folder ----------------------------------------------------------------------
+
+STUDY_MARKER = "study.json"
+"""What marks a sweep's folder (written by the sweep, beside its ``cases/``)."""
+
+
+@dataclass(frozen=True)
+class Producer:
+    """What wrote an output folder: the command and what it was run on.
+
+    Attributes:
+        command: ``check`` (``demo`` too: the check of the built-in example), ``optimize``,
+            ``loadchart``.
+        inputs: (role, path, sha256) of every input file (None: not read yet, so only the
+            command is compared); changes: the changes made to them
+            (``"machine: actuators.lift_cylinder.bore = '125 mm'"``).
+    """
+
+    command: str
+    inputs: tuple[tuple[str, str, str], ...] | None = ()
+    changes: tuple[str, ...] = ()
+
+    @classmethod
+    def of(cls, command: str, inputs: Iterable, changes: Iterable[tuple[str, str]] = ()):
+        """From the files read (:class:`~hydrotraj.files.provenance.InputFile`) and a
+        case's changes (file, change)."""
+        files = tuple((f.role, f.path, f.sha256) for f in inputs)
+        return cls(command, files, tuple(f"{file}: {change}" for file, change in changes))
+
+    def to_dict(self) -> dict:
+        return {
+            "command": self.command,
+            "inputs": [{"role": r, "path": p, "sha256": h} for r, p, h in self.inputs or ()],
+            "changes": list(self.changes),
+        }
+
+    def differs(self, known: dict) -> str:
+        """Why results written by ``known`` (a manifest's ``"producer"``) are not this
+        one's (another command, other inputs), or ""."""
+        if known.get("command") != self.command:
+            return f"the results of hydrotraj {known.get('command', 'an unknown command')}"
+        if self.inputs is None:
+            return ""
+        try:
+            theirs = [(f["role"], f["sha256"]) for f in known.get("inputs", [])]
+            changes = [str(c) for c in known.get("changes", [])]
+        except (TypeError, KeyError):
+            return f"the results of hydrotraj {self.command} of other inputs"
+        if theirs != [(role, digest) for role, _, digest in self.inputs]:
+            paths = ", ".join(str(f.get("path", "?")) for f in known.get("inputs", []))
+            return f"the results of hydrotraj {self.command} of other inputs ({paths or 'none'})"
+        if changes != list(self.changes):
+            return f"the results of hydrotraj {self.command} with other changes to its inputs"
+        return ""
+
+
+def _producer_problem(target: Path, manifest: dict, producer: Producer | None) -> str:
+    """Why ``producer`` may not write into ``target`` as it is: a sweep's folder; another
+    command's or other inputs' results (said as "holds ..."); "" where it may."""
+    if producer is None:
+        return ""
+    known = manifest.get("producer")
+    if not manifest["files"] and (target / STUDY_MARKER).exists():
+        return "a sweep's results (study.json, cases/)"
+    if not isinstance(known, dict) or not manifest["files"]:
+        return ""  # a folder from before producers were written, or empty
+    return producer.differs(known)
+
+
 # --- checking where a run will write ---------------------------------------------------------
 
 
@@ -286,7 +363,12 @@ def _check_folder_itself(target: Path) -> None:
         raise _refused(target, f"cannot write there ({existing}: permission denied)")
 
 
-def check_target(target: Path, files: Iterable[str] = ()) -> None:
+def check_target(
+    target: Path,
+    files: Iterable[str] = (),
+    producer: Producer | None = None,
+    force: bool = False,
+) -> None:
     """Refuse at once an output folder this run could not publish into, before any work.
 
     ``files``: paths relative to ``target`` the run will write (``6s/verdict.json``,
@@ -294,7 +376,8 @@ def check_target(target: Path, files: Iterable[str] = ()) -> None:
     not a folder (or under a file), or not writable; an entry to write that is a symbolic
     link (never followed), that is not hydrotraj's (not in the manifest: the user's, kept),
     or of the other kind (a file where hydrotraj writes a folder); a file to write inside
-    one of hydrotraj's folders that is a link or the user's.
+    one of hydrotraj's folders that is a link or the user's. With a ``producer``: a folder
+    holding a sweep's results, or another command's or other inputs' (without ``force``).
 
     Raises:
         InputError: naming the path (field ``--out``) and what to do.
@@ -303,9 +386,27 @@ def check_target(target: Path, files: Iterable[str] = ()) -> None:
     _check_folder_itself(target)
     if not target.is_dir():
         return
-    ours = read_manifest(target)["files"]
+    manifest = read_manifest(target)
+    _check_producer(target, manifest, producer, force)
+    ours = manifest["files"]
     for path in sorted({*files}):
         _check_path(target, path, ours)
+
+
+def _check_producer(target: Path, manifest: dict, producer: Producer | None, force: bool) -> None:
+    problem = _producer_problem(target, manifest, producer)
+    if not problem:
+        return
+    if problem.startswith("a sweep's"):
+        raise _refused(
+            target,
+            f"holds {problem}, which no other command replaces: choose another folder",
+        )
+    if not force:
+        raise _refused(
+            target,
+            f"holds {problem}; choose another folder, or --force to replace them",
+        )
 
 
 def _check_path(target: Path, relative: str, ours: list[str]) -> None:
@@ -382,10 +483,14 @@ def _remove_dead_stages(target_fd: int, keep: str = "") -> None:
 
 
 @contextlib.contextmanager
-def publishing(target: Path) -> Iterator[Path]:
+def publishing(
+    target: Path, producer: Producer | None = None, force: bool = False
+) -> Iterator[Path]:
     """Yield an empty staging folder; on success publish what it holds into ``target``
     (see the module doc): hydrotraj's entries of the same names replaced, everything else
-    in ``target`` kept, ``target`` itself unchanged.
+    in ``target`` kept, ``target`` itself unchanged. The manifest names the ``producer``;
+    results of another producer there are refused, or with ``force`` replaced (their files
+    the new run does not write removed).
 
     On an exception before the swap nothing in ``target`` changes and the stage is removed
     (and ``target`` too if this call made it and it is empty).
@@ -410,7 +515,7 @@ def publishing(target: Path) -> Iterator[Path]:
             # Under the lock no other run publishes: a journal left is a dead run's.
             _finish_interrupted(target_fd)
             _remove_dead_stages(target_fd, keep=stage)
-            journal = _prepare(target, target_fd, stage)
+            journal = _prepare(target, target_fd, stage, producer, force)
             keep_stage = True  # from here on the journal names the stage
             _pause("journaled")
             _finish(target_fd, journal)
@@ -423,10 +528,15 @@ def publishing(target: Path) -> Iterator[Path]:
             _remove_if_empty(made)
 
 
-def _prepare(target: Path, target_fd: int, stage: str) -> dict:
+def _prepare(
+    target: Path, target_fd: int, stage: str, producer: Producer | None, force: bool
+) -> dict:
     """Check the staged entries against the folder, carry the user's files into them, and
     write the journal; returns the manifest written."""
-    before = _manifest(target_fd)["files"]
+    manifest = _manifest(target_fd)
+    _check_producer(target, manifest, producer, force)
+    replacing = bool(_producer_problem(target, manifest, producer))  # with force
+    before = manifest["files"]
     run = target / stage / _RUN
     written = sorted(str(p.relative_to(run)) for p in run.rglob("*") if not p.is_dir())
     names = sorted(os.listdir(run))
@@ -443,10 +553,17 @@ def _prepare(target: Path, target_fd: int, stage: str) -> dict:
         inodes = {name: _lstat(run_fd, name).st_ino for name in names}  # type: ignore[union-attr]
     kept = [f for f in before if f.split("/")[0] not in names]
     journal = {
-        "files": sorted({*written, *kept}),
+        "files": sorted({*written, *([] if replacing else kept)}),
         "state": "publishing",
-        "journal": {"stage": stage, "entries": inodes, "before": before},
+        "journal": {
+            "stage": stage,
+            "entries": inodes,
+            "before": before,
+            "remove": kept if replacing else [],
+        },
     }
+    if producer is not None:
+        journal["producer"] = producer.to_dict()
     _write_manifest(target_fd, journal)
     return journal
 
@@ -486,10 +603,43 @@ def _finish(target_fd: int, manifest: dict) -> None:
         with _folder(stage, target_fd) as stage_fd:
             if stage_fd is not None:
                 _swap_all(target_fd, stage_fd, entries, before)
+    _remove_replaced(target_fd, [str(f) for f in journal.get("remove", [])])
     # Listed: what is there of the new files and of the old ones (of entries not replaced).
     files = _existing(target_fd, [*manifest["files"], *before])
-    _write_manifest(target_fd, {"files": files, "state": "complete"})
+    complete: dict = {"files": files, "state": "complete"}
+    if isinstance(manifest.get("producer"), dict):
+        complete["producer"] = manifest["producer"]
+    _write_manifest(target_fd, complete)
     _remove_tree(target_fd, stage)
+
+
+def _remove_replaced(target_fd: int, files: list[str]) -> None:
+    """Remove the old results' files (relative paths the manifest listed) that a replacing
+    run does not write, then their folders where nothing is left in them: hydrotraj's
+    files only, so the user's stay, and their folders with them. Links are not followed
+    (each file is unlinked in its folder); a file already gone is fine (a run killed here
+    is finished by the next)."""
+    folders: set[str] = set()
+    for relative in files:
+        parts = relative.split("/")
+        if not relative or relative.startswith("/") or ".." in parts or "" in parts:
+            continue  # never outside the folder, whatever a manifest says
+        with contextlib.ExitStack() as stack:
+            fd: int | None = target_fd
+            for part in parts[:-1]:  # one component at a time: no link is followed
+                fd = stack.enter_context(_folder(part, fd)) if fd is not None else None
+            if fd is None:
+                continue
+            info = _lstat(fd, parts[-1])
+            if info is not None and not stat.S_ISDIR(info.st_mode):
+                with contextlib.suppress(OSError):
+                    os.unlink(parts[-1], dir_fd=fd)
+        folders.update("/".join(parts[:k]) for k in range(1, len(parts)))
+    for folder in sorted(folders):
+        if "/" in folder:
+            continue  # hydrotraj writes one level of folders: a deeper one is not its
+        with contextlib.suppress(OSError):  # not empty: the user's entries are in it
+            os.rmdir(folder, dir_fd=target_fd)
 
 
 def _swap_all(target_fd: int, stage_fd: int, entries: dict[str, int], before: list[str]) -> None:
