@@ -37,12 +37,12 @@ def test_urdf_and_dh_descriptions_give_the_same_verdicts(dh_case: Case) -> None:
     for duration in (6.0, 10.0):
         a, b = api.check(urdf_case, duration), api.check(dh_case, duration)
         assert a.verdict.feasible == b.verdict.feasible
-        assert [(m.limit, m.component) for m in a.verdict.margins] == [
-            (m.limit, m.component) for m in b.verdict.margins
+        assert [(m.limit, m.component) for m in a.verdict.limits] == [
+            (m.limit, m.component) for m in b.verdict.limits
         ]
         np.testing.assert_allclose(
-            [m.worst_ratio for m in a.verdict.margins],
-            [m.worst_ratio for m in b.verdict.margins],
+            [m.worst_ratio for m in a.verdict.limits],
+            [m.worst_ratio for m in b.verdict.limits],
             rtol=1e-9,
         )
         np.testing.assert_allclose(a.dynamics.drive, b.dynamics.drive, rtol=1e-9, atol=1e-6)
@@ -243,8 +243,8 @@ def test_a_case_from_dicts_checks_exactly_as_the_files(dh_case: Case) -> None:
     for duration in (6.0, 10.0):
         ours, theirs = api.check(case, duration), api.check(dh_case, duration)
         assert ours.verdict.feasible == theirs.verdict.feasible
-        assert [(m.limit, m.component, m.worst_ratio) for m in ours.verdict.margins] == [
-            (m.limit, m.component, m.worst_ratio) for m in theirs.verdict.margins
+        assert [(m.limit, m.component, m.worst_ratio) for m in ours.verdict.limits] == [
+            (m.limit, m.component, m.worst_ratio) for m in theirs.verdict.limits
         ]
         assert ours.verdict.shortest_duration_s == theirs.verdict.shortest_duration_s
     assert not api.check(case, 6.0).verdict.feasible
@@ -317,8 +317,8 @@ def test_a_case_from_the_core_objects_is_checked_when_made(dh_case: Case) -> Non
 
     case = hydrotraj.Case(dh_case.plant, dh_case.params, dh_case.task)
     run, expected = api.check(case, 6.0), api.check(dh_case, 6.0)
-    assert [m.worst_ratio for m in run.verdict.margins] == [
-        m.worst_ratio for m in expected.verdict.margins
+    assert [m.worst_ratio for m in run.verdict.limits] == [
+        m.worst_ratio for m in expected.verdict.limits
     ]
     # Another task for the same machine, as plain values (m, rad).
     points = (

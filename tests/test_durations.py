@@ -43,7 +43,7 @@ def test_agrees_with_the_checks(scan, example_case: Case) -> None:
     for duration in (6.0, 10.0):
         run = api.check(example_case, duration, shortest=False)
         i = int(np.flatnonzero(scan.durations_s == duration)[0])
-        for m in run.verdict.margins:
+        for m in run.verdict.limits:
             j = scan.limits.index((m.limit, m.component))
             assert scan.worst_ratio[i, j] == pytest.approx(m.worst_ratio, rel=1e-12)
         assert bool(scan.feasible[i]) == run.verdict.feasible

@@ -158,8 +158,8 @@ def test_a_trajectory_written_by_hand_equals_the_built_in_profile(example_case: 
         v.limit for v in theirs.verdict.violations
     ]
     np.testing.assert_allclose(
-        [m.worst_ratio for m in mine.verdict.margins],
-        [m.worst_ratio for m in theirs.verdict.margins],
+        [m.worst_ratio for m in mine.verdict.limits],
+        [m.worst_ratio for m in theirs.verdict.limits],
         rtol=1e-9,
     )
 

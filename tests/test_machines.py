@@ -137,7 +137,7 @@ def test_one_joint_arm_torque_pressure_and_flow_by_hand(runs: dict[int, Result])
     np.testing.assert_allclose(
         pump.power, one_joint_pressure(torque) * flow / ETA_TOTAL_1, rtol=1e-9, atol=1e-9
     )
-    ratios = {(m.limit, m.component): m.worst_ratio for m in run.verdict.margins}
+    ratios = {(m.limit, m.component): m.worst_ratio for m in run.verdict.limits}
     assert ratios["actuator_pressure", "boom_motor"] == pytest.approx(
         np.max(one_joint_pressure(torque)) / RELIEF_1, rel=1e-9
     )

@@ -92,8 +92,8 @@ def test_the_notebook_gives_what_the_api_gives(executed) -> None:
     assert not namespace["run"].verdict.feasible and not run6.verdict.feasible
     assert namespace["run10"].verdict.feasible and run10.verdict.feasible
     for ours, theirs in ((namespace["run"], run6), (namespace["run10"], run10)):
-        assert [m.worst_ratio for m in ours.verdict.margins] == [
-            m.worst_ratio for m in theirs.verdict.margins
+        assert [m.worst_ratio for m in ours.verdict.limits] == [
+            m.worst_ratio for m in theirs.verdict.limits
         ]
         assert ours.verdict.shortest_duration_s == theirs.verdict.shortest_duration_s
     np.testing.assert_array_equal(namespace["run"].to_pandas()["t"], run6.t)

@@ -115,12 +115,12 @@ def test_the_bare_example_is_the_example_with_a_negligible_load_at_the_load_link
     for duration in (6.0, 10.0):
         a, b = api.check(bare, duration), api.check(tiny, duration)
         np.testing.assert_allclose(a.dynamics.drive, b.dynamics.drive, rtol=1e-9, atol=1e-6)
-        assert [(m.limit, m.component) for m in a.verdict.margins] == [
-            (m.limit, m.component) for m in b.verdict.margins
+        assert [(m.limit, m.component) for m in a.verdict.limits] == [
+            (m.limit, m.component) for m in b.verdict.limits
         ]
         np.testing.assert_allclose(
-            [m.worst_ratio for m in a.verdict.margins],
-            [m.worst_ratio for m in b.verdict.margins],
+            [m.worst_ratio for m in a.verdict.limits],
+            [m.worst_ratio for m in b.verdict.limits],
             rtol=1e-9,
         )
         assert a.verdict.feasible == b.verdict.feasible
@@ -157,8 +157,8 @@ def test_a_machine_without_pumps_is_checked_against_its_actuators_reliefs() -> N
     case = _case(_arm_without_pumps("180 bar"), read("arm_1dof_task.yaml"))
     run = api.check(case, 4.0)
     assert not run.pumps
-    assert {m.limit for m in run.verdict.margins} == {"actuator_pressure", "joint_limit"}
-    assert not PUMP_LIMITS & {m.limit for m in run.verdict.margins}
+    assert {m.limit for m in run.verdict.limits} == {"actuator_pressure", "joint_limit"}
+    assert not PUMP_LIMITS & {m.limit for m in run.verdict.limits}
     q, qdd = run.trajectory.q[:, 0], run.trajectory.qdd[:, 0]
     pressure = one_joint_pressure(one_joint_torque(q, qdd))
     np.testing.assert_allclose(

@@ -57,7 +57,7 @@ def test_shortest_duration_is_exactly_feasible(case: Case) -> None:
     assert 6.0 < t_min < 10.0
     at_min = evaluate(case.plant, case.params, case.trajectory(t_min, t=reference.t * k))
     assert at_min.verdict.feasible
-    assert max(m.worst_ratio for m in at_min.verdict.margins) == pytest.approx(1.0, abs=1e-9)
+    assert max(m.worst_ratio for m in at_min.verdict.limits) == pytest.approx(1.0, abs=1e-9)
     faster = _stretched(case, reference.t, 0.99 * k)
     assert not faster.verdict.feasible
 
@@ -112,7 +112,7 @@ def test_shortest_duration_set_by_pump_power_or_pressure(
     assert reason == f"main_pump {limit.removeprefix('pump_')}"
     at_min = evaluate(case.plant, case.params, case.trajectory(t_min, t=reference.t * k))
     assert at_min.verdict.feasible
-    worst = {m.limit: m.worst_ratio for m in at_min.verdict.margins if m.component == "main_pump"}
+    worst = {m.limit: m.worst_ratio for m in at_min.verdict.limits if m.component == "main_pump"}
     assert worst[limit] == pytest.approx(1.0, abs=1e-6)
     faster = _stretched(case, reference.t, 0.999 * k)
     assert not faster.verdict.feasible

@@ -123,7 +123,7 @@ def test_the_largest_load_passes_and_2_percent_more_does_not(example_case: Case)
 
 def test_at_6_s_no_load_is_light_enough(six: Sizing) -> None:
     """The main pump's flow does not depend on the load: even 1 g exceeds it at 6 s."""
-    assert six.largest_load_kg is None and "main_pump pump flow" in six.load_reason
+    assert six.largest_load_kg is None and "main_pump flow" in six.load_reason
 
 
 def test_a_target_beyond_any_component_is_bad_input(example_case: Case) -> None:
@@ -187,7 +187,7 @@ def test_a_violation_no_size_removes_is_said_and_the_rest_still_given(example_ca
     case = build.case_from_specs(machine_from_dict(data, "m.yaml"), build.example_task_spec())
     sizing = api.size(case, TARGET)
     assert sizing.proposal is None
-    assert len(sizing.unresolved) == 1 and sizing.unresolved[0].startswith("boom joint speed")
+    assert len(sizing.unresolved) == 1 and sizing.unresolved[0].startswith("boom speed")
     assert {n.parameter for n in sizing.needs} >= {"pumps.main_pump.max_flow"}
     assert sizing.to_dict()["unresolved"] == list(sizing.unresolved)
 

@@ -30,7 +30,7 @@ def flow_limited() -> Case:
         }
     )
     run = api.check(case, TARGET)
-    worst = {(m.limit, m.component): m.worst_ratio for m in run.verdict.margins}
+    worst = {(m.limit, m.component): m.worst_ratio for m in run.verdict.limits}
     assert worst["pump_flow", "main_pump"] > 2.0  # flow-limited ...
     assert worst["actuator_pressure", "lift_cylinder"] < 0.4  # ... with pressure to spare
     assert worst["actuator_pressure", "jib_cylinder"] < 0.4
@@ -53,7 +53,7 @@ def test_two_way_proposal_is_feasible_with_smaller_bores_and_less_flow(flow_limi
     assert both.params.pump("main_pump").max_flow_m3s < grown.params.pump("main_pump").max_flow_m3s
     # Shrunk to the pressures held: the lift cylinder then works at its relief.
     run = _checked(flow_limited, both.changes)
-    worst = {(m.limit, m.component): m.worst_ratio for m in run.verdict.margins}
+    worst = {(m.limit, m.component): m.worst_ratio for m in run.verdict.limits}
     assert 0.99 < worst["actuator_pressure", "lift_cylinder"] <= 1.0 + 1e-9
 
 
@@ -62,16 +62,14 @@ def test_margin_10_percent_leaves_every_ratio_at_90_percent(flow_limited: Case):
     sizing = api.size(case, TARGET, margin=0.10)
     assert sizing.proposal is not None
     run = _checked(case, sizing.proposal.changes)
-    sized = [m for m in run.verdict.margins if m.limit in SIZED]
+    sized = [m for m in run.verdict.limits if m.limit in SIZED]
     assert len(sized) >= 10
     assert max(m.worst_ratio for m in sized) <= 0.90 + 1e-9
     # Not more than needed: the binding one is at the margin.
     assert max(m.worst_ratio for m in sized) > 0.89
     # The path itself keeps its own ratios (no size moves a stroke or a range).
-    before = {
-        (m.limit, m.component): m.worst_ratio for m in api.check(case, TARGET).verdict.margins
-    }
-    for m in run.verdict.margins:
+    before = {(m.limit, m.component): m.worst_ratio for m in api.check(case, TARGET).verdict.limits}
+    for m in run.verdict.limits:
         if m.limit not in SIZED:
             assert m.worst_ratio == pytest.approx(before[m.limit, m.component], rel=1e-9)
 
@@ -81,12 +79,12 @@ def test_a_margin_on_a_feasible_machine_still_proposes():
     margin asks for a proposal, and it is checked."""
     case = api.load_case(None, None)
     run = api.check(case, 12.0)
-    worst = max(m.worst_ratio for m in run.verdict.margins if m.limit in SIZED)
+    worst = max(m.worst_ratio for m in run.verdict.limits if m.limit in SIZED)
     assert run.verdict.feasible and worst > 0.8
     sizing = api.size(case, 12.0, margin=0.2)
     assert sizing.proposal is not None
     checked = api.check(case.replace_many(sizing.proposal.changes), 12.0, shortest=False)
-    assert max(m.worst_ratio for m in checked.verdict.margins if m.limit in SIZED) <= 0.8 + 1e-9
+    assert max(m.worst_ratio for m in checked.verdict.limits if m.limit in SIZED) <= 0.8 + 1e-9
 
 
 def test_the_json_says_how_it_was_sized(tmp_path):

@@ -105,7 +105,7 @@ def scan_durations(
         ):
             continue
         result = check_path(plant, params, path, law, sample_rate_hz, shortest=False)
-        worst = {(m.limit, m.component): m.worst_ratio for m in result.verdict.margins}
+        worst = {(m.limit, m.component): m.worst_ratio for m in result.verdict.limits}
         if keys is None:
             keys = tuple(sorted(worst))
         rows.append([worst.get(key, math.nan) for key in keys])

@@ -33,6 +33,7 @@ from dataclasses import dataclass
 
 from hydrotraj.errors import DomainError
 from hydrotraj.evaluation import evaluate
+from hydrotraj.limits import limit_name
 from hydrotraj.limits.base import Limit
 from hydrotraj.limits.needs import Need, SizingError
 from hydrotraj.motion.trajectory import Trajectory
@@ -72,7 +73,7 @@ def over_target(result: Result, margin: float = 0.0) -> list[Limit]:
     1 − ``margin`` for a kind a size changes, above 1 for the others (no size moves a
     stroke or a range away from its end stop, so a margin is not asked of them)."""
     found = []
-    for m in result.verdict.margins:
+    for m in result.verdict.limits:
         limit = result.limit(m.limit, m.component)
         assert limit is not None
         target = 1.0 if limit.unresolved else 1.0 - margin
@@ -247,7 +248,7 @@ def largest_load(
 
     light = verdict(LIGHTEST_LOAD_KG)
     if not light.feasible:
-        named = ", ".join(f"{v.component} {v.limit.replace('_', ' ')}" for v in light.violations)
+        named = ", ".join(limit_name(v.limit, v.component) for v in light.violations)
         return None, f"none: even with a 1 g load it exceeds {named}"
     # Double from the task's own load (usually near the answer) up to the cap, then bisect
     # between the last mass that passed and the first that did not.
@@ -320,7 +321,7 @@ class Sizing:
                 "now": self.proposal.now,
                 "feasible": self.proposal.result.verdict.feasible,
                 "rounds": self.proposal.rounds,
-                "worst_ratio": max(m.worst_ratio for m in self.proposal.result.verdict.margins),
+                "worst_ratio": max(m.worst_ratio for m in self.proposal.result.verdict.limits),
                 **self.options(),
             }
         return {

@@ -10,11 +10,15 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Protocol
+from types import MappingProxyType
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
+
+if TYPE_CHECKING:
+    import pandas
 
 RATIO_TOLERANCE = 1e-9
 """A ratio counts as above 1 only beyond 1 + this: round-off at a limit met exactly is fine."""
@@ -81,6 +85,64 @@ class Margin:
     sample: int = 0
 
 
+class Violations(tuple):
+    """The violations of a verdict (a tuple of :class:`Violation`, worst first)."""
+
+    __slots__ = ()
+
+    def to_pandas(self) -> pandas.DataFrame:
+        """One row per time span where a limit is exceeded: limit, component, joint,
+        t_start, t_end (s), worst_ratio and t_worst (s) of its violation, worst first."""
+        import pandas as pd
+
+        rows = [
+            (v.limit, v.component, v.joint, t0, t1, v.worst_ratio, v.t_worst)
+            for v in self
+            for t0, t1 in v.spans
+        ]
+        columns = ["limit", "component", "joint", "t_start", "t_end", "worst_ratio", "t_worst"]
+        return pd.DataFrame(rows, columns=columns)
+
+
+class Limits(tuple):
+    """Every (limit, component) of a verdict with its worst ratio (a tuple of
+    :class:`Margin`, worst first: the JSON's ``limits``)."""
+
+    __slots__ = ()
+
+    def to_pandas(self) -> pandas.DataFrame:
+        """One row per limit: limit, component, joint, worst_ratio, t_worst (s)."""
+        import pandas as pd
+
+        rows = [(m.limit, m.component, m.joint, m.worst_ratio, m.t_worst) for m in self]
+        return pd.DataFrame(rows, columns=["limit", "component", "joint", "worst_ratio", "t_worst"])
+
+
+class Margins(Mapping):
+    """Component -> its worst ratio over all its limits (read-only, worst first)."""
+
+    def __init__(self, worst: dict[str, float]) -> None:
+        self._worst = MappingProxyType(dict(sorted(worst.items(), key=lambda kv: -kv[1])))
+
+    def __getitem__(self, component: str) -> float:
+        return self._worst[component]
+
+    def __iter__(self):
+        return iter(self._worst)
+
+    def __len__(self) -> int:
+        return len(self._worst)
+
+    def __repr__(self) -> str:
+        return f"Margins({dict(self._worst)!r})"
+
+    def to_pandas(self) -> pandas.DataFrame:
+        """One row per component: component, worst_ratio."""
+        import pandas as pd
+
+        return pd.DataFrame(list(self._worst.items()), columns=["component", "worst_ratio"])
+
+
 @dataclass(frozen=True)
 class Verdict:
     """Feasible or not, why, and with what margins.
@@ -88,7 +150,8 @@ class Verdict:
     Attributes:
         duration_s: total duration of the run (s).
         violations: exceeded limits, worst first.
-        margins: every (limit, component), worst first.
+        limits: every (limit, component) with its worst ratio, worst first (the JSON's
+            ``limits``); :attr:`margins` the worst ratio of each component (its ``margins``).
         shortest_duration_s: the shortest duration feasible under uniform time scaling of this
             path and profile (s), from which every longer one is feasible too. None when
 
@@ -111,7 +174,7 @@ class Verdict:
 
     duration_s: float
     violations: tuple[Violation, ...]
-    margins: tuple[Margin, ...]
+    limits: tuple[Margin, ...]
     shortest_duration_s: float | None = None
     shortest_reason: str = ""
     notes: tuple[str, ...] = ()
@@ -124,10 +187,21 @@ class Verdict:
         """The same verdict with the shortest feasible duration filled in."""
         return dataclasses.replace(self, shortest_duration_s=duration_s, shortest_reason=reason)
 
+    def __post_init__(self) -> None:
+        # The collections the JSON has, each with its table (to_pandas), however made.
+        object.__setattr__(self, "violations", Violations(self.violations))
+        object.__setattr__(self, "limits", Limits(self.limits))
+
+    @property
+    def margins(self) -> Margins:
+        """Component -> its worst ratio over all its limits, worst first: a read-only
+        mapping, the JSON's ``margins`` (``to_pandas()``: one row per component)."""
+        return Margins(self.component_margins())
+
     def component_margins(self) -> dict[str, float]:
         """Worst ratio of each component over all its limits."""
         worst: dict[str, float] = {}
-        for m in self.margins:
+        for m in self.limits:
             worst[m.component] = max(worst.get(m.component, -math.inf), m.worst_ratio)
         return worst
 
@@ -145,7 +219,7 @@ class Verdict:
                     "worst_ratio": _finite_or_none(m.worst_ratio),
                     "t_worst": m.t_worst,
                 }
-                for m in self.margins
+                for m in self.limits
             ],
             "shortest_duration_s": self.shortest_duration_s,
             "shortest_reason": self.shortest_reason,

@@ -41,10 +41,10 @@ def test_a_time_series_read_back_is_judged_as_the_run_that_wrote_it(
     assert motion.label == f"given ({path})"
     np.testing.assert_array_equal(motion.t, run.t)
     np.testing.assert_allclose(motion.q, run.trajectory.q, rtol=0, atol=0)
-    assert [(m.limit, m.component) for m in again.verdict.margins] == [
-        (m.limit, m.component) for m in run.verdict.margins
+    assert [(m.limit, m.component) for m in again.verdict.limits] == [
+        (m.limit, m.component) for m in run.verdict.limits
     ]
-    for mine, theirs in zip(again.verdict.margins, run.verdict.margins, strict=True):
+    for mine, theirs in zip(again.verdict.limits, run.verdict.limits, strict=True):
         assert mine.worst_ratio == pytest.approx(theirs.worst_ratio, rel=1e-12)
     # The samples stretched uniformly (exact) give the path's own shortest duration here.
     assert again.verdict.shortest_duration_s == pytest.approx(
@@ -94,8 +94,8 @@ def test_positions_alone_become_a_spline_with_the_rates_of_the_motion(
     exact = Trajectory.from_arrays(motion.t, exact_q + start, exact_qd, exact_qdd)
     judged = api.check_motion(case, motion, shortest=False).verdict
     reference = api.evaluate(case.plant, case.params, exact).verdict
-    worst = {(m.limit, m.component): m.worst_ratio for m in reference.margins}
-    for margin in judged.margins:
+    worst = {(m.limit, m.component): m.worst_ratio for m in reference.limits}
+    for margin in judged.limits:
         assert margin.worst_ratio == pytest.approx(worst[margin.limit, margin.component], rel=1e-2)
 
 

@@ -199,7 +199,7 @@ def test_a_jib_cylinder_past_its_stroke_is_said_beyond_the_extended_end(
 
 
 def test_limits_without_end_stops_have_none(short_jib: Result) -> None:
-    for m in short_jib.verdict.margins:
+    for m in short_jib.verdict.limits:
         limit = short_jib.limit(m.limit, m.component)
         if isinstance(limit, GeometricLimit):
             assert end_stop_text(short_jib, m.limit, m.component, m.sample)

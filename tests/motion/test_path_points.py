@@ -88,12 +88,12 @@ def test_the_examples_points_as_joint_angles_give_exactly_its_verdicts(
         assert [(v.limit, v.component) for v in a.verdict.violations] == [
             (v.limit, v.component) for v in b.verdict.violations
         ]
-        assert [(m.limit, m.component) for m in a.verdict.margins] == [
-            (m.limit, m.component) for m in b.verdict.margins
+        assert [(m.limit, m.component) for m in a.verdict.limits] == [
+            (m.limit, m.component) for m in b.verdict.limits
         ]
         np.testing.assert_allclose(
-            [m.worst_ratio for m in b.verdict.margins],
-            [m.worst_ratio for m in a.verdict.margins],
+            [m.worst_ratio for m in b.verdict.limits],
+            [m.worst_ratio for m in a.verdict.limits],
             rtol=1e-9,
         )
         assert b.verdict.shortest_duration_s == pytest.approx(

@@ -112,8 +112,8 @@ def test_no_number_is_split_at_80_columns(views: dict[str, RenderableType], name
         ("demo 6 s", ["(5.50, -2.00, -0.80) m", "-180.0°…180.0°", "0.65–2.07 s", "1201 samples"]),
         ("demo 10 s", ["102.8 L/min", "1.000–1.650 m", "61.2 mm to", "at 10.00 s"]),
         ("optimize", ["125.0 L/min", "8.23 s", "0.00–0.55 s"]),
-        ("size --duration 6s", ["171.5 L/min", "181.7 L/min", "103.9 mm", "+37.1%", "8.23 s"]),
-        ("sweep", ["8.23 s … 12.00 s", "main_pump pump flow (2)"]),
+        ("size --duration 6s", ["171.5 L/min", "160.5 L/min", "103.9 mm", "+37.1%", "8.23 s"]),
+        ("sweep", ["8.23 s … 12.00 s", "main_pump flow (2)"]),
     ],
 )
 def test_key_numbers_are_whole_on_one_line_at_80_columns(
@@ -133,7 +133,7 @@ def test_a_wide_terminal_keeps_one_line_per_limit(
     run = runs[6.0]
     lines = render(run_view(example_case, run), width).splitlines()
     assert _widest("\n".join(lines)) <= width
-    for m in run.verdict.margins:
+    for m in run.verdict.limits:
         cells = [title_of(m.limit), m.component, f"{m.worst_ratio:.0%}", f"{m.t_worst:.2f} s"]
         row = [line for line in lines if all(f" {c} " in line for c in cells)]
         assert row, (cells, "\n".join(lines))
@@ -158,7 +158,7 @@ def test_a_piped_demo_fits_80_columns() -> None:
 
 
 GLUED = [
-    "the largest load in 6 s: none: even with a 1 g load it exceeds main_pump pump flow",
+    "the largest load in 6 s: none: even with a 1 g load it exceeds main_pump flow",
     "The task's cubic-via profile, uniformly time-scaled, needs 8.23 s (set by main_pump "
     "flow): the time-optimal motion takes 46.8% less.",
 ]

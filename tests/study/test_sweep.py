@@ -53,7 +53,7 @@ def _compare(frame: pd.DataFrame, folder: Path) -> None:
             assert np.isnan(row.shortest_duration_s)
         else:
             assert shortest == pytest.approx(row.shortest_duration_s, rel=1e-12)
-        worst = max(m.worst_ratio for m in run.verdict.margins)
+        worst = max(m.worst_ratio for m in run.verdict.limits)
         assert worst == pytest.approx(row.worst_ratio, rel=1e-12)
 
 
@@ -254,7 +254,7 @@ def test_a_workspace_map_moves_a_path_point(folder: Path) -> None:
             continue
         assert row.error == ""
         assert run.verdict.feasible == row.feasible
-        assert max(m.worst_ratio for m in run.verdict.margins) == pytest.approx(row.worst_ratio)
+        assert max(m.worst_ratio for m in run.verdict.limits) == pytest.approx(row.worst_ratio)
     assert unreachable == 2  # 9 m is beyond the crane's reach
     from hydrotraj.report.study_figures import render_study_figures
 

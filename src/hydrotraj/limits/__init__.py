@@ -45,6 +45,12 @@ def title_of(kind: str) -> str:
     return kind.replace("_", " ")
 
 
+def limit_name(kind: str, component: str) -> str:
+    """A limit's one name in every output: ``lift_cylinder pressure``, ``main_pump flow``,
+    ``boom speed`` (its component, then its kind's title)."""
+    return f"{component} {title_of(kind)}"
+
+
 def collect_limits(plant: Plant, state: PlantState) -> tuple[Limit, ...]:
     """Every limit of every kind for a plant state."""
     return tuple(limit for kind in LIMIT_KINDS for limit in kind.collect(plant, state))
@@ -108,6 +114,7 @@ __all__ = [
     "Stroke",
     "TableRange",
     "collect_limits",
+    "limit_name",
     "linearised",
     "path_constraints",
     "speed_limit",

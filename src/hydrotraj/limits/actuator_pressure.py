@@ -54,8 +54,7 @@ class ActuatorPressure(Limit):
             self.demand.drive_min,
             self.demand.drive_max,
         )
-        drive = "torque" if self.model.layout.kind == "motor" else "force"
-        return bound if bound.reason else ScaleBound(bound.k, f"{self.component} {drive}")
+        return bound if bound.reason else ScaleBound(bound.k, f"{self.component} {self.title}")
 
     @classmethod
     def path_constraints(cls, along: AlongPath) -> PathConstraints:

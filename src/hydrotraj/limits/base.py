@@ -67,7 +67,9 @@ class Limit(ABC):
     kind: ClassVar[str]
     """The name in JSON and CSV (``actuator_pressure``)."""
     title: ClassVar[str]
-    """How people call it (``pressure``)."""
+    """How people call it after the component's name (``pressure``: ``lift_cylinder
+    pressure``, ``main_pump pressure``): the one name of the limit in every output
+    (:func:`~hydrotraj.limits.limit_name`), the scaling bound's reason too."""
     geometric: ClassVar[bool] = False
     monotone: ClassVar[bool] = True
     """True if ``scale_bound`` ignores its floor (the limit holds for every k beyond one)."""

@@ -23,7 +23,7 @@ class JointSpeed(Limit):
     speed is |q'(s)|·ṡ, so ṡ² ≤ (max speed / |q'|)². A design limit: no size removes it."""
 
     kind: ClassVar[str] = "joint_speed"
-    title: ClassVar[str] = "joint speed"
+    title: ClassVar[str] = "speed"
     unresolved: ClassVar[str] = (
         "a joint's speed limit of the design, which only a longer duration meets"
     )
@@ -46,7 +46,9 @@ class JointSpeed(Limit):
         return limits
 
     def scale_bound(self, floor: float) -> ScaleBound:
-        return ScaleBound(float(np.max(self.speed)) / self.max_speed, f"{self.component} speed")
+        return ScaleBound(
+            float(np.max(self.speed)) / self.max_speed, f"{self.component} {self.title}"
+        )
 
     @classmethod
     def speed_limit(cls, along: AlongPath) -> np.ndarray | None:

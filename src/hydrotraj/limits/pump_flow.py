@@ -27,7 +27,7 @@ class PumpFlow(Limit):
     where their pressures leave room."""
 
     kind: ClassVar[str] = "pump_flow"
-    title: ClassVar[str] = "pump flow"
+    title: ClassVar[str] = "flow"
     supplies: ClassVar[bool] = True
 
     circuit: Circuit
@@ -44,7 +44,7 @@ class PumpFlow(Limit):
 
     def scale_bound(self, floor: float) -> ScaleBound:
         k = float(np.max(self.demand.flow)) / self.circuit.max_flow_m3s
-        return ScaleBound(k, f"{self.component} flow")
+        return ScaleBound(k, f"{self.component} {self.title}")
 
     @classmethod
     def speed_limit(cls, along: AlongPath) -> np.ndarray | None:

@@ -74,7 +74,7 @@ class PumpPower(Limit):
     """
 
     kind: ClassVar[str] = "pump_power"
-    title: ClassVar[str] = "pump power"
+    title: ClassVar[str] = "power"
     monotone: ClassVar[bool] = False
     supplies: ClassVar[bool] = True
 

@@ -33,7 +33,7 @@ class PumpPressure(Limit):
     """
 
     kind: ClassVar[str] = "pump_pressure"
-    title: ClassVar[str] = "pump pressure"
+    title: ClassVar[str] = "pressure"
 
     circuit: Circuit
     demand: PumpDemand
@@ -70,7 +70,7 @@ class PumpPressure(Limit):
             if bound.reason:
                 return bound
             k = max(k, bound.k)
-        return ScaleBound(k, f"{self.component} pressure")
+        return ScaleBound(k, f"{self.component} {self.title}")
 
     @classmethod
     def path_constraints(cls, along: AlongPath) -> PathConstraints:

@@ -72,9 +72,7 @@ class LimitStatus:
 def limit_status(run: Result, limit: str, component: str) -> LimitStatus | None:
     """The verdict's spans and worst point for one limit of one component; None if unchecked."""
     verdict = run.verdict
-    margin = next(
-        (m for m in verdict.margins if (m.limit, m.component) == (limit, component)), None
-    )
+    margin = next((m for m in verdict.limits if (m.limit, m.component) == (limit, component)), None)
     if margin is None:
         return None
     violation = next(
@@ -499,7 +497,7 @@ def limits_vs_duration(scan: DurationScan) -> Drawn:
     feasible duration marked, the durations asked for dotted; the limits most utilised at
     the shortest duration of the scan, at most :data:`COMPARED_LIMITS`. A ratio beyond the
     scale (an infinite one: a dead point, an overload at rest) is drawn at its top edge."""
-    from hydrotraj.limits import title_of
+    from hydrotraj.limits import limit_name
 
     fig, ax = _new_axes()
     d = scan.durations_s
@@ -510,7 +508,7 @@ def limits_vs_duration(scan: DurationScan) -> Drawn:
     top = min(max(float(finite.max()) * 1.05, 110.0), 400.0) if finite.size else 150.0
     for n, j in enumerate(order):
         kind, component = scan.limits[j]
-        label = f"{title_of(kind)}: {component}"
+        label = limit_name(kind, component)
         if np.any(ratio[:, j] > top):
             label += " (beyond the scale)"
         # Limits fed by one pump often overlap: a second line style tells them apart.

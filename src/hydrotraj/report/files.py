@@ -81,7 +81,7 @@ def with_end_stops(verdict_doc: dict, run: Result) -> dict:
     verdict = run.verdict
     for entry, v in zip(verdict_doc["violations"], verdict.violations, strict=True):
         entry["end_stop"] = _end_stop_dict(run, v.limit, v.component, v.sample)
-    for entry, m in zip(verdict_doc["limits"], verdict.margins, strict=True):
+    for entry, m in zip(verdict_doc["limits"], verdict.limits, strict=True):
         entry["end_stop"] = _end_stop_dict(run, m.limit, m.component, m.sample)
     return verdict_doc
 

@@ -265,7 +265,7 @@ def _violations_table(run: Result, kinds: dict[str, str]) -> str:
 
 
 def _margins_table(run: Result) -> str:
-    margins = run.verdict.margins
+    margins = run.verdict.limits
     if not margins:
         return "<p>No limit checked.</p>"
     rows = [

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from hydrotraj.limits import title_of
+from hydrotraj.limits import limit_name
 from hydrotraj.plant.geometry import PointGeometry
 from hydrotraj.plant.kinematics import FixedChain, Placements, joint_base, placements
 from hydrotraj.plant.linkage import FourBarGeometry
@@ -93,7 +93,7 @@ def machine_drawing(run: Result) -> MachineDrawing:
     violations = run.verdict.violations
     if violations:
         v = violations[0]
-        what = f"worst: {title_of(v.limit)} {v.component} {v.worst_ratio * 100:.0f} %"
+        what = f"worst: {limit_name(v.limit, v.component)} {v.worst_ratio * 100:.0f} %"
         poses.append((f"{what} at {v.t_worst:.2f} s", v.sample, True))
     chain = run.state.load_point.chain
     frames = placements(chain, run.q[[sample for _, sample, _ in poses]])

@@ -43,9 +43,9 @@ def _violations(result: Result) -> str:
     demand and capacity at the worst instant (display units); or the worst margin."""
     verdict: Verdict = result.verdict
     if not verdict.violations:
-        if not verdict.margins:
+        if not verdict.limits:
             return "<p>No limit checked.</p>"
-        worst = verdict.margins[0]
+        worst = verdict.limits[0]
         return (
             f"<p>No limit is exceeded; the highest utilisation is "
             f"{html_text(percent_text(worst.worst_ratio))} ({html_text(title_of(worst.limit))}, "

@@ -22,7 +22,7 @@ from rich.table import Table
 from rich.text import Text
 
 from hydrotraj.case import Case
-from hydrotraj.limits import title_of
+from hydrotraj.limits import limit_name, title_of
 from hydrotraj.plant.plant import Layout
 from hydrotraj.report.common import demand_and_capacity, end_stop_text, shortest_display
 from hydrotraj.result import Result
@@ -218,7 +218,7 @@ def worst_instants(run: Result) -> Group:
     for v in run.verdict.violations:
         stop = end_stop_text(run, v.limit, v.component, v.sample)
         where = f"{stop}; {_where_text(run.layout, v)}" if stop else _where_text(run.layout, v)
-        text = f"  {v.component} {title_of(v.limit)} at {v.t_worst:.2f} s: {where}"
+        text = f"  {limit_name(v.limit, v.component)} at {v.t_worst:.2f} s: {where}"
         lines.append(Wrapped(text, style="dim", indent="    "))
     return Group(*lines)
 
@@ -241,7 +241,7 @@ def _margins_wide(run: Result) -> Table:
         table.add_column(name, justify="right", no_wrap=True)
     table.add_column("end stop", no_wrap=True)
     table.add_column("at", justify="right", no_wrap=True)
-    for m in run.verdict.margins:
+    for m in run.verdict.limits:
         demand, capacity = demand_and_capacity(run, m.limit, m.component, m.sample)
         table.add_row(
             title_of(m.limit),
@@ -260,11 +260,11 @@ def _margins_compact(run: Result) -> Table:
     table.add_column("limit", overflow="fold")
     for name in ("worst", "demand", "capacity"):
         table.add_column(name, justify="right", no_wrap=True)
-    stops = [end_stop_text(run, m.limit, m.component, m.sample) for m in run.verdict.margins]
+    stops = [end_stop_text(run, m.limit, m.component, m.sample) for m in run.verdict.limits]
     # Wide enough for the longer of an end stop's two lines, so neither breaks again.
     lines = [line for stop in stops for line in _stop_lines(stop).split(" ") if stop]
     table.add_column("end stop", overflow="fold", min_width=max(map(len, lines), default=None))
-    for m in run.verdict.margins:
+    for m in run.verdict.limits:
         demand, capacity = demand_and_capacity(run, m.limit, m.component, m.sample)
         table.add_row(*_compact_margin_cells(run, m, demand, capacity))
     return table
@@ -442,7 +442,7 @@ def needs_table(sizing: Sizing) -> Table:
     for need in sizing.needs:
         row = need.to_dict()
         table.add_row(
-            f"{need.component} {title_of(need.limit)}",
+            limit_name(need.limit, need.component),
             _PARAMETER_NAMES.get(need.parameter.rsplit(".", 1)[-1], need.parameter),
             row["now"],
             row["needed"],
@@ -493,7 +493,7 @@ def sizing_view(case: Case, sizing: Sizing) -> Group:
                 )
             )
     if sizing.proposal is not None:
-        worst = max(m.worst_ratio for m in sizing.proposal.result.verdict.margins)
+        worst = max(m.worst_ratio for m in sizing.proposal.result.verdict.limits)
         how = [f"for at most {1 - sizing.margin:.0%} utilisation"] if sizing.margin else []
         how += ["only growing"] if not sizing.both_ways else []
         how += ["ISO 3320 bores"] if sizing.iso_bores else []

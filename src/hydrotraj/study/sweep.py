@@ -49,7 +49,7 @@ def case_row(
     except InputError as err:
         return row | _failed(str(err))
     verdict = run.verdict
-    worst = max(verdict.margins, key=lambda m: m.worst_ratio)
+    worst = max(verdict.limits, key=lambda m: m.worst_ratio)
     shortest = verdict.shortest_duration_s
     if optimal:
         fastest = api.optimize(changed, duration).duration_s
