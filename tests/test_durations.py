@@ -15,7 +15,15 @@ from hydrotraj.report.figures import limits_vs_duration
 
 @pytest.fixture(scope="module")
 def scan():
-    return api.scan_durations(api.load_case(None, None), [6.0, 10.0])
+    return api.scan_durations(api.load_case(None, None), [6.0, 10.0], around=True)
+
+
+def test_by_default_exactly_the_durations_asked(example_case: Case) -> None:
+    scan = api.scan_durations(example_case, [14.0, 8.0, 10.0, 12.0, 10.0])
+    assert scan.durations_s.tolist() == [8.0, 10.0, 12.0, 14.0]
+    assert scan.worst_ratio.shape == (4, len(scan.limits))
+    dense = api.scan_durations(example_case, [8.0, 10.0, 12.0, 14.0], around=True)
+    assert len(dense.durations_s) == 40 + 4 + 1  # the grid, those asked, the shortest
 
 
 def test_grid_spans_the_asked_durations_and_the_shortest() -> None:
@@ -82,7 +90,7 @@ def test_a_limit_no_duration_helps_is_drawn_first_at_the_top() -> None:
     drawn = limits_vs_duration(scan)
     ax = drawn.figure.axes[0]
     first = ax.lines[0]
-    assert first.get_label() == "pressure: c (beyond the scale)"
+    assert first.get_label() == "c pressure (beyond the scale)"
     top = ax.get_ylim()[1]
     assert np.all(np.asarray(first.get_ydata(), dtype=float) == top)
     assert top == pytest.approx(110.0)

@@ -40,6 +40,8 @@ _API = {
     "case_from_dicts": "hydrotraj.files.build",
     "check": "hydrotraj.api",
     "evaluate": "hydrotraj.evaluation",
+    "example_case": "hydrotraj.files.build",
+    "example_dicts": "hydrotraj.files.build",
     "free_timing": "hydrotraj.api",
     "load_case": "hydrotraj.files.build",
     "loadchart": "hydrotraj.api",

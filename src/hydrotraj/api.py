@@ -140,15 +140,28 @@ def check(
 
 
 def scan_durations(
-    case: Case, durations_s: Sequence[float], *, checked: Verdict | None = None
+    case: Case,
+    durations_s: Sequence[float],
+    *,
+    around: bool = False,
+    checked: Verdict | None = None,
 ) -> DurationScan:
-    """Each limit's worst ratio over a range of durations around ``durations_s`` (15 % below
-    the shortest of them and of the shortest feasible duration, to 15 % above the longest):
-    the task's profile uniformly time-scaled, evaluated at the task's sampling.
+    """Each limit's worst ratio at the durations asked: the task's profile uniformly
+    time-scaled to each, evaluated at the task's sampling.
+
+    Which durations are evaluated (``scan.durations_s``, increasing):
+
+    - by default exactly those asked, each once (``[8, 10, 12, 14]`` gives four);
+    - with ``around=True`` (the report's figure of the limits against the duration) also
+      :data:`~hydrotraj.durations.SCAN_POINTS` (40) evenly spaced ones from 15 % below the
+      shortest of those asked and of the shortest feasible duration to 15 % above the
+      longest, and the shortest feasible duration itself: at most 40 + D + 1.
+
+    Durations whose sampling would exceed the trajectory's sample bound are left out.
 
     Args:
         checked: a :func:`check` verdict of the case, whose shortest feasible duration is
-            used (None: the first duration is checked for it).
+            used (None: the first duration is checked for it); ``scan.shortest_s``.
 
     Raises:
         InputError: as :func:`check`; no duration given.
@@ -168,6 +181,7 @@ def scan_durations(
             asked,
             verdict.shortest_duration_s,
             verdict.shortest_reason,
+            around=around,
         )
 
 

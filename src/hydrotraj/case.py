@@ -79,6 +79,17 @@ class Case:
         # another task costs nothing here.
         self.plant.check(self.params)
 
+    def __repr__(self) -> str:
+        """One line: the machine, the task, where they came from (the plant's Pinocchio
+        model would fill pages)."""
+        task = self.task
+        durations = ", ".join(f"{d:g}" for d in task.durations_s)
+        return (
+            f"<Case {self.plant.name!r} ({self.machine_source}) with task {task.name!r} "
+            f"({self.task_source}): {len(self.plant.independent_names)} driven joints, "
+            f"{len(task.targets)} path points, {durations} s>"
+        )
+
     def path(self) -> JointPath:
         """The joint path through the IK solutions at the path points (memoised).
 

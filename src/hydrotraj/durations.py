@@ -53,6 +53,13 @@ class DurationScan:
     shortest_s: float | None
     shortest_reason: str
 
+    def __repr__(self) -> str:
+        shortest = "none" if self.shortest_s is None else f"{self.shortest_s:.2f} s"
+        return (
+            f"<DurationScan {len(self.durations_s)} durations × {len(self.limits)} limits, "
+            f"asked {', '.join(f'{d:g}' for d in self.asked_s)} s; shortest {shortest}>"
+        )
+
     @property
     def feasible(self) -> np.ndarray:
         """(D,) True where no limit exceeds its capacity (1 + 1e-9, as the verdict)."""
@@ -92,13 +99,16 @@ def scan_durations(
     asked_s: Sequence[float],
     shortest_s: float | None,
     shortest_reason: str,
+    around: bool = False,
 ) -> DurationScan:
-    """Evaluate ``path`` uniformly timed over every duration of :func:`scan_grid`.
+    """Evaluate ``path`` uniformly timed over the durations asked (increasing, each once),
+    or with ``around`` over every duration of :func:`scan_grid`.
 
     Durations whose sampling would exceed the trajectory's sample bound are left out.
     """
     rows, kept, keys = [], [], None
-    for duration in scan_grid(asked_s, shortest_s):
+    durations = scan_grid(asked_s, shortest_s) if around else np.unique(np.asarray(asked_s))
+    for duration in durations:
         law = UniformTimeLaw(float(duration))
         if sample_count(law.instants(path.fractions), sample_rate_hz, len(path.jumps)) > (
             MAX_SAMPLES

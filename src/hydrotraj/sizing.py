@@ -30,6 +30,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from hydrotraj.errors import DomainError
 from hydrotraj.evaluation import evaluate
@@ -42,6 +43,9 @@ from hydrotraj.plant.plant import Plant
 from hydrotraj.result import Result
 from hydrotraj.units import to_si, written
 from hydrotraj.verdict import RATIO_TOLERANCE
+
+if TYPE_CHECKING:
+    import pandas
 
 ISO_3320_BORES_MM = (8, 10, 12, 16, 20, 25, 32, 40, 50, 63, 80, 100, 125, 160, 200, 250, 320)
 """Cylinder bores of ISO 3320 (mm)."""
@@ -105,6 +109,10 @@ class Proposal:
     result: Result
     rounds: int
     now: dict[str, str] = dataclasses.field(default_factory=dict)
+
+    def __repr__(self) -> str:
+        changed = ", ".join(f"{k}: {self.now.get(k, '?')} -> {v}" for k, v in self.changes.items())
+        return f"<Proposal {changed} (checked in {self.rounds} rounds)>"
 
 
 def _iso_bore(bore_m: float) -> str:
@@ -303,6 +311,35 @@ class Sizing:
     unresolved: tuple[str, ...] = ()
     margin: float = 0.0
     both_ways: bool = True
+
+    def __repr__(self) -> str:
+        """One line: the target, the verdict as it is, the proposal's changes."""
+        verdict = "FEASIBLE" if self.result.verdict.feasible else "NOT FEASIBLE"
+        changes = (
+            "no proposal"
+            if self.proposal is None
+            else (f"proposal: {', '.join(f'{k} = {v}' for k, v in self.proposal.changes.items())}")
+        )
+        return f"<Sizing {self.duration_s:g} s, {verdict} as it is; {changes}>"
+
+    def to_pandas(self) -> pandas.DataFrame:
+        """One row per parameter a need or the proposal names: the limit it removes, the
+        value now and the one needed alone (SI, as written, the change), and the value
+        proposed (as written; empty where the proposal leaves it)."""
+        import pandas as pd
+
+        proposed = {} if self.proposal is None else dict(self.proposal.changes)
+        rows = [
+            {**need.to_dict(), "proposed": proposed.get(need.parameter, "")} for need in self.needs
+        ]
+        named = {need.parameter for need in self.needs}
+        now = {} if self.proposal is None else self.proposal.now
+        for path, value in proposed.items():
+            if path not in named:
+                rows.append({"parameter": path, "now": now.get(path, ""), "proposed": value})
+        columns = ["component", "limit", "parameter", "now", "needed", "now_si", "needed_si",
+                   "change", "method", "proposed"]  # fmt: skip
+        return pd.DataFrame(rows, columns=columns)
 
     def options(self) -> dict:
         """How the proposal was sized: ``{"iso_3320_bores", "margin" (0.1: for a worst

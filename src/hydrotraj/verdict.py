@@ -183,6 +183,23 @@ class Verdict:
     def feasible(self) -> bool:
         return not self.violations
 
+    def __repr__(self) -> str:
+        """One line: the verdict, what is exceeded, the shortest duration."""
+        if self.feasible:
+            head = "FEASIBLE"
+        else:
+            worst = ", ".join(
+                f"{v.component} {v.limit} {v.worst_ratio:.0%}" for v in self.violations[:3]
+            )
+            more = f" and {len(self.violations) - 3} more" if len(self.violations) > 3 else ""
+            head = f"NOT FEASIBLE ({worst}{more})"
+        shortest = (
+            f"; shortest {self.shortest_duration_s:.2f} s"
+            if self.shortest_duration_s is not None
+            else ""
+        )
+        return f"<Verdict {self.duration_s:g} s: {head}{shortest}>"
+
     def with_shortest(self, duration_s: float | None, reason: str) -> Verdict:
         """The same verdict with the shortest feasible duration filled in."""
         return dataclasses.replace(self, shortest_duration_s=duration_s, shortest_reason=reason)

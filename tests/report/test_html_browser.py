@@ -76,7 +76,7 @@ def report(tmp_path_factory: pytest.TempPathFactory) -> Report:
     for run in runs:
         out = root / f"T{run.duration_s:g}s"
         figures[run.duration_s] = [(t, out / n) for t, n in render_figures(run, out)]
-    comparison = limits_vs_duration(api.scan_durations(case, DURATIONS))
+    comparison = limits_vs_duration(api.scan_durations(case, DURATIONS, around=True))
     save_png(comparison, root)
     page = root / "report.html"
     text = render_html(

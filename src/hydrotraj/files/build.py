@@ -366,6 +366,52 @@ def load_machine(machine_path: str | Path) -> tuple[Plant, Params, tuple[InputFi
     return plant, params, in_order([read, *urdf])
 
 
+def _example_folder(crane: str) -> str:
+    if crane not in examples.CRANES:
+        expected = ", ".join(examples.CRANES)
+        raise InputError("crane", "", f"unknown example '{crane}'; expected one of: {expected}")
+    return examples.CRANES[crane][0]
+
+
+def example_dicts(crane: str = "loader") -> tuple[dict[str, Any], dict[str, Any]]:
+    """A built-in example's machine.yaml and task.yaml as dicts (what
+    :func:`case_from_dicts` takes): ``"loader"`` (the example the commands run without
+    files), ``"extension"`` (the same crane with a telescopic stage) or ``"forestry"`` (a
+    four-bar tilt linkage).
+
+    Raises:
+        InputError: an unknown crane.
+    """
+    folder = _example_folder(crane)
+    machine = parse_yaml(examples.example_text("machine.yaml", folder), "machine.yaml")
+    task = parse_yaml(examples.example_text("task.yaml", folder), "task.yaml")
+    return machine, task
+
+
+def example_case(crane: str = "loader") -> Case:
+    """A built-in example as a case, read like its files (their provenance the example's):
+    ``example_case()`` is ``load_case(None, None)``; ``"extension"`` and ``"forestry"`` the
+    other cranes of ``hydrotraj example --crane``.
+
+    Raises:
+        InputError: an unknown crane.
+    """
+    folder = _example_folder(crane)
+    if folder == examples.EXAMPLE:
+        return load_case(None, None)
+    specs, reads = [], []
+    for role, name in (("machine", "machine.yaml"), ("task", "task.yaml")):
+        text = examples.example_text(name, folder)
+        source = f"example {crane} {name}"
+        parse = machine_from_dict if role == "machine" else task_from_dict
+        specs.append(parse(parse_yaml(text, source), source))
+        reads.append(example_input(role, f"{crane}/{name}", text))
+    machine, task = specs
+    return case_from_specs(
+        machine, task, f"example {crane} machine.yaml", f"example {crane} task.yaml", None, reads
+    )
+
+
 def load_case(machine_path: str | Path | None, task_path: str | Path | None) -> Case:
     """Read and validate both files (None: the built-in example's) into a case.
 

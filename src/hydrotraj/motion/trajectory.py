@@ -77,6 +77,12 @@ class Trajectory:
         for name in ("t", "q", "qd", "qdd", "knots", "waypoints"):
             getattr(self, name).setflags(write=False)
 
+    def __repr__(self) -> str:
+        return (
+            f"<Trajectory {self.label!r}: {len(self.t)} samples over {self.duration_s:g} s, "
+            f"{self.n} joints, points {', '.join(self.point_names)}>"
+        )
+
     @property
     def duration_s(self) -> float:
         return float(self.t[-1] - self.t[0])

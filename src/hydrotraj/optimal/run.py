@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -20,6 +21,9 @@ from hydrotraj.plant.params import Params
 from hydrotraj.plant.plant import Plant
 from hydrotraj.result import Result
 from hydrotraj.shortest import scale_factor
+
+if TYPE_CHECKING:
+    import pandas
 
 GRID_INTERVALS = 1000
 """Uniform grid steps of the time-optimal solve (plus the refinement at the ends): within
@@ -51,6 +55,18 @@ class OptimalRun:
         """One line (the arrays behind it would fill a screen)."""
         found = "none" if self.duration_s is None else f"{self.duration_s:.3f} s"
         return f"<OptimalRun {found}: {'FEASIBLE' if self.feasible else self.reason}>"
+
+    def to_pandas(self) -> pandas.DataFrame:
+        """The time-optimal motion's time series (as :meth:`Result.to_pandas`, its dense
+        re-check's samples) with the path parameter ``s`` and its rate ``s_dot`` (1/s) in
+        front; the task's profile's where no time-optimal motion passed."""
+        frame = self.result.to_pandas()
+        law = self.optimal.law
+        if self.optimal.result is not None and law is not None:
+            s, speed, _ = law.at(self.result.t)
+            frame.insert(1, "s", s)
+            frame.insert(2, "s_dot", speed)
+        return frame
 
     @property
     def duration_s(self) -> float | None:

@@ -52,6 +52,9 @@ class PlantState:
     params: Params
     load_point: BodyPoint
 
+    def __repr__(self) -> str:
+        return f"<PlantState {len(self.trajectory.t)} samples, {len(self.models)} actuators>"
+
     @property
     def t(self) -> np.ndarray:
         return self.trajectory.t

@@ -173,6 +173,13 @@ class Plant:
     def __post_init__(self) -> None:
         object.__setattr__(self, "_local", threading.local())
 
+    def __repr__(self) -> str:
+        """One line: the machine's name and what it is made of."""
+        return (
+            f"<Plant {self.name!r}: {self.chain.nq} joints ({len(self.independent_names)} "
+            f"driven), {len(self.actuators)} actuators, {len(self.pumps)} pumps>"
+        )
+
     def __getstate__(self) -> dict[str, Any]:
         state = dict(self.__dict__)
         del state["_local"]

@@ -183,7 +183,8 @@ def render_comparison(case: Case, runs: list[Result], out_dir: Path) -> tuple[st
     from hydrotraj import api
 
     durations = [r.duration_s for r in runs]
-    drawn = limits_vs_duration(api.scan_durations(case, durations, checked=runs[0].verdict))
+    scan = api.scan_durations(case, durations, around=True, checked=runs[0].verdict)
+    drawn = limits_vs_duration(scan)
     save_png(drawn, out_dir)
     return drawn.title, drawn.file_name
 
