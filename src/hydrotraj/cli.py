@@ -34,6 +34,7 @@ DurationOption = Annotated[
     typer.Option(
         "--duration",
         "-d",
+        metavar="T",
         help=f"Total duration to study, e.g. '6 s' (repeatable, at most {MAX_DURATIONS}). "
         "Default: the task's.",
     ),
@@ -41,16 +42,21 @@ DurationOption = Annotated[
 OutOption = Annotated[
     str | None,
     typer.Option(
-        "--out", "-o", help="Write time series, verdicts, figures and report.html into this folder."
+        "--out",
+        "-o",
+        metavar="DIR",
+        help="Write time series, verdicts, figures and report.html into this folder.",
     ),
 ]
 JsonOption = Annotated[
-    bool, typer.Option("--json", help="Print one JSON document with the verdicts on stdout.")
+    bool,
+    typer.Option("--json", metavar="", help="Print one JSON document with the verdicts on stdout."),
 ]
 ProfileOption = Annotated[
     str | None,
     typer.Option(
         "--profile",
+        metavar="NAME",
         help="Trajectory profile: cubic-via, quintic or trapezoidal. Default: the task's.",
     ),
 ]
@@ -58,13 +64,14 @@ UnitsOption = Annotated[
     str,
     typer.Option(
         "--units",
+        metavar="si|display",
         help="With --out: timeseries.csv in 'si' (names as they are; units in "
         "timeseries.units.json) or 'display' (bar, L/min, kN, kN·m, kW, deg; each header "
         "with its unit, e.g. 'pressure.lift_cylinder [bar]').",
     ),
 ]
 FiguresOption = Annotated[
-    bool, typer.Option("--figures/--no-figures", help="With --out: draw the figures.")
+    bool, typer.Option("--figures/--no-figures", metavar="", help="With --out: draw the figures.")
 ]
 
 
@@ -81,7 +88,11 @@ def _options(
     version: Annotated[
         bool,
         typer.Option(
-            "--version", callback=_version, is_eager=True, help="Print the version and exit."
+            "--version",
+            callback=_version,
+            is_eager=True,
+            metavar="",
+            help="Print the version and exit.",
         ),
     ] = False,
 ) -> None:
@@ -174,6 +185,7 @@ ForceOutOption = Annotated[
     bool,
     typer.Option(
         "--force",
+        metavar="",
         help="Replace the results of another command (or of other input files) in --out.",
     ),
 ]
@@ -333,6 +345,7 @@ def check(
         Path | None,
         typer.Option(
             "--trajectory",
+            metavar="FILE.csv",
             help="Judge a motion made elsewhere instead of the task's profile: a CSV with t "
             "and q.<joint> of every independent joint (optionally qd., qdd.; units in "
             "brackets, SI without), e.g. a logged motion or another planner's; the load from "
@@ -372,6 +385,7 @@ def optimize(
         bool,
         typer.Option(
             "--free-timing",
+            metavar="",
             help="Also search when to pass the via points (5 %–95 % of the duration): the "
             "shortest uniformly scaled duration of the task's profile and the shortest "
             "time-optimal one.",
@@ -381,6 +395,7 @@ def optimize(
         Path | None,
         typer.Option(
             "--write-task",
+            metavar="FILE",
             help="With --free-timing: write the task with the fractions that give the "
             "shortest duration of its own profile, and that duration, to this file.",
         ),
@@ -389,6 +404,7 @@ def optimize(
         bool,
         typer.Option(
             "--force",
+            metavar="",
             help="Overwrite the --write-task file; replace the results of another command (or "
             "of other input files) in --out.",
         ),
@@ -470,20 +486,23 @@ def size(
     machine: Annotated[Path, typer.Argument(help="Machine file (YAML).")],
     task: Annotated[Path, typer.Argument(help="Task file (YAML).")],
     duration: Annotated[
-        str, typer.Option("--duration", "-d", help="The target duration, e.g. '6 s'.")
+        str, typer.Option("--duration", "-d", metavar="T", help="The target duration, e.g. '6 s'.")
     ],
     json: JsonOption = False,
     profile: ProfileOption = None,
     iso_bores: Annotated[
         bool,
         typer.Option(
-            "--iso-bores", help="Round proposed bores up to the next ISO 3320 size (40, 50, 63 …)."
+            "--iso-bores",
+            metavar="",
+            help="Round proposed bores up to the next ISO 3320 size (40, 50, 63 …).",
         ),
     ] = False,
     margin: Annotated[
         str,
         typer.Option(
             "--margin",
+            metavar="PERCENT",
             help="Design margin: size for a worst utilisation of 100 % minus this, e.g. "
             "'10%' (every pressure, flow and power at 90 % of its capacity at most).",
         ),
@@ -492,6 +511,7 @@ def size(
         bool,
         typer.Option(
             "--grow-only",
+            metavar="",
             help="Only make things bigger (by default, where a pump's flow is short, the "
             "actuators it feeds may get smaller bores or displacements within their "
             "pressures, which cuts the flow they need).",
@@ -500,11 +520,13 @@ def size(
     write_machine: Annotated[
         Path | None,
         typer.Option(
-            "--write-machine", help="Write the machine with the combined proposal to this file."
+            "--write-machine",
+            metavar="FILE",
+            help="Write the machine with the combined proposal to this file.",
         ),
     ] = None,
     force: Annotated[
-        bool, typer.Option("--force", help="Overwrite the --write-machine file.")
+        bool, typer.Option("--force", metavar="", help="Overwrite the --write-machine file.")
     ] = False,
 ) -> None:
     """What would make the task feasible in the target duration: per violation the pump,
@@ -565,11 +587,15 @@ def loadchart(
         float,
         typer.Option(
             "--dynamic-factor",
+            metavar="F",
             help="Divide every capacity by this factor (≥ 1; printed on the chart).",
         ),
     ] = 1.0,
     step: Annotated[
-        str, typer.Option("--step", help="Grid step of outreach and height, e.g. '0.25 m'.")
+        str,
+        typer.Option(
+            "--step", metavar="LENGTH", help="Grid step of outreach and height, e.g. '0.25 m'."
+        ),
     ] = "0.5 m",
     force: ForceOutOption = False,
 ) -> None:
@@ -752,14 +778,19 @@ def example(
     write: Annotated[
         Path,
         typer.Option(
-            "--write", help="Folder to write machine.yaml, task.yaml and study.yaml into."
+            "--write",
+            metavar="DIR",
+            help="Folder to write machine.yaml, task.yaml and study.yaml into.",
         ),
     ],
-    force: Annotated[bool, typer.Option("--force", help="Overwrite existing files.")] = False,
+    force: Annotated[
+        bool, typer.Option("--force", metavar="", help="Overwrite existing files.")
+    ] = False,
     crane: Annotated[
         str,
         typer.Option(
             "--crane",
+            metavar="NAME",
             help="loader: the built-in example (and a study); extension: the same crane with "
             "a telescopic extension in its jib; forestry: a forestry crane whose tilt "
             "cylinder acts through a four-bar linkage.",

@@ -41,18 +41,17 @@ def _png_size(data: bytes) -> tuple[int, int]:
 
 def _expected_names(run: Result) -> set[str]:
     layout = run.layout
-    prefix = f"T{run.duration_s:g}s"
-    names = {f"{prefix}_{what}.png" for what in TALL_SIZE_PX}
-    names |= {f"{prefix}_joint_{joint}_motion.png" for joint in layout.independent_names}
+    names = {f"{what}.png" for what in TALL_SIZE_PX}
+    names |= {f"joint_{joint}_motion.png" for joint in layout.independent_names}
     for act in layout.actuators:
-        names |= {f"{prefix}_{act.name}_drive_time.png", f"{prefix}_{act.name}_drive_angle.png"}
+        names |= {f"{act.name}_drive_time.png", f"{act.name}_drive_angle.png"}
     for pump in layout.pumps:
-        names |= {f"{prefix}_{pump.name}_{what}.png" for what in ("flow", "pressure", "power")}
+        names |= {f"{pump.name}_{what}.png" for what in ("flow", "pressure", "power")}
     return names
 
 
 def _expected_size(run: Result, name: str) -> tuple[int, int]:
-    what = name.removeprefix(f"T{run.duration_s:g}s_").removesuffix(".png")
+    what = name.removesuffix(".png")
     if what in TALL_SIZE_PX:
         return TALL_SIZE_PX[what]
     if what.removeprefix("joint_").removesuffix("_motion") in run.layout.independent_names:
@@ -81,11 +80,11 @@ def test_titles_say_exceeded_where_the_verdict_does(
     runs: dict[float, Result], tmp_path: Path
 ) -> None:
     titles = dict((name, title) for title, name in render_figures(runs[6.0], tmp_path))
-    assert "EXCEEDED" in titles["T6s_lift_cylinder_drive_time.png"]
-    assert "EXCEEDED" in titles["T6s_main_pump_flow.png"]
-    assert "EXCEEDED" in titles["T6s_main_pump_power.png"]
-    assert "OK" in titles["T6s_jib_cylinder_drive_time.png"]
-    assert "OK" in titles["T6s_slew_pump_flow.png"]
+    assert "EXCEEDED" in titles["lift_cylinder_drive_time.png"]
+    assert "EXCEEDED" in titles["main_pump_flow.png"]
+    assert "EXCEEDED" in titles["main_pump_power.png"]
+    assert "OK" in titles["jib_cylinder_drive_time.png"]
+    assert "OK" in titles["slew_pump_flow.png"]
     feasible = render_figures(runs[10.0], tmp_path / "10s")
     assert all("EXCEEDED" not in title for title, _ in feasible)
 
@@ -105,7 +104,7 @@ def test_figures_whose_names_meet_keep_their_own_files(runs: dict[float, Result]
     from hydrotraj.report.figures import Drawn, _unique_name
 
     figure = runs[6.0].plot("machine_top")
-    taken = {"T6s_a_b_flow.png", "T6s_a_b_flow_2.png"}
-    drawn = _unique_name(Drawn(figure, "a b: flow", "T6s_a_b_flow.png"), taken)
-    assert drawn.file_name == "T6s_a_b_flow_3.png" and drawn.title == "a b: flow"
+    taken = {"a_b_flow.png", "a_b_flow_2.png"}
+    drawn = _unique_name(Drawn(figure, "a b: flow", "a_b_flow.png"), taken)
+    assert drawn.file_name == "a_b_flow_3.png" and drawn.title == "a b: flow"
     assert _unique_name(drawn, set()).file_name == drawn.file_name

@@ -482,9 +482,11 @@ def _finite(values: np.ndarray) -> np.ndarray:
 
 
 def figure_file_name(run: Result, component: str, what: str) -> str:
-    """``T6s_lift_cylinder_drive_time.png``: safe for any component name."""
+    """``lift_cylinder_drive_time.png``: what the figure shows, safe for any component name.
+    A run's figures are in its own folder (``6s/``, ``time-optimal/``), which says the
+    duration."""
     slug = re.sub(r"[^A-Za-z0-9_-]+", "_", component).strip("_") or "component"
-    return f"T{run.duration_s:.10g}s_{slug}_{what}.png"
+    return f"{slug}_{what}.png"
 
 
 # --- several durations -----------------------------------------------------------------------
