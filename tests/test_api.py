@@ -360,7 +360,7 @@ def test_repr_html_shows_the_verdict_summary_escaped(dh_case: Case) -> None:
     for row, v in zip(rows, fast.verdict.violations, strict=True):
         assert f"<td>{v.component}</td>" in row
         assert f"{v.spans[0][0]:.2f}–{v.spans[0][1]:.2f}" in row
-        assert f"{v.worst_ratio * 100:.1f} %" in row
+        assert f"{v.worst_ratio * 100:.1f}\u00a0%" in row
     assert f"{shortest_display(fast.verdict.shortest_duration_s)}, set by" in html
     html = slow._repr_html_()
     assert "FEASIBLE" in html and "NOT FEASIBLE" not in html and "<table" not in html

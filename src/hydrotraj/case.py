@@ -26,6 +26,16 @@ if TYPE_CHECKING:  # files/ comes after the case in the pipeline: the type only
     from hydrotraj.files.provenance import InputFile
 
 
+@dataclass(frozen=True)
+class Project:
+    """What a report says about the work: its title (empty: the machine and the task), its
+    author and its date as written (empty: the report's own date)."""
+
+    title: str = ""
+    author: str = ""
+    date: str = ""
+
+
 @dataclass(frozen=True, eq=False)
 class Case:
     """A machine (plant and parameters) and a task.
@@ -53,6 +63,7 @@ class Case:
         changes: what was changed since the files were read, as (``"machine"`` or
             ``"task"``, ``"actuators.lift_cylinder.bore = '125 mm'"``), in order; the
             sources note the same for messages.
+        project: the report's title, author and date (the task file's ``project``).
 
     Raises:
         TypeError: a plant, params or task of another type (a dict: see ``case_from_dicts``).
@@ -67,6 +78,7 @@ class Case:
     task_source: str = "<task>"
     inputs: tuple[InputFile, ...] = ()
     changes: tuple[tuple[str, str], ...] = ()
+    project: Project = Project()
 
     def __post_init__(self) -> None:
         for name, kind in (("plant", Plant), ("params", Params), ("task", Task)):

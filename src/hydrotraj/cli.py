@@ -181,6 +181,34 @@ def _out_folder(out: str | None) -> Path | None:
     return Path(out)
 
 
+TitleOption = Annotated[
+    str | None,
+    typer.Option(
+        "--title", metavar="TEXT", help="The report's title (default: the task's project.title)."
+    ),
+]
+AuthorOption = Annotated[
+    str | None,
+    typer.Option(
+        "--author",
+        metavar="TEXT",
+        help="Who made the study, for the report (default: the task's project.author).",
+    ),
+]
+
+
+def _with_project(case, title: str | None, author: str | None):
+    """The case with the command line's report title and author, where given."""
+    import dataclasses
+
+    from hydrotraj.text import printable
+
+    changes = {k: printable(v)[:200] for k, v in (("title", title), ("author", author)) if v}
+    if not changes:
+        return case
+    return dataclasses.replace(case, project=dataclasses.replace(case.project, **changes))
+
+
 ForceOutOption = Annotated[
     bool,
     typer.Option(
@@ -238,6 +266,7 @@ def _run(
     motion: Path | None = None,
     units: str = "si",
     force: bool = False,
+    project: tuple[str | None, str | None] = (None, None),
 ) -> None:
     try:
         seconds = _parse_durations(durations)
@@ -251,7 +280,7 @@ def _run(
             )
         from hydrotraj import api
 
-        case = api.load_case(machine, task)
+        case = _with_project(api.load_case(machine, task), *project)
         if profile is not None:
             case = case.with_profile(profile)
         if motion is not None:
@@ -272,12 +301,29 @@ def _run(
     except InputError as err:
         raise _fail(err) from None
     if folder is not None:
-        _write(case, runs, folder, figures, quiet=as_json, units=units, force=force)
+        optimal = None if motion is not None else _time_optimal(api, case, runs[0].duration_s)
+        _write(case, runs, folder, figures, as_json, units, force, optimal)
     _show(case, runs, as_json)
 
 
+def _time_optimal(api, case, duration_s: float):
+    """The time-optimal run of the case's path, for the report's first screen; None where
+    the path has none to give (the report then says the uniform one only)."""
+    try:
+        return api.optimize(case, duration_s)
+    except InputError:
+        return None
+
+
 def _write(
-    case, runs, out: Path, figures: bool, quiet: bool, units: str = "si", force: bool = False
+    case,
+    runs,
+    out: Path,
+    figures: bool,
+    quiet: bool,
+    units: str = "si",
+    force: bool = False,
+    optimal=None,
 ) -> None:
     from hydrotraj.report import files
     from hydrotraj.report.html import render_html
@@ -291,7 +337,16 @@ def _write(
         out,
         quiet,
         lambda progress: files.write_outputs(
-            case, runs, out, render_figures, render_html, progress, render_comparison, units, force
+            case,
+            runs,
+            out,
+            render_figures,
+            render_html,
+            progress,
+            render_comparison,
+            units,
+            force,
+            optimal,
         ),
         f"{folders}, report.html",
     )
@@ -354,9 +409,12 @@ def check(
     ] = None,
     units: UnitsOption = "si",
     force: ForceOutOption = False,
+    title: TitleOption = None,
+    author: AuthorOption = None,
 ) -> None:
     """Check a machine against a task: feasible or not, where, why, and the shortest duration."""
-    _run(machine, task, duration, out, json, figures, profile, trajectory, units, force)
+    _run(machine, task, duration, out, json, figures, profile, trajectory, units, force,
+         (title, author))  # fmt: skip
 
 
 @app.command()
@@ -368,9 +426,12 @@ def demo(
     profile: ProfileOption = None,
     units: UnitsOption = "si",
     force: ForceOutOption = False,
+    title: TitleOption = None,
+    author: AuthorOption = None,
 ) -> None:
     """Run the built-in example crane at 6 s and 10 s (the study's two cases)."""
-    _run(None, None, duration, out, json, figures, profile, units=units, force=force)
+    _run(None, None, duration, out, json, figures, profile, units=units, force=force,
+         project=(title, author))  # fmt: skip
 
 
 @app.command()

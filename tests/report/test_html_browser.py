@@ -168,3 +168,101 @@ def test_report_text_is_escaped(report: Report) -> None:
     assert 'alt="flow &lt;b&gt;&quot;Q&quot;&lt;/b&gt; &amp; more"' in text
     shortest = runs[0].verdict.shortest_duration_s
     assert shortest is not None and f"{shortest:.2f} s" in text
+
+
+FIRST_SCREEN_PX = 900
+"""The height of the window the first screen is checked in (CSS px)."""
+
+
+@pytest.mark.parametrize("width", WIDTHS)
+def test_the_first_screen_holds_the_verdict_and_the_picture(report: Report, width: int) -> None:
+    _require(CHROMIUM.exists(), f"{CHROMIUM} not found: install Debian's chromium")
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
+        try:
+            page = browser.new_page(viewport={"width": width, "height": FIRST_SCREEN_PX})
+            page.goto(report.page.as_uri(), wait_until="load")
+            boxes = {
+                selector: page.locator(selector).bounding_box()
+                for selector in ("#front-verdict-6s", "#front-verdict-10s", "img.picture")
+            }
+            verdicts = [page.inner_text(s) for s in ("#front-verdict-6s", "#front-verdict-10s")]
+            picture = page.evaluate(
+                "(() => { const i = document.querySelector('img.picture');"
+                " return i.complete && i.naturalWidth > 0; })()"
+            )
+            limited = page.inner_text("table.verdicts")
+        finally:
+            browser.close()
+    assert verdicts == ["NOT FEASIBLE", "FEASIBLE"]
+    assert picture
+    for selector, box in boxes.items():
+        assert box is not None, selector
+        assert box["y"] + box["height"] <= FIRST_SCREEN_PX, f"{selector} below the first screen"
+    assert boxes["img.picture"]["height"] > 200
+    assert "main_pump flow" in limited  # what limits 6 s, named as in every table
+
+
+def _pdf_objects(data: bytes) -> dict[int, bytes]:
+    """Object number -> its text up to ``endobj`` (streams included, binary)."""
+    import re
+
+    return {
+        int(m.group(1)): m.group(2) for m in re.finditer(rb"(\d+) 0 obj(.*?)endobj", data, re.S)
+    }
+
+
+def _pages_of(number: int, objects: dict[int, bytes], seen: set[int]) -> set[int]:
+    """The pages a tagged PDF's structure element draws on: its /Pg and its descendants'."""
+    import re
+
+    if number in seen or number not in objects:
+        return set()
+    seen.add(number)
+    body = objects[number]
+    pages = {int(n) for n in re.findall(rb"/Pg (\d+) 0 R", body)}
+    kids = re.search(rb"/K (\[.*?\]|\d+ 0 R)", body, re.S)
+    if kids is not None:
+        for ref in re.findall(rb"(\d+) 0 R", kids.group(1)):
+            if b"/StructElem" in objects.get(int(ref), b""):
+                pages |= _pages_of(int(ref), objects, seen)
+    return pages
+
+
+def test_printed_to_pdf_every_figure_and_table_is_whole(report: Report, tmp_path: Path) -> None:
+    """Chromium prints the page to A4 (tagged, so each table and figure says which pages
+    it is drawn on): a sane number of pages, the figure groups printed open, and no figure
+    or table on two pages."""
+    _require(CHROMIUM.exists(), f"{CHROMIUM} not found: install Debian's chromium")
+    from playwright.sync_api import sync_playwright
+
+    pdf = tmp_path / "report.pdf"
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
+        try:
+            page = browser.new_page()
+            page.goto(report.page.as_uri(), wait_until="load")
+            figures = page.evaluate("document.querySelectorAll('img.figure').length")
+            tables = page.evaluate("document.querySelectorAll('table').length")
+            page.pdf(path=str(pdf), format="A4", tagged=True)
+        finally:
+            browser.close()
+    data = pdf.read_bytes()
+    objects = _pdf_objects(data)
+    pages = [
+        n for n, body in objects.items() if b"/Type /Page\n" in body or b"/Type /Page/" in body
+    ]
+    assert 8 <= len(pages) <= 2 * figures, f"{len(pages)} pages for {figures} figures"
+    elements = {
+        kind: [n for n, body in objects.items() if b"/StructElem" in body and kind in body]
+        for kind in (b"/S /Table\n", b"/S /Figure\n")
+    }
+    assert len(elements[b"/S /Table\n"]) == tables
+    # Every figure printed (the collapsed groups open in print), the picture too.
+    assert len(elements[b"/S /Figure\n"]) >= figures + 1
+    for kind, numbers in elements.items():
+        for number in numbers:
+            spans = _pages_of(number, objects, set())
+            assert len(spans) == 1, f"a {kind.decode().split()[1]} drawn on pages {spans}"

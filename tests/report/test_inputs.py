@@ -281,7 +281,8 @@ def test_what_the_command_line_changed_is_shown() -> None:
 
 
 def test_the_dh_table_and_the_bodies_inertia_are_the_files(example) -> None:
-    """The DH rows as written; each body's inertia is its box's, m (b² + c²) / 12, by hand."""
+    """The DH rows as written; each body's inertia is its box's, m (b² + c²) / 12, by hand,
+    to the digits it means."""
     tables, machine, _ = example
     dh = tables["Denavit-Hartenberg table (modified)"]
     for joint in machine["dh"]["joints"]:
@@ -297,7 +298,9 @@ def test_the_dh_table_and_the_bodies_inertia_are_the_files(example) -> None:
         expected.append(mass * (a * a + b * b) / 12)
         bodies = tables["Links and bodies"]
         inertia = vector(cell(bodies, body["name"], "inertia xx, yy, zz (kg·m²)"))
-        assert inertia == pytest.approx(expected, rel=1e-9)
+        # Computed from the file's numbers: four significant digits (123.958333 is 124).
+        assert inertia == pytest.approx(expected, rel=5e-4)
+        assert all(len(str(value).replace(".", "").lstrip("0")) <= 4 for value in inertia)
         assert vector(cell(bodies, body["name"], "products xy, xz, yz (kg·m²)")) == [0, 0, 0]
 
 

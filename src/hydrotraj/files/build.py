@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from hydrotraj.case import Case
+from hydrotraj.case import Case, Project
 from hydrotraj.errors import DomainError, InputError
 from hydrotraj.files import examples
 from hydrotraj.files.provenance import InputFile, example_input, in_order
@@ -245,7 +245,8 @@ def case_from_specs(
         raise InputError(source, field, err.problem) from None
     built = build_task(task, plant, task_source)
     read = in_order([*inputs, *urdf])
-    return Case(plant, params, built, machine_source, task_source, read)
+    project = Project(task.project.title, task.project.author, task.project.date)
+    return Case(plant, params, built, machine_source, task_source, read, project=project)
 
 
 def load_machine_spec(path: str | Path) -> MachineSpec:

@@ -677,11 +677,25 @@ class IKSpec(Strict):
     position and yaw then fix the other joints of a crane with a telescopic extension."""
 
 
+class ProjectSpec(Strict):
+    """What the report's first lines say about the work (each optional; the command line's
+    ``--title`` and ``--author`` take precedence)."""
+
+    title: Title = ""
+    """The report's title (empty: the machine and the task)."""
+    author: Title = ""
+    """Who made the study."""
+    date: Title = ""
+    """The study's date as written (empty: the report's own date)."""
+
+
 class TaskSpec(Strict):
     """A task file."""
 
     name: Title = "task"
     """A title for reports."""
+    project: ProjectSpec = ProjectSpec()
+    """The report's title, author and date."""
     load: LoadSpec | None = None
     """None: the bare machine; the path points are then for the load link's origin."""
     path: list[PathPointSpec] = Field(min_length=2, max_length=MAX_PATH_POINTS)
@@ -713,7 +727,7 @@ _SCHEMAS: tuple[type[BaseModel], ...] = (
     InertiaSpec, MassSpec, BodySpec, DHJointSpec, DHSpec, URDFSpec, CouplingSpec, AttachmentSpec,
     CylinderSpec, TableCylinderSpec, LengthTableSpec, MotorSpec, PumpSpec, MachineSpec,
     BracketSpec, RodEndSpec, LinkageSpec, FourBarCylinderSpec,
-    LoadSpec, PathPointSpec, TimingSpec, TrajectorySpec, IKSpec, TaskSpec,
+    LoadSpec, PathPointSpec, TimingSpec, TrajectorySpec, IKSpec, ProjectSpec, TaskSpec,
 )  # fmt: skip
 _KNOWN_FIELDS = sorted({name for schema in _SCHEMAS for name in schema.model_fields})
 _TAGS = {"cylinder", "cylinder_table", "cylinder_fourbar", "motor"}

@@ -211,12 +211,14 @@ def write_outputs(
     render_comparison: ComparisonRenderer | None = None,
     units: str = "si",
     force: bool = False,
+    optimal: OptimalRun | None = None,
 ) -> list[Path]:
     """Write each run's folder (timeseries.csv in ``units``, its units, verdict.json,
     figures), with several runs the comparison of the durations
     (``durations_worst_ratio.png``), and report.html; every document dated alike. The
     folder's manifest names ``check`` and the case's inputs (:func:`check_producer`); with
-    ``force`` another command's results there are replaced.
+    ``force`` another command's results there are replaced. ``optimal``: the time-optimal
+    run of the same path, for the report's first screen.
 
     Returns the paths written, as they are after the move into ``out_dir``.
     """
@@ -247,7 +249,9 @@ def write_outputs(
             written.append(out_dir / file)
         if render_html is not None:
             progress("report.html")
-            page = render_html(case, runs, figures, comparison=comparison, created=created)
+            page = render_html(
+                case, runs, figures, comparison=comparison, created=created, optimal=optimal
+            )
             (staging / "report.html").write_text(page, encoding="utf-8")
             written.append(out_dir / "report.html")
     return written

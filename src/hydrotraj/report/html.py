@@ -86,6 +86,51 @@ figure.viewer canvas { display: block; width: 100%; height: 26rem; border: 1px s
   figure.viewer canvas { height: 18rem; }
 }
 ul.notes { background: var(--warn-bg); border-left: 4px solid #f9a825; padding: 0.4rem 1.8rem; }
+header.front h1 { margin-top: 0.2rem; }
+dl.fields { display: grid; grid-template-columns: max-content minmax(0, 1fr); gap: 0.1rem 0.8rem;
+            margin: 0.2rem 0 0.8rem; font-size: 0.9rem; }
+dl.fields dt { color: var(--muted); font-weight: 600; }
+dl.fields dd { margin: 0; overflow-wrap: anywhere; }
+.front-grid { display: grid; grid-template-columns: minmax(0, 1.1fr) minmax(0, 1fr);
+              grid-template-areas: "verdicts picture" "numbers picture"; gap: 0 1.2rem;
+              align-items: start; }
+.front-verdicts { grid-area: verdicts; }
+.front-numbers { grid-area: numbers; }
+figure.picture { grid-area: picture; }
+.front-grid p { margin: 0.35rem 0; }
+table.verdicts { margin-top: 0; }
+.badge { font-weight: 700; padding: 0.05rem 0.45rem; border-radius: 4px; white-space: nowrap; }
+.badge.feasible { color: var(--good); background: var(--good-bg); border: 1px solid var(--good); }
+.badge.infeasible { color: var(--bad); background: var(--bad-bg); border: 1px solid var(--bad); }
+table.key td.over { color: var(--bad); font-weight: 700; }
+figure.picture { margin: 0; }
+img.picture { width: 100%; height: auto; border: 1px solid var(--line); }
+details.figures { border: 1px solid var(--line); border-radius: 6px; margin: 0.6rem 0;
+                  padding: 0.3rem 0.8rem; }
+details.figures > summary { cursor: pointer; font-weight: 600; }
+details.inputs > summary { cursor: pointer; font-size: 1.35rem; font-weight: 600; }
+@media (max-width: 760px) {
+  .front-grid { grid-template-columns: minmax(0, 1fr);
+                grid-template-areas: "verdicts" "picture" "numbers"; }
+}
+@page { size: A4; margin: 14mm 12mm 16mm; }
+@media print {
+  body { max-width: none; padding: 0; font-size: 9.5pt; line-height: 1.3; }
+  nav, figure.viewer { display: none; }
+  h2 { break-before: page; margin-top: 0; }
+  header.front + nav + section h2, #model h2 { break-before: auto; }
+  h2, h3, summary { break-after: avoid; }
+  figure, table, tr, .front-grid, ul.notes { break-inside: avoid; }
+  .scroll { overflow: visible; }
+  table { font-size: 7.5pt; }
+  td.num { white-space: normal; }
+  img.figure { max-height: 21cm; width: auto; max-width: 100%; }
+  img.picture { max-height: 9cm; width: auto; max-width: 100%; }
+  details::details-content { content-visibility: visible; display: block; }
+  details > summary { list-style: none; }
+  details.figures { border: none; padding: 0; }
+  a { color: inherit; text-decoration: none; }
+}
 """
 
 BAR_FULL_SCALE = 1.5
@@ -101,27 +146,61 @@ def render_html(
     *,
     comparison: tuple[str, Path] | None = None,
     created: str | None = None,
+    optimal: OptimalRun | None = None,
 ) -> str:
     """The report page for ``runs`` of ``case``; ``figures`` maps a duration (s) to
     [(title, PNG path)]; ``comparison`` is the figure of the limits against the duration
-    (with several runs); ``created`` the report's date (ISO 8601; None: now)."""
+    (with several runs); ``created`` the report's date (ISO 8601; None: now); ``optimal``
+    the time-optimal run of the same path (its duration on the first screen), if made.
+
+    A document: the first screen (:func:`~hydrotraj.report.html_front.front_html`), the
+    model's assumptions, the durations compared, the machine in 3D, each run with its
+    figures in collapsed groups, the inputs; it prints as A4 (figures and tables whole)."""
     from hydrotraj.files.provenance import now_utc
+    from hydrotraj.report.html_front import assumptions_html, front_html
     from hydrotraj.report.html_inputs import inputs_html
 
-    title = _page_title(case)
+    created = created or now_utc()
+    title = case.project.title or _page_title(case)
+    picture = _picture(figures, _drawn_run(runs)) if runs else None
     parts = [
-        _page_head(title),
-        _intro(case, runs),
-        _summary_table(runs),
+        _document_head(title),
+        front_html(case, runs, picture, created, optimal, _data_uri),
+        _nav(runs),
+        assumptions_html(case, runs),
     ]
     if comparison is not None:
-        parts.append(_figures_html([comparison]))
+        parts.append('<section id="durations"><h2>The durations compared</h2>')
+        parts += [_figures_html([comparison]), "</section>"]
     if runs:
         parts.append(_machine_section(_drawn_run(runs)))
     parts += [_run_section(run, _figures_for(figures, run.duration_s)) for run in runs]
-    parts.append(inputs_html(case, created or now_utc(), [r.duration_s for r in runs]))
+    parts.append(inputs_html(case, created, [r.duration_s for r in runs]))
     parts.append("</body></html>")
     return "\n".join(parts)
+
+
+def _document_head(title: str) -> str:
+    """The page's head and style (its title heading is the first screen's)."""
+    return (
+        '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">\n'
+        '<meta name="viewport" content="width=device-width, initial-scale=1">\n'
+        f"<title>{html_text(title)}</title>\n<style>{CSS}</style></head><body>"
+    )
+
+
+def _nav(runs: Sequence[Result]) -> str:
+    links = [("#model", "the model"), *((f"#run-{_key(r.duration_s)}", f"T = {r.duration_s:g} s")
+             for r in runs), ("#machine", "3D view"), ("#inputs", "inputs")]  # fmt: skip
+    return "<nav>" + " ".join(f'<a href="{h}">{html_text(t)}</a>' for h, t in links) + "</nav>"
+
+
+def _picture(figures: dict[float, list[tuple[str, Path]]], run: Result) -> Path | None:
+    """The side view of the run the 3D view shows (None: figures were not drawn)."""
+    from hydrotraj.report.html_front import PICTURE
+
+    found = [Path(p) for _, p in _figures_for(figures, run.duration_s) if Path(p).name == PICTURE]
+    return found[0] if found else None
 
 
 def _drawn_run(runs: Sequence[Result]) -> Result:
@@ -183,6 +262,8 @@ def _summary_table(runs: Sequence[Result]) -> str:
 
 def _run_section(run: Result, figures: Sequence[tuple[str, Path]]) -> str:
     """Verdict, shortest duration, violations, margins and figures of one run."""
+    from hydrotraj.report.html_front import figure_groups
+
     v = run.verdict
     key = _key(run.duration_s)
     css = "feasible" if v.feasible else "infeasible"
@@ -199,7 +280,7 @@ def _run_section(run: Result, figures: Sequence[tuple[str, Path]]) -> str:
             "<h3>Margins</h3>",
             _margins_table(run),
             "<h3>Figures</h3>",
-            _figures_html(figures),
+            figure_groups(run, figures, _data_uri),
             "</section>",
         ]
     )
@@ -295,9 +376,10 @@ def _margins_table(run: Result) -> str:
 def _figures_html(figures: Sequence[tuple[str, Path]]) -> str:
     if not figures:
         return "<p>No figures.</p>"
+    # Each title once: it is drawn in the figure, and the alt text says it.
     return "\n".join(
-        f'<figure><figcaption>{html_text(title)}</figcaption><img class="figure" '
-        f'alt="{html_text(title)}" src="{_data_uri(Path(path))}"></figure>'
+        f'<figure><img class="figure" alt="{html_text(title)}" src="{_data_uri(Path(path))}">'
+        "</figure>"
         for title, path in figures
     )
 
@@ -327,7 +409,7 @@ def _key(duration_s: float) -> str:
 
 
 def percent_text(ratio: float) -> str:
-    return f"{ratio * 100:.1f} %" if math.isfinite(ratio) else "∞"
+    return f"{ratio * 100:.1f}\u00a0%" if math.isfinite(ratio) else "∞"
 
 
 def _ratio_css(ratio: float) -> str:
@@ -393,6 +475,7 @@ def render_optimal_html(
     uniformly scaled, where which limit sets the pace, its verdict, the machine in 3D, its
     figures and the inputs (dated ``created``, ISO 8601; None: now)."""
     from hydrotraj.files.provenance import now_utc
+    from hydrotraj.report.html_front import assumptions_html, figure_groups
     from hydrotraj.report.html_inputs import inputs_html
 
     title = f"hydrotraj time-optimal report: {case.plant.name}, task {case.task.name}"
@@ -449,7 +532,8 @@ def render_optimal_html(
             _margins_table(result),
             _machine_section(result),
             "<h2>Figures</h2>",
-            _figures_html(figures),
+            figure_groups(result, figures, _data_uri),
+            assumptions_html(case, [result]),
         ]
     shown = None if run.duration_s is None else [run.duration_s]
     parts += [inputs_html(case, created or now_utc(), shown), "</body></html>"]

@@ -37,6 +37,9 @@ if TYPE_CHECKING:
 
 SIGNIFICANT = 10
 """Digits shown: enough for any value written in a file, few enough to hide round-off."""
+DERIVED = 4
+"""Significant digits of a value computed from the file's (a box's inertia: 123.958333 kg·m²
+is shown 124): what the inputs mean, not the arithmetic's digits."""
 NONE_TEXT = "none"
 """A limit or speed that is not given (unlimited)."""
 
@@ -69,20 +72,21 @@ def input_tables(case: Case, durations_s: Sequence[float] | None = None) -> list
 # --- numbers ----------------------------------------------------------------------------------
 
 
-def number(value: float) -> str:
+def number(value: float, digits: int = SIGNIFICANT) -> str:
     """A display value as text: ``100``, ``0.95``, ``2.4``; ten significant digits, so a
-    file's value comes back as written and round-off (``100.00000000000001``) does not show."""
+    file's value comes back as written and round-off (``100.00000000000001``) does not show;
+    ``digits`` fewer for what is computed from the file's values (:data:`DERIVED`)."""
     if not math.isfinite(value):
         return NONE_TEXT
-    return f"{float(value) + 0.0:.{SIGNIFICANT}g}"  # + 0.0: no "-0"
+    return f"{float(value) + 0.0:.{digits}g}"  # + 0.0: no "-0"
 
 
-def numbers(values: Iterable[float], factor: float = 1.0) -> str:
+def numbers(values: Iterable[float], factor: float = 1.0, digits: int = SIGNIFICANT) -> str:
     """``0, 0, 0.9``: a vector in a display unit (SI values times ``factor``); a component
     below 1e-12 of the largest is round-off of a frame change (3.06e-18) and shown as 0."""
     scaled = [v * factor for v in values]
     tiny = 1e-12 * max((abs(v) for v in scaled), default=0.0)
-    return ", ".join(number(0.0 if abs(v) < tiny else v) for v in scaled)
+    return ", ".join(number(0.0 if abs(v) < tiny else v, digits) for v in scaled)
 
 
 def field_unit(field: ParamField, section: str) -> tuple[str, float]:
@@ -265,8 +269,8 @@ def _bodies_table(plant: Plant) -> InputTable:
                 model.names[jid],
                 number(float(inertia.mass)),
                 numbers(com),
-                numbers(np.diag(about_com)),
-                numbers(about_com[[0, 0, 1], [1, 2, 2]]),
+                numbers(np.diag(about_com), digits=DERIVED),
+                numbers(about_com[[0, 0, 1], [1, 2, 2]], digits=DERIVED),
             )
         )
     head = (

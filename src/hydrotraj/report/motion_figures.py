@@ -63,6 +63,7 @@ def machine_view(run: Result, view: str) -> Drawn:
     ax.plot(path[:, 0], path[:, 1], color=PATH_COLOR, lw=1.6, label="load path", gid="load-path")
     for pose in drawing.poses:
         _draw_pose(ax, pose, project)
+    _ground_and_base(ax, drawing, view, project)
     ax.set_aspect("equal", adjustable="datalim")
     if view == "side" and drawing.slew_axis:
         ax.set_xlabel("reach from the slew axis (m)")
@@ -86,6 +87,27 @@ def machine_view(run: Result, view: str) -> Drawn:
     ax.set_title(title, color=color, fontsize=10, loc="left")
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8.5, framealpha=0.95)
     return Drawn(fig, title.replace("\n", "; "), figure_file_name(run, "machine", view))
+
+
+BASE_HALF_M = 0.6
+"""Half the width of the base drawn under the machine (m): where it stands, not its size."""
+GROUND_COLOR = "#8d6e63"
+
+
+def _ground_and_base(ax: Axes, drawing: MachineDrawing, view: str, project) -> None:
+    """The ground (the base frame's level, height 0) in the side view, and the machine's
+    base (its frame's origin) in both views."""
+    origin = np.zeros((1, 3))
+    toward = drawing.poses[0].load if drawing.poses else origin[0]
+    base = project(origin, toward)[0]
+    if view == "side":
+        ax.axhline(0.0, color=GROUND_COLOR, lw=1.6, label="ground (the base's level)",
+                   gid="ground")  # fmt: skip
+        ax.plot([base[0] - BASE_HALF_M, base[0] + BASE_HALF_M], [base[1], base[1]],
+                color="0.15", lw=6.0, solid_capstyle="butt", label="base", gid="base")  # fmt: skip
+    else:
+        ax.plot([base[0]], [base[1]], ls="none", marker="s", ms=14, mfc="0.3", mec="0.1",
+                label="base", gid="base")  # fmt: skip
 
 
 def _projection(drawing: MachineDrawing, view: str):

@@ -57,6 +57,9 @@ class Circuit(ABC):
 
     type: ClassVar[str]
     """The name of the circuit type in the machine file (``pumps[i].type``)."""
+    model: ClassVar[str] = ""
+    """What the circuit assumes, in one sentence for a report's statement of the model
+    (flows, pressures, losses)."""
 
     layout: PumpLayout
     params: PumpParams

@@ -21,6 +21,11 @@ class IdealCircuit(Circuit):
     """Flow Σ Q_i, pressure max p_i + margin, power p·Q/η_total (see the module docstring)."""
 
     type: ClassVar[str] = "ideal"
+    model: ClassVar[str] = (
+        "the pump delivers what its actuators demand: its flow the sum of theirs, its "
+        "pressure the highest of theirs plus the load-sensing margin, its input power "
+        "p·Q/η_total; no valve or line losses, no flow sharing"
+    )
 
     def flow(self, fed_flows: np.ndarray) -> np.ndarray:
         return np.sum(fed_flows, axis=0)
