@@ -34,11 +34,14 @@ WIDTHS = (1280, 420)
 """A desktop window and a phone held upright (CSS px)."""
 CANVAS_INK = (
     "(() => { const c = document.getElementById('machine3d');"
-    " const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;"
+    " const o = document.createElement('canvas'); o.width = c.width; o.height = c.height;"
+    " const x = o.getContext('2d'); x.drawImage(c, 0, 0);"
+    " const d = x.getImageData(0, 0, o.width, o.height).data;"
     " let ink = 0; for (let i = 0; i < d.length; i += 4) {"
     " if (d[i] < 200 || d[i + 1] < 200 || d[i + 2] < 200) ink++; } return ink; })()"
 )
-"""How many pixels of the 3D canvas are not (near) white."""
+"""How many pixels of the 3D canvas are not (near) white (read through a 2D copy: the
+scene draws with WebGL)."""
 CANVAS_PIXELS = "document.getElementById('machine3d').toDataURL()"
 
 
@@ -266,3 +269,57 @@ def test_printed_to_pdf_every_figure_and_table_is_whole(report: Report, tmp_path
         for number in numbers:
             spans = _pages_of(number, objects, set())
             assert len(spans) == 1, f"a {kind.decode().split()[1]} drawn on pages {spans}"
+
+
+def test_the_3d_scene_plays_the_motion_zooms_and_marks_the_worst(report: Report) -> None:
+    """three.js draws the machine with WebGL (no network: the library is in the page); the
+    slider moves the machine, the wheel zooms, the labels name the path points and the
+    worst instant, and the worst instant's button sets the clock to its time."""
+    _require(CHROMIUM.exists(), f"{CHROMIUM} not found: install Debian's chromium")
+    from playwright.sync_api import sync_playwright
+
+    errors: list[str] = []
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
+        try:
+            page = browser.new_page(viewport={"width": 1280, "height": 900})
+            page.on("pageerror", lambda e: errors.append(str(e)))
+            page.goto(report.page.as_uri(), wait_until="load")
+            webgl = page.evaluate(
+                "window.THREE !== undefined && THREE.REVISION === '147'"
+                " && document.getElementById('machine3d').getContext('2d') === null"
+            )
+            page.locator("#machine3d").scroll_into_view_if_needed()
+            start = page.evaluate(CANVAS_PIXELS)
+            tags = page.evaluate(
+                "Array.from(document.querySelectorAll('#machine3d-labels .tag'))"
+                ".map(t => t.textContent)"
+            )
+            page.evaluate(
+                "(() => { const s = document.getElementById('machine3d-time');"
+                " s.value = s.max; s.dispatchEvent(new Event('input')); })()"
+            )
+            end = page.evaluate(CANVAS_PIXELS)
+            clock_end = page.inner_text("#machine3d-clock")
+            page.click("#machine3d-worst")
+            clock_worst = page.inner_text("#machine3d-clock")
+            before_zoom = page.evaluate(CANVAS_PIXELS)
+            box = page.locator("#machine3d").bounding_box()
+            assert box is not None
+            page.mouse.move(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
+            page.mouse.wheel(0, -400)
+            page.wait_for_timeout(100)
+            after_zoom = page.evaluate(CANVAS_PIXELS)
+            ink = page.evaluate(CANVAS_INK)
+        finally:
+            browser.close()
+    six = next(r for r in report.runs if r.duration_s == 6.0)
+    worst = six.verdict.violations[0].t_worst
+    assert webgl, "the 3D view must be three.js's WebGL scene"
+    assert errors == []
+    assert {"S", "M", "E", "worst", "x", "y", "z"} <= set(tags)
+    assert end != start, "the slider did not move the machine"
+    assert clock_end == "t = 6.00 s"
+    assert abs(float(clock_worst.split()[2]) - worst) < 6.0 / 150, (clock_worst, worst)
+    assert after_zoom != before_zoom, "the wheel did not zoom"
+    assert ink > 2000

@@ -77,6 +77,18 @@ img.figure { max-width: 100%; height: auto; border: 1px solid var(--line); }
 .scroll { margin: 0.5rem 0 1rem; }
 figure.viewer canvas { display: block; width: 100%; height: 26rem; border: 1px solid var(--line);
                        touch-action: none; cursor: grab; }
+figure.viewer .scene { position: relative; overflow: hidden; margin: 0; }
+figure.viewer .labels { position: absolute; inset: 0; pointer-events: none; overflow: hidden; }
+figure.viewer .tag { position: absolute; transform: translate(6px, -120%); font-size: 0.78rem;
+                     background: rgba(255, 255, 255, 0.8); padding: 0 0.2rem; white-space: nowrap; }
+figure.viewer .tag.worst { color: var(--bad); font-weight: 700; }
+figure.viewer .tag.axis { color: var(--muted); }
+.player { position: relative; display: flex; flex-wrap: wrap; align-items: center;
+          gap: 0.4rem 0.8rem; margin: 0.4rem 0; }
+.player .track { position: relative; display: flex; flex: 1 1 12rem; min-width: 0; }
+.player .track input { width: 100%; margin: 0; }
+.player .worst-mark { position: absolute; bottom: -0.4rem; width: 3px; height: 0.55rem;
+                      margin-left: -1px; background: var(--bad); }
 @media (max-width: 640px) {
   body { padding: 0.8rem 0.7rem 3rem; }
   h1 { font-size: 1.3rem; }
@@ -212,14 +224,15 @@ def _drawn_run(runs: Sequence[Result]) -> Result:
 
 def _machine_section(run: Result) -> str:
     """The machine in 3D at the path points (and the worst instant) of one run."""
-    from hydrotraj.report.machine_drawing import machine_drawing
+    from hydrotraj.report.machine_drawing import animation, machine_drawing
     from hydrotraj.report.viewer3d import viewer_html
 
     drawing = machine_drawing(run)
     worst = next((p.label for p in drawing.poses if p.worst), "no limit exceeded")
     caption = f"The machine in 3D, T = {run.duration_s:g} s: {worst}"
     notes = _notes_html(drawing.notes)
-    view = viewer_html(drawing, caption)
+    load = run.params.load
+    view = viewer_html(drawing, caption, animation(run), None if load is None else load.box_m)
     return f'<section id="machine"><h2>The machine</h2>{view}{notes}</section>'
 
 

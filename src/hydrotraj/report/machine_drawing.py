@@ -43,6 +43,8 @@ class Pose:
         motors: name -> (3,) where each motor turns its joint.
         load: (3,) the load point (the load's centre of mass, or the load link's origin).
         worst: True for the worst instant of the worst violation.
+        load_axes: (3, 3) the load's axes (columns) in the base frame: its link's joint
+            frame, which the load's box is given in.
     """
 
     label: str
@@ -54,6 +56,7 @@ class Pose:
     motors: dict[str, np.ndarray]
     load: np.ndarray
     worst: bool = False
+    load_axes: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -105,6 +108,18 @@ def machine_drawing(run: Result) -> MachineDrawing:
     notes = (f"drawn without its cylinder (a length table): {', '.join(tables)}",) if tables else ()
     slew, pivot, direction = _side_plane(chain, run.load_position)
     return MachineDrawing(drawn, run.load_position, chain.up.copy(), pivot, slew, direction, notes)
+
+
+ANIMATION_FRAMES = 160
+"""Instants of a run the 3D view's time slider steps through (evenly over the run)."""
+
+
+def animation(run: Result, count: int = ANIMATION_FRAMES) -> tuple[Pose, ...]:
+    """The machine at ``count`` instants evenly over the run (fewer for a run of fewer
+    samples), first and last included: what the 3D view plays."""
+    samples = np.unique(np.round(np.linspace(0, len(run.t) - 1, count)).astype(int))
+    frames = placements(run.state.load_point.chain, run.q[samples])
+    return tuple(_pose(run, frames, i, "", int(s), False) for i, s in enumerate(samples))
 
 
 def _side_plane(chain: FixedChain, load_path: np.ndarray) -> tuple[bool, np.ndarray, np.ndarray]:
@@ -177,6 +192,7 @@ def _pose(run: Result, frames: Placements, i: int, label: str, sample: int, wors
         motors=motors,
         load=load.copy(),
         worst=worst,
+        load_axes=frames.rotation[i, point.joint].copy(),
     )
 
 
