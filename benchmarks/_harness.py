@@ -110,6 +110,20 @@ def write_goals(path: str | None, script: str, goals: list[Goal]) -> None:
         )
 
 
+def process_median(cmd: list[str], repeats: int) -> float:
+    """Median wall time (s) of ``repeats`` runs of a whole process, after one warm-up run
+    (files in the OS cache)."""
+    import subprocess
+
+    subprocess.run(cmd, capture_output=True, check=True)
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        subprocess.run(cmd, capture_output=True, check=True)
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
 def parse_args(description: str, repeats: int = 15) -> argparse.Namespace:
     parser = argparse.ArgumentParser(description=description)
     parser.add_argument(

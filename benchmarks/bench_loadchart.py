@@ -14,8 +14,6 @@ Run: ``.venv/bin/python benchmarks/bench_loadchart.py [--repeats 3] [--json out.
 
 from __future__ import annotations
 
-import statistics
-import subprocess
 import sys
 import tempfile
 import time
@@ -32,6 +30,7 @@ from _harness import (
     measure,
     parse_args,
     print_machine,
+    process_median,
     titled_table,
     write_goals,
 )
@@ -89,16 +88,6 @@ def _breakdown() -> list[tuple[str, str]]:
     return [*rows, ("  one chart, in all", fmt_time(total))]
 
 
-def _process_median(cmd: list[str], repeats: int) -> float:
-    subprocess.run(cmd, capture_output=True, check=True)  # warm-up: files in the OS cache
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        subprocess.run(cmd, capture_output=True, check=True)
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
-
-
 def _processes(repeats: int) -> list[tuple[str, str]]:
     hydrotraj = str(Path(sys.executable).with_name("hydrotraj"))
     with tempfile.TemporaryDirectory() as tmp:
@@ -106,12 +95,12 @@ def _processes(repeats: int) -> list[tuple[str, str]]:
         ext_machine, ext_task = (
             str(p) for p in write_example(Path(tmp) / "ext", crane="extension")
         )
-        as_json = _process_median([hydrotraj, "loadchart", machine, task, "--json"], repeats)
+        as_json = process_median([hydrotraj, "loadchart", machine, task, "--json"], repeats)
         out = str(Path(tmp) / "out")
-        written = _process_median(
+        written = process_median(
             [hydrotraj, "loadchart", machine, task, "--out", out, "--json"], repeats
         )
-        extension = _process_median(
+        extension = process_median(
             [hydrotraj, "loadchart", ext_machine, ext_task, "--json"], max(1, repeats // 2)
         )
     return [

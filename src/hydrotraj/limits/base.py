@@ -141,6 +141,11 @@ class Limit(ABC):
         ``both_ways`` get their exact size also where it is smaller than now."""
         return []
 
+    def over(self, margin: float = 0.0) -> bool:
+        """Whether the worst ratio is above 1 − ``margin`` (1: a violation; round-off at a
+        ratio met exactly is not)."""
+        return float(np.max(self.ratio)) > (1.0 - margin) * (1.0 + RATIO_TOLERANCE)
+
     def eased_by_smaller(self) -> tuple[str, ...]:
         """The actuators a smaller bore or displacement of which lowers this limit's demand
         (a pump's flow: the flows of what it feeds); () where none does. Where such a limit

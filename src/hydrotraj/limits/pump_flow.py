@@ -15,7 +15,6 @@ from hydrotraj.physics.state import PlantState
 from hydrotraj.plant.params import Params
 from hydrotraj.plant.plant import Plant
 from hydrotraj.units import display
-from hydrotraj.verdict import RATIO_TOLERANCE
 
 
 @dataclass(frozen=True, eq=False)
@@ -74,8 +73,7 @@ class PumpFlow(Limit):
         margin: float = 0.0,
         both_ways: frozenset[str] = frozenset(),
     ) -> list[Need]:
-        over = float(np.max(self.ratio)) > (1.0 - margin) * (1.0 + RATIO_TOLERANCE)
-        return self.needs(params, margin) if over else []
+        return self.needs(params, margin) if self.over(margin) else []
 
     def eased_by_smaller(self) -> tuple[str, ...]:
         """Every actuator the pump feeds: a flow is its area (or displacement) times its

@@ -19,7 +19,6 @@ from hydrotraj.physics.state import PlantState
 from hydrotraj.plant.params import Params
 from hydrotraj.plant.plant import Plant
 from hydrotraj.units import display
-from hydrotraj.verdict import RATIO_TOLERANCE
 
 
 @dataclass(frozen=True, eq=False)
@@ -199,8 +198,7 @@ class PumpPower(Limit):
         margin: float = 0.0,
         both_ways: frozenset[str] = frozenset(),
     ) -> list[Need]:
-        over = float(np.max(self.ratio)) > (1.0 - margin) * (1.0 + RATIO_TOLERANCE)
-        return self.needs(params, margin) if over else []
+        return self.needs(params, margin) if self.over(margin) else []
 
     def demand_text(self, sample: int) -> str:
         return display("power", float(self.demand.power[sample]))
