@@ -8,6 +8,7 @@ control characters are shown as escapes.
 
 from __future__ import annotations
 
+import math
 import sys
 import warnings
 from pathlib import Path
@@ -33,6 +34,7 @@ DurationOption = Annotated[
     typer.Option(
         "--duration",
         "-d",
+        metavar="T",
         help=f"Total duration to study, e.g. '6 s' (repeatable, at most {MAX_DURATIONS}). "
         "Default: the task's.",
     ),
@@ -40,21 +42,36 @@ DurationOption = Annotated[
 OutOption = Annotated[
     str | None,
     typer.Option(
-        "--out", "-o", help="Write time series, verdicts, figures and report.html into this folder."
+        "--out",
+        "-o",
+        metavar="DIR",
+        help="Write time series, verdicts, figures and report.html into this folder.",
     ),
 ]
 JsonOption = Annotated[
-    bool, typer.Option("--json", help="Print one JSON document with the verdicts on stdout.")
+    bool,
+    typer.Option("--json", metavar="", help="Print one JSON document with the verdicts on stdout."),
 ]
 ProfileOption = Annotated[
     str | None,
     typer.Option(
         "--profile",
+        metavar="NAME",
         help="Trajectory profile: cubic-via, quintic or trapezoidal. Default: the task's.",
     ),
 ]
+UnitsOption = Annotated[
+    str,
+    typer.Option(
+        "--units",
+        metavar="si|display",
+        help="With --out: timeseries.csv in 'si' (names as they are; units in "
+        "timeseries.units.json) or 'display' (bar, L/min, kN, kN·m, kW, deg; each header "
+        "with its unit, e.g. 'pressure.lift_cylinder [bar]').",
+    ),
+]
 FiguresOption = Annotated[
-    bool, typer.Option("--figures/--no-figures", help="With --out: draw the figures.")
+    bool, typer.Option("--figures/--no-figures", metavar="", help="With --out: draw the figures.")
 ]
 
 
@@ -71,7 +88,11 @@ def _options(
     version: Annotated[
         bool,
         typer.Option(
-            "--version", callback=_version, is_eager=True, help="Print the version and exit."
+            "--version",
+            callback=_version,
+            is_eager=True,
+            metavar="",
+            help="Print the version and exit.",
         ),
     ] = False,
 ) -> None:
@@ -126,6 +147,17 @@ def _parse_durations(values: list[str] | None) -> list[float] | None:
     return durations
 
 
+def _check_units(units: str) -> None:
+    from hydrotraj.report.files import UNIT_SYSTEMS
+
+    if units not in UNIT_SYSTEMS:
+        raise InputError(
+            "command line",
+            "--units",
+            f"expected one of {', '.join(UNIT_SYSTEMS)}, found {shown(units)}",
+        )
+
+
 def _check_profile(profile: str | None) -> None:
     from hydrotraj.motion.task import PROFILES
 
@@ -149,13 +181,54 @@ def _out_folder(out: str | None) -> Path | None:
     return Path(out)
 
 
-def _check_out_entries(folder: Path | None, files: list[str]) -> None:
+TitleOption = Annotated[
+    str | None,
+    typer.Option(
+        "--title", metavar="TEXT", help="The report's title (default: the task's project.title)."
+    ),
+]
+AuthorOption = Annotated[
+    str | None,
+    typer.Option(
+        "--author",
+        metavar="TEXT",
+        help="Who made the study, for the report (default: the task's project.author).",
+    ),
+]
+
+
+def _with_project(case, title: str | None, author: str | None):
+    """The case with the command line's report title and author, where given."""
+    import dataclasses
+
+    from hydrotraj.text import printable
+
+    changes = {k: printable(v)[:200] for k, v in (("title", title), ("author", author)) if v}
+    if not changes:
+        return case
+    return dataclasses.replace(case, project=dataclasses.replace(case.project, **changes))
+
+
+ForceOutOption = Annotated[
+    bool,
+    typer.Option(
+        "--force",
+        metavar="",
+        help="Replace the results of another command (or of other input files) in --out.",
+    ),
+]
+
+
+def _check_out_entries(
+    folder: Path | None, files: list[str], producer=None, force: bool = False
+) -> None:
     """Where the run will write in --out: no link, nothing of the user's, nothing of the
-    other kind there (checked again when publishing, with every file)."""
+    other kind there; no sweep's folder, nor another command's or other inputs' results
+    without ``force`` (checked again when publishing, with every file)."""
     if folder is not None:
         from hydrotraj.report.publish import check_target
 
-        check_target(folder, files)
+        check_target(folder, files, producer, force)
 
 
 def _about_the_duration(err: InputError) -> bool:
@@ -191,10 +264,14 @@ def _run(
     figures: bool,
     profile: str | None = None,
     motion: Path | None = None,
+    units: str = "si",
+    force: bool = False,
+    project: tuple[str | None, str | None] = (None, None),
 ) -> None:
     try:
         seconds = _parse_durations(durations)
         _check_profile(profile)
+        _check_units(units)
         folder = _out_folder(out)
         if motion is not None and (seconds is not None or profile is not None):
             given = "--duration" if seconds is not None else "--profile"
@@ -203,19 +280,20 @@ def _run(
             )
         from hydrotraj import api
 
-        case = api.load_case(machine, task)
+        case = _with_project(api.load_case(machine, task), *project)
         if profile is not None:
             case = case.with_profile(profile)
         if motion is not None:
             case, given_motion = api.load_motion(case, motion)
         if folder is not None:
-            from hydrotraj.report.files import planned_files
+            from hydrotraj.report.files import check_producer, planned_files
 
             if motion is not None:
                 durations = [given_motion.duration_s]
             else:
                 durations = seconds if seconds is not None else list(case.task.durations_s)
-            _check_out_entries(folder, planned_files(durations, comparison=figures))
+            planned = planned_files(durations, comparison=figures)
+            _check_out_entries(folder, planned, check_producer(case), force)
         if motion is not None:
             runs = [api.check_motion(case, given_motion, wrenches=folder is not None)]
         else:
@@ -223,11 +301,30 @@ def _run(
     except InputError as err:
         raise _fail(err) from None
     if folder is not None:
-        _write(case, runs, folder, figures, quiet=as_json)
+        optimal = None if motion is not None else _time_optimal(api, case, runs[0].duration_s)
+        _write(case, runs, folder, figures, as_json, units, force, optimal)
     _show(case, runs, as_json)
 
 
-def _write(case, runs, out: Path, figures: bool, quiet: bool) -> None:
+def _time_optimal(api, case, duration_s: float):
+    """The time-optimal run of the case's path, for the report's first screen; None where
+    the path has none to give (the report then says the uniform one only)."""
+    try:
+        return api.optimize(case, duration_s)
+    except InputError:
+        return None
+
+
+def _write(
+    case,
+    runs,
+    out: Path,
+    figures: bool,
+    quiet: bool,
+    units: str = "si",
+    force: bool = False,
+    optimal=None,
+) -> None:
     from hydrotraj.report import files
     from hydrotraj.report.html import render_html
 
@@ -240,7 +337,16 @@ def _write(case, runs, out: Path, figures: bool, quiet: bool) -> None:
         out,
         quiet,
         lambda progress: files.write_outputs(
-            case, runs, out, render_figures, render_html, progress, render_comparison
+            case,
+            runs,
+            out,
+            render_figures,
+            render_html,
+            progress,
+            render_comparison,
+            units,
+            force,
+            optimal,
         ),
         f"{folders}, report.html",
     )
@@ -294,15 +400,21 @@ def check(
         Path | None,
         typer.Option(
             "--trajectory",
+            metavar="FILE.csv",
             help="Judge a motion made elsewhere instead of the task's profile: a CSV with t "
             "and q.<joint> of every independent joint (optionally qd., qdd.; units in "
             "brackets, SI without), e.g. a logged motion or another planner's; the load from "
             "the task.",
         ),
     ] = None,
+    units: UnitsOption = "si",
+    force: ForceOutOption = False,
+    title: TitleOption = None,
+    author: AuthorOption = None,
 ) -> None:
     """Check a machine against a task: feasible or not, where, why, and the shortest duration."""
-    _run(machine, task, duration, out, json, figures, profile, trajectory)
+    _run(machine, task, duration, out, json, figures, profile, trajectory, units, force,
+         (title, author))  # fmt: skip
 
 
 @app.command()
@@ -312,9 +424,14 @@ def demo(
     json: JsonOption = False,
     figures: FiguresOption = True,
     profile: ProfileOption = None,
+    units: UnitsOption = "si",
+    force: ForceOutOption = False,
+    title: TitleOption = None,
+    author: AuthorOption = None,
 ) -> None:
     """Run the built-in example crane at 6 s and 10 s (the study's two cases)."""
-    _run(None, None, duration, out, json, figures, profile)
+    _run(None, None, duration, out, json, figures, profile, units=units, force=force,
+         project=(title, author))  # fmt: skip
 
 
 @app.command()
@@ -329,6 +446,7 @@ def optimize(
         bool,
         typer.Option(
             "--free-timing",
+            metavar="",
             help="Also search when to pass the via points (5 %–95 % of the duration): the "
             "shortest uniformly scaled duration of the task's profile and the shortest "
             "time-optimal one.",
@@ -338,12 +456,19 @@ def optimize(
         Path | None,
         typer.Option(
             "--write-task",
+            metavar="FILE",
             help="With --free-timing: write the task with the fractions that give the "
             "shortest duration of its own profile, and that duration, to this file.",
         ),
     ] = None,
     force: Annotated[
-        bool, typer.Option("--force", help="Overwrite the --write-task file.")
+        bool,
+        typer.Option(
+            "--force",
+            metavar="",
+            help="Overwrite the --write-task file; replace the results of another command (or "
+            "of other input files) in --out.",
+        ),
     ] = False,
     objective: Annotated[
         str,
@@ -357,12 +482,13 @@ def optimize(
         str | None,
         typer.Option("--duration", help="With --objective energy: the duration (e.g. 10s)."),
     ] = None,
+    units: UnitsOption = "si",
 ) -> None:
     """The fastest motion along the task's path: time-optimal timing (TOPP-RA) under every
     limit, re-checked densely by the verdict, beside the task's profile uniformly scaled;
     or with --objective energy the least-energy one in a given duration."""
     if objective == "energy":
-        _least_energy(machine, task, duration, out, json, figures, profile, free)
+        _least_energy(machine, task, duration, out, json, figures, profile, free, units, force)
         return
     try:
         if objective != "time":
@@ -372,6 +498,7 @@ def optimize(
         if duration is not None:
             raise InputError("command line", "--duration", "is for --objective energy")
         _check_profile(profile)
+        _check_units(units)
         folder = _out_folder(out)
         if write_task is not None and not free:
             raise InputError(
@@ -387,9 +514,9 @@ def optimize(
         if profile is not None:
             case = case.with_profile(profile)
         if folder is not None:
-            from hydrotraj.report.files import planned_optimal_files
+            from hydrotraj.report.files import optimal_producer, planned_optimal_files
 
-            _check_out_entries(folder, planned_optimal_files())
+            _check_out_entries(folder, planned_optimal_files(), optimal_producer(case), force)
         curve = folder is not None and figures  # the path-speed figure draws the limit curve
         found = api.free_timing(case, limit_curve=curve) if free else None
         run = found.optimal if found is not None else api.optimize(case, limit_curve=curve)
@@ -400,7 +527,7 @@ def optimize(
     except InputError as err:
         raise _fail(err) from None
     if folder is not None:
-        _write_optimal(case, run, folder, figures, quiet=json)
+        _write_optimal(case, run, folder, figures, quiet=json, units=units, force=force)
     if json:
         from hydrotraj.report.files import optimal_document, to_json
 
@@ -417,7 +544,9 @@ def optimize(
     Console().print(view)
 
 
-def _least_energy(machine, task, duration, out, json: bool, figures: bool, profile, free) -> None:
+def _least_energy(
+    machine, task, duration, out, json: bool, figures: bool, profile, free, units, force
+) -> None:
     """``optimize --objective energy``: the least-energy motion in ``--duration``."""
     try:
         if free:
@@ -438,7 +567,7 @@ def _least_energy(machine, task, duration, out, json: bool, figures: bool, profi
     except InputError as err:
         raise _fail(err) from None
     if folder is not None and run.optimal.result is not None:
-        _write(case, [run.optimal.result], folder, figures, quiet=json)
+        _write(case, [run.optimal.result], folder, figures, quiet=json, units=units, force=force)
     if json:
         from hydrotraj.files.provenance import provenance_document
         from hydrotraj.report.files import to_json
@@ -454,7 +583,9 @@ def _least_energy(machine, task, duration, out, json: bool, figures: bool, profi
     Console().print(least_energy_view(case, run))
 
 
-def _write_optimal(case, run, out: Path, figures: bool, quiet: bool) -> None:
+def _write_optimal(
+    case, run, out: Path, figures: bool, quiet: bool, units: str = "si", force: bool = False
+) -> None:
     from hydrotraj.report import files
     from hydrotraj.report.html import render_optimal_html
 
@@ -466,7 +597,7 @@ def _write_optimal(case, run, out: Path, figures: bool, quiet: bool) -> None:
         out,
         quiet,
         lambda progress: files.write_optimal_outputs(
-            case, run, out, render, render_optimal_html, progress
+            case, run, out, render, render_optimal_html, progress, units, force
         ),
         f"{files.OPTIMAL_FOLDER}, report.html",
     )
@@ -477,24 +608,47 @@ def size(
     machine: Annotated[Path, typer.Argument(help="Machine file (YAML).")],
     task: Annotated[Path, typer.Argument(help="Task file (YAML).")],
     duration: Annotated[
-        str, typer.Option("--duration", "-d", help="The target duration, e.g. '6 s'.")
+        str, typer.Option("--duration", "-d", metavar="T", help="The target duration, e.g. '6 s'.")
     ],
     json: JsonOption = False,
     profile: ProfileOption = None,
     iso_bores: Annotated[
         bool,
         typer.Option(
-            "--iso-bores", help="Round proposed bores up to the next ISO 3320 size (40, 50, 63 …)."
+            "--iso-bores",
+            metavar="",
+            help="Round proposed bores up to the next ISO 3320 size (40, 50, 63 …).",
+        ),
+    ] = False,
+    margin: Annotated[
+        str,
+        typer.Option(
+            "--margin",
+            metavar="PERCENT",
+            help="Design margin: size for a worst utilisation of 100 % minus this, e.g. "
+            "'10%' (every pressure, flow and power at 90 % of its capacity at most).",
+        ),
+    ] = "0%",
+    grow_only: Annotated[
+        bool,
+        typer.Option(
+            "--grow-only",
+            metavar="",
+            help="Only make things bigger (by default, where a pump's flow is short, the "
+            "actuators it feeds may get smaller bores or displacements within their "
+            "pressures, which cuts the flow they need).",
         ),
     ] = False,
     write_machine: Annotated[
         Path | None,
         typer.Option(
-            "--write-machine", help="Write the machine with the combined proposal to this file."
+            "--write-machine",
+            metavar="FILE",
+            help="Write the machine with the combined proposal to this file.",
         ),
     ] = None,
     force: Annotated[
-        bool, typer.Option("--force", help="Overwrite the --write-machine file.")
+        bool, typer.Option("--force", metavar="", help="Overwrite the --write-machine file.")
     ] = False,
 ) -> None:
     """What would make the task feasible in the target duration: per violation the pump,
@@ -503,6 +657,7 @@ def size(
     try:
         (seconds,) = _parse_durations([duration])
         _check_profile(profile)
+        fraction = _fraction(margin, "--margin")
         if write_machine is not None:
             from hydrotraj.files.writing import check_new_file
 
@@ -513,7 +668,9 @@ def size(
         if profile is not None:
             case = case.with_profile(profile)
         try:
-            found = api.size(case, seconds, iso_bores=iso_bores)
+            found = api.size(
+                case, seconds, iso_bores=iso_bores, margin=fraction, both_ways=not grow_only
+            )
         except InputError as err:
             if not _about_the_duration(err):
                 raise
@@ -536,6 +693,104 @@ def size(
     from hydrotraj.report.terminal import sizing_view
 
     Console().print(sizing_view(case, found))
+
+
+@app.command()
+def loadchart(
+    machine: Annotated[Path, typer.Argument(help="Machine file (YAML).")],
+    task: Annotated[
+        Path | None,
+        typer.Argument(help="Task file (YAML): the load and ik.branch the chart is for."),
+    ] = None,
+    out: OutOption = None,
+    json: JsonOption = False,
+    figures: FiguresOption = True,
+    dynamic_factor: Annotated[
+        float,
+        typer.Option(
+            "--dynamic-factor",
+            metavar="F",
+            help="Divide every capacity by this factor (≥ 1; printed on the chart).",
+        ),
+    ] = 1.0,
+    step: Annotated[
+        str,
+        typer.Option(
+            "--step", metavar="LENGTH", help="Grid step of outreach and height, e.g. '0.25 m'."
+        ),
+    ] = "0.5 m",
+    force: ForceOutOption = False,
+) -> None:
+    """The load chart: over the machine's reach (outreach × height, per extension state)
+    the largest load it holds at rest, what limits it there, and the rated lifting moment."""
+    try:
+        folder = _out_folder(out)
+        step_m = _length_option(step, "--step")
+        from hydrotraj import api
+
+        if folder is not None:
+            from hydrotraj.report.files import LOADCHART_FILES
+            from hydrotraj.report.publish import Producer
+
+            # Its inputs are read with the chart: compared when publishing.
+            _check_out_entries(folder, list(LOADCHART_FILES), Producer("loadchart", None), force)
+        chart = api.loadchart(machine, task, dynamic_factor=dynamic_factor, step_m=step_m)
+    except InputError as err:
+        raise _fail(err) from None
+    if folder is not None:
+        _write_loadchart(chart, folder, figures, quiet=json, force=force)
+    if json:
+        from hydrotraj.report.files import loadchart_document, to_json
+
+        sys.stdout.write(to_json(loadchart_document(chart)) + "\n")
+        return
+    from rich.console import Console
+
+    from hydrotraj.report.terminal import loadchart_view
+
+    Console().print(loadchart_view(chart))
+
+
+def _fraction(value: str, option: str) -> float:
+    """``"10%"``, ``"10 %"`` or ``"0.1"`` as 0.1, from 0 to 0.5."""
+    text = value.strip()
+    try:
+        number = float(text[:-1]) / 100.0 if text.endswith("%") else float(text)
+    except ValueError:
+        number = math.nan
+    if not (0.0 <= number <= 0.5):
+        raise InputError(
+            "command line", option, f"expected a margin from 0 % to 50 %, found {shown(value)}"
+        )
+    return number
+
+
+def _length_option(value: str, option: str) -> float:
+    """A length given on the command line with its unit (``0.5 m``), in m."""
+    from hydrotraj.units import UnitError, to_si
+
+    try:
+        return to_si(value, "length", unit_required=True, unit="m")
+    except UnitError as err:
+        raise InputError("command line", option, str(err)) from None
+
+
+def _write_loadchart(chart, out: Path, figures: bool, quiet: bool, force: bool = False) -> None:
+    from hydrotraj.report import files
+    from hydrotraj.report.html import render_loadchart_html
+
+    render = None
+    if figures:
+        from hydrotraj.report.loadchart_figures import render_chart_figures as render
+
+    _publish(
+        out,
+        quiet,
+        lambda progress: files.write_loadchart_outputs(
+            chart, out, render, render_loadchart_html, progress, force
+        ),
+        "loadchart.csv, loadchart.json, figures, report.html",
+    )
 
 
 @app.command()
@@ -656,15 +911,19 @@ def example(
         Path,
         typer.Option(
             "--write",
-            help="Folder to write machine.yaml, task.yaml, study.yaml and "
-            "machine_load_sensing.yaml into.",
+            metavar="DIR",
+            help="Folder to write machine.yaml and task.yaml into (the loader crane's with "
+            "study.yaml and machine_load_sensing.yaml).",
         ),
     ],
-    force: Annotated[bool, typer.Option("--force", help="Overwrite existing files.")] = False,
+    force: Annotated[
+        bool, typer.Option("--force", metavar="", help="Overwrite existing files.")
+    ] = False,
     crane: Annotated[
         str,
         typer.Option(
             "--crane",
+            metavar="NAME",
             help="loader: the built-in example (and a study); extension: the same crane with "
             "a telescopic extension in its jib; forestry: a forestry crane whose tilt "
             "cylinder acts through a four-bar linkage.",

@@ -126,12 +126,21 @@ class FedPressure:
         return self.circuit.section_pressure(model, self.drive, self.lever, self.direction)
 
 
+MAX_AREA_RATIO = 5.0
+"""The largest piston to annulus area ratio a bore is shrunk to (ISO 7181's largest): the
+bore stays at least rod / √(1 − 1/5), 1.118 times the rod."""
+
+
 def smallest_bore(
-    model: CylinderModel, pressure: Callable[[CylinderModel], np.ndarray], cap_pa: float
+    model: CylinderModel,
+    pressure: Callable[[CylinderModel], np.ndarray],
+    cap_pa: float,
+    both_ways: bool = False,
 ) -> float | None:
-    """The smallest bore (m) ≥ the model's at which its ``pressure`` series (a function of
-    the model, e.g. :class:`OwnPressure`) is within ``cap_pa`` at every sample; None beyond
-    the largest bore there is.
+    """The smallest bore (m) at which the cylinder's ``pressure`` series (a function of the
+    model, e.g. :class:`OwnPressure`) is within ``cap_pa`` at every sample: at least the
+    model's own (``both_ways``: at least the bore of :data:`MAX_AREA_RATIO` on its rod, so a
+    bore with headroom shrinks); None beyond the largest bore there is.
 
     The pressure at a given force falls as the bore grows (both areas grow, the rod stays),
     so the bore is found by bisection on the pressure formula to 1e-12 m."""
@@ -142,6 +151,8 @@ def smallest_bore(
         return bool(np.max(pressure(trial)) <= cap_pa)
 
     lo, hi = model.size.bore_m, BORE.high
+    if both_ways:
+        lo = max(BORE.low, model.size.rod_m / np.sqrt(1.0 - 1.0 / MAX_AREA_RATIO))
     if within(lo):
         return lo
     if not within(hi):
@@ -158,10 +169,13 @@ def within_pressure(
     pressure: Callable[[ActuatorModel], np.ndarray],
     cap_pa: float,
     limit: str,
+    both_ways: bool = False,
 ) -> list[Need]:
     """The bore or displacement that keeps an actuator's ``pressure`` series (a function of
     its model: :class:`OwnPressure`, :class:`FedPressure`) within ``cap_pa`` (the force it
-    must deliver held); [] where it already is.
+    must deliver held); [] where it already is. ``both_ways``: the exact size within
+    ``cap_pa`` also where it is smaller than now (an actuator with pressure headroom whose
+    flow a pump cannot deliver).
 
     A motor's pressure difference is inversely proportional to its displacement, so the
     displacement is D·Δp_max/cap; a cylinder's bore comes from :func:`smallest_bore`.
@@ -173,19 +187,19 @@ def within_pressure(
     if isinstance(model, MotorModel):
         assert isinstance(size, MotorParams)
         needed = size.displacement_m3 * float(np.max(pressure(model))) / cap_pa
-        if needed <= size.displacement_m3:
+        if needed <= size.displacement_m3 and not (both_ways and needed > 0):
             return []
         path = f"actuators.{name}.displacement"
         return [need(params, name, limit, path, size.displacement_m3, needed)]
     assert isinstance(size, CylinderParams)
-    bore = smallest_bore(model, pressure, cap_pa)
+    bore = smallest_bore(model, pressure, cap_pa, both_ways)
     if bore is None:
         raise SizingError(
             "--duration",
             f"{name} would need a bore beyond {BORE.show(BORE.high)} to stay within "
             f"{written(cap_pa, 'bar', up=False)}: the target duration is out of reach",
         )
-    if bore <= size.bore_m:
+    if bore == size.bore_m or (bore < size.bore_m and not both_ways):
         return []
     method = "exact (bisection on the pressure formula)"
     return [need(params, name, limit, f"actuators.{name}.bore", size.bore_m, bore, method)]

@@ -32,11 +32,14 @@ from hydrotraj.units import DISPLAY, to_si
 
 if TYPE_CHECKING:
     from hydrotraj.case import Case
-    from hydrotraj.plant.params import LoadParams
+    from hydrotraj.plant.params import LoadParams, Params
     from hydrotraj.plant.plant import Plant
 
 SIGNIFICANT = 10
 """Digits shown: enough for any value written in a file, few enough to hide round-off."""
+DERIVED = 4
+"""Significant digits of a value computed from the file's (a box's inertia: 123.958333 kg·m²
+is shown 124): what the inputs mean, not the arithmetic's digits."""
 NONE_TEXT = "none"
 """A limit or speed that is not given (unlimited)."""
 
@@ -69,23 +72,24 @@ def input_tables(case: Case, durations_s: Sequence[float] | None = None) -> list
 # --- numbers ----------------------------------------------------------------------------------
 
 
-def number(value: float) -> str:
+def number(value: float, digits: int = SIGNIFICANT) -> str:
     """A display value as text: ``100``, ``0.95``, ``2.4``; ten significant digits, so a
-    file's value comes back as written and round-off (``100.00000000000001``) does not show."""
+    file's value comes back as written and round-off (``100.00000000000001``) does not show;
+    ``digits`` fewer for what is computed from the file's values (:data:`DERIVED`)."""
     if not math.isfinite(value):
         return NONE_TEXT
-    return f"{float(value) + 0.0:.{SIGNIFICANT}g}"  # + 0.0: no "-0"
+    return f"{float(value) + 0.0:.{digits}g}"  # + 0.0: no "-0"
 
 
-def numbers(values: Iterable[float], factor: float = 1.0) -> str:
+def numbers(values: Iterable[float], factor: float = 1.0, digits: int = SIGNIFICANT) -> str:
     """``0, 0, 0.9``: a vector in a display unit (SI values times ``factor``); a component
     below 1e-12 of the largest is round-off of a frame change (3.06e-18) and shown as 0."""
     scaled = [v * factor for v in values]
     tiny = 1e-12 * max((abs(v) for v in scaled), default=0.0)
-    return ", ".join(number(0.0 if abs(v) < tiny else v) for v in scaled)
+    return ", ".join(number(0.0 if abs(v) < tiny else v, digits) for v in scaled)
 
 
-def _field_unit(field: ParamField, section: str) -> tuple[str, float]:
+def field_unit(field: ParamField, section: str) -> tuple[str, float]:
     """(unit shown, factor: SI × factor = shown) of a parameter field."""
     if field.kind in ("count", "dimensionless"):
         return "", 1.0
@@ -98,7 +102,7 @@ def _field_unit(field: ParamField, section: str) -> tuple[str, float]:
 
 
 def _field_head(field: ParamField, section: str) -> str:
-    unit, _ = _field_unit(field, section)
+    unit, _ = field_unit(field, section)
     return f"{field.name} ({unit})" if unit else field.name
 
 
@@ -109,7 +113,7 @@ def _field_cell(field: ParamField, section: str, value: object) -> str:
         return field.none_means or "—"
     if field.kind == "count":
         return str(value)
-    _, factor = _field_unit(field, section)
+    _, factor = field_unit(field, section)
     if isinstance(value, tuple):
         return numbers(value, factor)
     return number(float(value) * factor)  # type: ignore[arg-type]
@@ -129,24 +133,33 @@ def joint_quantity(kind: str, value: float, rate: bool = False) -> str:
 
 def machine_tables(case: Case) -> list[InputTable]:
     """Overview, joints, bodies, cylinders, motors and pumps of the case's machine."""
-    plant = case.plant
+    return machine_tables_of(case.plant, case.params, case.machine_source)
+
+
+def machine_tables_of(plant: Plant, params: Params, source: str) -> list[InputTable]:
+    """:func:`machine_tables` of a machine without a task: its plant, its parameters and
+    the file it was read from."""
     return [
-        _machine_table(case),
+        _machine_table(plant, source),
         _joints_table(plant),
         _dh_table(plant),
         _bodies_table(plant),
-        _actuator_table(case, cylinders=True),
-        _actuator_table(case, cylinders=False),
-        _pumps_table(case),
+        _actuator_table(plant, params, cylinders=True),
+        _actuator_table(plant, params, cylinders=False),
+        _pumps_table(plant, params),
     ]
 
 
-def _machine_table(case: Case) -> InputTable:
-    plant = case.plant
+def load_table(load: LoadParams | None) -> InputTable:
+    """The load as read (none: the bare machine)."""
+    return _load_table(load)
+
+
+def _machine_table(plant: Plant, source: str) -> InputTable:
     gravity = np.asarray(plant.chain.model.gravity.linear, dtype=float)
     rows = (
         ("name", plant.name),
-        ("read from", case.machine_source),
+        ("read from", source),
         ("joints", f"{plant.chain.nq} ({len(plant.coupling.independent)} driven)"),
         ("load link", plant.load_link),
         ("gravity (m/s²)", numbers(gravity)),
@@ -256,8 +269,8 @@ def _bodies_table(plant: Plant) -> InputTable:
                 model.names[jid],
                 number(float(inertia.mass)),
                 numbers(com),
-                numbers(np.diag(about_com)),
-                numbers(about_com[[0, 0, 1], [1, 2, 2]]),
+                numbers(np.diag(about_com), digits=DERIVED),
+                numbers(about_com[[0, 0, 1], [1, 2, 2]], digits=DERIVED),
             )
         )
     head = (
@@ -273,8 +286,7 @@ def _bodies_table(plant: Plant) -> InputTable:
     )
 
 
-def _actuator_table(case: Case, cylinders: bool) -> InputTable:
-    plant, params = case.plant, case.params
+def _actuator_table(plant: Plant, params: Params, cylinders: bool) -> InputTable:
     fields = CYLINDER_FIELDS if cylinders else MOTOR_FIELDS
     head = ["name", "type", "joint", "fed by"] if cylinders else ["name", "joint", "fed by"]
     head += [_field_head(f, "actuators") for f in fields.values()]
@@ -291,7 +303,7 @@ def _actuator_table(case: Case, cylinders: bool) -> InputTable:
     return InputTable(title, tuple(head), tuple(rows))
 
 
-def _pumps_table(case: Case) -> InputTable:
+def _pumps_table(plant: Plant, params: Params) -> InputTable:
     head = ("name", *(_field_head(f, "pumps") for f in PUMP_FIELDS.values()), "feeds")
     rows = tuple(
         (
@@ -299,7 +311,7 @@ def _pumps_table(case: Case) -> InputTable:
             *(_field_cell(f, "pumps", values.value(n)) for n, f in PUMP_FIELDS.items()),
             ", ".join(layout.feeds),
         )
-        for layout, values in zip(case.plant.pumps, case.params.pumps, strict=True)
+        for layout, values in zip(plant.pumps, params.pumps, strict=True)
     )
     return InputTable("Pumps", head, rows)
 

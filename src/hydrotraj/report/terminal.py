@@ -22,7 +22,7 @@ from rich.table import Table
 from rich.text import Text
 
 from hydrotraj.case import Case
-from hydrotraj.limits import title_of
+from hydrotraj.limits import limit_name, title_of
 from hydrotraj.plant.plant import Layout
 from hydrotraj.report.common import demand_and_capacity, end_stop_text, shortest_display
 from hydrotraj.result import Result
@@ -31,6 +31,7 @@ from hydrotraj.units import joint_value
 from hydrotraj.verdict import Margin, Violation
 
 if TYPE_CHECKING:
+    from hydrotraj.loadchart import LoadChart
     from hydrotraj.optimal.energy import LeastEnergy
     from hydrotraj.optimal.free_timing import FreeTiming
     from hydrotraj.optimal.run import OptimalRun
@@ -218,7 +219,7 @@ def worst_instants(run: Result) -> Group:
     for v in run.verdict.violations:
         stop = end_stop_text(run, v.limit, v.component, v.sample)
         where = f"{stop}; {_where_text(run.layout, v)}" if stop else _where_text(run.layout, v)
-        text = f"  {v.component} {title_of(v.limit)} at {v.t_worst:.2f} s: {where}"
+        text = f"  {limit_name(v.limit, v.component)} at {v.t_worst:.2f} s: {where}"
         lines.append(Wrapped(text, style="dim", indent="    "))
     return Group(*lines)
 
@@ -241,7 +242,7 @@ def _margins_wide(run: Result) -> Table:
         table.add_column(name, justify="right", no_wrap=True)
     table.add_column("end stop", no_wrap=True)
     table.add_column("at", justify="right", no_wrap=True)
-    for m in run.verdict.margins:
+    for m in run.verdict.limits:
         demand, capacity = demand_and_capacity(run, m.limit, m.component, m.sample)
         table.add_row(
             title_of(m.limit),
@@ -260,11 +261,11 @@ def _margins_compact(run: Result) -> Table:
     table.add_column("limit", overflow="fold")
     for name in ("worst", "demand", "capacity"):
         table.add_column(name, justify="right", no_wrap=True)
-    stops = [end_stop_text(run, m.limit, m.component, m.sample) for m in run.verdict.margins]
+    stops = [end_stop_text(run, m.limit, m.component, m.sample) for m in run.verdict.limits]
     # Wide enough for the longer of an end stop's two lines, so neither breaks again.
     lines = [line for stop in stops for line in _stop_lines(stop).split(" ") if stop]
     table.add_column("end stop", overflow="fold", min_width=max(map(len, lines), default=None))
-    for m in run.verdict.margins:
+    for m in run.verdict.limits:
         demand, capacity = demand_and_capacity(run, m.limit, m.component, m.sample)
         table.add_row(*_compact_margin_cells(run, m, demand, capacity))
     return table
@@ -541,7 +542,7 @@ def needs_table(sizing: Sizing) -> Table:
     for need in sizing.needs:
         row = need.to_dict()
         table.add_row(
-            f"{need.component} {title_of(need.limit)}",
+            limit_name(need.limit, need.component),
             _PARAMETER_NAMES.get(need.parameter.rsplit(".", 1)[-1], need.parameter),
             row["now"],
             row["needed"],
@@ -569,9 +570,16 @@ def sizing_view(case: Case, sizing: Sizing) -> Group:
     """The terminal view of ``hydrotraj size``."""
     target = f"{sizing.duration_s:g} s"
     about = f"{printable(case.task.name)} · {sizing.result.trajectory.label}"
-    if sizing.result.verdict.feasible:
+    if sizing.result.verdict.feasible and sizing.proposal is None:
         head = Text.assemble((f"{target}: ", "bold"), ("FEASIBLE as it is", "bold green"))
         parts: list[RenderableType] = [Headline(head, about), Wrapped("Nothing to change.")]
+    elif sizing.result.verdict.feasible:
+        head = Text.assemble(
+            (f"{target}: ", "bold"),
+            ("FEASIBLE as it is", "bold green"),
+            (f", above the {sizing.margin:.0%} margin", "bold"),
+        )
+        parts = [Headline(head, about), needs_table(sizing)]
     else:
         head = Text.assemble((f"{target}: ", "bold"), ("NOT FEASIBLE as it is", "bold red"))
         parts = [Headline(head, about), needs_table(sizing)]
@@ -584,16 +592,20 @@ def sizing_view(case: Case, sizing: Sizing) -> Group:
                     style="red",
                 )
             )
-        if sizing.proposal is not None:
-            worst = max(m.worst_ratio for m in sizing.proposal.result.verdict.margins)
-            parts += [
-                proposal_table(sizing),
-                Wrapped(
-                    f"Checked: FEASIBLE at {target} with the proposal "
-                    f"(worst utilisation {worst:.1%}).",
-                    style="green",
-                ),
-            ]
+    if sizing.proposal is not None:
+        worst = max(m.worst_ratio for m in sizing.proposal.result.verdict.limits)
+        how = [f"for at most {1 - sizing.margin:.0%} utilisation"] if sizing.margin else []
+        how += ["only growing"] if not sizing.both_ways else []
+        how += ["ISO 3320 bores"] if sizing.iso_bores else []
+        parts += [
+            proposal_table(sizing),
+            Wrapped(
+                f"Checked: FEASIBLE at {target} with the proposal"
+                + (f" ({', '.join(how)})" if how else "")
+                + f"; worst utilisation {worst:.1%}.",
+                style="green",
+            ),
+        ]
     parts.append(_as_it_is_text(sizing))
     return Group(*parts)
 
@@ -651,3 +663,53 @@ def sweep_summary(study, frame, summary, folder) -> Group:
             )
     where = Wrapped(f"results: {printable(str(folder))}/cases (Parquet, one row per case)")
     return Group(table, where)
+
+
+def loadchart_view(chart: LoadChart) -> Group:
+    """The terminal view of ``hydrotraj loadchart``: the rated lifting moment, then per
+    extension state the largest load against outreach (at every height reached, and at the
+    best height)."""
+    import numpy as np
+
+    head = Text.assemble(
+        ("Load chart", "bold"), (f", dynamic factor {chart.dynamic_factor:.2f}", "")
+    )
+    about = printable(chart.machine)
+    parts: list[RenderableType] = [Headline(head, about)]
+    rated = chart.rated
+    if rated is None:
+        parts.append(Wrapped("It holds no load at any position of its reach.", style="red"))
+    else:
+        state = chart.states[rated.state].name
+        parts.append(
+            Wrapped(
+                f"Rated lifting moment {rated.tonne_metres:.2f} t·m "
+                f"({rated.moment_nm / 1e3:.1f} kN·m): {rated.load_kg:,.0f} kg at "
+                f"{rated.outreach_m:g} m outreach, {rated.height_m:g} m height"
+                + (f" ({printable(state)})" if state else "")
+                + "."
+            )
+        )
+    for s, state in enumerate(chart.states):
+        title = "Largest load at outreach" + (f", {printable(state.name)}" if state.name else "")
+        table = _table(title, "bold")
+        for name in ("outreach", "at every height", "limited by", "best", "at height"):
+            right = name != "limited by"
+            table.add_column(name, justify="right" if right else "left", no_wrap=right)
+        low, high = chart.at_outreach(s)
+        capacity = chart.capacity_kg[s]
+        for r, outreach in enumerate(chart.outreach_m):
+            if not math.isfinite(low[r]):
+                continue
+            column = capacity[:, r]
+            h_low = int(np.argmin(np.where(np.isfinite(column), column, np.inf)))
+            h_high = int(np.argmax(np.where(np.isfinite(column), column, -1.0)))
+            table.add_row(
+                f"{outreach:g} m",
+                f"{low[r]:,.0f} kg",
+                printable(str(chart.limiting[s, h_low, r])),
+                f"{high[r]:,.0f} kg",
+                f"{chart.height_m[h_high]:g} m",
+            )
+        parts.append(table)
+    return Group(*parts)

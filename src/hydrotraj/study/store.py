@@ -85,6 +85,36 @@ def row_columns(study: Study, optimal: bool = False) -> list[tuple[str, str]]:
     return columns
 
 
+RESULT_UNITS = {
+    "duration_s": "s",
+    "worst_ratio": "",
+    "shortest_duration_s": "s",
+    "optimal_duration_s": "s",
+    **{name: "kJ" for name in ENERGY_COLUMNS if name.endswith("_kj")},
+    "achieved_duration_s": "s",
+}
+"""The SI unit of each result column with one (the others are names, flags, text)."""
+
+
+def _unit_metadata(units: dict[str, str], name: str) -> dict[bytes, bytes] | None:
+    return None if name not in units else {b"unit": units[name].encode()}
+
+
+def column_units(study: Study) -> dict[str, str]:
+    """Column -> its SI unit (``""`` for a ratio): the varied values (a parameter's unit
+    from the catalogue, m for a position) and the results."""
+    from hydrotraj.units import SI_UNITS
+
+    units = dict(RESULT_UNITS)
+    for axis in study.axes:
+        if axis.target is not None:
+            units |= dict.fromkeys(axis.columns, "m")
+        elif axis.parameter is not None:
+            kind = study.case.params.field(axis.parameter).kind
+            units[axis.column] = SI_UNITS.get(kind, "")
+    return units
+
+
 class Store:
     """The result folder of one study (see the module docstring).
 
@@ -106,6 +136,7 @@ class Store:
         self.provenance = provenance_document(study.case)
         self.source = study.source
         self.marker = self.folder / "study.json"
+        self.units = column_units(study)
         if self.folder.exists() and not self.folder.is_dir():
             raise InputError(str(self.folder), "--out", "expected a folder, found a file")
         self._check_cases_folder()
@@ -124,8 +155,16 @@ class Store:
         """The parts' Arrow schema, with this study's fingerprint in its metadata."""
         import pyarrow as pa
 
-        fields = [pa.field(name, pa.type_for_alias(kind)) for name, kind in self.columns]
-        return pa.schema(fields, metadata={METADATA_KEY: self.identity["sha256"].encode()})
+        fields = [
+            pa.field(name, pa.type_for_alias(kind), metadata=_unit_metadata(self.units, name))
+            for name, kind in self.columns
+        ]
+        known = {name: self.units[name] for name, _ in self.columns if name in self.units}
+        metadata = {
+            METADATA_KEY: self.identity["sha256"].encode(),
+            "hydrotraj.units": json.dumps(known).encode(),
+        }
+        return pa.schema(fields, metadata=metadata)
 
     # ----------------------------------------------------------------------------------------
     # The folder

@@ -84,7 +84,7 @@ def case_row(
     except InputError as err:
         return row | _failed(str(err), optimal)
     verdict = run.verdict
-    worst = max(verdict.margins, key=lambda m: m.worst_ratio)
+    worst = max(verdict.limits, key=lambda m: m.worst_ratio)
     shortest = verdict.shortest_duration_s
     row |= {
         "feasible": verdict.feasible,
