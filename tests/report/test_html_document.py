@@ -63,7 +63,7 @@ def test_figures_are_grouped_collapsed_each_title_once(written):
     run = api.check(case, 6.0, shortest=False)
     groups = re.findall(r'<details class="figures"><summary>(.*?) · (\d+) figures?</summary>', page)
     assert [name.split(" (")[0] for name, _ in groups] == [
-        "The machine", "The motion", "The actuators", "The pumps",
+        "The machine", "The motion", "The actuators", "The pumps", "The energy of the cycle",
     ]  # fmt: skip
     assert sum(int(n) for _, n in groups) == len(figure_kinds(run))
     # The title is drawn in the figure and the alt says it: no caption repeats it.

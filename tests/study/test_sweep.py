@@ -384,7 +384,7 @@ def test_a_case_whose_values_break_a_rule_is_a_row_with_its_error(folder: Path, 
             changes = {a.parameter: v for a, v in zip(study.axes, value, strict=True)}
             run = api.check(case.replace_many(changes), 6.0)
             assert run.verdict.feasible == row["feasible"]
-            assert max(m.worst_ratio for m in run.verdict.margins) == row["worst_ratio"]
+            assert max(m.worst_ratio for m in run.verdict.limits) == row["worst_ratio"]
 
 
 def test_a_sweep_with_clashing_axes_ends_and_counts_its_errors(folder: Path) -> None:

@@ -200,13 +200,9 @@ def figure_groups(run: Result, figures: Sequence[tuple[str, Path]], data_uri) ->
     them; one group of them all where the count is not that order's (a figure added)."""
     if not figures:
         return "<p>No figures.</p>"
-    layout = run.layout
-    sizes = [
-        ("The machine (side and top views)", 2),
-        ("The motion (the load, each joint)", 1 + len(layout.independent_names)),
-        ("The actuators (drive against capacity)", 2 * len(layout.actuators)),
-        ("The pumps (flow, pressure, power)", 3 * len(layout.pumps)),
-    ]
+    from hydrotraj.report.figures import figure_kinds
+
+    sizes = _group_sizes([kind for kind, _ in figure_kinds(run)])
     extra = len(figures) - sum(n for _, n in sizes)
     if extra == 1:  # a time-optimal run: its path speed first
         sizes.insert(0, ("The path speed against its limit", 1))
@@ -228,6 +224,22 @@ def figure_groups(run: Result, figures: Sequence[tuple[str, Path]], data_uri) ->
             f"figure{'s' if len(group) != 1 else ''}</summary>{images}</details>"
         )
     return "".join(parts)
+
+
+GROUPS = (
+    ("The machine (side and top views)", ("machine_side", "machine_top")),
+    ("The motion (the load, each joint)", ("load_motion", "joint_motion")),
+    ("The actuators (drive against capacity)", ("drive_vs_time", "drive_vs_angle")),
+    ("The pumps (flow, pressure, power)", ("pump_flow", "pump_pressure", "pump_power")),
+    ("The energy of the cycle (and the motion achieved)", ("energy", "achieved")),
+)
+"""The report's figure groups, by the figure kinds each holds."""
+
+
+def _group_sizes(kinds: list[str]) -> list[tuple[str, int]]:
+    """(group, count) for the run's figure kinds, in :data:`GROUPS`' order (which is the
+    order the figures are drawn in)."""
+    return [(name, sum(kind in members for kind in kinds)) for name, members in GROUPS]
 
 
 def _percent(ratio: float) -> str:
