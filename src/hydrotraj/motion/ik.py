@@ -18,20 +18,30 @@ inside the joint limits, on the branch the task asks for.
 - An unreachable point is solved once more with the joints held inside their limits: the error
   gives the true distance from the reachable workspace and the joints that block it; where
   the point fixes joints itself, also the values of those joints that would reach it.
+- Where the machine is a slewing crane with a planar boom and jib
+  (:mod:`hydrotraj.motion.ik_closed`), a point of the forms it solves has every solution in
+  closed form; they are filtered and chosen among as the search's are. A point without one
+  inside the limits, and every other machine or form, is left to the search (and its errors);
+  :func:`numerical_only` forces the search (the cross-check, the benchmark).
 
 Never a silent least-squares answer: :class:`UnreachableError` (field ``path[i]``) says why.
 """
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import math
+from collections.abc import Iterator
+from contextvars import ContextVar
 from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
 
 from hydrotraj.errors import DomainError
+from hydrotraj.motion import ik_closed
+from hydrotraj.motion.ik_closed import crane_of
 from hydrotraj.motion.task import Target
 from hydrotraj.plant.chain import LoadedModel
 from hydrotraj.plant.plant import Plant
@@ -43,6 +53,20 @@ SEEDS = 24
 DISTINCT = 1e-4
 """Solutions closer than this (rad or m, every joint) are one solution: at a singular pose
 (an arm at full stretch) the residual tolerance leaves the joints free by ~√(1e-9 m / 1 m)."""
+
+
+_CLOSED_FORM: ContextVar[bool] = ContextVar("closed_form", default=True)
+
+
+@contextlib.contextmanager
+def numerical_only() -> Iterator[None]:
+    """Within this block (this thread or task), every point is solved by the numerical
+    search, also where the closed form would answer (the cross-check, the benchmark)."""
+    token = _CLOSED_FORM.set(False)
+    try:
+        yield
+    finally:
+        _CLOSED_FORM.reset(token)
 
 
 class PathPointError(DomainError):
@@ -584,6 +608,9 @@ def _solve_in(
     """IK of a target's position and angles in a space's free coordinates: (n,) ``q_ind``
     of the solution (``branch_sign`` and ``previous`` are (n,) too); ``quick``: the first
     round of seeds alone (see :func:`solve_point_with_note`)."""
+    closed = _closed_form(space, loaded, index, target, branch_sign, previous)
+    if closed is not None:
+        return closed
     ranks = _Ranks.of(space, loaded, target)
     if ranks.given < ranks.n:
         raise PathPointError(index, target.name, _underdetermined(space, target, ranks))
@@ -623,6 +650,49 @@ def _solve_in(
         if search.reasons:
             raise UnreachableError(index, target.name, search.reasons[0][1])
     raise UnreachableError(index, target.name, approach.text(space, ranks))
+
+
+def _closed_form(
+    space: _Space,
+    loaded: LoadedModel,
+    index: int,
+    target: Target,
+    branch_sign: np.ndarray,
+    previous: np.ndarray | None,
+) -> PointSolution | None:
+    """The point's solution from the closed form, chosen as the search chooses; None where
+    the closed form does not apply or leaves no solution inside the limits and on the branch
+    (the search then says why).
+
+    The search's solutions are those its seeds reach: inside the independent joints' limits
+    (its iterates are held there), each turnable angle moved by whole turns towards the
+    reference (:func:`_into_limits`), then kept unless a coupled joint's limit or the branch
+    refuses it (:class:`_Search`). The closed form's exact solutions go the same way.
+    """
+    if not _CLOSED_FORM.get() or space.fixed:
+        return None
+    crane = crane_of(space.plant, loaded)
+    if crane is None or not crane.solves(target):
+        return None
+    exact = crane.solutions(target)
+    if exact is None:
+        return None
+    problem = _Problem(space, loaded, target, _components(target))
+    if exact:
+        residual, _ = problem.residuals(np.array(exact))
+        if not np.all(np.max(np.abs(residual), axis=1) < ik_closed.VERIFY):
+            return None  # the structure misread: the search answers instead
+    limits = space.limits
+    box = _seed_box(limits, branch_sign)
+    reference = previous if previous is not None else 0.5 * (box[:, 0] + box[:, 1])
+    search = _Search(space, problem, branch_sign, reference)
+    for q in exact:
+        q = _into_limits(q, limits, search.turnable, reference)
+        if np.all((limits[:, 0] - 1e-12 <= q) & (q <= limits[:, 1] + 1e-12)):
+            search._keep(q)
+    if not search.solutions:
+        return None
+    return _chosen(space, index, target, search.solutions, previous, reference, branch_sign)
 
 
 def _freed(
