@@ -457,9 +457,12 @@ def _violation(space: _Space, x: np.ndarray, branch_sign: np.ndarray) -> tuple[s
 
 
 def _show(value: float, kind: str) -> str:
+    """``"30.00 deg"``, ``"0.8000 m"``; never ``"-0.00"`` (a round-off's sign is no news)."""
     if not math.isfinite(value):
         return f"{value}"
-    return f"{math.degrees(value):.2f} deg" if kind == "revolute" else f"{value:.4f} m"
+    if kind == "revolute":
+        return f"{round(math.degrees(value), 2) + 0.0:.2f} deg"
+    return f"{round(value, 4) + 0.0:.4f} m"
 
 
 def _file_value(value: float, kind: str) -> str:
@@ -669,30 +672,86 @@ def _closed_form(
     reference (:func:`_into_limits`), then kept unless a coupled joint's limit or the branch
     refuses it (:class:`_Search`). The closed form's exact solutions go the same way.
     """
-    if not _CLOSED_FORM.get() or space.fixed:
+    if not _CLOSED_FORM.get():
+        return None
+    found = closed_solutions(space, loaded, target, branch_sign, previous)
+    if not found:
+        return None
+    solutions, reference = found
+    return _chosen(space, index, target, solutions, previous, reference, branch_sign)
+
+
+def closed_solutions(
+    space: _Space,
+    loaded: LoadedModel,
+    target: Target,
+    branch_sign: np.ndarray,
+    previous: np.ndarray | None,
+) -> tuple[list[np.ndarray], np.ndarray] | None:
+    """The closed form's (n,) solutions inside the limits and on the branch, as the search
+    would keep them, and the (n,) reference they are chosen by; None where the closed form
+    does not apply, leaves none, or has one the search could answer differently."""
+    if space.fixed:
         return None
     crane = crane_of(space.plant, loaded)
     if crane is None or not crane.solves(target):
         return None
     exact = crane.solutions(target)
-    if exact is None:
+    if not exact:
         return None
     problem = _Problem(space, loaded, target, _components(target))
-    if exact:
-        residual, _ = problem.residuals(np.array(exact))
-        if not np.all(np.max(np.abs(residual), axis=1) < ik_closed.VERIFY):
-            return None  # the structure misread: the search answers instead
+    residual, _ = problem.residuals(np.array(exact))
+    if not np.all(np.max(np.abs(residual), axis=1) < ik_closed.VERIFY):
+        return None  # the structure misread: the search answers instead
     limits = space.limits
     box = _seed_box(limits, branch_sign)
     reference = previous if previous is not None else 0.5 * (box[:, 0] + box[:, 1])
     search = _Search(space, problem, branch_sign, reference)
-    for q in exact:
-        q = _into_limits(q, limits, search.turnable, reference)
+    placed = [_into_limits(q, limits, search.turnable, reference) for q in exact]
+    if _ambiguous(space, placed, reference, branch_sign, search.turnable):
+        return None
+    for q in placed:
         if np.all((limits[:, 0] - 1e-12 <= q) & (q <= limits[:, 1] + 1e-12)):
             search._keep(q)
-    if not search.solutions:
-        return None
-    return _chosen(space, index, target, search.solutions, previous, reference, branch_sign)
+    return (search.solutions, reference) if search.solutions else None
+
+
+AMBIGUOUS = 1e-8
+"""A closed-form solution this close (rad or m) to a joint limit, to the branch's zero or to
+a tie between two whole turns leaves the point to the search: within its residual the search
+may take or refuse such a solution, or find it at both turns."""
+SINGULAR = 2 * BASIN
+"""Closed-form solutions this close (rad or m, every joint) are ones the search may take for
+one (a seed that passes within BASIN of a solution found stops), and near a singular pose
+(the arm at full stretch) its residual leaves the joints loose: the search answers."""
+
+
+def _ambiguous(
+    space: _Space,
+    solutions: list[np.ndarray],
+    reference: np.ndarray,
+    branch_sign: np.ndarray,
+    turnable: np.ndarray,
+) -> bool:
+    """Whether any of the (n,) solutions is one the search could answer differently within
+    its residual (see :data:`AMBIGUOUS`, :data:`SINGULAR`)."""
+    chain = space.plant.chain
+    limits = chain.limits
+    for i, x in enumerate(solutions):
+        q = space.joints(x)
+        with np.errstate(invalid="ignore"):
+            if np.any(np.abs(q[:, None] - limits) < AMBIGUOUS):
+                return True
+        if np.any((branch_sign != 0) & (np.abs(x) < AMBIGUOUS)):
+            return True
+        tie = np.abs(np.abs(wrap_angle(x - reference)) - math.pi) < AMBIGUOUS
+        if np.any(turnable & tie):
+            return True
+        for other in solutions[i + 1 :]:
+            d = np.where(turnable, wrap_angle(x - other), x - other)
+            if np.max(np.abs(d)) < SINGULAR:
+                return True
+    return False
 
 
 def _freed(
@@ -800,7 +859,11 @@ def _chosen(
         return PointSolution(solutions[0])
     solutions.sort(key=lambda q: float(np.linalg.norm(q - reference)))
     taken, other = solutions[0], solutions[1]
-    j = int(np.argmax(np.abs(taken - other)))
+    # The joint where they differ most; a tie (the slew and a rotator both half a turn apart)
+    # goes to the first, not to the search's round-off (up to ~1e-9; 1e-6 rad is invisible in
+    # the note's 0.01 deg).
+    gap = np.abs(taken - other)
+    j = int(np.flatnonzero(gap >= gap.max() - 1e-6)[0])
     name, kind = space.names[j], space.kinds[j]
     against = "the previous point's" if previous is not None else "the middle of the ranges"
     note = (

@@ -50,6 +50,10 @@ VERIFY = 1e-10
 STRETCH = 1e-12
 """A knuckle cosine beyond ±1 by less than this is the arm at full stretch (rounding)."""
 
+NEAR_AXIS = 1e-3
+"""A load this close (m) to where the slew's two ways meet (over the slew axis) is left to the
+search: there the slew barely moves the load, and the search's residual leaves it loose."""
+
 _UP = np.array([0.0, 0.0, 1.0])
 
 
@@ -116,9 +120,12 @@ class Crane:
     def solutions(self, target: Target) -> list[np.ndarray] | None:
         """Every exact solution (n,) of q_ind, angles in [-π, π): the caller turns them into
         the limits. Empty where the point is out of reach of the arm; None where the point
-        has infinitely many (on the slew axis: any slew)."""
+        has infinitely many or nearly so (within NEAR_AXIS of the slew axis: any slew)."""
         position = np.asarray(target.position, dtype=float)
-        if np.linalg.norm(position[:2] - self.slew_axis) < GEOMETRY:
+        delta = position[:2] - self.slew_axis
+        if float(delta @ delta) - self.lateral**2 < NEAR_AXIS**2 and self.lateral**2 <= float(
+            delta @ delta
+        ):
             return None
         found = []
         for slew, radial in self._slews(position):
@@ -138,7 +145,7 @@ class Crane:
             return []
         radial = math.sqrt(across)
         found = []
-        for r in (radial, -radial) if radial > 0.0 else (radial,):
+        for r in (radial, -radial):
             # The load's horizontal offset from the axis at slew 0, to be turned onto delta.
             at_zero = r * self.e1[:2] + self.lateral * self.w1[:2]
             slew = self.slew_sign * (_angle(delta) - _angle(at_zero))
@@ -151,7 +158,8 @@ class Crane:
         if self.form != "pitch":
             return [0.0]
         pitch = float(target.pitch)  # type: ignore[arg-type]
-        return sorted({float(wrap(psi - self.psi0)) for psi in (pitch, math.pi - pitch)})
+        # Both ways even where they meet (the axis vertical): the caller sees them near.
+        return [float(wrap(psi - self.psi0)) for psi in (pitch, math.pi - pitch)]
 
     def _joints(
         self, slew: float, boom_sum: float, jib_sum: float, wrist_sum: float, target: Target
@@ -178,17 +186,17 @@ def wrap(angle: np.ndarray | float) -> np.ndarray | float:
 
 
 def _two_link(target: np.ndarray, d1: np.ndarray, d2: np.ndarray) -> list[tuple[float, float]]:
-    """(γ1, γ2) rad with R(γ1) d1 + R(γ2) d2 = target (2,) m: knuckle one way, then the other;
-    one at full stretch or folded flat; none out of reach."""
+    """(γ1, γ2) rad with R(γ1) d1 + R(γ2) d2 = target (2,) m: knuckle one way, then the other
+    (the same twice at full stretch or folded flat); none out of reach."""
     l1, l2 = float(np.linalg.norm(d1)), float(np.linalg.norm(d2))
     cosine = (float(target @ target) - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)
     if abs(cosine) > 1.0 + STRETCH:
         return []
     knuckle = math.acos(min(1.0, max(-1.0, cosine)))
-    # R(γ2 - γ1) d2 makes the angle `knuckle` with d1.
-    relative = [knuckle, -knuckle] if knuckle > 0.0 else [0.0]
+    # R(γ2 - γ1) d2 makes the angle `knuckle` with d1. At full stretch both ways are one
+    # pose, listed twice: the caller sees the singular pose by their nearness.
     found = []
-    for turn in relative:
+    for turn in (knuckle, -knuckle):
         delta = turn + _angle(d1) - _angle(d2)
         arm = d1 + _rot(delta) @ d2
         gamma1 = _angle(target) - _angle(arm)
