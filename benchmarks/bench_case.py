@@ -12,6 +12,11 @@ the task's own sampling and at N = 1 000 samples (explicit instants ``np.linspac
 Then a stage breakdown (N = 1 000): the stage functions are wrapped with timers where they are
 called from, for a separate pass (the headline figures are unwrapped).
 
+The IK of the example's three path points alone, side by side in one run: the closed form
+(motion/ik_closed.py; the structure recognised once per loaded model, and once more with it
+recognised anew), and the numerical search forced by ``ik.numerical_only()``; the whole check
+is also timed with the search forced, so the table shows what the closed form saves.
+
 Run: ``.venv/bin/python benchmarks/bench_case.py [--repeats 15] [--json out.json]``.
 """
 
@@ -46,10 +51,13 @@ from rich.table import Table
 
 from hydrotraj import api
 from hydrotraj.files import build
+from hydrotraj.motion import ik, ik_closed
 from hydrotraj.motion.timelaw import UniformTimeLaw
+from hydrotraj.shortest import shortest_duration
 
 N_GOAL = 1_000
 GOAL_MS = 5.0
+IK_GOAL_MS = 2.0
 
 # (module, function as that module calls it) -> stage
 STAGES = {
@@ -58,7 +66,7 @@ STAGES = {
     ("hydrotraj.case", "sample"): "trajectory",
     ("hydrotraj.physics.state", "inverse_dynamics"): "dynamics (2 batched RNEA passes)",
     ("hydrotraj.physics.state", "actuator_models"): "hydraulics: actuator models",
-    ("hydrotraj.physics.state", "pump_demand"): "hydraulics: pumps",
+    ("hydrotraj.physics.state", "fed_sections"): "hydraulics: the pumps' sections",
     ("hydrotraj.evaluation", "collect_limits"): "limits: ratio series",
     ("hydrotraj.evaluation", "judge"): "verdict: judge",
     ("hydrotraj.evaluation", "_with_poses"): "verdict: poses of violations",
@@ -90,8 +98,65 @@ def checked(case: api.Case, duration: float, t: np.ndarray | None) -> api.Result
     result = evaluated(case, duration, t)
     law = UniformTimeLaw(duration)
     rate = case.task.sample_rate_hz
-    found = api.shortest_duration(case.plant, case.params, case.path(), law, rate, result.limits)
+    found = shortest_duration(case.plant, case.params, case.path(), law, rate, result.limits)
     return result.with_verdict(result.verdict.with_shortest(found.duration_s, found.reason))
+
+
+def numerically(fn: Callable[[], object]) -> Callable[[], object]:
+    """``fn`` with every IK point solved by the numerical search (the closed form off)."""
+
+    def forced() -> object:
+        with ik.numerical_only():
+            return fn()
+
+    return forced
+
+
+def ik_table(case: api.Case, repeats: int) -> tuple[Table, Goal]:
+    """The IK of the task's path points alone: closed form (structure known; recognised
+    anew) against the numerical search, round-robin."""
+    plant, task = case.plant, case.task
+    loaded = plant.loaded_model(case.params.load)
+    branch = ik.branch_signs(plant, task.branch)
+    held = ik.held_columns(plant, task.redundancy)
+
+    def solve() -> object:
+        return ik.solve_path_with_notes(plant, loaded, task.targets, branch, held)
+
+    def recognised_anew() -> object:
+        ik_closed._CACHE.pop(loaded, None)
+        return solve()
+
+    stats = measure_interleaved(
+        {"closed": solve, "anew": recognised_anew, "numerical": numerically(solve)},
+        repeats=repeats * 4,
+        warmup=3,
+    )
+    crane = ik_closed.crane_of(plant, loaded)
+    form = "not recognised" if crane is None else f"form '{crane.form}'"
+    table = titled_table(
+        f"IK of the example's {len(task.targets)} path points ({form}; median of "
+        f"{repeats * 4}, round-robin)",
+        "IK",
+        "ms",
+        "IQR",
+    )
+    rows = (
+        ("closed form (structure recognised once per loaded model)", "closed"),
+        ("closed form, structure recognised anew", "anew"),
+        ("numerical search (ik.numerical_only())", "numerical"),
+    )
+    for label, key in rows:
+        table.add_row(label, f"{stats[key].median * 1e3:.3f}", fmt_spread(stats[key]))
+    closed = stats["anew"].median * 1e3
+    goal = Goal(
+        f"IK of the example's {len(task.targets)} path points",
+        f"{closed:.2f} ms",
+        f"< {IK_GOAL_MS:g} ms",
+        closed < IK_GOAL_MS,
+        f"numerical search {stats['numerical'].median * 1e3:.2f} ms",
+    )
+    return table, goal
 
 
 def breakdown(
@@ -160,6 +225,7 @@ def main() -> None:
         ("evaluate ms", "right"),
         ("check ms", "right"),
         ("IQR", "right"),
+        ("check, numerical IK ms", "right"),
         ("check + shortest ms", "right"),
         ("check µs/sample", "right"),
         ("evaluate µs/sample", "right"),
@@ -180,6 +246,9 @@ def main() -> None:
                     "prepare": lambda: prepare(case),
                     "evaluate": lambda d=duration, t=t: evaluated(case, d, t),
                     "check": lambda d=duration, t=t: evaluated(prepare(case), d, t),
+                    "check_numerical": numerically(
+                        lambda d=duration, t=t: evaluated(prepare(case), d, t)
+                    ),
                     "check_shortest": lambda d=duration, t=t: checked(prepare(case), d, t),
                 },
                 repeats=args.repeats,
@@ -201,6 +270,7 @@ def main() -> None:
                 f"{stats['evaluate'].median * 1e3:.2f}",
                 f"{check * 1e3:.2f}",
                 fmt_spread(stats["check"]),
+                f"{stats['check_numerical'].median * 1e3:.2f}",
                 f"{stats['check_shortest'].median * 1e3:.2f}",
                 f"{check / n * 1e6:.2f}",
                 f"{stats['evaluate'].median / n * 1e6:.2f}",
@@ -214,7 +284,8 @@ def main() -> None:
                         f"< {GOAL_MS:g} ms",
                         check * 1e3 < GOAL_MS,
                         f"evaluate alone {stats['evaluate'].median * 1e3:.2f} ms; with the "
-                        f"shortest duration {stats['check_shortest'].median * 1e3:.2f} ms",
+                        f"shortest duration {stats['check_shortest'].median * 1e3:.2f} ms; "
+                        f"with the numerical IK {stats['check_numerical'].median * 1e3:.2f} ms",
                     )
                 )
     console.print(table)
@@ -223,6 +294,10 @@ def main() -> None:
         f"{config_stats.median * 1e3:.2f} ms median; building the plant from them: "
         f"{plant_stats.median * 1e3:.2f} ms; neither is part of the figures above."
     )
+
+    solved, ik_goal = ik_table(case, args.repeats)
+    console.print(solved)
+    goals.append(ik_goal)
 
     for duration in durations:
         t = np.linspace(0.0, duration, N_GOAL)

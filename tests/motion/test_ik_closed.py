@@ -383,3 +383,30 @@ def test_quick_points_of_a_load_chart_are_the_searchs() -> None:
     m = machine("example")
     for position in ((5.0, 0.0, 1.0), (9.0, 0.0, 2.0), (2.0, 0.0, 6.0)):
         assert_same_as_search(m, Target("Q", position, 0.0, None), quick=True)
+
+
+angle = st.floats(-20.0, 20.0)
+bound = st.one_of(st.just(math.inf), st.floats(-7.0, 7.0))
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    x=st.lists(angle, min_size=3, max_size=3),
+    reference=st.lists(angle, min_size=3, max_size=3),
+    lows=st.lists(bound, min_size=3, max_size=3),
+    widths=st.lists(st.floats(0.0, 14.0), min_size=3, max_size=3),
+)
+@example(x=[math.pi, -math.pi, 3 * math.pi], reference=[0.0, 0.0, 0.0], lows=[-math.pi] * 3,
+         widths=[2 * math.pi] * 3)  # fmt: skip
+def test_whole_turns_of_many_rows_are_those_of_each_row(
+    x: list[float], reference: list[float], lows: list[float], widths: list[float]
+) -> None:
+    """The closed form turns its solutions into the limits as the search turns its own."""
+    lo = np.array([-math.inf if low == math.inf else low for low in lows])
+    hi = np.where(np.isfinite(lo), lo + np.array(widths), math.inf)
+    limits = np.column_stack([lo, hi])
+    turnable = np.array([True, False, True])
+    rows = np.array([x, [v / 3 for v in x]])
+    ref = np.array(reference)
+    expected = np.array([ik._into_limits(row, limits, turnable, ref) for row in rows])
+    assert np.array_equal(ik._into_limits_rows(rows, limits, turnable, ref), expected)

@@ -402,6 +402,10 @@ def _turnable(plant: Plant) -> np.ndarray:
     A turn of an independent revolute joint turns each coupled joint by k turns (k its factor
     in G): the pose stays the same only if every such k is a whole number.
     """
+    return plant.scratch.memo(("turnable",), lambda: _turnable_of(plant))
+
+
+def _turnable_of(plant: Plant) -> np.ndarray:
     chain, coupling = plant.chain, plant.coupling
     revolute_rows = np.array([kind == "revolute" for kind in chain.joint_kinds])
     G = coupling.G
@@ -700,20 +704,46 @@ def closed_solutions(
     if not exact:
         return None
     problem = _Problem(space, loaded, target, _components(target))
-    residual, _ = problem.residuals(np.array(exact))
-    if not np.all(np.max(np.abs(residual), axis=1) < ik_closed.VERIFY):
+    G, q0 = space.G, space.q0
+    if not np.all(_residual(loaded, problem, q0 + np.array(exact) @ G.T) < ik_closed.VERIFY):
         return None  # the structure misread: the search answers instead
     limits = space.limits
     box = _seed_box(limits, branch_sign)
     reference = previous if previous is not None else 0.5 * (box[:, 0] + box[:, 1])
-    search = _Search(space, problem, branch_sign, reference)
-    placed = [_into_limits(q, limits, search.turnable, reference) for q in exact]
-    if _ambiguous(space, placed, reference, branch_sign, search.turnable):
+    turnable = space.turnable
+    x = _into_limits_rows(np.array(exact), limits, turnable, reference)
+    q = q0 + x @ G.T
+    if _ambiguous(space, x, q, reference, branch_sign, turnable):
         return None
-    for q in placed:
-        if np.all((limits[:, 0] - 1e-12 <= q) & (q <= limits[:, 1] + 1e-12)):
-            search._keep(q)
-    return (search.solutions, reference) if search.solutions else None
+    # What _Search._keep keeps (inside every joint's limits, on the branch, distinct); the
+    # search never reaches a solution outside the independent joints' limits, and the
+    # refused ones' reasons are the search's to give.
+    chain_limits = space.plant.chain.limits
+    inside = np.all((chain_limits[:, 0] - 1e-12 <= q) & (q <= chain_limits[:, 1] + 1e-12), axis=1)
+    on_branch = np.all((branch_sign == 0) | (np.sign(x) == branch_sign) | (x == 0), axis=1)
+    solutions: list[np.ndarray] = []
+    for candidate in x[inside & on_branch]:
+        if all(np.max(np.abs(candidate - s)) > DISTINCT for s in solutions):
+            solutions.append(candidate)
+    return (solutions, reference) if solutions else None
+
+
+def _into_limits_rows(
+    x: np.ndarray, limits: np.ndarray, turnable: np.ndarray, reference: np.ndarray
+) -> np.ndarray:
+    """:func:`_into_limits` of each of the (S, n) rows at once (the same arithmetic)."""
+    x = x.copy()
+    cols = np.flatnonzero(turnable)
+    lo, hi = limits[cols, 0], limits[cols, 1]
+    base = reference[cols] + wrap_angle(x[:, cols] - reference[cols])
+    turn = 2 * math.pi
+    with np.errstate(invalid="ignore"):
+        low = np.where(np.isfinite(lo), np.ceil((lo - 1e-12 - base) / turn), -1.0)
+        high = np.where(np.isfinite(hi), np.floor((hi + 1e-12 - base) / turn), 1.0)
+    side = np.where(low > 0, low, high)
+    moved = np.where(low <= high, base + turn * side, x[:, cols])
+    x[:, cols] = np.where((low <= 0) & (high >= 0), base, moved)
+    return x
 
 
 AMBIGUOUS = 1e-8
@@ -728,30 +758,39 @@ one (a seed that passes within BASIN of a solution found stops), and near a sing
 
 def _ambiguous(
     space: _Space,
-    solutions: list[np.ndarray],
+    x: np.ndarray,
+    q: np.ndarray,
     reference: np.ndarray,
     branch_sign: np.ndarray,
     turnable: np.ndarray,
 ) -> bool:
-    """Whether any of the (n,) solutions is one the search could answer differently within
-    its residual (see :data:`AMBIGUOUS`, :data:`SINGULAR`)."""
-    chain = space.plant.chain
-    limits = chain.limits
-    for i, x in enumerate(solutions):
-        q = space.joints(x)
-        with np.errstate(invalid="ignore"):
-            if np.any(np.abs(q[:, None] - limits) < AMBIGUOUS):
-                return True
-        if np.any((branch_sign != 0) & (np.abs(x) < AMBIGUOUS)):
-            return True
-        tie = np.abs(np.abs(wrap_angle(x - reference)) - math.pi) < AMBIGUOUS
-        if np.any(turnable & tie):
-            return True
-        for other in solutions[i + 1 :]:
-            d = np.where(turnable, wrap_angle(x - other), x - other)
-            if np.max(np.abs(d)) < SINGULAR:
-                return True
-    return False
+    """Whether any of the (S, n) solutions ``x`` (all joints ``q`` (S, nq)) is one the search
+    could answer differently within its residual (see :data:`AMBIGUOUS`, :data:`SINGULAR`)."""
+    limits = space.plant.chain.limits
+    with np.errstate(invalid="ignore"):
+        near_limit = np.abs(q[:, :, None] - limits[None, :, :]) < AMBIGUOUS
+    near_zero = (branch_sign != 0) & (np.abs(x) < AMBIGUOUS)
+    tie = turnable & (np.abs(np.abs(wrap_angle(x - reference)) - math.pi) < AMBIGUOUS)
+    if near_limit.any() or near_zero.any() or tie.any():
+        return True
+    d = x[:, None, :] - x[None, :, :]
+    d = np.abs(np.where(turnable, wrap_angle(d), d)).max(axis=2)
+    np.fill_diagonal(d, math.inf)  # each solution beside itself
+    return bool(np.any(d < SINGULAR))
+
+
+def _residual(loaded: LoadedModel, problem: _Problem, q: np.ndarray) -> np.ndarray:
+    """(S,) the largest residual (m, rad) of the target's components at (S, nq) joints, by
+    forward kinematics alone (no Jacobian: a check, not a step)."""
+    position, angles = load_poses(loaded, q)
+    worst = np.zeros(len(q))
+    if problem.has_position:
+        worst = np.max(np.abs(position - problem.position), axis=1)
+    for component, value in problem.angles.items():
+        column = 0 if component == "yaw" else 1
+        off = np.abs(wrap_angle(angles[:, column] - value))
+        worst = np.maximum(worst, off)
+    return worst
 
 
 def _freed(

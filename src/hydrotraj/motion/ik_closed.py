@@ -188,18 +188,22 @@ def wrap(angle: np.ndarray | float) -> np.ndarray | float:
 def _two_link(target: np.ndarray, d1: np.ndarray, d2: np.ndarray) -> list[tuple[float, float]]:
     """(γ1, γ2) rad with R(γ1) d1 + R(γ2) d2 = target (2,) m: knuckle one way, then the other
     (the same twice at full stretch or folded flat); none out of reach."""
-    l1, l2 = float(np.linalg.norm(d1)), float(np.linalg.norm(d2))
-    cosine = (float(target @ target) - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)
+    l1, l2 = math.hypot(d1[0], d1[1]), math.hypot(d2[0], d2[1])
+    tx, ty = float(target[0]), float(target[1])
+    cosine = (tx * tx + ty * ty - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)
     if abs(cosine) > 1.0 + STRETCH:
         return []
     knuckle = math.acos(min(1.0, max(-1.0, cosine)))
     # R(γ2 - γ1) d2 makes the angle `knuckle` with d1. At full stretch both ways are one
     # pose, listed twice: the caller sees the singular pose by their nearness.
     found = []
+    base = math.atan2(d1[1], d1[0]) - math.atan2(d2[1], d2[0])
     for turn in (knuckle, -knuckle):
-        delta = turn + _angle(d1) - _angle(d2)
-        arm = d1 + _rot(delta) @ d2
-        gamma1 = _angle(target) - _angle(arm)
+        delta = turn + base
+        c, s = math.cos(delta), math.sin(delta)
+        arm_x = d1[0] + c * d2[0] - s * d2[1]
+        arm_y = d1[1] + s * d2[0] + c * d2[1]
+        gamma1 = math.atan2(ty, tx) - math.atan2(arm_y, arm_x)
         found.append((gamma1, gamma1 + delta))
     return found
 
