@@ -51,8 +51,9 @@ STRETCH = 1e-12
 """A knuckle cosine beyond ±1 by less than this is the arm at full stretch (rounding)."""
 
 NEAR_AXIS = 1e-3
-"""A load this close (m) to where the slew's two ways meet (over the slew axis) is left to the
-search: there the slew barely moves the load, and the search's residual leaves it loose."""
+"""A load this close (m, along the boom's plane) to the slew axis, where the slew's two ways
+meet, is left to the search: there the slew barely moves the load, and the search's residual
+leaves it loose."""
 
 _UP = np.array([0.0, 0.0, 1.0])
 
@@ -120,13 +121,11 @@ class Crane:
     def solutions(self, target: Target) -> list[np.ndarray] | None:
         """Every exact solution (n,) of q_ind, angles in [-π, π): the caller turns them into
         the limits. Empty where the point is out of reach of the arm; None where the point
-        has infinitely many or nearly so (within NEAR_AXIS of the slew axis: any slew)."""
+        has infinitely many or nearly so (where the slew's two ways meet, over the axis)."""
         position = np.asarray(target.position, dtype=float)
         delta = position[:2] - self.slew_axis
-        if float(delta @ delta) - self.lateral**2 < NEAR_AXIS**2 and self.lateral**2 <= float(
-            delta @ delta
-        ):
-            return None
+        if 0.0 <= float(delta @ delta) - self.lateral**2 < NEAR_AXIS**2:
+            return None  # the load's distance along e1 from the slew axis below NEAR_AXIS
         found = []
         for slew, radial in self._slews(position):
             planar = np.array([radial - self.outward, target.position[2] - self.pivot[2]])
@@ -254,20 +253,64 @@ def recognise(plant: Plant, loaded: LoadedModel) -> Crane | None:
     for r in rotators:
         if np.linalg.norm(np.cross(com - origins[r], axes[r])) > GEOMETRY:
             return None  # a wrist joint that moves the load's centre: not this structure
-    signs = {j: float(axes[j] @ w1) for j in planar}
     e1 = np.cross(_UP, w1)
     plane = np.column_stack([e1, _UP])  # (3, 2): world -> plane coordinates by plane.T
-    # Angle sums per unit of q_ind, and the vectors each one turns (at q0).
+    sums, links = _planar_terms(G, planar, axes, origins, com, plane)
+    arm = _arm(sums, links)
+    if arm is None:
+        return None
+    pivot = origins[1]
+    from_axis = pivot - origins[0]
+    common = dict(
+        n=n,
+        slew_axis=origins[0][:2].copy(),
+        slew_sign=math.copysign(1.0, s0),
+        e1=e1,
+        w1=w1,
+        pivot=pivot,
+        lateral=float((com - origins[0]) @ w1),
+        outward=float(from_axis @ e1),
+        **arm,
+    )
+    x_axis = load_rotation[:, 0]
+    if n == 3:
+        return Crane(form="position", wrist=-1, **common)
+    if np.any(arm["gT"]):
+        return _pitch_form(common, sums[-1], arm["gT"], rotators, x_axis, plane)
+    return _yaw_form(common, G, sums[-1], rotators, axes, x_axis)
+
+
+def _planar_terms(
+    G: np.ndarray,
+    planar: list[int],
+    axes: np.ndarray,
+    origins: np.ndarray,
+    com: np.ndarray,
+    plane: np.ndarray,
+) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """Per planar joint (boom first): its angle sum (n,) rad per unit of q_ind (the signed
+    angles of it and the planar joints before it, through G), and the (2,) m vector in the
+    plane from its axis to the next planar joint's (the last one's: to the load's centre),
+    at q0. The load's centre is then the pivot + Σ R(sum · q_ind) vector."""
+    w1 = axes[planar[0]]
     sums, links = [], []
-    total = np.zeros(n)
+    total = np.zeros(G.shape[1])
     for i, j in enumerate(planar):
-        total = total + signs[j] * G[j]
+        total = total + float(axes[j] @ w1) * G[j]
         sums.append(total.copy())
         end = origins[planar[i + 1]] if i + 1 < len(planar) else com
         links.append(plane.T @ (end - origins[j]))
-    if np.any([s[0] != 0.0 for s in sums]):
-        return None  # an angle sum that follows the slew
+    return sums, links
+
+
+def _arm(sums: list[np.ndarray], links: list[np.ndarray]) -> dict[str, np.ndarray] | None:
+    """The planar terms folded into a two-link arm: the boom's sum g1 (boom alone), boom +
+    jib's g2, a free tilt's gT (column 3); each later term turns with one of them or is
+    constant (a levelled wrist). None where a sum follows the slew or anything else."""
+    n = len(sums[0])
     g1, g2 = sums[0], sums[1]
+    if any(g[0] != 0.0 for g in sums):
+        return None  # an angle sum that follows the slew
     if g1[1] == 0.0 or g2[2] == 0.0 or np.any(g1[2:]) or np.any(g2[3:]):
         return None
     offset, D1, D2, D3 = np.zeros(2), links[0].copy(), links[1].copy(), np.zeros(2)
@@ -284,32 +327,8 @@ def recognise(plant: Plant, loaded: LoadedModel) -> Crane | None:
         else:
             return None
     if min(np.linalg.norm(D1), np.linalg.norm(D2)) < GEOMETRY:
-        return None
-    pivot = origins[1]
-    from_axis = pivot - origins[0]
-    common = dict(
-        n=n,
-        slew_axis=origins[0][:2].copy(),
-        slew_sign=math.copysign(1.0, s0),
-        e1=e1,
-        w1=w1,
-        pivot=pivot,
-        lateral=float((com - origins[0]) @ w1),
-        outward=float(from_axis @ e1),
-        offset=offset,
-        D1=D1,
-        D2=D2,
-        D3=D3,
-        g1=g1,
-        g2=g2,
-        gT=gT,
-    )
-    x_axis = load_rotation[:, 0]
-    if n == 3:
-        return Crane(form="position", wrist=-1, **common)
-    if np.any(gT):
-        return _pitch_form(common, sums[-1], gT, rotators, x_axis, plane)
-    return _yaw_form(common, G, sums[-1], rotators, axes, x_axis)
+        return None  # no arm to bend: not a two-link arm
+    return {"offset": offset, "D1": D1, "D2": D2, "D3": D3, "g1": g1, "g2": g2, "gT": gT}
 
 
 def _pitch_form(
