@@ -66,6 +66,7 @@ from hydrotraj.evaluation import evaluate
 from hydrotraj.files.build import case_from_specs
 from hydrotraj.files.reading import parse_yaml
 from hydrotraj.files.schema import machine_from_dict, task_from_dict
+from hydrotraj.motion import ik
 from hydrotraj.motion.trajectory import Trajectory
 from hydrotraj.result import Result
 
@@ -1180,9 +1181,13 @@ def tables() -> dict[str, Any]:
     runs = {"fourbar": massless, "coarse": _tabled(massless, ref, TABLE_ROWS // 2)}
     runs["fine"] = _tabled(massless, ref, TABLE_ROWS)
     out = {}
-    for key, data in runs.items():
-        case = _case(data, task)
-        out[key] = evaluate(case.plant, case.params, case.trajectory(6.0))
+    # The four-bar's IK is the numerical search's (its brackets are no closed-form structure),
+    # the tables' would be the closed form's, 1e-12 rad apart (the search's residual): the
+    # same search for all, so that every run follows the same motion.
+    with ik.numerical_only():
+        for key, data in runs.items():
+            case = _case(data, task)
+            out[key] = evaluate(case.plant, case.params, case.trajectory(6.0))
     return out
 
 
