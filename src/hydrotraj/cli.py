@@ -832,6 +832,7 @@ def sweep(
         checked = load_study(study)
         # One writer at a time, for the whole run: the cases, the maps and the report.
         with output_lock(folder, "hydrotraj sweep"):
+            _refuse_other_results(folder)
             store = Store(folder, checked, optimal)
             summary = _with_progress(
                 lambda progress: run_sweep(
@@ -847,6 +848,20 @@ def sweep(
     from hydrotraj.report.terminal import sweep_summary
 
     Console().print(sweep_summary(checked, frame, summary, folder))
+
+
+def _refuse_other_results(folder: Path) -> None:
+    """A sweep's folder is its own: another command's results there are refused before any
+    case is computed (their report.html would be replaced by the study's)."""
+    from hydrotraj.report.publish import held_results
+
+    held = held_results(folder)
+    if held:
+        raise InputError(
+            str(folder),
+            "--out",
+            f"holds {held}, which a sweep does not replace: choose another folder",
+        )
 
 
 def _write_study_report(study, frame, folder: Path) -> None:

@@ -95,6 +95,19 @@ def test_a_sweeps_folder_is_refused_to_the_other_commands(tmp_path):
     assert (sweep / "report.html").read_text() == "<p>the sweep's</p>"
 
 
+def test_a_commands_folder_is_refused_to_a_sweep_before_any_case(checked):
+    """The other way round: a sweep would replace the check's report.html with the study's."""
+    machine, _, out = checked
+    before = _tree(out)
+    study = machine.parent / "study.yaml"
+    refused = run("sweep", str(study), "--out", str(out))
+    assert refused.returncode == 2, refused.stderr
+    assert "holds the results of hydrotraj check (6s, report.html)" in refused.stderr
+    assert "a sweep does not replace" in refused.stderr and "Traceback" not in refused.stderr
+    assert _tree(out) == before
+    assert not (out / "cases").exists()
+
+
 def test_publishing_refuses_another_producer_when_it_publishes(tmp_path):
     """The check is made again under the folder's lock, with the inputs known."""
     out = tmp_path / "out"

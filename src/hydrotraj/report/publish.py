@@ -327,6 +327,20 @@ class Producer:
         return ""
 
 
+def held_results(target: Path) -> str:
+    """What another command published into ``target`` (``"the results of hydrotraj check
+    (10s, 6s, report.html)"``), or "" where it holds none: a sweep writes only into a folder
+    of its own, as no other command writes into a sweep's."""
+    manifest = read_manifest(Path(os.path.abspath(target)))
+    if not manifest["files"]:
+        return ""
+    known = manifest.get("producer")
+    command = known.get("command") if isinstance(known, dict) else None
+    entries = sorted({str(f).split("/", 1)[0] for f in manifest["files"]})
+    shown = ", ".join(entries[:6]) + (", ..." if len(entries) > 6 else "")
+    return f"the results of hydrotraj {command or 'another command'} ({shown})"
+
+
 def _producer_problem(target: Path, manifest: dict, producer: Producer | None) -> str:
     """Why ``producer`` may not write into ``target`` as it is: a sweep's folder; another
     command's or other inputs' results (said as "holds ..."); "" where it may."""
