@@ -43,6 +43,7 @@ _API = {
     "free_timing": "hydrotraj.api",
     "load_case": "hydrotraj.files.build",
     "optimize": "hydrotraj.api",
+    "plan": "hydrotraj.api",
     "sample": "hydrotraj.motion.trajectory",
     "scan_durations": "hydrotraj.api",
     "shortest_duration": "hydrotraj.shortest",

@@ -45,6 +45,7 @@ if TYPE_CHECKING:
     from hydrotraj.durations import DurationScan
     from hydrotraj.optimal.free_timing import FreeTiming
     from hydrotraj.optimal.run import OptimalRun
+    from hydrotraj.plan.run import PlanRun
     from hydrotraj.sizing import Sizing
     from hydrotraj.verdict import Verdict
 
@@ -59,6 +60,7 @@ __all__ = [
     "load_case",
     "load_motion",
     "optimize",
+    "plan",
     "scan_durations",
     "size",
     "write_found_task",
@@ -453,3 +455,21 @@ def check_motion(
             found = shortest_of_given(case.plant, case.params, motion, result.limits)
             verdict = verdict.with_shortest(found.duration_s, found.reason)
     return result.with_verdict(verdict)
+
+
+def plan(case: Case) -> PlanRun:
+    """The shortest motion from the task's first point to its last through its via points,
+    with the joint path's shape free as well as its timing (see :mod:`hydrotraj.plan.run`),
+    under every limit; confirmed like ``optimize``, and never longer than ``optimize`` on the
+    task's own path (which it falls back to, saying so).
+
+    Raises:
+        InputError: as :func:`check`.
+    """
+    from hydrotraj.plan.run import plan_motion
+
+    fixed = optimize(case)
+    with input_errors(case):
+        return plan_motion(
+            case.plant, case.params, case.path(), fixed, case.task.sample_rate_hz
+        )

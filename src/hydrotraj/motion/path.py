@@ -21,6 +21,7 @@ from hydrotraj.motion.profiles import Trapezoid, cubic_via, quintic
 from hydrotraj.motion.task import PROFILES, Task
 from hydrotraj.plant.params import LoadParams, load_point
 from hydrotraj.plant.plant import Plant
+from hydrotraj.splines import PiecewisePolynomial
 
 
 @dataclass(frozen=True, eq=False)
@@ -36,6 +37,8 @@ class JointPath:
         load_com_m: the load's centre of mass the IK was solved for (m, in the load link's
             frame); None for waypoints given from elsewhere.
         notes: choices the IK made that a verdict should mention.
+        shape: a path shaped elsewhere (profile ``"planned"``: :mod:`hydrotraj.plan`), a C²
+            piecewise polynomial in s through the waypoints; None: the profile's shape.
     """
 
     fractions: np.ndarray
@@ -45,6 +48,7 @@ class JointPath:
     point_names: tuple[str, ...] = ()
     load_com_m: tuple[float, float, float] | None = None
     notes: tuple[str, ...] = ()
+    shape: PiecewisePolynomial | None = field(default=None, repr=False)
     _shape: object = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -56,8 +60,10 @@ class JointPath:
             raise ValueError("a path needs (P, n) waypoints at P >= 2 fractions")
         if fractions[0] != 0.0 or fractions[-1] != 1.0 or np.any(np.diff(fractions) <= 0):
             raise ValueError("path fractions must increase strictly from 0 to 1")
-        if self.profile == "cubic-via":
-            shape: object = cubic_via(fractions, waypoints)
+        if self.shape is not None:
+            shape: object = _planned(self.shape, fractions, waypoints, self.profile)
+        elif self.profile == "cubic-via":
+            shape = cubic_via(fractions, waypoints)
         elif self.profile == "quintic":
             shape = quintic(fractions, waypoints)
         elif self.profile == "trapezoidal":
@@ -86,6 +92,24 @@ class JointPath:
             return self._shape(s)
         q, dq, ddq = self._shape.derivatives(s)  # type: ignore[attr-defined]
         return q, dq, ddq
+
+
+PLANNED = "planned"
+"""The profile name of a path shaped elsewhere (``JointPath.shape``)."""
+
+
+def _planned(
+    shape: PiecewisePolynomial, fractions: np.ndarray, waypoints: np.ndarray, profile: str
+) -> PiecewisePolynomial:
+    """A given shape, checked to be one: over [0, 1], through every waypoint (1e-9)."""
+    if profile != PLANNED:
+        raise ValueError(f"a path with a given shape has the profile {PLANNED!r}")
+    if shape.knots[0] != 0.0 or shape.knots[-1] != 1.0:
+        raise ValueError("a path's shape must span s = 0 … 1")
+    miss = np.max(np.abs(shape(fractions) - waypoints))
+    if not miss <= 1e-9 * max(1.0, float(np.max(np.abs(waypoints)))):
+        raise ValueError(f"the shape misses its waypoints by {miss:.3g}")
+    return shape
 
 
 def _planned_for(load: LoadParams | None, task: Task) -> tuple[float, float, float] | None:

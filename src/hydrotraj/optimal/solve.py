@@ -168,8 +168,9 @@ def _problem(
     unit_s: float,
     intervals: int,
     end_ratio: float,
+    grid: np.ndarray | None = None,
 ) -> _Problem:
-    grid = path_grid(path, intervals, end_ratio)
+    grid = path_grid(path, intervals, end_ratio) if grid is None else grid
     points, right, left = _with_sides(grid, path.jumps)
     q, dq, ddq = path.evaluate(points)
     pd = path_dynamics(plant, params, points, q, dq, ddq)
@@ -210,6 +211,7 @@ def time_optimal_profile(
     intervals: int = 300,
     limit_curve: bool = False,
     end_ratio: float = END_RATIO,
+    grid: np.ndarray | None = None,
 ) -> Profile:
     """toppra's time-optimal rest-to-rest ṡ² along ``path`` under every speed-dependent limit.
 
@@ -221,8 +223,11 @@ def time_optimal_profile(
         limit_curve: also compute the limit curve (the feasible ṡ² at each grid point).
         end_ratio: growth of the grid's steps away from the ends (coarser: faster, less
             accurate near the ends).
+        grid: (G,) the grid itself, from 0 to 1 (with the path points in it), instead of
+            ``intervals`` and ``end_ratio``: the planner's, so that its start is the optimum
+            of its own discretisation.
     """
-    problem = _problem(plant, params, path, unit_s, intervals, end_ratio)
+    problem = _problem(plant, params, path, unit_s, intervals, end_ratio, grid)
     grid = problem.grid
     power = limits.linearised(plant, params)
     solved = problem.solve(problem.base, limit_curve and not power)
