@@ -2,16 +2,21 @@
 
 The path q(s), s in [0, 1], is a quintic Hermite polynomial between consecutive knots: the
 task's path points at their fractions and ``per_segment`` more knots evenly spaced between
-each two. At every knot its value, slope and curvature are the unknowns, except the values at
-the path points, which are the IK's solutions (fixed). The path is C² in s, so the drives
+each two. At every knot its value, slope and curvature are the unknowns θ, except the values
+at the path points, which are the IK's solutions (fixed). The path is C² in s, so the drives
 along it are continuous in time for any C¹ time law; and a knot's unknowns change the path
-only on the two intervals beside it, which keeps the planner's derivatives sparse.
+only on the two intervals beside it.
+
+q, q' and q'' at any point are affine in θ (:meth:`ShapeLayout.basis`): the planner's
+derivatives in θ are those in the path's local state (q, q', q'') at each point, chained
+with this basis, so they cost 3 n perturbations whatever the number of knots.
 
 Given the task's own path, :meth:`ShapeLayout.from_path` takes its values, slopes and
 curvatures at the knots: the quintics through them reproduce a cubic or quintic profile
 exactly, so the plan starts from the task's path.
 
-Shapes: knots (K,); values, slopes, curvatures (K, n_ind); θ (V,) the unknowns.
+Shapes: knots (K,); values, slopes, curvatures (K, n_ind); θ (V,) the unknowns; a basis at
+N points (3, N, n_ind) and (3, N, n_ind, V).
 """
 
 from __future__ import annotations
@@ -23,6 +28,29 @@ import numpy as np
 from hydrotraj.motion.path import PLANNED, JointPath
 from hydrotraj.splines import hermite_quintic
 
+VALUE, SLOPE, CURVATURE = 0, 1, 2
+"""The kinds of unknown at a knot."""
+
+
+@dataclass(frozen=True, eq=False)
+class ShapeBasis:
+    """(q, q', q'') = base + matrix θ at N points: ``base`` (3, N, n), ``matrix`` (3, N, n, V).
+
+    Each point depends on the unknowns of the two knots around it only, so ``matrix`` is
+    mostly zeros (exact zeros: the planner keeps its derivatives sparse by them)."""
+
+    base: np.ndarray
+    matrix: np.ndarray
+
+    def at(self, theta: np.ndarray) -> np.ndarray:
+        """(3, N, n) q, q', q'' of θ (V,)."""
+        return self.base + self.matrix @ theta
+
+    def components(self) -> np.ndarray:
+        """(3 n, N, V): ∂(q, q', q'')_c / ∂θ per local component c = 3-index · n + joint."""
+        kinds, points, n, size = self.matrix.shape
+        return self.matrix.transpose(0, 2, 1, 3).reshape(kinds * n, points, size)
+
 
 @dataclass(frozen=True, eq=False)
 class ShapeLayout:
@@ -33,7 +61,6 @@ class ShapeLayout:
         points: (P,) indices of the path points among the knots.
         waypoints: (P, n) the path points' joint positions (fixed values).
         point_names: (P,) their names.
-        fractions: (P,) their values of s.
     """
 
     knots: np.ndarray
@@ -54,10 +81,12 @@ class ShapeLayout:
 
     @property
     def fractions(self) -> np.ndarray:
+        """(P,) the path points' values of s."""
         return self.knots[self.points]
 
     @property
     def n(self) -> int:
+        """The number of independent joints."""
         return self.waypoints.shape[1]
 
     @property
@@ -81,18 +110,34 @@ class ShapeLayout:
         curvatures = theta[cut + k * n :].reshape(k, n)
         return values, slopes, curvatures
 
-    def knot_of(self) -> tuple[np.ndarray, np.ndarray]:
-        """(V,) the knot of each unknown and (V,) its kind: 0 value, 1 slope, 2 curvature,
-        times n plus its joint (so that unknowns of one kind and joint share a number)."""
+    def unknowns(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(V,) each unknown's knot, kind (VALUE, SLOPE, CURVATURE) and joint."""
         k, n, free = len(self.knots), self.n, self.free_values
         knot = np.concatenate(
             [np.repeat(free, n), np.repeat(np.arange(k), n), np.repeat(np.arange(k), n)]
         )
-        joint = np.tile(np.arange(n), len(free) + 2 * k)
         kind = np.concatenate(
-            [np.zeros(len(free) * n, int), np.ones(k * n, int), np.full(k * n, 2)]
+            [np.full(len(free) * n, VALUE), np.full(k * n, SLOPE), np.full(k * n, CURVATURE)]
         )
-        return knot, kind * n + joint
+        joint = np.tile(np.arange(n), len(free) + 2 * k)
+        return knot, kind, joint
+
+    def scale(self) -> np.ndarray:
+        """(V,) each unknown per unit of the joint's displacement it makes (rad or m): 1 for
+        a value, 1/h for a slope, 1/h² for a curvature, h the knot intervals beside it. The
+        planner's steps are in these units, so a trust region of 0.1 rad means the same for
+        every kind."""
+        knot, kind, _ = self.unknowns()
+        spans = np.diff(self.knots)
+        beside = np.array([np.mean(spans[max(0, k - 1) : k + 1]) for k in range(len(self.knots))])
+        h = beside[knot]
+        return np.where(kind == VALUE, 1.0, np.where(kind == SLOPE, 1.0 / h, 1.0 / h**2))
+
+    def end_slopes(self) -> np.ndarray:
+        """Indices of the unknowns that are the slopes at s = 0 and s = 1."""
+        knot, kind, _ = self.unknowns()
+        last = len(self.knots) - 1
+        return np.flatnonzero((kind == SLOPE) & ((knot == 0) | (knot == last)))
 
     def from_path(self, path: JointPath) -> np.ndarray:
         """θ of ``path`` at the knots (exact where the path is a cubic or a quintic)."""
@@ -114,9 +159,21 @@ class ShapeLayout:
             shape=shape,
         )
 
-    def evaluate(self, theta: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, ...]:
-        """q(s), q'(s), q''(s) (N, n) of θ at (N,) s."""
+    def evaluate(self, theta: np.ndarray, s: np.ndarray) -> np.ndarray:
+        """(3, N, n) q(s), q'(s), q''(s) of θ at (N,) s."""
         values, slopes, curvatures = self.split(theta)
         shape = hermite_quintic(self.knots, values, slopes, curvatures)
-        q, dq, ddq = shape.derivatives(s)
-        return q, dq, ddq
+        return np.stack(shape.derivatives(s))
+
+    def basis(self, s: np.ndarray) -> ShapeBasis:
+        """The affine map θ -> (q, q', q'') at (N,) ``s``. The quintics are linear in the
+        knots' values, slopes and curvatures, so each unknown's column is the path of a unit
+        θ less the path of none (exact, zeros where the unknown does not reach)."""
+        zero = np.zeros(self.size)
+        base = self.evaluate(zero, s)
+        columns = np.empty((*base.shape, self.size))
+        for j in range(self.size):
+            unit = zero.copy()
+            unit[j] = 1.0
+            columns[..., j] = self.evaluate(unit, s) - base
+        return ShapeBasis(base, columns)
