@@ -40,6 +40,7 @@ from hydrotraj.plant.linkage import LinkageError
 from hydrotraj.plant.params import ParameterError
 from hydrotraj.result import Result
 from hydrotraj.shortest import check_path
+from hydrotraj.text import shown
 
 if TYPE_CHECKING:
     from hydrotraj.durations import DurationScan
@@ -457,19 +458,44 @@ def check_motion(
     return result.with_verdict(verdict)
 
 
-def plan(case: Case) -> PlanRun:
-    """The shortest motion from the task's first point to its last through its via points,
-    with the joint path's shape free as well as its timing (see :mod:`hydrotraj.plan.run`),
-    under every limit; confirmed like ``optimize``, and never longer than ``optimize`` on the
-    task's own path (which it falls back to, saying so).
+def plan(case: Case, objective: str = "time", duration_s: float | None = None) -> PlanRun:
+    """The best motion from the task's first point to its last through its via points, with
+    the joint path's shape free as well as its timing (see :mod:`hydrotraj.plan.run`), under
+    every limit, confirmed by the verdict on a dense re-check.
+
+    Args:
+        objective: ``"time"``, the shortest motion (never longer than :func:`optimize` on the
+            task's own path, which it falls back to, saying so); or ``"energy"``, the least
+            pump input energy in exactly ``duration_s`` (never more than the task's own
+            profile at that duration where that is feasible, which it falls back to).
+        duration_s: the duration of an energy plan (s).
 
     Raises:
-        InputError: as :func:`check`.
+        InputError: as :func:`check`; an unknown objective, a duration with ``time`` or none
+            with ``energy``.
     """
-    from hydrotraj.plan.run import plan_motion
+    from hydrotraj.plan.run import OBJECTIVES, plan_motion
 
+    if objective not in OBJECTIVES:
+        raise InputError(
+            "plan", "objective", f"{shown(str(objective))}: expected one of {', '.join(OBJECTIVES)}"
+        )
+    if objective == "time" and duration_s is not None:
+        raise InputError(
+            "plan", "duration", "a shortest motion has no given duration (--objective energy)"
+        )
+    if objective == "energy":
+        if duration_s is None:
+            raise InputError("plan", "duration", "an energy plan needs a duration, e.g. '10 s'")
+        duration_s = check_duration(duration_s, "duration")
     fixed = optimize(case)
     with input_errors(case):
         return plan_motion(
-            case.plant, case.params, case.path(), fixed, case.task.sample_rate_hz
+            case.plant,
+            case.params,
+            case.path(),
+            fixed,
+            case.task.sample_rate_hz,
+            objective=objective,
+            duration_s=duration_s,
         )

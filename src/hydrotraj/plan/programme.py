@@ -66,7 +66,9 @@ class StageRows:
         gradient: (S, M, V) ∂value/∂θ there.
         speed: (G,) 1/x_max (solver units); speed_gradient (G, V) its gradient in θ.
         labels: (M,) whose each row is.
-        dynamics: the path dynamics at the grid of θ itself.
+        batch: the path dynamics of the shapes the gradients were taken from, one copy of
+            the grid after another: θ itself first, then each local component moved by
+            :data:`STEP` (kind-major: q, q', q'' of joint 0, 1, …).
     """
 
     a: np.ndarray
@@ -77,7 +79,7 @@ class StageRows:
     speed: np.ndarray
     speed_gradient: np.ndarray
     labels: tuple[str, ...]
-    dynamics: PathDynamics
+    batch: PathDynamics
 
 
 @dataclass(frozen=True, eq=False)
@@ -104,8 +106,8 @@ class Programme:
     Attributes:
         grid: (G,) values of s, from 0 to 1; spans: (S,) its steps; mids: (S,) midpoints.
         sub: (P,) the geometric limits' points.
-        margin: (G,) the share of its rest margin each point's rows keep (the solver's, near
-            the rest-to-rest ends; none where ``end_margin`` is False).
+        margin: (G,) the share of its rest margin each point's rows keep: the solver's near
+            the rest-to-rest ends (unless ``end_margin`` is False), at least ``margin``.
     """
 
     def __init__(
@@ -117,6 +119,7 @@ class Programme:
         grid: np.ndarray,
         sub: np.ndarray,
         end_margin: bool = True,
+        margin: float = 0.0,
     ) -> None:
         self.plant, self.params, self.layout, self.unit_s = plant, params, layout, unit_s
         self.grid = np.asarray(grid, dtype=float)
@@ -129,7 +132,7 @@ class Programme:
         self._components = self.basis.components()
         self._mid_components = self.mid_basis.components()
         near_end = (self.grid <= END_ZONE) | (self.grid >= 1.0 - END_ZONE)
-        self.margin = np.where(near_end & end_margin, END_MARGIN, 0.0)
+        self.margin = np.maximum(np.where(near_end & end_margin, END_MARGIN, 0.0), margin)
 
     @property
     def stages(self) -> int:
@@ -169,23 +172,27 @@ class Programme:
         # The speed bound at each stage's midpoint (:func:`midpoint_rows`), x + Δ u ≤ x_mid,
         # divided by x_mid: the same row, but smooth in θ where x_mid is huge or infinite
         # (a flow that vanishes at a rest-to-rest end).
+        # The margin holds these below their bounds too (a stage's share: its first point's).
+        keep = 1.0 - self.margin[:-1]
         inverse = 1.0 / x_mid
         a = np.concatenate([a, (self.spans * inverse)[:, :, None]], axis=2)
         b = np.concatenate([b, inverse[:, :, None]], axis=2)
-        c = np.concatenate([c, -np.ones((copies, len(self.spans), 1))], axis=2)
+        c = np.concatenate(
+            [c, np.broadcast_to(-keep[None, :, None], (copies, len(keep), 1))], axis=2
+        )
         labels = (
             stage_rows(own, own, self.spans).labels + midpoint_rows(self.spans, x_mid[0]).labels
         )
-        return a, b, c, 1.0 / x_all, labels
+        return a, b, c, 1.0 / (x_all * (1.0 - self.margin)), labels
 
-    def rows(self, theta: np.ndarray, x: np.ndarray) -> StageRows:
+    def rows(self, theta: np.ndarray, x: np.ndarray, gradient: bool = True) -> StageRows:
         """The stage rows at θ (V,) and x (G,) with their gradients in θ (see the module
-        docstring)."""
+        docstring); without ``gradient``, zeros in their place."""
         n = self.layout.n
         state = self.basis.at(theta)
         mid_state = self.mid_basis.at(theta)
         states, mid_states = [state], [mid_state]
-        for kind in range(3):
+        for kind in range(3 if gradient else 0):
             for joint in range(n):
                 moved, moved_mid = state.copy(), mid_state.copy()
                 moved[kind, :, joint] += STEP
@@ -197,6 +204,19 @@ class Programme:
         a, b, c, speed, labels = self._rows(pd, np.concatenate(mid_states, axis=1), x, copies)
         u = np.diff(x) / (2.0 * self.spans)
         values = a * u[None, :, None] + b * x[None, :-1, None] + c
+        if not gradient:
+            size = self.layout.size
+            return StageRows(
+                a[0],
+                b[0],
+                c[0],
+                values[0],
+                np.zeros((*values[0].shape, size)),
+                speed[0],
+                np.zeros((len(x), size)),
+                labels,
+                pd,
+            )
         local = (values[1:] - values[0]) / STEP  # (3n, S, M)
         # A row that a kind switches on or off between the copies (a pump's power row where
         # its flow crosses zero) has no derivative there: held at its value.
@@ -214,7 +234,7 @@ class Programme:
             speed[0],
             speed_gradient,
             labels,
-            self._dynamics(state, 1),
+            pd,
         )
 
     def _chain(self, local: np.ndarray, labels: tuple[str, ...]) -> np.ndarray:

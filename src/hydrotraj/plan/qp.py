@@ -5,9 +5,9 @@
 with H positive semidefinite and A sparse. The planner's steps are such programmes: a few
 hundred unknowns and a few thousand rows, each row touching a few dozen of them. PIQP (a
 proximal interior-point method, sparse) solves one in some ten milliseconds and needs no
-feasible start; CasADi's wheels ship it (from 3.8). Where it is missing or stops short
-(its iteration limit, on a badly scaled step), CasADi's own interior-point solver IPQP
-takes the same programme.
+feasible start; CasADi's wheels ship it (from 3.8). Where it is missing (an older CasADi),
+CasADi's own interior-point solver IPQP takes the programme. A programme the solver does not
+solve is reported as such (the planner then tries a smaller step).
 
 Shapes: z (Z,); g, lower_z, upper_z (Z,); H (Z, Z); A (R, Z); upper (R,).
 """
@@ -22,7 +22,8 @@ SOLVERS = (
     ("piqp", {}),
     ("ipqp", {"print_iter": False, "print_header": False, "print_info": False}),
 )
-"""CasADi's conic plugins, tried in turn, with the options that keep them quiet."""
+"""CasADi's conic plugins, the first one present used, with the options that keep them
+quiet."""
 
 
 @dataclass(frozen=True)
@@ -50,20 +51,14 @@ def solve_qp(
     import casadi as ca
 
     hessian, rows = _dm(h), _dm(a)
-    solved = QPSolution(np.full(len(g), np.nan), False)
-    for name, quiet in SOLVERS:
-        if not ca.has_conic(name):
-            continue
-        solver = ca.conic(
-            "plan_step",
-            name,
-            {"h": hessian.sparsity(), "a": rows.sparsity()},
-            {"error_on_fail": False, **quiet},
-        )
-        found = solver(h=hessian, g=g, a=rows, lba=-np.inf, uba=upper, lbx=lower_z, ubx=upper_z)
-        z = np.asarray(found["x"], dtype=float).ravel()
-        success = bool(solver.stats().get("success", False)) and bool(np.all(np.isfinite(z)))
-        solved = QPSolution(z, success)
-        if success:
-            break
-    return solved
+    name, quiet = next((item for item in SOLVERS if ca.has_conic(item[0])), SOLVERS[-1])
+    solver = ca.conic(
+        "plan_step",
+        name,
+        {"h": hessian.sparsity(), "a": rows.sparsity()},
+        {"error_on_fail": False, **quiet},
+    )
+    found = solver(h=hessian, g=g, a=rows, lba=-np.inf, uba=upper, lbx=lower_z, ubx=upper_z)
+    z = np.asarray(found["x"], dtype=float).ravel()
+    success = bool(solver.stats().get("success", False)) and bool(np.all(np.isfinite(z)))
+    return QPSolution(z, success)

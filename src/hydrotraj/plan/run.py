@@ -1,5 +1,7 @@
 """``plan``: the motion through the task's points with the path's shape and timing free.
 
+The shortest motion (objective ``time``):
+
 1. The task's own path traversed time-optimally (:func:`~hydrotraj.optimal.run.optimize_path`,
    what ``optimize`` reports): the reference a plan must beat, and where it starts.
 2. Sequential convex programming (:mod:`hydrotraj.plan.scp`) over the shape of the path
@@ -13,22 +15,31 @@
    none is shorter than the task's own path's, the plan is that path (so a plan is never
    longer than ``optimize``), and says so.
 
+The least energy in a duration T (objective ``energy``): the same programme from the task's
+own profile at T (or, where that is not feasible, the shortest plan slowed to T), the
+pumps' input energy minimised with the duration held (:class:`~hydrotraj.plan.objectives.Energy`);
+the motion found judged by the verdict on the dense instants of ``optimize``'s re-check at
+exactly T, rows tightened and solved again where it does not pass; where its energy is not
+below the task's own profile's at T, the plan is that profile.
+
 Shapes: as in :mod:`hydrotraj.plan.programme`.
 """
 
 from __future__ import annotations
 
+import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
+from hydrotraj.evaluation import evaluate
 from hydrotraj.motion.path import JointPath
-from hydrotraj.motion.timelaw import UniformTimeLaw
+from hydrotraj.motion.timelaw import GridTimeLaw, UniformTimeLaw
 from hydrotraj.optimal.grid import path_grid
 from hydrotraj.optimal.run import OptimalRun, optimize_path
-from hydrotraj.optimal.solve import time_optimal_profile
-from hydrotraj.plan.objectives import Duration
+from hydrotraj.optimal.solve import OFFSET_PER_SEGMENT, dense_trajectory, time_optimal_profile
+from hydrotraj.plan.objectives import Duration, Energy
 from hydrotraj.plan.programme import Programme
 from hydrotraj.plan.scp import Outcome, Settings, improve
 from hydrotraj.plan.shape import ShapeLayout
@@ -38,6 +49,8 @@ from hydrotraj.result import Result
 from hydrotraj.shortest import check_path
 from hydrotraj.verdict import RATIO_TOLERANCE
 
+OBJECTIVES = ("time", "energy")
+"""What a plan minimises."""
 KNOTS_PER_SEGMENT = 2
 """Free knots between two path points: each adds a value, slope and curvature per joint."""
 GRID_INTERVALS = 60
@@ -49,9 +62,16 @@ GRID_END_RATIO = 1.5
 SUB_PER_INTERVAL = 8
 """Points of the geometric limits' sub-grid per uniform grid step."""
 BACK_OFFS = 2
-"""Times the geometric margin is tightened where the certified motion leaves a limit."""
+"""Times a margin is tightened where the confirmed motion fails between the programme's
+points."""
 MARGIN_GROWTH = 10.0
-"""Factor of each tightening."""
+"""Factor of each tightening of the geometric margin."""
+REFINED = 4
+"""How much finer than the programme's the grid of an energy plan's motion is."""
+ROW_MARGINS = (0.0, 0.002, 0.01, 0.03)
+"""Share of its rest margin every row keeps (and of its bound every speed), in turn, where an
+energy plan's motion fails its dense re-check (a time plan is stretched by the certified
+solver instead)."""
 
 
 @dataclass(frozen=True)
@@ -61,8 +81,8 @@ class Method:
     Attributes:
         knots_per_segment, grid_points, unknowns: the programme's size.
         steps, taken: the loop's steps tried and taken; ended: why it ended.
-        programme_duration_s: its duration on its grid (s); None without a programme.
-        back_offs: tightenings of the geometric margin.
+        programme_value: its objective on its grid (s, or J for energy); None without one.
+        back_offs: tightenings of a margin.
         seconds: processor time of the plan (s).
     """
 
@@ -72,15 +92,16 @@ class Method:
     steps: int
     taken: int
     ended: str
-    programme_duration_s: float | None
+    programme_value: float | None
     back_offs: int
     seconds: float
 
     def to_dict(self) -> dict:
         return {
             "solver": (
-                "sequential convex programming with a trust region (PIQP through CasADi); "
-                "shape: quintic Hermite in s; steps timed by toppra on the programme's grid"
+                "sequential convex programming with a trust region (PIQP through CasADi) "
+                "over a quintic Hermite path shape in s and the squared path speed on a "
+                "grid; every limit kind's time-optimal solver rows; confirmed by the verdict"
             ),
             "knots_per_segment": self.knots_per_segment,
             "grid_points": self.grid_points,
@@ -88,7 +109,7 @@ class Method:
             "steps": self.steps,
             "steps_taken": self.taken,
             "ended": self.ended,
-            "programme_duration_s": self.programme_duration_s,
+            "programme_value": self.programme_value,
             "back_offs": self.back_offs,
             "seconds": self.seconds,
         }
@@ -96,24 +117,36 @@ class Method:
 
 @dataclass(frozen=True, eq=False)
 class PlanRun:
-    """A planned motion beside the task's own path traversed time-optimally.
+    """A planned motion, confirmed, beside the task's own path traversed time-optimally.
 
     Attributes:
-        planned: the plan's motion (a time-optimal run along the planned path, confirmed);
-            the task's path's own run where no shorter plan passed.
+        objective: ``"time"`` or ``"energy"``.
+        path: the planned joint path (the task's where the plan kept it).
+        law: its time law (None: no confirmed plan); result: its verdict on the dense
+            re-check's instants, FEASIBLE where ``law`` is given.
         fixed: the task's path traversed time-optimally (``optimize``).
-        improved: True where ``planned`` is along a new path, shorter than ``fixed``.
-        method: how the programme went; reason: why the plan kept the task's path.
-        path: the planned joint path (the task's where not improved).
+        improved: True where the plan is a new motion, better than the task's.
+        method: how the programme went (None where none ran); reason: why the plan kept
+            the task's path or profile, or why there is none.
+        energy_j: the pumps' input energy of the plan's motion (J), ∫ Σ power dt over its
+            samples (trapezoidal).
+        reference: for ``energy``, the task's own profile at the duration (its verdict and
+            samples), with its energy ``reference_energy_j``.
+        optimal: for ``time``, the confirmed time-optimal run along the planned path.
     """
 
-    planned: OptimalRun
+    objective: str
+    path: JointPath
+    law: GridTimeLaw | UniformTimeLaw | None
+    result: Result | None
     fixed: OptimalRun
     improved: bool
     method: Method | None
-    path: JointPath
     reason: str = ""
-    objective: str = field(default="time")
+    energy_j: float | None = None
+    reference: Result | None = None
+    reference_energy_j: float | None = None
+    optimal: OptimalRun | None = None
 
     def __repr__(self) -> str:
         """One line: the plan's duration beside the task's path's, and whether it passed."""
@@ -122,11 +155,12 @@ class PlanRun:
             for d in (self.duration_s, self.fixed_path_duration_s)
         )
         verdict = "FEASIBLE" if self.feasible else "no confirmed plan"
-        return f"<PlanRun {found} (the task's path: {fixed}): {verdict}>"
+        energy = "" if self.energy_j is None else f", {self.energy_j / 1e3:.1f} kJ"
+        return f"<PlanRun {self.objective}: {found}{energy} (optimize: {fixed}): {verdict}>"
 
     @property
     def duration_s(self) -> float | None:
-        return self.planned.duration_s
+        return None if self.law is None else self.law.duration_s
 
     @property
     def fixed_path_duration_s(self) -> float | None:
@@ -134,11 +168,53 @@ class PlanRun:
 
     @property
     def feasible(self) -> bool:
-        return self.duration_s is not None
+        return self.law is not None
 
-    @property
-    def result(self) -> Result:
-        return self.planned.result
+    def to_dict(self) -> dict:
+        """The JSON document of ``hydrotraj plan --json`` (without provenance)."""
+        verdict = None
+        if self.result is not None:
+            verdict = self.result.verdict.to_dict()
+            verdict.pop("shortest_duration_s")
+            verdict.pop("shortest_reason")
+        doc = {
+            "duration_s": self.duration_s,
+            "objective": self.objective,
+            "energy_j": self.energy_j if self.feasible else None,
+            "feasible": self.feasible,
+            "clearance_m": None,
+            "fixed_path_duration_s": self.fixed_path_duration_s,
+            "improved": self.improved,
+            "reason": self.reason,
+            "method": None if self.method is None else self.method.to_dict(),
+            "verdict": verdict,
+        }
+        if self.objective == "energy":
+            doc["reference"] = {
+                "profile": None if self.reference is None else self.reference.trajectory.label,
+                "feasible": self.reference is not None and self.reference.verdict.feasible,
+                "energy_j": self.reference_energy_j,
+            }
+        return doc
+
+    def to_pandas(self):
+        """The plan's time series, one row per sample (the columns of ``timeseries.csv``).
+
+        Raises:
+            ValueError: there is no plan's motion (see :attr:`reason`).
+        """
+        if self.result is None:
+            raise ValueError(f"no planned motion: {self.reason}")
+        return self.result.to_pandas()
+
+
+def pump_energy(result: Result) -> float:
+    """The pumps' input energy (J) of a run: ∫ Σ power dt over its samples, trapezoidal (an
+    instant given twice, both sides of a jump, adds nothing)."""
+    power = np.zeros(len(result.t))
+    for demand in result.pumps.values():
+        power = power + demand.power
+    return float(np.trapezoid(power, result.t))
 
 
 def plan_motion(
@@ -147,77 +223,274 @@ def plan_motion(
     path: JointPath,
     fixed: OptimalRun,
     sample_rate_hz: float,
+    objective: str = "time",
+    duration_s: float | None = None,
     knots_per_segment: int = KNOTS_PER_SEGMENT,
     grid_intervals: int = GRID_INTERVALS,
     settings: Settings | None = None,
 ) -> PlanRun:
-    """The shortest motion through ``path``'s points with its shape free (see the module
-    docstring); ``fixed`` is ``path`` traversed time-optimally."""
-    started = time.process_time()
-    settings = settings or Settings()
-    if fixed.duration_s is None:
-        why = f"the task's own path has no confirmed motion to start from: {fixed.reason}"
-        return PlanRun(fixed, fixed, False, None, path, why)
-    unit = fixed.duration_s
-    layout = ShapeLayout.around(path, knots_per_segment)
-    grid = path_grid(path, grid_intervals, GRID_END_RATIO)
-    sub = np.union1d(np.linspace(0.0, 1.0, SUB_PER_INTERVAL * grid_intervals + 1), path.fractions)
-    programme = Programme(plant, params, layout, unit, grid, sub)
-    theta0 = layout.from_path(path)
+    """The plan (see the module docstring); ``fixed`` is ``path`` traversed time-optimally.
 
-    def profile(theta: np.ndarray) -> np.ndarray | None:
-        found = time_optimal_profile(plant, params, layout.path(theta, path), unit, grid=grid)
-        return None if found.x is None else found.x * unit**2
-
-    objective = Duration(layout, profile)
-    x0 = profile(theta0)
-    if x0 is None:
-        why = "the time-optimal solver found no motion along the task's path on the planner's grid"
-        return PlanRun(fixed, fixed, False, None, path, f"kept the task's path: {why}")
-    value0 = objective.settle(programme, theta0, x0)[1]
-    margin, back_offs = settings.margin, 0
-    planned, outcome, reason = None, None, ""
-    while True:
-        tried = Settings(**{**settings.__dict__, "margin": margin})
-        outcome = improve(programme, objective, theta0, x0, value0, tried)
-        planned_path = layout.path(outcome.best.theta, path)
-        planned = _certified(plant, params, planned_path, outcome, unit, sample_rate_hz)
-        geometric = planned.duration_s is None and _left_geometry(planned)
-        if not geometric or back_offs >= BACK_OFFS:
-            reason = planned.reason
-            break
-        margin *= MARGIN_GROWTH
-        back_offs += 1
-    method = Method(
-        knots_per_segment,
-        len(grid),
-        layout.size,
-        outcome.steps,
-        outcome.taken,
-        outcome.reason,
-        outcome.best.value * unit,
-        back_offs,
-        time.process_time() - started,
-    )
-    if planned.duration_s is not None and planned.duration_s < fixed.duration_s:
-        return PlanRun(planned, fixed, True, method, planned_path)
-    why = reason or "the planned path was not shorter than the task's own"
-    return PlanRun(fixed, fixed, False, method, path, f"kept the task's path: {why}")
+    Raises:
+        ValueError: an unknown objective, or ``energy`` without a positive duration.
+    """
+    if objective not in OBJECTIVES:
+        raise ValueError(f"objective {objective!r}: expected one of {OBJECTIVES}")
+    plan = _Planner(plant, params, path, fixed, sample_rate_hz, knots_per_segment)
+    plan.grid_intervals = grid_intervals
+    plan.settings = settings or Settings()
+    if objective == "time":
+        return plan.shortest()
+    if duration_s is None or not (math.isfinite(duration_s) and duration_s > 0):
+        raise ValueError("an energy plan needs a positive duration")
+    return plan.least_energy(duration_s)
 
 
-def _certified(
-    plant: Plant,
-    params: Params,
-    path: JointPath,
-    outcome: Outcome,
-    unit: float,
-    sample_rate_hz: float,
-) -> OptimalRun:
-    """The planned path traversed time-optimally and confirmed, as ``optimize`` does."""
-    uniform = check_path(
-        plant, params, path, UniformTimeLaw(outcome.best.value * unit), sample_rate_hz
-    )
-    return optimize_path(plant, params, path, uniform, sample_rate_hz)
+class _Planner:
+    """One plan's inputs and the steps both objectives share."""
+
+    grid_intervals = GRID_INTERVALS
+    settings = Settings()
+
+    def __init__(
+        self,
+        plant: Plant,
+        params: Params,
+        path: JointPath,
+        fixed: OptimalRun,
+        sample_rate_hz: float,
+        knots_per_segment: int,
+    ) -> None:
+        self.plant, self.params, self.path, self.fixed = plant, params, path, fixed
+        self.rate, self.knots = sample_rate_hz, knots_per_segment
+        self.layout = ShapeLayout.around(path, knots_per_segment)
+        self.started = time.process_time()
+
+    def programme(
+        self, unit_s: float, end_margin: bool, margin: float = 0.0, refined: int = 1
+    ) -> Programme:
+        """The programme on the planner's grid (``refined`` times finer)."""
+        intervals = self.grid_intervals * refined
+        grid = path_grid(self.path, intervals, GRID_END_RATIO)
+        fine = np.linspace(0.0, 1.0, SUB_PER_INTERVAL * intervals + 1)
+        sub = np.union1d(fine, self.path.fractions)
+        return Programme(
+            self.plant, self.params, self.layout, unit_s, grid, sub, end_margin, margin
+        )
+
+    def method(
+        self, programme: Programme, outcome: Outcome, value: float, back_offs: int
+    ) -> Method:
+        return Method(
+            self.knots,
+            len(programme.grid),
+            self.layout.size,
+            outcome.steps,
+            outcome.taken,
+            outcome.reason,
+            value,
+            back_offs,
+            time.process_time() - self.started,
+        )
+
+    def kept(self, why: str, method: Method | None = None) -> PlanRun:
+        """The task's path traversed time-optimally, as the plan (``optimize``'s motion)."""
+        fixed = self.fixed
+        return PlanRun(
+            "time",
+            self.path,
+            fixed.optimal.law,
+            fixed.optimal.result,
+            fixed,
+            False,
+            method,
+            why,
+            None if fixed.optimal.result is None else pump_energy(fixed.optimal.result),
+            optimal=fixed,
+        )
+
+    # --- the shortest motion ---------------------------------------------------------------
+
+    def shortest(self) -> PlanRun:
+        fixed = self.fixed
+        if fixed.duration_s is None:
+            return self.kept(f"the task's own path has no confirmed motion: {fixed.reason}")
+        unit = fixed.duration_s
+        programme = self.programme(unit, end_margin=True)
+        grid, layout, path = programme.grid, self.layout, self.path
+
+        def profile(theta: np.ndarray) -> np.ndarray | None:
+            found = time_optimal_profile(
+                self.plant, self.params, layout.path(theta, path), unit, grid=grid
+            )
+            return None if found.x is None else found.x * unit**2
+
+        objective = Duration(layout, profile)
+        theta0 = layout.from_path(path)
+        x0 = profile(theta0)
+        if x0 is None:
+            return self.kept(
+                "kept the task's path: the time-optimal solver found no motion along it on "
+                "the planner's grid"
+            )
+        value0 = objective.settle(programme, theta0, x0)[1]
+        margin, back_offs = self.settings.margin, 0
+        while True:
+            tried = Settings(**{**self.settings.__dict__, "margin": margin})
+            outcome = improve(programme, objective, theta0, x0, value0, tried)
+            planned_path = layout.path(outcome.best.theta, path)
+            planned = self._certified(planned_path, outcome.best.value * unit)
+            if planned.duration_s is not None or back_offs >= BACK_OFFS:
+                break
+            if not _left_geometry(planned):
+                break
+            margin *= MARGIN_GROWTH
+            back_offs += 1
+        method = self.method(programme, outcome, outcome.best.value * unit, back_offs)
+        if planned.duration_s is not None and planned.duration_s < fixed.duration_s:
+            return PlanRun(
+                "time",
+                planned_path,
+                planned.optimal.law,
+                planned.optimal.result,
+                fixed,
+                True,
+                method,
+                "",
+                pump_energy(planned.result),
+                optimal=planned,
+            )
+        why = planned.reason or "the planned path was not shorter than the task's own"
+        return self.kept(f"kept the task's path: {why}", method)
+
+    def _certified(self, path: JointPath, duration_s: float) -> OptimalRun:
+        """``path`` traversed time-optimally and confirmed, as ``optimize`` does."""
+        uniform = check_path(self.plant, self.params, path, UniformTimeLaw(duration_s), self.rate)
+        return optimize_path(self.plant, self.params, path, uniform, self.rate)
+
+    # --- the least energy ------------------------------------------------------------------
+
+    def least_energy(self, duration_s: float) -> PlanRun:
+        plant, params, path, layout = self.plant, self.params, self.path, self.layout
+        reference = check_path(plant, params, path, UniformTimeLaw(duration_s), self.rate)
+        reference_j = pump_energy(reference)
+        start = self._energy_start(reference, duration_s)
+        if isinstance(start, str):
+            return self._energy_kept(reference, reference_j, start, None)
+        theta0, x_law = start
+        programme = self.programme(duration_s, end_margin=False)
+        x0 = x_law(programme.grid)
+        scale = reference_j if reference_j > 0 else 1.0
+        objective = Energy(layout, duration_s, 1.0, scale)
+        if not objective.meets(programme, theta0, x0):
+            why = "its start does not meet the limits at the planner's grid"
+            return self._energy_kept(reference, reference_j, why, None)
+        value0 = objective.value(programme, theta0, x0)
+        outcome = improve(programme, objective, theta0, x0, value0, self.settings)
+        best = outcome.best
+        planned_path = layout.path(best.theta, path)
+        found, back_offs = None, 0
+        for share in ROW_MARGINS:
+            # On a grid REFINED times finer (the limits between the programme's points), the
+            # nearest profile that meets every row with this margin, stretched to the
+            # duration.
+            fine = self.programme(duration_s, end_margin=False, margin=share, refined=REFINED)
+            guess = np.interp(fine.grid, programme.grid, best.x)
+            settled = objective.settle(fine, best.theta, guess)
+            if settled is None:
+                continue
+            law = GridTimeLaw(fine.grid, settled[0] / duration_s**2)
+            law = law.scaled(duration_s / law.duration_s)
+            result = self._dense_check(planned_path, law)
+            if result is not None:
+                found = (law, result)
+                break
+            back_offs += 1
+        method = self.method(programme, outcome, best.value * scale, back_offs)
+        if found is None:
+            why = "no planned motion passed the dense re-check"
+            return self._energy_kept(reference, reference_j, why, method)
+        law, result = found
+        energy_j = pump_energy(result)
+        if reference.verdict.feasible and energy_j >= reference_j:
+            why = "the planned motion took no less energy than the task's own profile"
+            return self._energy_kept(reference, reference_j, why, method)
+        return PlanRun(
+            "energy",
+            planned_path,
+            law,
+            result,
+            self.fixed,
+            True,
+            method,
+            "",
+            energy_j,
+            reference,
+            reference_j,
+        )
+
+    def _energy_start(self, reference: Result, duration_s: float):
+        """(θ, x on a grid) to start from: the task's own profile at the duration where it
+        is feasible; else the shortest plan slowed uniformly to it; or why there is none."""
+        layout = self.layout
+        if reference.verdict.feasible:
+            theta = layout.from_path(self.path)
+            return theta, lambda grid: np.ones(len(grid))
+        shortest = self.shortest()
+        if shortest.duration_s is None:
+            return f"no motion through the points was found at all: {shortest.reason}"
+        if shortest.duration_s > duration_s:
+            return (
+                f"no motion through the points was found that takes as little as "
+                f"{duration_s:g} s (the shortest plan takes {shortest.duration_s:.3f} s)"
+            )
+        theta = (
+            layout.from_path(self.path) if not shortest.improved else self._theta_of(shortest.path)
+        )
+        law = shortest.law.scaled(duration_s / shortest.duration_s)
+
+        def x_on(grid: np.ndarray) -> np.ndarray:
+            # The slowed law's ṡ² at the grid points, in units of 1/duration².
+            _, speed, _ = law.at(law.instants(grid))
+            return (speed * duration_s) ** 2
+
+        return theta, x_on
+
+    def _theta_of(self, path: JointPath) -> np.ndarray:
+        return self.layout.from_path(path)
+
+    def _dense_check(self, path: JointPath, law: GridTimeLaw) -> Result | None:
+        """The verdict at the re-check's two sets of instants; the first's Result where
+        both pass."""
+        plant, params = self.plant, self.params
+        result = evaluate(plant, params, dense_trajectory(path, law, self.rate))
+        if not result.verdict.feasible:
+            return None
+        offset = dense_trajectory(path, law, self.rate, 0.25, OFFSET_PER_SEGMENT)
+        if not evaluate(plant, params, offset).verdict.feasible:
+            return None
+        return result
+
+    def _energy_kept(
+        self, reference: Result, reference_j: float, why: str, method: Method | None
+    ) -> PlanRun:
+        """The task's own profile at the duration as the plan, where it is feasible; else
+        no plan."""
+        feasible = reference.verdict.feasible
+        law = UniformTimeLaw(reference.duration_s) if feasible else None
+        return PlanRun(
+            "energy",
+            self.path,
+            law,
+            reference,
+            self.fixed,
+            False,
+            method,
+            f"kept the task's profile: {why}" if feasible else why,
+            reference_j,
+            reference,
+            reference_j,
+        )
 
 
 def _left_geometry(run: OptimalRun) -> bool:

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import math
 from abc import ABC, abstractmethod
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -84,13 +84,18 @@ class Iterate:
 
 @dataclass(frozen=True)
 class Model:
-    """The objective's quadratic model in the step's x and φ, and its own extra rows.
+    """The objective's quadratic model in the step, its own rows and its own unknowns.
+
+    The step's unknowns are (φ, δx, e): the shape's step, the free x's and E unknowns of the
+    objective's own (an energy's epigraph: one per maximum it bounds from above).
 
     Attributes:
         g_x: (X,) gradient in the free x; h_x: (X, X) scipy sparse Hessian (PSD).
         g_theta: (V,) gradient in θ (zeros where the objective depends on x alone).
-        rows: (R, V + G) extra linearised rows in (δθ, δx) (dense), ``rows @ δ + values ≤ 0``;
-            values: (R,).
+        rows: (R, V + G + E) the objective's rows in (δθ, δx over all G, e), dense:
+            ``rows @ (δθ, δx, e) + values ≤ 0``; values: (R,).
+        g_extra: (E,) gradient in its own unknowns (their Hessian is zero, their bounds
+            none).
     """
 
     g_x: np.ndarray
@@ -98,6 +103,7 @@ class Model:
     g_theta: np.ndarray
     rows: np.ndarray
     values: np.ndarray
+    g_extra: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
 
 class Objective(ABC):
@@ -118,9 +124,15 @@ class Objective(ABC):
 
     @abstractmethod
     def predicted(
-        self, programme: Programme, iterate: Iterate, delta: np.ndarray, x: np.ndarray
+        self,
+        programme: Programme,
+        iterate: Iterate,
+        delta: np.ndarray,
+        x: np.ndarray,
+        extra: np.ndarray,
     ) -> float:
-        """The value the model predicts after a step δθ (V,) to x (G,)."""
+        """The value the model predicts after a step δθ (V,) to x (G,) with the objective's
+        own unknowns at ``extra`` (E,)."""
 
     @abstractmethod
     def settle(
@@ -232,30 +244,88 @@ def _step(
     scale: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray, float, float] | None:
     """(δθ (V,), x (G,), predicted value, |φ|∞) of the step's programme, or None."""
+    model = objective.model(programme, current)
+    found = _solve_step(
+        programme, current, model, objective.moving, objective.free_ends, radius, settings, scale
+    )
+    if found is None:
+        return None
+    delta, x_new, size, extra = found
+    return delta, x_new, objective.predicted(programme, current, delta, x_new, extra), size
+
+
+def nearest_feasible(
+    programme: Programme,
+    theta: np.ndarray,
+    x: np.ndarray,
+    free_ends: bool,
+    rows: np.ndarray,
+    values: np.ndarray,
+    settings: Settings,
+) -> np.ndarray | None:
+    """(G,) the profile nearest x (relative squared distance) that meets every row at shape
+    θ exactly (they are linear in x there; the pumps' power by its tangent at x, an inner
+    bound) and the extra rows ``rows`` (R, V + G) @ (0, δx) + ``values`` ≤ 0; None where
+    the step's programme finds none within ``settings.speed_share`` of x."""
     import scipy.sparse as sparse
 
-    moving = objective.moving
+    G = len(x)
+    free = np.arange(G) if free_ends else np.arange(1, G - 1)
+    here = Iterate(theta, x, math.nan, programme.rows(theta, x, gradient=False), _no_geometry())
+    weight = 1.0 / np.maximum(x[free], X_LOW) ** 2
+    model = Model(
+        np.zeros(len(free)), sparse.diags(weight, format="csc"), np.zeros(len(theta)), rows, values
+    )
+    found = _solve_step(
+        programme, here, model, np.zeros(0, int), free_ends, 0.0, settings, np.ones(len(theta))
+    )
+    return None if found is None else found[1]
+
+
+def _no_geometry() -> Geometry:
+    return Geometry(np.zeros((0, 0)), None, ())
+
+
+def _solve_step(
+    programme: Programme,
+    current: Iterate,
+    model: Model,
+    moving: np.ndarray,
+    free_ends: bool,
+    radius: float,
+    settings: Settings,
+    scale: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, float, np.ndarray] | None:
+    """(δθ (V,), x (G,), |φ|∞, the objective's own unknowns (E,)) of the step's quadratic
+    programme, or None."""
+    import scipy.sparse as sparse
+
     G = len(programme.grid)
-    free_x = np.arange(G) if objective.free_ends else np.arange(1, G - 1)
+    free_x = np.arange(G) if free_ends else np.arange(1, G - 1)
     x = current.x
-    model = objective.model(programme, current)
+    extra = len(model.g_extra)
     lower_dx = np.maximum(-settings.speed_share * x[free_x], X_LOW - x[free_x])
     upper_dx = settings.speed_share * x[free_x] + 1e-4
-    lower = np.r_[np.full(len(moving), -radius), lower_dx]
-    upper = np.r_[np.full(len(moving), radius), upper_dx]
-    values, matrix = _linear_rows(programme, current, model, moving, free_x, scale, settings)
-    span = np.abs(matrix) @ (upper - lower)
-    keep = values + settings.filter_share * span > -1e-9
+    lower = np.r_[np.full(len(moving), -radius), lower_dx, np.full(extra, -np.inf)]
+    upper = np.r_[np.full(len(moving), radius), upper_dx, np.full(extra, np.inf)]
+    rows = _linear_rows(programme, current, model, moving, free_x, scale, radius, settings)
+    width = np.minimum(upper - lower, UNBOUNDED)
+    keep = rows.values + settings.filter_share * rows.span(width) > -1e-9
+    keep[rows.always] = True
     hessian = sparse.block_diag(
-        [sparse.identity(len(moving)) * settings.proximal, model.h_x], format="csc"
+        [
+            sparse.identity(len(moving)) * settings.proximal,
+            model.h_x,
+            sparse.csc_matrix((extra, extra)),
+        ],
+        format="csc",
     )
-    g = np.r_[model.g_theta[moving] * scale[moving], model.g_x]
-    matrix = sparse.csr_matrix(matrix)
+    g = np.r_[model.g_theta[moving] * scale[moving], model.g_x, model.g_extra]
     for _ in range(4):
-        solved = solve_qp(hessian, g, matrix[keep], -values[keep], lower, upper)
+        solved = solve_qp(hessian, g, rows.matrix(keep), -rows.values[keep], lower, upper)
         if not solved.success:
             return None
-        broken = (matrix @ solved.z + values > 1e-7) & ~keep
+        broken = (rows.times(solved.z) + rows.values > 1e-7) & ~keep
         if not broken.any():
             break
         keep |= broken
@@ -263,9 +333,62 @@ def _step(
     delta = np.zeros(len(current.theta))
     delta[moving] = z[: len(moving)] * scale[moving]
     x_new = x.copy()
-    x_new[free_x] = np.maximum(x[free_x] + z[len(moving) :], 0.0)
-    predicted = objective.predicted(programme, current, delta, x_new)
-    return delta, x_new, predicted, float(np.max(np.abs(z[: len(moving)]), initial=0.0))
+    x_new[free_x] = np.maximum(x[free_x] + z[len(moving) : len(moving) + len(free_x)], 0.0)
+    size = float(np.max(np.abs(z[: len(moving)]), initial=0.0))
+    return delta, x_new, size, z[len(moving) + len(free_x) :]
+
+
+UNBOUNDED = 1e6
+"""The width a row filter gives an unknown without bounds (the objective's own)."""
+
+
+@dataclass(frozen=True, eq=False)
+class _Linear:
+    """Linearised rows ``values + theta φ + (x part) δx ≤ 0`` of a step.
+
+    Attributes:
+        values: (R,); theta: (R, V_m) dense (zeros where a row's points do not reach);
+        x_row, x_col, x_value: the entries of the x part and the objective's own unknowns
+            (columns after φ; a limit's row touches at most two x).
+        width: the step's unknowns; always: (R,) rows never left out (the objective's).
+    """
+
+    values: np.ndarray
+    theta: np.ndarray
+    x_row: np.ndarray
+    x_col: np.ndarray
+    x_value: np.ndarray
+    width: int
+    always: np.ndarray
+
+    def span(self, width: np.ndarray) -> np.ndarray:
+        """(R,) the most each row can change over a box of ``width`` (Z,) (φ first)."""
+        moving = self.theta.shape[1]
+        change = np.abs(self.theta) @ width[:moving]
+        np.add.at(change, self.x_row, np.abs(self.x_value) * width[moving + self.x_col])
+        return change
+
+    def times(self, z: np.ndarray) -> np.ndarray:
+        """(R,) the rows' change for a step z (Z,)."""
+        moving = self.theta.shape[1]
+        change = self.theta @ z[:moving]
+        np.add.at(change, self.x_row, self.x_value * z[moving + self.x_col])
+        return change
+
+    def matrix(self, keep: np.ndarray):
+        """The kept rows as a scipy sparse matrix (K, Z)."""
+        import scipy.sparse as sparse
+
+        index = np.full(len(self.values), -1)
+        index[keep] = np.arange(int(keep.sum()))
+        moving = self.theta.shape[1]
+        r, c = np.nonzero(self.theta[keep])
+        mine = keep[self.x_row]
+        rows = np.concatenate([r, index[self.x_row[mine]]])
+        cols = np.concatenate([c, moving + self.x_col[mine]])
+        data = np.concatenate([self.theta[keep][r, c], self.x_value[mine]])
+        shape = (int(keep.sum()), self.width)
+        return sparse.csc_matrix((data, (rows, cols)), shape=shape)
 
 
 def _linear_rows(
@@ -275,54 +398,76 @@ def _linear_rows(
     moving: np.ndarray,
     free_x: np.ndarray,
     scale: np.ndarray,
+    radius: float,
     settings: Settings,
-) -> tuple[np.ndarray, np.ndarray]:
-    """(R,) values and (R, V_m + X) dense coefficients of every linearised row in the step
-    (φ, δx): the stage rows, the speed bounds, the geometric ratios, the objective's own."""
+) -> _Linear:
+    """Every linearised row of the step (φ, δx): the stage rows, the speed bounds, the
+    geometric ratios (those the trust region can bring near their bound), the objective's
+    own."""
     rows, x = current.rows, current.x
     G = len(x)
     column = np.full(G, -1)
-    column[free_x] = len(moving) + np.arange(len(free_x))
-    width = len(moving) + len(free_x)
+    column[free_x] = np.arange(len(free_x))
     per_unit = scale[moving]  # ∂θ/∂φ
-    blocks, values = [], []
+    values, thetas, x_rows, x_cols, x_values = [], [], [], [], []
+    count = 0
+
+    def add(value, theta, entries=()) -> None:
+        nonlocal count
+        values.append(value)
+        thetas.append(theta)
+        for row, point, coefficient in entries:
+            col = column[point]
+            ok = col >= 0
+            x_rows.append(count + row[ok])
+            x_cols.append(col[ok])
+            x_values.append(coefficient[ok])
+        count += len(value)
+
     # Stage rows: a (x_{i+1} − x_i)/(2Δ) + b x_i + c.
-    live = np.hypot(rows.a, rows.b) > 0.0
-    stage, row = np.nonzero(live)
+    stage, row = np.nonzero(np.hypot(rows.a, rows.b) > 0.0)
     two_span = 2.0 * programme.spans[stage]
     a, b = rows.a[stage, row], rows.b[stage, row]
-    block = np.zeros((len(stage), width))
-    block[:, : len(moving)] = rows.gradient[stage, row][:, moving] * per_unit
-    for point, coefficient in ((stage, -a / two_span + b), (stage + 1, a / two_span)):
-        col = column[point]
-        ok = col >= 0
-        block[np.flatnonzero(ok), col[ok]] += coefficient[ok]
-    blocks.append(block)
-    values.append(rows.value[stage, row])
+    index = np.arange(len(stage))
+    add(
+        rows.value[stage, row],
+        rows.gradient[stage, row][:, moving] * per_unit,
+        ((index, stage, -a / two_span + b), (index, stage + 1, a / two_span)),
+    )
     # Speed bounds: x_i / x_max,i − 1.
-    points = free_x
-    block = np.zeros((len(points), width))
-    block[:, : len(moving)] = x[points, None] * rows.speed_gradient[points][:, moving] * per_unit
-    block[np.arange(len(points)), column[points]] = rows.speed[points]
-    blocks.append(block)
-    values.append(rows.speed[points] * x[points] - 1.0)
+    add(
+        rows.speed[free_x] * x[free_x] - 1.0,
+        x[free_x, None] * rows.speed_gradient[free_x][:, moving] * per_unit,
+        ((np.arange(len(free_x)), free_x, rows.speed[free_x]),),
+    )
     # Geometric ratios on the sub-grid, kept a margin below 1.
     geometry = current.geometry
     if geometry.gradient is not None and geometry.ratio.size:
         ratio = geometry.ratio.ravel()
         gradient = geometry.gradient.reshape(len(ratio), -1)[:, moving] * per_unit
-        near = ratio + np.abs(gradient).sum(axis=1) * settings.radius_max > 1.0 - settings.margin
-        block = np.zeros((int(near.sum()), width))
-        block[:, : len(moving)] = gradient[near]
-        blocks.append(block)
-        values.append(ratio[near] - (1.0 - settings.margin))
-    # The objective's own rows (the energy's duration).
+        near = ratio + 2.0 * radius * np.abs(gradient).sum(axis=1) > 1.0 - settings.margin
+        add(ratio[near] - (1.0 - settings.margin), gradient[near])
+    # The objective's own rows (the energy's duration and epigraph), never left out.
+    first = count
     if len(model.values):
-        block = np.zeros((len(model.values), width))
-        block[:, : len(moving)] = model.rows[:, moving] * per_unit
-        x_part = model.rows[:, len(current.theta) :]
-        ok = column >= 0
-        block[:, column[ok]] += x_part[:, ok]
-        blocks.append(block)
-        values.append(model.values)
-    return np.concatenate(values), np.vstack(blocks)
+        theta_size = len(current.theta)
+        mine = model.rows[:, theta_size : theta_size + G]
+        own = model.rows[:, theta_size + G :]
+        r, point = np.nonzero(mine)
+        x_entries = (r, point, mine[r, point])
+        add(model.values, model.rows[:, moving] * per_unit, (x_entries,))
+        r, k = np.nonzero(own)
+        x_rows.append(first + r)
+        x_cols.append(len(free_x) + k)
+        x_values.append(own[r, k])
+    always = np.zeros(count, bool)
+    always[first:] = True
+    return _Linear(
+        np.concatenate(values),
+        np.vstack(thetas),
+        np.concatenate(x_rows) if x_rows else np.zeros(0, int),
+        np.concatenate(x_cols) if x_cols else np.zeros(0, int),
+        np.concatenate(x_values) if x_values else np.zeros(0),
+        len(moving) + len(free_x) + len(model.g_extra),
+        always,
+    )
