@@ -414,6 +414,181 @@ def _write_optimal(case, run, out: Path, figures: bool, quiet: bool) -> None:
 
 
 @app.command()
+def plan(
+    machine: Annotated[Path, typer.Argument(help="Machine file (YAML).")],
+    task: Annotated[Path, typer.Argument(help="Task file (YAML).")],
+    objective: Annotated[
+        str,
+        typer.Option(
+            "--objective",
+            help="What to minimise: 'time' (the shortest motion) or 'energy' (the least "
+            "pump input energy in --duration).",
+        ),
+    ] = "time",
+    duration: Annotated[
+        str | None,
+        typer.Option(
+            "--duration", "-d", help="With --objective energy: the duration, e.g. '10 s'."
+        ),
+    ] = None,
+    out: OutOption = None,
+    json: JsonOption = False,
+    figures: FiguresOption = True,
+    profile: ProfileOption = None,
+    write_trajectory: Annotated[
+        Path | None,
+        typer.Option(
+            "--write-trajectory",
+            help="Write the planned motion as a CSV (t, q., qd., qdd. per joint, SI) at "
+            "--rate, which check --trajectory reads.",
+        ),
+    ] = None,
+    rate: Annotated[
+        str | None,
+        typer.Option(
+            "--rate",
+            help="With --write-trajectory: samples per second, e.g. '100 Hz'. "
+            "Default: the task's sample rate.",
+        ),
+    ] = None,
+    force: Annotated[
+        bool, typer.Option("--force", help="Overwrite the --write-trajectory file.")
+    ] = False,
+) -> None:
+    """The best motion through the task's points with the path's shape free as well as its
+    timing: the shortest (never longer than optimize on the task's path), or the least pump
+    energy in a duration; confirmed by the verdict on a dense re-check."""
+    try:
+        _check_profile(profile)
+        seconds = _plan_duration(objective, duration)
+        rate_hz = _rate(rate, write_trajectory)
+        folder = _out_folder(out)
+        if write_trajectory is not None:
+            from hydrotraj.files.writing import check_new_file
+
+            check_new_file(write_trajectory, "--write-trajectory", force)
+        from hydrotraj import api
+
+        case = api.load_case(machine, task)
+        if profile is not None:
+            case = case.with_profile(profile)
+        if folder is not None:
+            from hydrotraj.report.files import planned_plan_files
+
+            _check_out_entries(folder, planned_plan_files())
+        run = api.plan(case, objective, seconds)
+        motion = None
+        if write_trajectory is not None:
+            motion = _planned_motion(case, run, rate_hz or case.task.sample_rate_hz)
+    except InputError as err:
+        raise _fail(err) from None
+    if folder is not None:
+        _write_plan(case, run, folder, figures, quiet=json)
+    if motion is not None:
+        _write_motion(write_trajectory, motion, force, quiet=json)
+    if json:
+        from hydrotraj.report.files import plan_document, to_json
+
+        sys.stdout.write(to_json(plan_document(case, run)) + "\n")
+        return
+    from rich.console import Console
+
+    from hydrotraj.report.terminal import plan_view
+
+    Console().print(plan_view(case, run))
+
+
+def _plan_duration(objective: str, duration: str | None) -> float | None:
+    """The energy plan's duration (s), or None for the shortest; refused where the two do
+    not go together."""
+    if objective not in ("time", "energy"):
+        raise InputError(
+            "command line", "--objective", f"expected time or energy, found {shown(objective)}"
+        )
+    if objective == "time":
+        if duration is not None:
+            raise InputError(
+                "command line",
+                "--duration",
+                "the shortest motion has no given duration; use it with --objective energy",
+            )
+        return None
+    if duration is None:
+        raise InputError(
+            "command line", "--duration", "--objective energy needs the duration, e.g. '10 s'"
+        )
+    (seconds,) = _parse_durations([duration])
+    return seconds
+
+
+def _rate(rate: str | None, target: Path | None) -> float | None:
+    """--rate in Hz (within the bounds of a task's sample rate), or None."""
+    if rate is None:
+        return None
+    if target is None:
+        raise InputError("command line", "--rate", "needs --write-trajectory (its sample rate)")
+    from hydrotraj.files.schema import SAMPLE_RATE
+    from hydrotraj.units import UnitError, to_si
+
+    try:
+        value = to_si(rate, "frequency")
+    except UnitError as err:
+        raise InputError("command line", "--rate", str(err)) from None
+    if not SAMPLE_RATE.lower <= value <= SAMPLE_RATE.upper:
+        raise InputError(
+            "command line",
+            "--rate",
+            f"{shown(rate)} is outside {SAMPLE_RATE.lower:g} Hz … {SAMPLE_RATE.upper:g} Hz",
+        )
+    return value
+
+
+def _planned_motion(case, run, rate_hz: float) -> str:
+    """The --write-trajectory file's text; bad input where there is no plan to write or it
+    would be too long."""
+    from hydrotraj.files.motion_csv import motion_csv_text
+
+    if not run.feasible:
+        raise InputError(
+            "command line", "--write-trajectory", f"there is no confirmed plan: {run.reason}"
+        )
+    try:
+        trajectory = run.trajectory_at(rate_hz)
+    except ValueError as err:
+        raise InputError("command line", "--rate", str(err)) from None
+    return motion_csv_text(trajectory.t, trajectory.q, trajectory.qd, trajectory.qdd, case.plant)
+
+
+def _write_motion(target: Path, text: str, force: bool, quiet: bool) -> None:
+    from hydrotraj.files.writing import write_new_file
+
+    try:
+        write_new_file(target, text, "--write-trajectory", force)
+    except InputError as err:
+        raise _fail(err) from None
+    if not quiet:
+        _say(f"wrote {target}", "dim")
+
+
+def _write_plan(case, run, out: Path, figures: bool, quiet: bool) -> None:
+    from hydrotraj.report import files
+    from hydrotraj.report.html import render_plan_html
+
+    render = None
+    if figures:
+        from hydrotraj.report.plan_figures import render_plan_figures as render
+
+    _publish(
+        out,
+        quiet,
+        lambda progress: files.write_plan_outputs(
+            case, run, out, render, render_plan_html, progress
+        ),
+        f"{files.PLAN_FOLDER}, report.html",
+    )
+
+
+@app.command()
 def size(
     machine: Annotated[Path, typer.Argument(help="Machine file (YAML).")],
     task: Annotated[Path, typer.Argument(help="Task file (YAML).")],

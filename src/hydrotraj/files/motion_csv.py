@@ -192,3 +192,18 @@ def _given(
         raise InputError(source, f"row {first + 3}", problem)  # the header is row 1
     blocks = {order: values[:, 1 + i * n : 1 + (i + 1) * n] for i, order in enumerate(orders)}
     return GivenMotion(source, t, blocks["q"], blocks.get("qd"), blocks.get("qdd"), read)
+
+
+def motion_csv_text(
+    t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, plant: Plant
+) -> str:
+    """A motion in the form :func:`read_motion_csv` reads: a header ``t,q.<joint>…,
+    qd.<joint>…,qdd.<joint>…`` of the plant's independent joints, SI (s, rad or m), one row
+    per sample at full precision; t (N,), q, qd, qdd (N, n_ind)."""
+    names = plant.independent_names
+    header = ["t"] + [f"{order}.{name}" for order in ORDERS for name in names]
+    table = np.column_stack([t, q, qd, qdd])
+    out = io.StringIO()
+    out.write(",".join(header) + "\n")
+    np.savetxt(out, table, delimiter=",", fmt="%.17g")
+    return out.getvalue()

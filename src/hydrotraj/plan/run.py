@@ -36,6 +36,7 @@ import numpy as np
 from hydrotraj.evaluation import evaluate
 from hydrotraj.motion.path import JointPath
 from hydrotraj.motion.timelaw import GridTimeLaw, UniformTimeLaw
+from hydrotraj.motion.trajectory import MAX_SAMPLES, Trajectory, sample
 from hydrotraj.optimal.grid import path_grid
 from hydrotraj.optimal.run import OptimalRun, optimize_path
 from hydrotraj.optimal.solve import OFFSET_PER_SEGMENT, dense_trajectory, time_optimal_profile
@@ -170,6 +171,12 @@ class PlanRun:
     def feasible(self) -> bool:
         return self.law is not None
 
+    @property
+    def fixed_energy_j(self) -> float | None:
+        """The pumps' input energy (J) of ``optimize``'s motion on the task's path."""
+        result = self.fixed.optimal.result
+        return None if result is None else pump_energy(result)
+
     def to_dict(self) -> dict:
         """The JSON document of ``hydrotraj plan --json`` (without provenance)."""
         verdict = None
@@ -196,6 +203,29 @@ class PlanRun:
                 "energy_j": self.reference_energy_j,
             }
         return doc
+
+    def trajectory_at(self, rate_hz: float) -> Trajectory:
+        """The plan's motion sampled every 1/``rate_hz`` s from 0, and at its end: a
+        controller's set-points (q, q̇, q̈ from the path and the time law exactly).
+
+        Raises:
+            ValueError: there is no plan's motion, or it would take more than
+                :data:`~hydrotraj.motion.trajectory.MAX_SAMPLES` samples.
+        """
+        if self.law is None:
+            raise ValueError(f"no planned motion: {self.reason}")
+        duration = self.law.duration_s
+        count = math.floor(duration * rate_hz + 1e-9) + 1
+        if count + 1 > MAX_SAMPLES:
+            raise ValueError(
+                f"{duration:.3f} s at {rate_hz:g} Hz makes {count + 1} samples, more than "
+                f"{MAX_SAMPLES}"
+            )
+        t = np.arange(count) / rate_hz
+        if duration - t[-1] > 1e-9 * duration:
+            t = np.r_[t, duration]
+        t[-1] = min(t[-1], duration)
+        return sample(self.path, self.law, rate_hz, t=t, label="planned", min_segment_s=0.0)
 
     def to_pandas(self):
         """The plan's time series, one row per sample (the columns of ``timeseries.csv``).

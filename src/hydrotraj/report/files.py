@@ -25,6 +25,7 @@ from hydrotraj.result import Result
 
 if TYPE_CHECKING:
     from hydrotraj.optimal.run import OptimalRun
+    from hydrotraj.plan.run import PlanRun
 
 
 def run_folder_name(duration_s: float) -> str:
@@ -217,25 +218,91 @@ def write_optimal_outputs(
 ) -> list[Path]:
     """Write the time-optimal run's folder (timeseries.csv, verdict.json, figures) and
     report.html, published like :func:`write_outputs`, dated alike."""
+    return write_single_run(
+        out_dir,
+        OPTIMAL_FOLDER,
+        run.optimal.result,
+        lambda created: optimal_document(case, run, created),
+        None if render_figures is None else lambda folder: render_figures(run, folder),
+        None
+        if render_html is None
+        else lambda figures, created: render_html(case, run, figures, created=created),
+        progress,
+    )
+
+
+def write_single_run(
+    out_dir: Path,
+    name: str,
+    result: Result | None,
+    document: Callable[[str], dict],
+    render_figures: Callable[[Path], list[tuple[str, str]]] | None,
+    render_html: Callable[[list[tuple[str, Path]], str], str] | None,
+    progress: Callable[[str], None] = lambda message: None,
+) -> list[Path]:
+    """Write one run's folder ``name`` (timeseries.csv of ``result`` where there is one,
+    verdict.json from ``document(created)``, figures drawn into the folder) and report.html,
+    published like :func:`write_outputs`, every document dated alike."""
     created = now_utc()
     written = []
     with publishing(out_dir) as staging:
-        folder = staging / OPTIMAL_FOLDER
+        folder = staging / name
         folder.mkdir()
         figures: list[tuple[str, Path]] = []
-        if run.optimal.result is not None:
-            progress(f"{OPTIMAL_FOLDER}: time series and verdict")
-            write_timeseries_csv(run.result, folder / "timeseries.csv")
-        (folder / "verdict.json").write_text(
-            to_json(optimal_document(case, run, created)) + "\n", encoding="utf-8"
-        )
-        if render_figures is not None and run.optimal.result is not None:
-            progress(f"{OPTIMAL_FOLDER}: figures")
-            figures = [(title, folder / file) for title, file in render_figures(run, folder)]
-        written.append(out_dir / OPTIMAL_FOLDER)
+        if result is not None:
+            progress(f"{name}: time series and verdict")
+            write_timeseries_csv(result, folder / "timeseries.csv")
+        (folder / "verdict.json").write_text(to_json(document(created)) + "\n", encoding="utf-8")
+        if render_figures is not None and result is not None:
+            progress(f"{name}: figures")
+            figures = [(title, folder / file) for title, file in render_figures(folder)]
+        written.append(out_dir / name)
         if render_html is not None:
             progress("report.html")
-            page = render_html(case, run, figures, created=created)
-            (staging / "report.html").write_text(page, encoding="utf-8")
+            (staging / "report.html").write_text(render_html(figures, created), encoding="utf-8")
             written.append(out_dir / "report.html")
     return written
+
+
+PLAN_FOLDER = "planned"
+"""The run folder of ``hydrotraj plan --out``."""
+
+
+def planned_plan_files() -> list[str]:
+    """What :func:`write_plan_outputs` writes whatever the plan gives (its figures aside),
+    relative to --out."""
+    return [f"{PLAN_FOLDER}/{name}" for name in RUN_FILES] + ["report.html"]
+
+
+def plan_document(case: Case, run: PlanRun, created: str | None = None) -> dict:
+    """The JSON document of a plan (``plan --json``, its verdict.json), with its provenance
+    (dated ``created`` or now)."""
+    doc = run.to_dict()
+    if doc.get("verdict") is not None and run.result is not None:
+        with_end_stops(doc["verdict"], run.result)
+    doc.update({"machine": case.plant.name, "task": case.task.name})
+    doc["provenance"] = provenance_document(case, created)
+    return doc
+
+
+def write_plan_outputs(
+    case: Case,
+    run: PlanRun,
+    out_dir: Path,
+    render_figures: Callable[[PlanRun, Path], list[tuple[str, str]]] | None = None,
+    render_html: Callable[..., str] | None = None,
+    progress: Callable[[str], None] = lambda message: None,
+) -> list[Path]:
+    """Write the plan's folder (timeseries.csv, verdict.json, figures) and report.html,
+    published like :func:`write_outputs`."""
+    return write_single_run(
+        out_dir,
+        PLAN_FOLDER,
+        run.result if run.feasible else None,
+        lambda created: plan_document(case, run, created),
+        None if render_figures is None else lambda folder: render_figures(run, folder),
+        None
+        if render_html is None
+        else lambda figures, created: render_html(case, run, figures, created=created),
+        progress,
+    )

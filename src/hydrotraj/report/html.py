@@ -25,6 +25,7 @@ from hydrotraj.units import DISPLAY
 if TYPE_CHECKING:
     from hydrotraj.case import Case
     from hydrotraj.optimal.run import OptimalRun
+    from hydrotraj.plan.run import PlanRun
     from hydrotraj.result import Result
     from hydrotraj.verdict import Verdict
 
@@ -441,6 +442,97 @@ def render_optimal_html(
             table_html(["path s", "time", "component", "limit"], spans),
             _notes_html(result.verdict.notes),
             "<h2>Verdict of the time-optimal motion</h2>",
+            _violations_table(result, kinds),
+            "<h3>Margins</h3>",
+            _margins_table(result),
+            _machine_section(result),
+            "<h2>Figures</h2>",
+            _figures_html(figures),
+        ]
+    shown = None if run.duration_s is None else [run.duration_s]
+    parts += [inputs_html(case, created or now_utc(), shown), "</body></html>"]
+    return "\n".join(parts)
+
+
+def _energy_text(energy_j: float | None) -> str:
+    return "" if energy_j is None else f"{energy_j / 1e3:.1f} kJ"
+
+
+def render_plan_html(
+    case: Case,
+    run: PlanRun,
+    figures: Sequence[tuple[str, Path]],
+    *,
+    created: str | None = None,
+) -> str:
+    """The report page of a plan: its duration and energy beside ``optimize``'s on the task's
+    path (and, for an energy plan, the task's own profile at the same duration), how it was
+    found, its verdict, the machine in 3D, its figures and the inputs (dated ``created``,
+    ISO 8601; None: now)."""
+    from hydrotraj.files.provenance import now_utc
+    from hydrotraj.report.html_inputs import inputs_html
+
+    what = "shortest motion" if run.objective == "time" else "least-energy motion"
+    title = f"hydrotraj plan ({what}): {case.plant.name}, task {case.task.name}"
+    parts = [
+        _page_head(title),
+        f'<p class="sub">Machine: {html_text(case.machine_source)}. Task: '
+        f"{html_text(case.task_source)}, path "
+        f"{html_text(' → '.join(t.name for t in case.task.targets))}.</p>",
+    ]
+    verdict = "FEASIBLE" if run.feasible else run.reason
+    rows = [
+        table_row(
+            [
+                "planned (shape and timing free, re-checked)"
+                if run.improved
+                else "planned: the task's own motion kept",
+                "none" if run.duration_s is None else shortest_display(run.duration_s),
+                _energy_text(run.energy_j if run.feasible else None),
+                verdict,
+            ],
+            css="" if run.feasible else "over",
+        ),
+        table_row(
+            [
+                "the task's path, time-optimal (optimize)",
+                "none"
+                if run.fixed_path_duration_s is None
+                else shortest_display(run.fixed_path_duration_s),
+                "",
+                "FEASIBLE" if run.fixed.feasible else run.fixed.reason,
+            ]
+        ),
+    ]
+    if run.reference is not None:
+        rows.append(
+            table_row(
+                [
+                    f"the task's {run.reference.trajectory.label} profile in the same time",
+                    shortest_display(run.reference.duration_s),
+                    _energy_text(run.reference_energy_j),
+                    "FEASIBLE" if run.reference.verdict.feasible else "NOT FEASIBLE",
+                ]
+            )
+        )
+    parts.append(table_html(["motion", "duration", "pump energy", "verdict"], rows))
+    if run.reason:
+        parts.append(f'<p class="note">{html_text(run.reason)}.</p>')
+    if run.method is not None:
+        m = run.method
+        parts.append(
+            '<p class="note">Found by sequential convex programming over the path shape '
+            f"(quintic Hermite, {m.knots_per_segment} free knots between path points, "
+            f"{m.unknowns} unknowns) and the path speed on {m.grid_points} grid points: "
+            f"{m.taken} of {m.steps} steps taken ({html_text(m.ended)}), "
+            f"{m.seconds:.1f} s.</p>"
+        )
+    if run.result is not None and run.feasible:
+        result = run.result
+        kinds = dict(zip(result.layout.joint_names, result.layout.joint_kinds, strict=True))
+        parts += [
+            _notes_html(result.verdict.notes),
+            "<h2>Verdict of the planned motion</h2>",
             _violations_table(result, kinds),
             "<h3>Margins</h3>",
             _margins_table(result),

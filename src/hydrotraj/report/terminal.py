@@ -33,6 +33,7 @@ from hydrotraj.verdict import Margin, Violation
 if TYPE_CHECKING:
     from hydrotraj.optimal.free_timing import FreeTiming
     from hydrotraj.optimal.run import OptimalRun
+    from hydrotraj.plan.run import PlanRun
     from hydrotraj.sizing import Sizing
 
 _NBSP = "\u00a0"
@@ -378,6 +379,79 @@ def optimal_view(case: Case, run: OptimalRun) -> Group:
         active_table(run),
         margins_table(run.result),
     )
+
+
+def _kilojoules(energy_j: float | None) -> str:
+    return "none" if energy_j is None else f"{energy_j / 1e3:.1f} kJ"
+
+
+def plan_table(run: PlanRun) -> Table:
+    """The plan beside ``optimize`` on the task's path (and, for an energy plan, the task's
+    own profile in the same time): durations and pump energies."""
+    table = _table("The plan and the task's own path", "bold")
+    table.add_column("motion")
+    table.add_column("duration", justify="right", no_wrap=True)
+    table.add_column("pump energy", justify="right", no_wrap=True)
+    planned = "planned" if run.improved else "planned (the task's kept)"
+    table.add_row(
+        planned,
+        Text(_seconds(run.duration_s), style="bold"),
+        Text(_kilojoules(run.energy_j if run.feasible else None), style="bold"),
+    )
+    fixed = run.fixed
+    table.add_row(
+        "the task's path, time-optimal",
+        _seconds(fixed.duration_s),
+        _kilojoules(run.fixed_energy_j),
+    )
+    if run.reference is not None:
+        feasible = "" if run.reference.verdict.feasible else " (NOT FEASIBLE)"
+        table.add_row(
+            f"the task's {printable(run.reference.trajectory.label)} profile{feasible}",
+            _seconds(run.reference.duration_s),
+            _kilojoules(run.reference_energy_j),
+        )
+    return table
+
+
+def plan_view(case: Case, run: PlanRun) -> Group:
+    """The terminal view of a plan: its headline, the comparison, how it was found, the
+    planned motion's margins."""
+    what = "shortest motion" if run.objective == "time" else "least pump energy"
+    about = f"{printable(case.task.name)} · plan: {what}, path shape free"
+    if not run.feasible:
+        head = Text.assemble(("Plan: ", "bold"), ("NONE", "bold red"))
+        return Group(
+            Headline(head, about),
+            Wrapped(f"{printable(run.reason)}.", style="red"),
+            plan_table(run),
+        )
+    samples = len(run.result.t)
+    head = Text.assemble(
+        ("Plan: ", "bold"),
+        (f"{shortest_display(run.duration_s)} ", "bold"),
+        ("FEASIBLE", "bold green"),
+        (f" (re-checked at {samples:,} samples)", "dim"),
+    )
+    parts: list[RenderableType] = [Headline(head, about), plan_table(run)]
+    if run.improved and run.objective == "time" and run.fixed_path_duration_s:
+        saving = 1.0 - run.duration_s / run.fixed_path_duration_s
+        parts.append(Wrapped(f"{saving:.1%} shorter than the task's path timed optimally."))
+    if run.improved and run.objective == "energy" and run.reference_energy_j:
+        saving = 1.0 - run.energy_j / run.reference_energy_j
+        parts.append(Wrapped(f"{saving:.1%} less pump energy than the task's own profile."))
+    if run.reason:
+        parts.append(Wrapped(f"{printable(run.reason)}.", style="yellow"))
+    if run.method is not None:
+        m = run.method
+        parts.append(
+            Wrapped(
+                f"Found in {m.taken} of {m.steps} steps ({printable(m.ended)}), {m.seconds:.1f} s.",
+                style="dim",
+            )
+        )
+    parts += [*_notes(run.result.verdict.notes), margins_table(run.result)]
+    return Group(*parts)
 
 
 def _fractions_text(fractions: tuple[float, ...]) -> str:
