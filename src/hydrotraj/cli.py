@@ -534,11 +534,9 @@ def _rate(rate: str | None, target: Path | None) -> float | None:
         value = to_si(rate, "frequency")
     except UnitError as err:
         raise InputError("command line", "--rate", str(err)) from None
-    if not SAMPLE_RATE.lower <= value <= SAMPLE_RATE.upper:
+    if not SAMPLE_RATE.contains(value):
         raise InputError(
-            "command line",
-            "--rate",
-            f"{shown(rate)} is outside {SAMPLE_RATE.lower:g} Hz … {SAMPLE_RATE.upper:g} Hz",
+            "command line", "--rate", f"{shown(rate)} is outside the rates {SAMPLE_RATE.text()}"
         )
     return value
 
