@@ -498,4 +498,5 @@ def plan(case: Case, objective: str = "time", duration_s: float | None = None) -
             case.task.sample_rate_hz,
             objective=objective,
             duration_s=duration_s,
+            task=case.task,
         )

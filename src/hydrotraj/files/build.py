@@ -194,7 +194,7 @@ def _target(point: PathPointSpec, index: int, plant: Plant, source: str, held: s
     """A path point's target; its joints named and valued by each joint's kind. A point of
     joints alone gives every independent joint the task's ``ik.redundancy`` does not hold."""
     if point.joints is None:
-        return Target(point.name, point.position, point.yaw, point.pitch)
+        return Target(point.name, point.position, point.yaw, point.pitch, within=point.within)
     kinds = dict(zip(plant.independent_names, plant.independent_kinds, strict=True))
     joints = []
     for name, value in point.joints.items():
@@ -217,7 +217,9 @@ def _target(point: PathPointSpec, index: int, plant: Plant, source: str, held: s
             f"give every independent joint; missing {', '.join(missing)} (or beside the "
             "joints the load's position, yaw or pitch that fixes them)",
         )
-    return Target(point.name, point.position, point.yaw, point.pitch, tuple(joints))
+    return Target(
+        point.name, point.position, point.yaw, point.pitch, tuple(joints), within=point.within
+    )
 
 
 def case_from_specs(

@@ -579,9 +579,17 @@ class PathPointSpec(Strict):
     """Angle (or length, for a sliding joint) of independent joints: every one alone
     (``{boom: 20 deg, ...}``), or beside a position, yaw or pitch those they leave free (a
     telescopic extension: ``{extension: 0.8 m}``)."""
+    within: PositiveLength | None = None
+    """For ``hydrotraj plan`` only, on a via point with a ``position``: the load may pass
+    anywhere within this distance of it (``within: 0.3 m``); its yaw, pitch and joints stay
+    as given. ``check`` and ``optimize`` pass the position itself."""
 
     @model_validator(mode="after")
     def _one_form(self) -> PathPointSpec:
+        if self.within is not None and self.position is None:
+            raise _FieldProblemError(
+                "within", "needs the point's position: it is a distance from it"
+            )
         if self.position is None and self.joints is None and self.yaw is self.pitch is None:
             raise ValueError(
                 "give either 'position' (and beside it any of 'yaw', 'pitch', 'joints'), or "
@@ -704,6 +712,14 @@ def _check_task(task: TaskSpec, source: str) -> TaskSpec:
     for i, name in enumerate(names):
         if name in names[:i]:
             raise InputError(source, f"path[{i}].name", f"path point name '{name}' is used twice")
+    for i in (0, len(task.path) - 1):
+        if task.path[i].within is not None:
+            raise InputError(
+                source,
+                f"path[{i}].within",
+                "the motion starts and ends at the first and the last point: 'within' is for "
+                "via points",
+            )
     return task
 
 

@@ -27,7 +27,9 @@ class Target:
     load link's x axis about the base z axis, and ``pitch``, that axis above the horizontal
     (rad); ``joints``, (name, value) of some independent joints (rad or m). Together (with
     the task's ``redundancy`` rules) they must fix every independent joint; the IK says what
-    is missing. A point of joints alone gives every independent joint.
+    is missing. A point of joints alone gives every independent joint. ``within`` (m): a
+    via point with a position that a plan may pass anywhere that near (the IK, and so the
+    task's own path, passes the position itself).
     """
 
     name: str
@@ -35,6 +37,7 @@ class Target:
     yaw: float | None = None
     pitch: float | None = None
     joints: tuple[tuple[str, float], ...] | None = None
+    within: float | None = None
 
     def __post_init__(self) -> None:
         # Hashable and immutable whatever it was given: it keys the IK memo.
@@ -57,6 +60,14 @@ class Target:
             if len(set(names)) != len(names):
                 raise TaskError("", f"path point {self.name}: a joint is given twice")
             object.__setattr__(self, "joints", joints)
+        if self.within is not None:
+            within = float(self.within)
+            if self.position is None or not (math.isfinite(within) and within > 0):
+                raise TaskError(
+                    "", f"path point {self.name}: 'within' is a positive distance (m) from its "
+                    "position"
+                )  # fmt: skip
+            object.__setattr__(self, "within", within)
         for name in ("yaw", "pitch"):
             value = getattr(self, name)
             if value is not None:
@@ -117,6 +128,13 @@ class Task:
         object.__setattr__(self, "redundancy", rules)
         if len(self.fractions) != len(self.targets) or len(self.targets) < 2:
             raise TaskError("path", "a task needs at least two path points, each with a fraction")
+        for index in (0, len(self.targets) - 1):
+            if self.targets[index].within is not None:
+                raise TaskError(
+                    f"path[{index}].within",
+                    "the first and the last point are where the motion starts and ends: "
+                    "'within' is for via points",
+                )
         _check_timing(self)
 
 

@@ -106,6 +106,8 @@ class Programme:
     Attributes:
         grid: (G,) values of s, from 0 to 1; spans: (S,) its steps; mids: (S,) midpoints.
         sub: (P,) the geometric limits' points.
+        loose: the via points the plan may pass near
+            (:class:`~hydrotraj.plan.points.LoosePoint`), whose joint values are in θ.
         margin: (G,) the share of its rest margin each point's rows keep: the solver's near
             the rest-to-rest ends (unless ``end_margin`` is False), at least ``margin``.
     """
@@ -120,8 +122,10 @@ class Programme:
         sub: np.ndarray,
         end_margin: bool = True,
         margin: float = 0.0,
+        loose: tuple = (),
     ) -> None:
         self.plant, self.params, self.layout, self.unit_s = plant, params, layout, unit_s
+        self.loose = loose
         self.grid = np.asarray(grid, dtype=float)
         self.spans = np.diff(self.grid)
         self.mids = 0.5 * (self.grid[:-1] + self.grid[1:])

@@ -34,13 +34,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from hydrotraj.evaluation import evaluate
+from hydrotraj.motion.ik import branch_signs, held_columns
 from hydrotraj.motion.path import JointPath
+from hydrotraj.motion.task import Task
 from hydrotraj.motion.timelaw import GridTimeLaw, UniformTimeLaw
 from hydrotraj.motion.trajectory import MAX_SAMPLES, Trajectory, sample
 from hydrotraj.optimal.grid import path_grid
 from hydrotraj.optimal.run import OptimalRun, optimize_path
 from hydrotraj.optimal.solve import OFFSET_PER_SEGMENT, dense_trajectory, time_optimal_profile
 from hydrotraj.plan.objectives import Duration, Energy
+from hydrotraj.plan.points import LoosePoint
 from hydrotraj.plan.programme import Programme
 from hydrotraj.plan.scp import Outcome, Settings, improve
 from hydrotraj.plan.shape import ShapeLayout
@@ -148,6 +151,7 @@ class PlanRun:
     reference: Result | None = None
     reference_energy_j: float | None = None
     optimal: OptimalRun | None = None
+    targets: tuple = ()
 
     def __repr__(self) -> str:
         """One line: the plan's duration beside the task's path's, and whether it passed."""
@@ -170,6 +174,27 @@ class PlanRun:
     @property
     def feasible(self) -> bool:
         return self.law is not None
+
+    @property
+    def near_points(self) -> list[dict]:
+        """For each via point with a ``within``: its name, that distance and how far from
+        its position the plan's load passes it (m; at the plan's instant of the point)."""
+        if self.result is None:
+            return []
+        trajectory, found = self.result.trajectory, []
+        for target, instant in zip(self.targets, trajectory.knots, strict=True):
+            if target.within is None:
+                continue
+            sample = self.result.sample_at(float(instant))
+            miss = self.result.load_position[sample] - np.asarray(target.position)
+            found.append(
+                {
+                    "name": target.name,
+                    "within_m": target.within,
+                    "distance_m": float(np.linalg.norm(miss)),
+                }
+            )
+        return found
 
     @property
     def fixed_energy_j(self) -> float | None:
@@ -196,6 +221,8 @@ class PlanRun:
             "method": None if self.method is None else self.method.to_dict(),
             "verdict": verdict,
         }
+        if any(target.within is not None for target in self.targets):
+            doc["near_points"] = self.near_points
         if self.objective == "energy":
             doc["reference"] = {
                 "profile": None if self.reference is None else self.reference.trajectory.label,
@@ -255,18 +282,21 @@ def plan_motion(
     sample_rate_hz: float,
     objective: str = "time",
     duration_s: float | None = None,
+    task: Task | None = None,
     knots_per_segment: int = KNOTS_PER_SEGMENT,
     grid_intervals: int = GRID_INTERVALS,
     settings: Settings | None = None,
 ) -> PlanRun:
     """The plan (see the module docstring); ``fixed`` is ``path`` traversed time-optimally.
+    ``task``: the task the path is for, where its via points may be passed near (their
+    ``within``); without it the path points are passed exactly.
 
     Raises:
         ValueError: an unknown objective, or ``energy`` without a positive duration.
     """
     if objective not in OBJECTIVES:
         raise ValueError(f"objective {objective!r}: expected one of {OBJECTIVES}")
-    plan = _Planner(plant, params, path, fixed, sample_rate_hz, knots_per_segment)
+    plan = _Planner(plant, params, path, fixed, sample_rate_hz, knots_per_segment, task)
     plan.grid_intervals = grid_intervals
     plan.settings = settings or Settings()
     if objective == "time":
@@ -290,11 +320,35 @@ class _Planner:
         fixed: OptimalRun,
         sample_rate_hz: float,
         knots_per_segment: int,
+        task: Task | None = None,
     ) -> None:
         self.plant, self.params, self.path, self.fixed = plant, params, path, fixed
         self.rate, self.knots = sample_rate_hz, knots_per_segment
-        self.layout = ShapeLayout.around(path, knots_per_segment)
+        self.targets = targets = task.targets if task is not None else ()
+        loose = tuple(i for i, target in enumerate(targets) if target.within is not None)
+        self.layout = ShapeLayout.around(path, knots_per_segment, loose)
+        self.loose = tuple(self._loose(task, i) for i in loose)
         self.started = time.process_time()
+
+    def _loose(self, task: Task, index: int) -> LoosePoint:
+        """A via point the plan may pass near, on the task's IK rules."""
+        plant, target = self.plant, task.targets[index]
+        given = {name for name, _ in target.joints or ()}
+        names = plant.independent_names
+        held = {
+            column: float(self.path.waypoints[index][column])
+            for column in held_columns(plant, task.redundancy)
+            if names[column] not in given
+        }
+        return LoosePoint(
+            plant,
+            plant.loaded_model(self.params.load),
+            index,
+            target,
+            self.layout.values_of(index),
+            branch_signs(plant, task.branch),
+            held,
+        )
 
     def programme(
         self, unit_s: float, end_margin: bool, margin: float = 0.0, refined: int = 1
@@ -305,7 +359,15 @@ class _Planner:
         fine = np.linspace(0.0, 1.0, SUB_PER_INTERVAL * intervals + 1)
         sub = np.union1d(fine, self.path.fractions)
         return Programme(
-            self.plant, self.params, self.layout, unit_s, grid, sub, end_margin, margin
+            self.plant,
+            self.params,
+            self.layout,
+            unit_s,
+            grid,
+            sub,
+            end_margin,
+            margin,
+            self.loose,
         )
 
     def method(
@@ -337,6 +399,7 @@ class _Planner:
             why,
             None if fixed.optimal.result is None else pump_energy(fixed.optimal.result),
             optimal=fixed,
+            targets=self.targets,
         )
 
     # --- the shortest motion ---------------------------------------------------------------
@@ -389,6 +452,7 @@ class _Planner:
                 "",
                 pump_energy(planned.result),
                 optimal=planned,
+                targets=self.targets,
             )
         why = planned.reason or "the planned path was not shorter than the task's own"
         return self.kept(f"kept the task's path: {why}", method)
@@ -457,6 +521,7 @@ class _Planner:
             energy_j,
             reference,
             reference_j,
+            targets=self.targets,
         )
 
     def _energy_start(self, reference: Result, duration_s: float):
@@ -520,6 +585,7 @@ class _Planner:
             reference_j,
             reference,
             reference_j,
+            targets=self.targets,
         )
 
 

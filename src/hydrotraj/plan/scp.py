@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from hydrotraj.plan.points import DIRECTIONS, onto_ball
 from hydrotraj.plan.programme import Geometry, Programme, StageRows
 from hydrotraj.plan.qp import solve_qp
 
@@ -73,13 +74,16 @@ class Settings:
 @dataclass(frozen=True, eq=False)
 class Iterate:
     """A point of the loop: shape θ (V,), profile x (G,), objective value (solver units),
-    and the constraints there (their gradients)."""
+    the constraints there (their gradients), and where the loose via points are: their
+    offsets (L, 3) (m) and charts (L, n_ind, 3) (:mod:`hydrotraj.plan.points`)."""
 
     theta: np.ndarray
     x: np.ndarray
     value: float
     rows: StageRows
     geometry: Geometry
+    offsets: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    charts: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 3)))
 
 
 @dataclass(frozen=True)
@@ -164,7 +168,8 @@ def improve(
     """The trust-region loop from a point that meets every limit (see the module
     docstring)."""
     settings = settings or Settings()
-    current = _iterate(programme, theta, x, value)
+    offsets = np.zeros((len(programme.loose), 3))
+    current = _iterate(programme, theta, x, value, offsets)
     if current.geometry.worst > 1.0 - 0.5 * settings.margin:
         return Outcome(current, 0, 0, "the start leaves a geometric limit", (value,))
     radius, history, taken, reason = settings.radius, [value], 0, "the step limit"
@@ -179,9 +184,9 @@ def improve(
                 reason = "no step the programme could solve"
                 break
             continue
-        delta, x_step, predicted, size = found
+        delta, x_step, predicted, size, offsets = found
         gain_predicted = current.value - predicted
-        candidate = _candidate(programme, objective, current, delta, x_step, settings)
+        candidate = _candidate(programme, objective, current, delta, x_step, offsets, settings)
         gain = -math.inf if candidate is None else current.value - candidate.value
         ratio = gain / gain_predicted if gain_predicted > 0 else -1.0
         if candidate is not None and gain > 1e-12 * abs(current.value):
@@ -205,8 +210,14 @@ def improve(
     return Outcome(current, steps, taken, reason, tuple(history))
 
 
-def _iterate(programme: Programme, theta: np.ndarray, x: np.ndarray, value: float) -> Iterate:
-    return Iterate(theta, x, value, programme.rows(theta, x), programme.geometry(theta))
+def _iterate(
+    programme: Programme, theta: np.ndarray, x: np.ndarray, value: float, offsets: np.ndarray
+) -> Iterate:
+    charts = np.array([point.chart(theta[point.values]) for point in programme.loose]).reshape(
+        len(programme.loose), programme.layout.n, 3
+    )
+    rows, geometry = programme.rows(theta, x), programme.geometry(theta)
+    return Iterate(theta, x, value, rows, geometry, offsets, charts)
 
 
 def _candidate(
@@ -215,6 +226,7 @@ def _candidate(
     current: Iterate,
     delta: np.ndarray,
     x_step: np.ndarray,
+    offsets: np.ndarray,
     settings: Settings,
 ) -> Iterate | None:
     """The step's shape settled by the objective, or None where it leaves a geometric limit
@@ -228,7 +240,7 @@ def _candidate(
         if settled is None:
             return None
         x, value = settled
-        return Iterate(theta, x, value, programme.rows(theta, x), programme.geometry(theta))
+        return _iterate(programme, theta, x, value, offsets)
     except ArithmeticError:
         return None
     except ValueError:  # a path the physics refuses (a linkage that does not close)
@@ -242,16 +254,26 @@ def _step(
     radius: float,
     settings: Settings,
     scale: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray, float, float] | None:
-    """(δθ (V,), x (G,), predicted value, |φ|∞) of the step's programme, or None."""
+) -> tuple[np.ndarray, np.ndarray, float, float, np.ndarray] | None:
+    """(δθ (V,), x (G,), predicted value, the step's size, the loose points' offsets) of
+    the step's programme, or None."""
     model = objective.model(programme, current)
     found = _solve_step(
-        programme, current, model, objective.moving, objective.free_ends, radius, settings, scale
+        programme,
+        current,
+        model,
+        objective.moving,
+        objective.free_ends,
+        radius,
+        settings,
+        scale,
+        programme.loose,
     )
     if found is None:
         return None
-    delta, x_new, size, extra = found
-    return delta, x_new, objective.predicted(programme, current, delta, x_new, extra), size
+    delta, x_new, size, extra, offsets = found
+    predicted = objective.predicted(programme, current, delta, x_new, extra)
+    return delta, x_new, predicted, size, offsets
 
 
 def nearest_feasible(
@@ -295,32 +317,41 @@ def _solve_step(
     radius: float,
     settings: Settings,
     scale: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray, float, np.ndarray] | None:
-    """(δθ (V,), x (G,), |φ|∞, the objective's own unknowns (E,)) of the step's quadratic
-    programme, or None."""
+    loose: tuple = (),
+) -> tuple[np.ndarray, np.ndarray, float, np.ndarray, np.ndarray] | None:
+    """(δθ (V,), x (G,), the step's size (rad or m), the objective's own unknowns (E,), the
+    loose points' offsets (L, 3)) of the step's quadratic programme, or None.
+
+    The step's unknowns: φ for the moving unknowns of θ (the loose points' joint values
+    aside), ψ (3 per loose point) moving their offsets along their charts, then δx and the
+    objective's own."""
     import scipy.sparse as sparse
 
     G = len(programme.grid)
     free_x = np.arange(G) if free_ends else np.arange(1, G - 1)
     x = current.x
     extra = len(model.g_extra)
+    if loose:
+        moving = np.setdiff1d(moving, np.concatenate([p.values for p in loose]))
+    reduce = _Reduction(moving, scale, loose, current.charts)
+    shape = reduce.width
     lower_dx = np.maximum(-settings.speed_share * x[free_x], X_LOW - x[free_x])
     upper_dx = settings.speed_share * x[free_x] + 1e-4
-    lower = np.r_[np.full(len(moving), -radius), lower_dx, np.full(extra, -np.inf)]
-    upper = np.r_[np.full(len(moving), radius), upper_dx, np.full(extra, np.inf)]
-    rows = _linear_rows(programme, current, model, moving, free_x, scale, radius, settings)
+    lower = np.r_[np.full(shape, -radius), lower_dx, np.full(extra, -np.inf)]
+    upper = np.r_[np.full(shape, radius), upper_dx, np.full(extra, np.inf)]
+    rows = _linear_rows(programme, current, model, reduce, free_x, radius, settings)
     width = np.minimum(upper - lower, UNBOUNDED)
     keep = rows.values + settings.filter_share * rows.span(width) > -1e-9
     keep[rows.always] = True
     hessian = sparse.block_diag(
         [
-            sparse.identity(len(moving)) * settings.proximal,
+            sparse.identity(shape) * settings.proximal,
             model.h_x,
             sparse.csc_matrix((extra, extra)),
         ],
         format="csc",
     )
-    g = np.r_[model.g_theta[moving] * scale[moving], model.g_x, model.g_extra]
+    g = np.r_[reduce(model.g_theta[None, :])[0], model.g_x, model.g_extra]
     for _ in range(4):
         solved = solve_qp(hessian, g, rows.matrix(keep), -rows.values[keep], lower, upper)
         if not solved.success:
@@ -332,10 +363,39 @@ def _solve_step(
     z = solved.z
     delta = np.zeros(len(current.theta))
     delta[moving] = z[: len(moving)] * scale[moving]
+    offsets = current.offsets.copy()
+    for k, point in enumerate(loose):
+        psi = z[len(moving) + 3 * k : len(moving) + 3 * k + 3]
+        offsets[k] = onto_ball(current.offsets[k] + psi, point.within)
+        here = current.theta[point.values]
+        found = point.solve(offsets[k], here + current.charts[k] @ psi)
+        if found is None:
+            return None
+        delta[point.values] = found - here
     x_new = x.copy()
-    x_new[free_x] = np.maximum(x[free_x] + z[len(moving) : len(moving) + len(free_x)], 0.0)
-    size = float(np.max(np.abs(z[: len(moving)]), initial=0.0))
-    return delta, x_new, size, z[len(moving) + len(free_x) :]
+    x_new[free_x] = np.maximum(x[free_x] + z[shape : shape + len(free_x)], 0.0)
+    size = float(np.max(np.abs(z[:shape]), initial=0.0))
+    return delta, x_new, size, z[shape + len(free_x) :], offsets
+
+
+@dataclass(frozen=True, eq=False)
+class _Reduction:
+    """θ-gradients (R, V) as the step's (R, V_m + 3 L): the moving unknowns per unit of φ,
+    each loose point's joint values through its chart."""
+
+    moving: np.ndarray
+    scale: np.ndarray
+    loose: tuple
+    charts: np.ndarray
+
+    @property
+    def width(self) -> int:
+        return len(self.moving) + 3 * len(self.loose)
+
+    def __call__(self, gradient: np.ndarray) -> np.ndarray:
+        parts = [gradient[:, self.moving] * self.scale[self.moving]]
+        parts += [gradient[:, p.values] @ c for p, c in zip(self.loose, self.charts, strict=True)]
+        return np.hstack(parts)
 
 
 UNBOUNDED = 1e6
@@ -395,9 +455,8 @@ def _linear_rows(
     programme: Programme,
     current: Iterate,
     model: Model,
-    moving: np.ndarray,
+    reduce: _Reduction,
     free_x: np.ndarray,
-    scale: np.ndarray,
     radius: float,
     settings: Settings,
 ) -> _Linear:
@@ -408,7 +467,6 @@ def _linear_rows(
     G = len(x)
     column = np.full(G, -1)
     column[free_x] = np.arange(len(free_x))
-    per_unit = scale[moving]  # ∂θ/∂φ
     values, thetas, x_rows, x_cols, x_values = [], [], [], [], []
     count = 0
 
@@ -431,22 +489,28 @@ def _linear_rows(
     index = np.arange(len(stage))
     add(
         rows.value[stage, row],
-        rows.gradient[stage, row][:, moving] * per_unit,
+        reduce(rows.gradient[stage, row]),
         ((index, stage, -a / two_span + b), (index, stage + 1, a / two_span)),
     )
     # Speed bounds: x_i / x_max,i − 1.
     add(
         rows.speed[free_x] * x[free_x] - 1.0,
-        x[free_x, None] * rows.speed_gradient[free_x][:, moving] * per_unit,
+        reduce(x[free_x, None] * rows.speed_gradient[free_x]),
         ((np.arange(len(free_x)), free_x, rows.speed[free_x]),),
     )
     # Geometric ratios on the sub-grid, kept a margin below 1.
     geometry = current.geometry
     if geometry.gradient is not None and geometry.ratio.size:
         ratio = geometry.ratio.ravel()
-        gradient = geometry.gradient.reshape(len(ratio), -1)[:, moving] * per_unit
+        gradient = reduce(geometry.gradient.reshape(len(ratio), -1))
         near = ratio + 2.0 * radius * np.abs(gradient).sum(axis=1) > 1.0 - settings.margin
         add(ratio[near] - (1.0 - settings.margin), gradient[near])
+    # Each loose point's offset within its distance (a polytope around the ball).
+    for k, point in enumerate(reduce.loose):
+        theta = np.zeros((len(DIRECTIONS), reduce.width))
+        start = len(reduce.moving) + 3 * k
+        theta[:, start : start + 3] = DIRECTIONS
+        add(DIRECTIONS @ current.offsets[k] - point.within, theta)
     # The objective's own rows (the energy's duration and epigraph), never left out.
     first = count
     if len(model.values):
@@ -455,7 +519,7 @@ def _linear_rows(
         own = model.rows[:, theta_size + G :]
         r, point = np.nonzero(mine)
         x_entries = (r, point, mine[r, point])
-        add(model.values, model.rows[:, moving] * per_unit, (x_entries,))
+        add(model.values, reduce(model.rows[:, : len(current.theta)]), (x_entries,))
         r, k = np.nonzero(own)
         x_rows.append(first + r)
         x_cols.append(len(free_x) + k)
@@ -468,6 +532,6 @@ def _linear_rows(
         np.concatenate(x_rows) if x_rows else np.zeros(0, int),
         np.concatenate(x_cols) if x_cols else np.zeros(0, int),
         np.concatenate(x_values) if x_values else np.zeros(0),
-        len(moving) + len(free_x) + len(model.g_extra),
+        reduce.width + len(free_x) + len(model.g_extra),
         always,
     )

@@ -59,25 +59,30 @@ class ShapeLayout:
     Attributes:
         knots: (K,) increasing values of s, 0 first and 1 last.
         points: (P,) indices of the path points among the knots.
-        waypoints: (P, n) the path points' joint positions (fixed values).
+        waypoints: (P, n) the path points' joint positions (fixed values but at ``loose``).
         point_names: (P,) their names.
+        loose: path points whose joint values are unknowns too (a plan may pass near them:
+            :mod:`hydrotraj.plan.points`).
     """
 
     knots: np.ndarray
     points: np.ndarray
     waypoints: np.ndarray
     point_names: tuple[str, ...]
+    loose: tuple[int, ...] = ()
 
     @classmethod
-    def around(cls, path: JointPath, per_segment: int) -> ShapeLayout:
-        """Knots at the path's points and ``per_segment`` more between each two."""
+    def around(cls, path: JointPath, per_segment: int, loose: tuple[int, ...] = ()) -> ShapeLayout:
+        """Knots at the path's points and ``per_segment`` more between each two; the values
+        at the ``loose`` path points unknowns too."""
         pieces, points = [], []
         for a, b in zip(path.fractions[:-1], path.fractions[1:], strict=True):
             points.append(sum(len(p) for p in pieces))
             pieces.append(a + (b - a) * np.arange(per_segment + 1) / (per_segment + 1))
         points.append(sum(len(p) for p in pieces))
         knots = np.concatenate([*pieces, [1.0]])
-        return cls(knots, np.array(points), np.asarray(path.waypoints), path.point_names)
+        waypoints = np.asarray(path.waypoints)
+        return cls(knots, np.array(points), waypoints, path.point_names, tuple(loose))
 
     @property
     def fractions(self) -> np.ndarray:
@@ -90,9 +95,22 @@ class ShapeLayout:
         return self.waypoints.shape[1]
 
     @property
+    def fixed(self) -> np.ndarray:
+        """(P − L,) indices among the path points of those whose values are fixed."""
+        return np.setdiff1d(np.arange(len(self.points)), np.asarray(self.loose, dtype=int))
+
+    @property
     def free_values(self) -> np.ndarray:
-        """(F,) indices of the knots whose values are unknowns (all but the path points)."""
-        return np.setdiff1d(np.arange(len(self.knots)), self.points)
+        """(F,) indices of the knots whose values are unknowns (all but the fixed path
+        points)."""
+        return np.setdiff1d(np.arange(len(self.knots)), self.points[self.fixed])
+
+    def values_of(self, point: int) -> np.ndarray:
+        """(n,) indices in θ of the joint values at path point ``point`` (a loose one)."""
+        position = int(np.searchsorted(self.free_values, self.points[point]))
+        if self.free_values[position] != self.points[point]:
+            raise ValueError(f"path point {point} is not loose")
+        return position * self.n + np.arange(self.n)
 
     @property
     def size(self) -> int:
@@ -103,7 +121,8 @@ class ShapeLayout:
         """θ (V,) -> values, slopes, curvatures, each (K, n)."""
         k, n, free = len(self.knots), self.n, self.free_values
         values = np.empty((k, n))
-        values[self.points] = self.waypoints
+        fixed = self.fixed
+        values[self.points[fixed]] = self.waypoints[fixed]
         cut = len(free) * n
         values[free] = theta[:cut].reshape(-1, n)
         slopes = theta[cut : cut + k * n].reshape(k, n)
@@ -151,7 +170,7 @@ class ShapeLayout:
         shape = hermite_quintic(self.knots, values, slopes, curvatures)
         return JointPath(
             self.fractions,
-            self.waypoints,
+            values[self.points],
             PLANNED,
             point_names=template.point_names,
             load_com_m=template.load_com_m,
