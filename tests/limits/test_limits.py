@@ -6,6 +6,7 @@ must name the limit, its component and its span, and nothing else may be exceede
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 
@@ -19,6 +20,7 @@ from hydrotraj.files import build, examples
 from hydrotraj.files.reading import parse_yaml
 from hydrotraj.files.schema import machine_from_dict
 from hydrotraj.limits import LIMIT_KINDS, Limit
+from hydrotraj.plant.obstacles import Box
 from hydrotraj.result import Result
 
 DURATION = 10.0
@@ -62,6 +64,13 @@ CASES: dict[str, Callable[[Case], Case]] = {
     ),
     "joint_limit": lambda c: _with_machine_edit(c, lambda d: _boom_limit(d, "80 deg")),
     "joint_speed": lambda c: _with_machine_edit(c, lambda d: _max_speed(d, 0, "10 deg/s")),
+    # A stack beside the path the pallet passes through between S and M.
+    "obstacle": lambda c: dataclasses.replace(
+        c,
+        params=dataclasses.replace(
+            c.params, obstacles=(Box("stack", (4.3, -1.5, 0.5), (5.3, -0.6, 1.2)),)
+        ),
+    ),
 }
 COMPONENT = {
     "actuator_pressure": "lift_cylinder",
@@ -72,6 +81,7 @@ COMPONENT = {
     "table_range": "lift_cylinder",
     "joint_limit": "boom",
     "joint_speed": "slew",
+    "obstacle": "stack/pallet",
 }
 
 
@@ -148,7 +158,7 @@ def test_joint_limit_span_is_where_the_boom_passes_80_degrees(example_case: Case
     assert result.verdict.shortest_duration_s is None
 
 
-@pytest.mark.parametrize("kind", ["stroke", "table_range", "joint_limit"])
+@pytest.mark.parametrize("kind", ["stroke", "table_range", "joint_limit", "obstacle"])
 def test_geometric_limits_allow_no_duration(example_case: Case, kind: str) -> None:
     result = api.check(CASES[kind](example_case), DURATION)
     assert result.verdict.shortest_duration_s is None

@@ -33,6 +33,7 @@ from hydrotraj.files.schema import (
     MachineSpec,
     MassSpec,
     MotorSpec,
+    ObstacleSpec,
     PathPointSpec,
     RodEndSpec,
     TableCylinderSpec,
@@ -54,6 +55,7 @@ from hydrotraj.plant.chain import (
 from hydrotraj.plant.coupling import Coupling, CouplingRow, build_coupling
 from hydrotraj.plant.geometry import TableGeometry, point_geometry
 from hydrotraj.plant.linkage import FourBarGeometry, LinkageError, assembly_of, bracket_angles
+from hydrotraj.plant.obstacles import Box, Cylinder, Ground, Obstacle
 from hydrotraj.plant.params import ParameterError, Params
 from hydrotraj.plant.plant import ActuatorLayout, Linkage, Plant, PumpLayout
 from hydrotraj.units import UnitError, bounded_si
@@ -119,6 +121,16 @@ def build_plant(
         pumps=pumps,
         load_link=load_link,
         linkages=linkages,
+        collisions=_collisions(spec),
+    )
+
+
+def _collisions(spec: MachineSpec) -> tuple[tuple[str, float], ...]:
+    """(joint, radius) of the DH rows with a collision capsule."""
+    if spec.dh is None:
+        return ()
+    return tuple(
+        (joint.name, joint.collision.radius) for joint in spec.dh.joints if joint.collision
     )
 
 
@@ -150,7 +162,19 @@ def build_params(spec: MachineSpec, task: TaskSpec) -> Params:
         actuators=tuple(a.as_params() for a in spec.actuators),
         pumps=tuple(p.as_params() for p in spec.pumps),
         load=None if task.load is None else task.load.as_load(task.load.name),
+        obstacles=tuple(_obstacle(o) for o in task.obstacles),
     )
+
+
+def _obstacle(spec: ObstacleSpec) -> Obstacle:
+    """An obstacle of the task file, SI."""
+    if spec.box is not None:
+        return Box(spec.name, spec.box.min, spec.box.max, spec.clearance)
+    if spec.cylinder is not None:
+        c = spec.cylinder
+        return Cylinder(spec.name, c.center, c.radius, c.z[0], c.z[1], spec.clearance)
+    assert spec.ground is not None
+    return Ground(spec.name, spec.ground.z, spec.clearance)
 
 
 def build_task(spec: TaskSpec, plant: Plant, source: str = "<task>") -> Task:

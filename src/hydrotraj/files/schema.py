@@ -76,6 +76,8 @@ PITCH = Bounds(-math.pi / 2, math.pi / 2, "deg", "angle")
 DURATION = Bounds(1e-3, 1e5, "s", "time")
 TIME = Bounds(0.0, 1e5, "s", "time")
 SAMPLE_RATE = Bounds(1.0, 1e5, "Hz", "frequency")
+CLEARANCE = Bounds(0.0, 100.0, "m", "length")
+"""The distance to keep from an obstacle."""
 GRAVITY = Bounds(-100.0, 100.0, "m/s^2", "acceleration")
 FACTOR = Bounds(-100.0, 100.0)
 """Coupling factors."""
@@ -96,6 +98,7 @@ MAX_COMPONENTS = 16
 
 Length = Annotated[float, _quantity("length", LENGTH)]
 PositiveLength = Annotated[float, _quantity("length", BOX_EDGE)]
+Clearance = Annotated[float, _quantity("length", CLEARANCE)]
 Angle = Annotated[float, _quantity("angle", ANGLE)]
 Pitch = Annotated[float, _quantity("angle", PITCH)]
 Duration = Annotated[float, _quantity("time", DURATION)]
@@ -146,6 +149,10 @@ def _first_problem(problems: Any) -> None:
 
 
 Vector3 = tuple[Length, Length, Length]
+PLANE_POINT = "[x, y], each length, e.g. `1.2 m`, between -1 000 m and 1 000 m"
+"""How the file-format reference names a pair of lengths that is a horizontal point."""
+MAX_OBSTACLES = 100
+"""Obstacles one task may have (each costs a distance per body and sample)."""
 Box = tuple[PositiveLength, PositiveLength, PositiveLength]
 
 
@@ -224,6 +231,13 @@ class BodySpec(MassSpec):
     """The body's name (for cylinder attachments and reports)."""
 
 
+class CollisionSpec(Strict):
+    """A link's collision shape: a capsule along it (see ``collision`` of a joint)."""
+
+    radius: PositiveLength
+    """The capsule's radius: the link's half thickness and anything it carries."""
+
+
 class DHJointSpec(Strict):
     """One row of a Denavit-Hartenberg table.
 
@@ -259,6 +273,10 @@ class DHJointSpec(Strict):
     limit of the verdict and of the time-optimal motion; none: unlimited."""
     body: BodySpec
     """The link's rigid body, in this joint's frame."""
+    collision: CollisionSpec | None = None
+    """For obstacles (a task's ``obstacles``): the link as a capsule of this radius around
+    the segment from this joint's origin to the next joint's (the last joint's: to the
+    load's centre of mass), kept outside every obstacle by the verdict and the plan."""
 
     @model_validator(mode="after")
     def _joint_variable_units(self) -> DHJointSpec:
@@ -685,6 +703,74 @@ class IKSpec(Strict):
     position and yaw then fix the other joints of a crane with a telescopic extension."""
 
 
+class BoxObstacleSpec(Strict):
+    """An axis-aligned box in the base frame."""
+
+    min: Vector3
+    """Its lowest corner [x, y, z]."""
+    max: Vector3
+    """Its highest corner [x, y, z]."""
+
+    @model_validator(mode="after")
+    def _ordered(self) -> BoxObstacleSpec:
+        if not all(lo < hi for lo, hi in zip(self.min, self.max, strict=True)):
+            raise _FieldProblemError("max", "each coordinate must be above the min's")
+        return self
+
+
+class CylinderObstacleSpec(Strict):
+    """A vertical cylinder in the base frame."""
+
+    center: Annotated[tuple[Length, Length], PLANE_POINT]
+    """Its axis [x, y]."""
+    radius: PositiveLength
+    """Its radius."""
+    z: tuple[Length, Length]
+    """Its bottom and top heights [low, high]."""
+
+    @model_validator(mode="after")
+    def _ordered(self) -> CylinderObstacleSpec:
+        if not self.z[0] < self.z[1]:
+            raise _FieldProblemError("z", "the top must be above the bottom")
+        return self
+
+
+class GroundObstacleSpec(Strict):
+    """Everything below a height."""
+
+    z: Length
+    """The ground's height in the base frame."""
+
+
+class ObstacleSpec(Strict):
+    """A named obstacle: exactly one of ``box``, ``cylinder``, ``ground``. The load (its
+    ``box`` where the task's load has one, else its centre of mass) and every link with a
+    ``collision`` radius are kept outside it, at least ``clearance`` away: the verdict of
+    ``check`` and ``optimize`` reports a motion that comes nearer (kind ``obstacle``), and
+    ``plan`` plans around it."""
+
+    name: Name
+    """The obstacle's name (the truck's cab, a stack of logs)."""
+    box: BoxObstacleSpec | None = None
+    """An axis-aligned box: ``{min: [x, y, z], max: [x, y, z]}``."""
+    cylinder: CylinderObstacleSpec | None = None
+    """A vertical cylinder: ``{center: [x, y], radius: r, z: [low, high]}``."""
+    ground: GroundObstacleSpec | None = None
+    """The ground: ``{z: height}``."""
+    clearance: Clearance = 0.0
+    """The distance the load and the links must keep from it."""
+
+    @model_validator(mode="after")
+    def _one_shape(self) -> ObstacleSpec:
+        shapes = [k for k in ("box", "cylinder", "ground") if getattr(self, k) is not None]
+        if len(shapes) != 1:
+            raise ValueError(
+                "give exactly one of 'box', 'cylinder' and 'ground'"
+                + (f", found {', '.join(shapes)}" if shapes else "")
+            )
+        return self
+
+
 class TaskSpec(Strict):
     """A task file."""
 
@@ -700,6 +786,8 @@ class TaskSpec(Strict):
     """How the motion between them is built."""
     ik: IKSpec = IKSpec()
     """Inverse kinematics choices."""
+    obstacles: Annotated[list[ObstacleSpec], Field(max_length=MAX_OBSTACLES)] = []
+    """Obstacles in the base frame (see ``ObstacleSpec``)."""
 
 
 def _check_task(task: TaskSpec, source: str) -> TaskSpec:
@@ -730,6 +818,7 @@ _SCHEMAS: tuple[type[BaseModel], ...] = (
     CylinderSpec, TableCylinderSpec, LengthTableSpec, MotorSpec, PumpSpec, MachineSpec,
     BracketSpec, RodEndSpec, LinkageSpec, FourBarCylinderSpec,
     LoadSpec, PathPointSpec, TimingSpec, TrajectorySpec, IKSpec, TaskSpec,
+    CollisionSpec, BoxObstacleSpec, CylinderObstacleSpec, GroundObstacleSpec, ObstacleSpec,
 )  # fmt: skip
 _KNOWN_FIELDS = sorted({name for schema in _SCHEMAS for name in schema.model_fields})
 _TAGS = {"cylinder", "cylinder_table", "cylinder_fourbar", "motor"}

@@ -14,6 +14,7 @@ from hydrotraj.limits.base import Limit, ScaleBound
 from hydrotraj.limits.joint_range import JointRange
 from hydrotraj.limits.joint_speed import JointSpeed
 from hydrotraj.limits.needs import Need, SizingError
+from hydrotraj.limits.obstacle import ObstacleClearance
 from hydrotraj.limits.path import NO_BOUND, AlongPath, PathConstraints, Rows
 from hydrotraj.limits.pump_flow import PumpFlow
 from hydrotraj.limits.pump_power import PumpPower
@@ -33,6 +34,7 @@ LIMIT_KINDS: tuple[type[Limit], ...] = (
     PumpPower,
     JointRange,
     JointSpeed,
+    ObstacleClearance,
 )
 """In the order their limits are listed when they are equally used."""
 
@@ -98,6 +100,7 @@ __all__ = [
     "JointSpeed",
     "Limit",
     "Need",
+    "ObstacleClearance",
     "PathConstraints",
     "PumpFlow",
     "PumpPower",

@@ -83,6 +83,69 @@ class Duration(Objective):
         return found, duration(found, programme.spans)
 
 
+class Clearing(Objective):
+    """The shape brought into every geometric limit (clear of the obstacles, inside the
+    strokes and ranges) from one that leaves some: the sum over the sub-grid of how far
+    each ratio is above 1 less the margin, each bounded by an unknown of the step's (an
+    elastic row in place of the limit's own). A step's shape is timed by the time-optimal
+    solver as for :class:`Duration`, so the shape found can be traversed."""
+
+    free_ends = False
+    keeps_geometry = False
+    enough = 0.0
+
+    def __init__(self, layout: ShapeLayout, profile_on_grid, margin: float) -> None:
+        self.moving = np.arange(layout.size)
+        self._profile, self.margin = profile_on_grid, margin
+
+    def excess(self, ratio: np.ndarray) -> float:
+        """Σ max(0, ratio − (1 − margin)) of (P, L) ratios."""
+        return float(np.sum(np.maximum(ratio - (1.0 - self.margin), 0.0)))
+
+    def model(self, programme: Programme, iterate: Iterate) -> Model:
+        import scipy.sparse as sparse
+
+        size, G = programme.layout.size, len(programme.grid)
+        geometry = iterate.geometry
+        ratio = geometry.ratio.ravel()
+        gradient = geometry.gradient.reshape(len(ratio), -1)
+        near = np.flatnonzero(ratio > 1.0 - self.margin - CLEARING_BAND)
+        count = len(near)
+        rows = np.zeros((2 * count, size + G + count))
+        rows[:count, :size] = gradient[near]
+        rows[np.arange(count), size + G + np.arange(count)] = -1.0
+        rows[count + np.arange(count), size + G + np.arange(count)] = -1.0  # e ≥ 0
+        values = np.r_[ratio[near] - (1.0 - self.margin), np.zeros(count)]
+        free = np.arange(1, G - 1)
+        h_x = sparse.diags(np.full(len(free), 1e-6), format="csc")
+        return Model(
+            np.zeros(len(free)), h_x, np.zeros(size), rows, values, np.ones(count), geometry=False
+        )
+
+    def predicted(
+        self,
+        programme: Programme,
+        iterate: Iterate,
+        delta: np.ndarray,
+        x: np.ndarray,
+        extra: np.ndarray,
+    ) -> float:
+        return float(np.sum(extra))
+
+    def settle(
+        self, programme: Programme, theta: np.ndarray, x: np.ndarray
+    ) -> tuple[np.ndarray, float] | None:
+        found = self._profile(theta)
+        if found is None:
+            return None
+        return found, self.excess(programme.geometry(theta, gradient=False).ratio)
+
+
+CLEARING_BAND = 0.05
+"""How far below its bound a geometric ratio gets an elastic row while the shape is brought
+into the limits (those further inside are held only by the trust region)."""
+
+
 DURATION_SLACK = 1e-4
 """Share of the duration a step's linearised duration stays below it: the duration is convex
 in x, so the step's true duration lies above its linearisation; each step is stretched to the

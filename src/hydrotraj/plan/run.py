@@ -27,6 +27,7 @@ Shapes: as in :mod:`hydrotraj.plan.programme`.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass
@@ -34,6 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hydrotraj.evaluation import evaluate
+from hydrotraj.limits import title_of
 from hydrotraj.motion.ik import branch_signs, held_columns
 from hydrotraj.motion.path import JointPath
 from hydrotraj.motion.task import Task
@@ -42,7 +44,8 @@ from hydrotraj.motion.trajectory import MAX_SAMPLES, Trajectory, sample
 from hydrotraj.optimal.grid import path_grid
 from hydrotraj.optimal.run import OptimalRun, optimize_path
 from hydrotraj.optimal.solve import OFFSET_PER_SEGMENT, dense_trajectory, time_optimal_profile
-from hydrotraj.plan.objectives import Duration, Energy
+from hydrotraj.plan.clearance import Clearance, recheck
+from hydrotraj.plan.objectives import Clearing, Duration, Energy, duration
 from hydrotraj.plan.points import LoosePoint
 from hydrotraj.plan.programme import Programme
 from hydrotraj.plan.scp import Outcome, Settings, improve
@@ -64,14 +67,21 @@ points; the certified solve then uses the full grid."""
 GRID_END_RATIO = 1.5
 """Growth of the programme grid's steps away from the rest-to-rest ends."""
 SUB_PER_INTERVAL = 8
+CHECKED_FINER = 10
+"""How much finer than the sub-grid the geometry of a found shape is checked."""
 """Points of the geometric limits' sub-grid per uniform grid step."""
 BACK_OFFS = 2
 """Times a margin is tightened where the confirmed motion fails between the programme's
 points."""
-MARGIN_GROWTH = 10.0
-"""Factor of each tightening of the geometric margin."""
+MARGIN_GROWTH = 3.0
+"""Factor of each tightening of the geometric margin (at least; or twice the excess found
+added)."""
 REFINED = 4
 """How much finer than the programme's the grid of an energy plan's motion is."""
+OBSTACLE_MARGIN = 0.005
+"""The geometric margin where there are obstacles (their ratio's unit is a metre: 5 mm)."""
+CLEARING_STEPS = 60
+"""Steps at most that bring the task's path into the geometric limits (clear of obstacles)."""
 ROW_MARGINS = (0.0, 0.002, 0.01, 0.03)
 """Share of its rest margin every row keeps (and of its bound every speed), in turn, where an
 energy plan's motion fails its dense re-check (a time plan is stretched by the certified
@@ -152,6 +162,7 @@ class PlanRun:
     reference_energy_j: float | None = None
     optimal: OptimalRun | None = None
     targets: tuple = ()
+    clearance: Clearance | None = None
 
     def __repr__(self) -> str:
         """One line: the plan's duration beside the task's path's, and whether it passed."""
@@ -214,7 +225,7 @@ class PlanRun:
             "objective": self.objective,
             "energy_j": self.energy_j if self.feasible else None,
             "feasible": self.feasible,
-            "clearance_m": None,
+            "clearance_m": None if self.clearance is None else self.clearance.least_m,
             "fixed_path_duration_s": self.fixed_path_duration_s,
             "improved": self.improved,
             "reason": self.reason,
@@ -351,13 +362,20 @@ class _Planner:
         )
 
     def programme(
-        self, unit_s: float, end_margin: bool, margin: float = 0.0, refined: int = 1
+        self,
+        unit_s: float,
+        end_margin: bool,
+        margin: float = 0.0,
+        refined: int = 1,
+        sub: np.ndarray | None = None,
     ) -> Programme:
-        """The programme on the planner's grid (``refined`` times finer)."""
+        """The programme on the planner's grid (``refined`` times finer), its geometric
+        limits at ``sub`` (default: :data:`SUB_PER_INTERVAL` points per grid step)."""
         intervals = self.grid_intervals * refined
         grid = path_grid(self.path, intervals, GRID_END_RATIO)
-        fine = np.linspace(0.0, 1.0, SUB_PER_INTERVAL * intervals + 1)
-        sub = np.union1d(fine, self.path.fractions)
+        if sub is None:
+            fine = np.linspace(0.0, 1.0, SUB_PER_INTERVAL * intervals + 1)
+            sub = np.union1d(fine, self.path.fractions)
         return Programme(
             self.plant,
             self.params,
@@ -399,6 +417,9 @@ class _Planner:
             why,
             None if fixed.optimal.result is None else pump_energy(fixed.optimal.result),
             optimal=fixed,
+            clearance=None
+            if fixed.optimal.result is None
+            else recheck(self.plant, fixed.optimal.result),
             targets=self.targets,
         )
 
@@ -406,9 +427,9 @@ class _Planner:
 
     def shortest(self) -> PlanRun:
         fixed = self.fixed
-        if fixed.duration_s is None:
+        unit = fixed.duration_s or self._unit_apart_from_geometry()
+        if unit is None:
             return self.kept(f"the task's own path has no confirmed motion: {fixed.reason}")
-        unit = fixed.duration_s
         programme = self.programme(unit, end_margin=True)
         grid, layout, path = programme.grid, self.layout, self.path
 
@@ -426,21 +447,49 @@ class _Planner:
                 "kept the task's path: the time-optimal solver found no motion along it on "
                 "the planner's grid"
             )
-        value0 = objective.settle(programme, theta0, x0)[1]
         margin, back_offs = self.settings.margin, 0
+        if self.params.obstacles:
+            # A body passes an obstacle at a kink of its distance (the closest approach), so
+            # between the sub-grid's points it can come some millimetres nearer.
+            margin = max(margin, OBSTACLE_MARGIN)
+        theta, x, offsets = theta0, x0, None
         while True:
             tried = Settings(**{**self.settings.__dict__, "margin": margin})
-            outcome = improve(programme, objective, theta0, x0, value0, tried)
+            start = self._cleared(programme, profile, theta, x, tried, offsets)
+            if isinstance(start, str):
+                return self.kept(start)
+            theta, x, offsets = start
+            value = duration(x, programme.spans)
+            outcome = improve(programme, objective, theta, x, value, tried, offsets)
+            missed = self._missed(programme, outcome.best.theta, tried.margin)
+            if len(missed) and back_offs < BACK_OFFS:
+                # The geometry left between the sub-grid's points: those points added.
+                programme = self.programme(unit, True, sub=np.union1d(programme.sub, missed))
+                objective = Duration(layout, profile)
+                theta, x, offsets = outcome.best.theta, outcome.best.x, outcome.best.offsets
+                back_offs += 1
+                continue
             planned_path = layout.path(outcome.best.theta, path)
             planned = self._certified(planned_path, outcome.best.value * unit)
-            if planned.duration_s is not None or back_offs >= BACK_OFFS:
+            excess = _geometric_excess(planned)
+            clearance = None
+            if planned.duration_s is not None:
+                clearance = recheck(self.plant, planned.result)
+                if not clearance.clear:
+                    # The verdict's distance bound passed, the re-check did not: kept further.
+                    excess = max(b[3] - b[2] for b in clearance.breached)
+                    planned = _unconfirmed(planned, clearance)
+            if planned.duration_s is not None or back_offs >= BACK_OFFS or excess <= 0.0:
                 break
-            if not _left_geometry(planned):
-                break
-            margin *= MARGIN_GROWTH
+            # Left between the sub-grid's points: kept further inside, from where it was.
+            margin = max(MARGIN_GROWTH * margin, margin + 2.0 * excess)
+            theta, x, offsets = outcome.best.theta, outcome.best.x, outcome.best.offsets
             back_offs += 1
         method = self.method(programme, outcome, outcome.best.value * unit, back_offs)
-        if planned.duration_s is not None and planned.duration_s < fixed.duration_s:
+        shorter = planned.duration_s is not None and (
+            fixed.duration_s is None or planned.duration_s < fixed.duration_s
+        )
+        if shorter:
             return PlanRun(
                 "time",
                 planned_path,
@@ -453,9 +502,62 @@ class _Planner:
                 pump_energy(planned.result),
                 optimal=planned,
                 targets=self.targets,
+                clearance=clearance,
             )
         why = planned.reason or "the planned path was not shorter than the task's own"
         return self.kept(f"kept the task's path: {why}", method)
+
+    def _missed(self, programme: Programme, theta: np.ndarray, margin: float) -> np.ndarray:
+        """(K,) values of s, on a grid :data:`CHECKED_FINER` times the sub-grid's, where a
+        geometric ratio of θ's path is above 1 less half the margin (between the sub-grid's
+        points), with a point either side."""
+        count = CHECKED_FINER * (len(programme.sub) - 1) + 1
+        fine = np.linspace(0.0, 1.0, count)
+        q = self.layout.evaluate(theta, fine)[0]
+        ratio, _ = programme._ratios(q)
+        over = np.flatnonzero(np.max(ratio, axis=1, initial=0.0) > 1.0 - 0.5 * margin)
+        around = np.clip(np.concatenate([over - 1, over, over + 1]), 0, count - 1)
+        return np.unique(fine[around])
+
+    def _unit_apart_from_geometry(self) -> float | None:
+        """A duration of the order of the plan's where the task's own path has none because
+        it leaves a geometric limit (an obstacle in its way): its time-optimal traversal on a
+        coarse grid, which does not see the geometry; None where there is none."""
+        if not _left_geometry(self.fixed):
+            return None
+        unit = self.fixed.uniform.duration_s
+        found = time_optimal_profile(self.plant, self.params, self.path, unit, intervals=100)
+        return None if found.x is None else GridTimeLaw(found.grid, found.x).duration_s
+
+    def _cleared(
+        self,
+        programme: Programme,
+        profile,
+        theta: np.ndarray,
+        x: np.ndarray,
+        settings: Settings,
+        offsets: np.ndarray | None = None,
+    ):
+        """(θ, x, offsets) inside every geometric limit: the shape given where it is, else
+        the shape :class:`~hydrotraj.plan.objectives.Clearing` brings into them; or why
+        none was found."""
+        geometry = programme.geometry(theta, gradient=False)
+        if offsets is None:
+            offsets = np.zeros((len(self.loose), 3))
+        if geometry.worst <= 1.0 - 0.5 * settings.margin:
+            return theta, x, offsets
+        clearing = Clearing(self.layout, profile, settings.margin)
+        longer = Settings(**{**settings.__dict__, "iterations": CLEARING_STEPS})
+        excess = clearing.excess(geometry.ratio)
+        found = improve(programme, clearing, theta, x, excess, longer, offsets)
+        best = found.best
+        if best.geometry.worst > 1.0 - 0.5 * settings.margin:
+            kind, component = best.geometry.names[int(np.argmax(best.geometry.ratio.max(axis=0)))]
+            return (
+                f"no path was found that keeps within every geometric limit: {component} "
+                f"({title_of(kind)}) stays exceeded"
+            )
+        return best.theta, best.x, best.offsets
 
     def _certified(self, path: JointPath, duration_s: float) -> OptimalRun:
         """``path`` traversed time-optimally and confirmed, as ``optimize`` does."""
@@ -505,6 +607,10 @@ class _Planner:
             why = "no planned motion passed the dense re-check"
             return self._energy_kept(reference, reference_j, why, method)
         law, result = found
+        clearance = recheck(self.plant, result)
+        if not clearance.clear:
+            why = f"the planned motion failed the collision re-check ({_breach_text(clearance)})"
+            return self._energy_kept(reference, reference_j, why, method)
         energy_j = pump_energy(result)
         if reference.verdict.feasible and energy_j >= reference_j:
             why = "the planned motion took no less energy than the task's own profile"
@@ -522,6 +628,7 @@ class _Planner:
             reference,
             reference_j,
             targets=self.targets,
+            clearance=clearance,
         )
 
     def _energy_start(self, reference: Result, duration_s: float):
@@ -572,6 +679,9 @@ class _Planner:
         """The task's own profile at the duration as the plan, where it is feasible; else
         no plan."""
         feasible = reference.verdict.feasible
+        clearance = recheck(self.plant, reference) if feasible else None
+        if clearance is not None and not clearance.clear:
+            feasible, why = False, f"{why}; the task's own profile fails the collision re-check"
         law = UniformTimeLaw(reference.duration_s) if feasible else None
         return PlanRun(
             "energy",
@@ -586,7 +696,30 @@ class _Planner:
             reference,
             reference_j,
             targets=self.targets,
+            clearance=clearance,
         )
+
+
+def _breach_text(clearance: Clearance) -> str:
+    obstacle, body, distance, needed = clearance.breached[0]
+    return f"{body} {distance * 1e3:.1f} mm from {obstacle}, {needed * 1e3:.0f} mm needed"
+
+
+def _unconfirmed(run: OptimalRun, clearance: Clearance) -> OptimalRun:
+    """``run`` as not confirmed: its re-check found a body too near an obstacle."""
+    why = f"the collision re-check found {_breach_text(clearance)}"
+    optimal = dataclasses.replace(run.optimal, law=None, reason=why)
+    return dataclasses.replace(run, optimal=optimal)
+
+
+def _geometric_excess(run: OptimalRun) -> float:
+    """How far (in ratio) the run's worst geometric limit is above 1 (0 where none is)."""
+    worst = 0.0
+    for limit in run.result.limits:
+        if limit.geometric:
+            top = float(np.max(np.where(np.isnan(limit.ratio), np.inf, limit.ratio)))
+            worst = max(worst, top - 1.0)
+    return worst
 
 
 def _left_geometry(run: OptimalRun) -> bool:

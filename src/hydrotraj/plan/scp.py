@@ -108,6 +108,8 @@ class Model:
     rows: np.ndarray
     values: np.ndarray
     g_extra: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    geometry: bool = True
+    """False where the objective's own rows take the geometric limits' place."""
 
 
 class Objective(ABC):
@@ -121,6 +123,11 @@ class Objective(ABC):
 
     free_ends: bool
     moving: np.ndarray
+    enough: float = -math.inf
+    """The loop ends where the value reaches this."""
+    keeps_geometry: bool = True
+    """False for an objective that brings a shape into the geometric limits (its steps may
+    stay outside them while they come nearer)."""
 
     @abstractmethod
     def model(self, programme: Programme, iterate: Iterate) -> Model:
@@ -164,18 +171,23 @@ def improve(
     x: np.ndarray,
     value: float,
     settings: Settings | None = None,
+    offsets: np.ndarray | None = None,
 ) -> Outcome:
     """The trust-region loop from a point that meets every limit (see the module
-    docstring)."""
+    docstring); ``offsets`` (L, 3): where the loose points are (at theirs by default)."""
     settings = settings or Settings()
-    offsets = np.zeros((len(programme.loose), 3))
+    if offsets is None:
+        offsets = np.zeros((len(programme.loose), 3))
     current = _iterate(programme, theta, x, value, offsets)
-    if current.geometry.worst > 1.0 - 0.5 * settings.margin:
+    if objective.keeps_geometry and current.geometry.worst > 1.0 - 0.5 * settings.margin:
         return Outcome(current, 0, 0, "the start leaves a geometric limit", (value,))
     radius, history, taken, reason = settings.radius, [value], 0, "the step limit"
     scale = programme.layout.scale()
     steps = 0
     while steps < settings.iterations:
+        if current.value <= objective.enough:
+            reason = "done"
+            break
         steps += 1
         found = _step(programme, objective, current, radius, settings, scale)
         if found is None:
@@ -234,7 +246,7 @@ def _candidate(
     theta = current.theta + delta
     try:
         geometry = programme.geometry(theta, gradient=False)
-        if geometry.worst > 1.0 - 0.5 * settings.margin:
+        if objective.keeps_geometry and geometry.worst > 1.0 - 0.5 * settings.margin:
             return None
         settled = objective.settle(programme, theta, x_step)
         if settled is None:
@@ -353,7 +365,12 @@ def _solve_step(
     )
     g = np.r_[reduce(model.g_theta[None, :])[0], model.g_x, model.g_extra]
     for _ in range(4):
-        solved = solve_qp(hessian, g, rows.matrix(keep), -rows.values[keep], lower, upper)
+        # Each row divided by its largest coefficient: the solver's tolerances are absolute,
+        # and a row's gradient in θ can be large where its x's are small (near the ends).
+        matrix = rows.matrix(keep)
+        size = np.maximum(abs(matrix).max(axis=1).toarray().ravel(), 1e-12)
+        matrix = sparse.diags(1.0 / size) @ matrix
+        solved = solve_qp(hessian, g, matrix, -rows.values[keep] / size, lower, upper)
         if not solved.success:
             return None
         broken = (rows.times(solved.z) + rows.values > 1e-7) & ~keep
@@ -500,7 +517,7 @@ def _linear_rows(
     )
     # Geometric ratios on the sub-grid, kept a margin below 1.
     geometry = current.geometry
-    if geometry.gradient is not None and geometry.ratio.size:
+    if model.geometry and geometry.gradient is not None and geometry.ratio.size:
         ratio = geometry.ratio.ravel()
         gradient = reduce(geometry.gradient.reshape(len(ratio), -1))
         near = ratio + 2.0 * radius * np.abs(gradient).sum(axis=1) > 1.0 - settings.margin

@@ -29,6 +29,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from hydrotraj.errors import DomainError
+from hydrotraj.plant.obstacles import Obstacle
 from hydrotraj.text import shown
 from hydrotraj.units import Bounds, UnitError, bounded_si, kind_example
 
@@ -543,11 +544,14 @@ class Params:
         pumps: per pump, in the plant's order.
         load: the carried load; None for the bare machine (the path points are then for the
             load link's origin).
+        obstacles: the task's obstacles in the base frame (:mod:`hydrotraj.plant.obstacles`),
+            which the load and the links with a collision radius must keep clear of.
     """
 
     actuators: tuple[ActuatorParams, ...]
     pumps: tuple[PumpParams, ...]
     load: LoadParams | None = None
+    obstacles: tuple[Obstacle, ...] = ()
 
     def actuator(self, name: str) -> ActuatorParams:
         return _named(self.actuators, name, "actuators")

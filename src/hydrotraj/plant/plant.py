@@ -159,6 +159,8 @@ class Plant:
         pumps: each feeding some actuators; an actuator is fed by at most one.
         load_link: the link a load is fixed to.
         linkages: the four-bar linkages of actuators that drive through brackets.
+        collisions: (joint, radius in m) of the links kept clear of obstacles as capsules
+            from the joint's origin to the next joint's (the last: to the load point).
     """
 
     name: str
@@ -168,6 +170,7 @@ class Plant:
     pumps: tuple[PumpLayout, ...]
     load_link: str
     linkages: tuple[Linkage, ...] = ()
+    collisions: tuple[tuple[str, float], ...] = ()
     _local: threading.local = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
