@@ -4,10 +4,11 @@ One limit per (obstacle, body): the body is the load (its box where the task giv
 oriented with the load's link, else its centre of mass) or a link's capsule (from its joint's
 origin to the next joint's, the last joint's to the load point, swept by its radius). Its
 signed distance d from the obstacle comes from :mod:`hydrotraj.plant.obstacles` at every
-sample; the ratio is 1 − (d − clearance)/:data:`REACH`, at least 0: 100 % where the body
-comes to its clearance, above where it comes nearer or into the obstacle, falling to 0 a
-metre away. Geometric: no duration changes it; a violation's demand is the distance (or how
-deep inside), its end stop how far from the clearance it is.
+sample (for a capsule more than :data:`REACH` beyond its clearance, a lower bound of it);
+the ratio is 1 − (d − clearance)/:data:`REACH`, at least 0: 100 % where the body comes to
+its clearance, above where it comes nearer or into the obstacle, falling to 0 a metre away.
+Geometric: no duration changes it; a violation's demand is the distance (or how deep
+inside), its end stop how far from the clearance it is.
 """
 
 from __future__ import annotations
@@ -114,6 +115,8 @@ def _bodies(plant: Plant, state: PlantState):
 
 def _capsule(start: np.ndarray, end: np.ndarray, radius: float):
     def distance(obstacle: Obstacle) -> np.ndarray:
-        return segment_distance(obstacle, start, end) - radius
+        # Beyond REACH of its clearance a body's ratio is 0: a bound suffices there.
+        beyond = obstacle.clearance + REACH + radius
+        return segment_distance(obstacle, start, end, beyond) - radius
 
     return distance

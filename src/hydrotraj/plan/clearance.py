@@ -37,7 +37,7 @@ from hydrotraj.result import Result
 
 NEAR = 0.1
 """m: samples whose verdict distance is within this of the clearance are re-checked."""
-SAMPLES = 200
+SAMPLES = 60
 """Samples re-checked per (obstacle, body) at most."""
 PROJECTIONS = 400
 """Alternating projections per cylinder re-check."""

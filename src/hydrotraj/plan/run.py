@@ -526,7 +526,9 @@ class _Planner:
         if not _left_geometry(self.fixed):
             return None
         unit = self.fixed.uniform.duration_s
-        found = time_optimal_profile(self.plant, self.params, self.path, unit, intervals=100)
+        found = time_optimal_profile(
+            self.plant, self.params, self.path, unit, intervals=100, end_ratio=GRID_END_RATIO
+        )
         return None if found.x is None else GridTimeLaw(found.grid, found.x).duration_s
 
     def _cleared(

@@ -30,8 +30,8 @@ from dataclasses import dataclass
 import numpy as np
 
 GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
-SEARCH_STEPS = 44
-"""Golden-section steps along a capsule's segment: the bracket shrinks to 0.618^44 ≈ 6e-10."""
+SEARCH_STEPS = 30
+"""Golden-section steps along a capsule's segment: the bracket shrinks to 0.618^30 ≈ 5e-7."""
 
 
 @dataclass(frozen=True)
@@ -186,14 +186,24 @@ class Ground:
 Obstacle = Box | Cylinder | Ground
 
 
-def segment_distance(obstacle: Obstacle, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+def segment_distance(
+    obstacle: Obstacle, a: np.ndarray, b: np.ndarray, beyond: float = math.inf
+) -> np.ndarray:
     """(N,) the least signed distance of the (N, 3) segments a–b from the obstacle: convex
-    along each segment, so a golden-section search finds it (bracket 1e-9 of the segment);
-    the segment's ends are tried too."""
+    along each segment, so a golden-section search finds it (bracket 1e-6 of the segment);
+    the segment's ends are tried too. Where even the lower bound d(midpoint) − half the
+    segment's length is at least ``beyond``, that bound is returned (the caller needs no
+    more)."""
     if isinstance(obstacle, Ground):
         return np.minimum(a[:, 2], b[:, 2]) - obstacle.z
-    lo, hi = np.zeros(len(a)), np.ones(len(a))
     span = b - a
+    bound = obstacle.distance(0.5 * (a + b)) - 0.5 * np.linalg.norm(span, axis=1)
+    found = bound.copy()
+    near = np.flatnonzero(bound < beyond)
+    if not len(near):
+        return found
+    a, span = a[near], span[near]
+    lo, hi = np.zeros(len(near)), np.ones(len(near))
     for _ in range(SEARCH_STEPS):
         left, right = hi - GOLDEN * (hi - lo), lo + GOLDEN * (hi - lo)
         f_left = obstacle.distance(a + left[:, None] * span)
@@ -202,4 +212,6 @@ def segment_distance(obstacle: Obstacle, a: np.ndarray, b: np.ndarray) -> np.nda
         hi = np.where(lower, right, hi)
         lo = np.where(lower, lo, left)
     middle = obstacle.distance(a + (0.5 * (lo + hi))[:, None] * span)
-    return np.minimum(np.minimum(obstacle.distance(a), obstacle.distance(b)), middle)
+    ends = np.minimum(obstacle.distance(a), obstacle.distance(a + span))
+    found[near] = np.minimum(ends, middle)
+    return found
