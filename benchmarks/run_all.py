@@ -1,8 +1,8 @@
 """Run every benchmark, each in its own fresh process, then print all goals in one table.
 
-Run: ``.venv/bin/python benchmarks/run_all.py`` (about 4 minutes on the 2-core machine;
+Run: ``.venv/bin/python benchmarks/run_all.py`` (about 5 minutes on the 2-core machine;
 ``--quick`` for fewer repeats). The order is dynamics, whole case, evaluation core,
-time-optimal timing, sweeps, cold start, memory.
+time-optimal timing, planning, sweeps, cold start, memory.
 """
 
 from __future__ import annotations
@@ -27,6 +27,7 @@ SCRIPTS = (
     ("bench_case.py", 15, 5),
     ("bench_core.py", 15, 5),
     ("bench_optimize.py", 7, 3),
+    ("bench_plan.py", 3, 1),
     ("bench_sweep.py", 1, 1),
     ("bench_cold_start.py", 7, 3),
     ("bench_memory.py", 1, 1),
