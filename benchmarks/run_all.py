@@ -2,7 +2,8 @@
 
 Run: ``.venv/bin/python benchmarks/run_all.py`` (about 5 minutes on the 2-core machine;
 ``--quick`` for fewer repeats). The order is dynamics, whole case, evaluation core,
-time-optimal timing, planning, sweeps, cold start, memory.
+time-optimal timing, planning, load chart, sweeps, the memory of a 1 000 000-case
+sweep, cold start, memory.
 """
 
 from __future__ import annotations
@@ -28,7 +29,9 @@ SCRIPTS = (
     ("bench_core.py", 15, 5),
     ("bench_optimize.py", 7, 3),
     ("bench_plan.py", 3, 1),
+    ("bench_loadchart.py", 3, 1),
     ("bench_sweep.py", 1, 1),
+    ("bench_sweep_memory.py", 1, 1),
     ("bench_cold_start.py", 7, 3),
     ("bench_memory.py", 1, 1),
 )

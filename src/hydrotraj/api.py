@@ -7,9 +7,9 @@
 - :func:`evaluate` judges a plant at its parameters along any trajectory: the pure core.
 - :func:`check` is the task's question for one duration: the task's profile over that
   duration, evaluated, with the shortest feasible duration under uniform time scaling.
-- :func:`optimize`, :func:`free_timing`, :func:`size`, :func:`scan_durations`: the other
-  questions; :func:`write_found_task` and :func:`write_proposed_machine` write back what
-  they found, checked before it is written.
+- :func:`optimize`, :func:`free_timing`, :func:`least_energy`, :func:`size`,
+  :func:`scan_durations`: the other questions; :func:`write_found_task` and
+  :func:`write_proposed_machine` write back what they found, checked before it is written.
 
 Stage errors (an unreachable path point, a duration that cannot be sampled, a parameter
 that breaks a rule) become an :class:`~hydrotraj.errors.InputError` naming the file and the
@@ -44,6 +44,8 @@ from hydrotraj.text import shown
 
 if TYPE_CHECKING:
     from hydrotraj.durations import DurationScan
+    from hydrotraj.loadchart import LoadChart
+    from hydrotraj.optimal.energy import LeastEnergy
     from hydrotraj.optimal.free_timing import FreeTiming
     from hydrotraj.optimal.run import OptimalRun
     from hydrotraj.plan.run import PlanRun
@@ -58,8 +60,10 @@ __all__ = [
     "check_motion",
     "evaluate",
     "free_timing",
+    "least_energy",
     "load_case",
     "load_motion",
+    "loadchart",
     "optimize",
     "plan",
     "scan_durations",
@@ -141,15 +145,28 @@ def check(
 
 
 def scan_durations(
-    case: Case, durations_s: Sequence[float], *, checked: Verdict | None = None
+    case: Case,
+    durations_s: Sequence[float],
+    *,
+    around: bool = False,
+    checked: Verdict | None = None,
 ) -> DurationScan:
-    """Each limit's worst ratio over a range of durations around ``durations_s`` (15 % below
-    the shortest of them and of the shortest feasible duration, to 15 % above the longest):
-    the task's profile uniformly time-scaled, evaluated at the task's sampling.
+    """Each limit's worst ratio at the durations asked: the task's profile uniformly
+    time-scaled to each, evaluated at the task's sampling.
+
+    Which durations are evaluated (``scan.durations_s``, increasing):
+
+    - by default exactly those asked, each once (``[8, 10, 12, 14]`` gives four);
+    - with ``around=True`` (the report's figure of the limits against the duration) also
+      :data:`~hydrotraj.durations.SCAN_POINTS` (40) evenly spaced ones from 15 % below the
+      shortest of those asked and of the shortest feasible duration to 15 % above the
+      longest, and the shortest feasible duration itself: at most 40 + D + 1.
+
+    Durations whose sampling would exceed the trajectory's sample bound are left out.
 
     Args:
         checked: a :func:`check` verdict of the case, whose shortest feasible duration is
-            used (None: the first duration is checked for it).
+            used (None: the first duration is checked for it); ``scan.shortest_s``.
 
     Raises:
         InputError: as :func:`check`; no duration given.
@@ -169,6 +186,7 @@ def scan_durations(
             asked,
             verdict.shortest_duration_s,
             verdict.shortest_reason,
+            around=around,
         )
 
 
@@ -197,6 +215,40 @@ def optimize(
         )
 
 
+def least_energy(case: Case, duration_s: float) -> LeastEnergy:
+    """The least-energy traversal of the task's path in ``duration_s`` (the pumps' shaft
+    energy; :mod:`hydrotraj.optimal.energy`), confirmed by the verdict, with the energy of
+    the time-optimal traversal and of the task's own profile at ``duration_s`` beside it
+    (``comparison``, J; None where that motion is not feasible).
+
+    Raises:
+        InputError: as :func:`check`; a machine without pumps (no energy to least).
+    """
+    import dataclasses as _dataclasses
+
+    from hydrotraj.optimal import energy
+    from hydrotraj.optimal.run import optimize_path
+
+    duration_s = check_duration(duration_s)
+    if not case.plant.pumps:
+        raise InputError(
+            case.machine_source, "pumps", "the energy objective needs the pumps that supply it"
+        )
+    uniform = check(case, duration_s)
+    with input_errors(case):
+        found = energy.least_energy(
+            case.plant, case.params, case.path(), duration_s, case.task.sample_rate_hz
+        )
+        fastest = optimize_path(
+            case.plant, case.params, case.path(), uniform, case.task.sample_rate_hz
+        )
+    comparison = {
+        "time_optimal": None if fastest.duration_s is None else fastest.result.energy.shaft_j,
+        "task_profile": uniform.energy.shaft_j if uniform.verdict.feasible else None,
+    }
+    return _dataclasses.replace(found, comparison=comparison)
+
+
 def free_timing(case: Case, *, limit_curve: bool = False) -> FreeTiming:
     """Search the task's via fractions for the shortest uniformly scaled duration of its
     profile and for the shortest time-optimal traversal, both confirmed; with the task's own
@@ -219,10 +271,25 @@ def free_timing(case: Case, *, limit_curve: bool = False) -> FreeTiming:
         )
 
 
-def size(case: Case, duration_s: float, *, iso_bores: bool = False) -> Sizing:
+def size(
+    case: Case,
+    duration_s: float,
+    *,
+    iso_bores: bool = False,
+    margin: float = 0.0,
+    both_ways: bool = True,
+) -> Sizing:
     """What would make the task's profile feasible over ``duration_s``: per violation the
     parameter value that removes it, one combined proposal (verified), and what the machine
     as it is can do (the largest load in that time, the shortest duration of the task's load).
+
+    Args:
+        iso_bores: proposed bores rounded up to the next ISO 3320 size.
+        margin: size for a worst ratio of 1 − margin (0.1: every pressure, flow and power
+            at 90 % of its capacity at most); from 0 to 0.5.
+        both_ways: where a pump's flow is over its target, the actuators it feeds get their
+            exact size within the pressures, smaller where those leave room (less flow);
+            False: sizes only grow.
 
     Raises:
         InputError: as :func:`check`; a target no size of pump, cylinder or motor reaches
@@ -231,15 +298,19 @@ def size(case: Case, duration_s: float, *, iso_bores: bool = False) -> Sizing:
     from hydrotraj import sizing
     from hydrotraj.optimal.run import optimize_path
 
+    if isinstance(margin, bool) or not isinstance(margin, Real) or not 0 <= margin <= 0.5:
+        raise InputError("command line", "--margin", f"expected 0 % to 50 %, found {margin!r:.40}")
     run = check(case, duration_s)
     plant, params = case.plant, case.params
     with input_errors(case):
-        needs, unresolved = sizing.needs_of(params, run)
+        needs, unresolved = sizing.needs_of(params, run, margin)
         trajectory = run.trajectory
         proposal = None
-        if not run.verdict.feasible:
+        if sizing.over_target(run, margin):
             try:
-                proposal = sizing.combined_proposal(plant, params, trajectory, iso_bores)
+                proposal = sizing.combined_proposal(
+                    plant, params, trajectory, iso_bores, float(margin), both_ways
+                )
             except sizing.SizingError as err:
                 raise InputError("command line", err.field, err.problem) from None
         largest, reason = (None, "the task has no load")
@@ -258,6 +329,61 @@ def size(case: Case, duration_s: float, *, iso_bores: bool = False) -> Sizing:
         optimal.duration_s,
         iso_bores,
         tuple(unresolved),
+        float(margin),
+        both_ways,
+    )
+
+
+def loadchart(
+    machine: Case | str | Path,
+    task: str | Path | None = None,
+    *,
+    dynamic_factor: float = 1.0,
+    step_m: float = 0.5,
+) -> LoadChart:
+    """The load chart of a machine: over its reach (a grid of outreach × height, ``step_m``
+    apart; per extension state for a crane with telescopic stages) the largest load it holds
+    at rest with every actuator within its relief and its pump's, every stroke and range
+    kept; the limiting actuator at each position; the rated lifting moment. The capacities
+    are divided by ``dynamic_factor`` (≥ 1). See :mod:`hydrotraj.loadchart`.
+
+    Args:
+        machine: a case (its load and ``ik.branch``), or a machine file; with a machine file,
+            ``task`` is the task file whose load and branch the chart is for (None: a point
+            load at the load link's origin, no branch).
+
+    Raises:
+        InputError: a file, a step or a factor that is not what is expected.
+    """
+    from hydrotraj.files.build import load_machine
+    from hydrotraj.loadchart import ChartError, load_chart
+
+    if isinstance(machine, Case):
+        case: Case | None = machine
+    elif task is not None:
+        case = load_case(machine, task)
+    else:
+        case = None
+    if case is not None:
+        plant, params, branch = case.plant, case.params, case.task.branch
+        sources, inputs = (case.machine_source, case.task_source), case.inputs
+    else:
+        plant, params, inputs = load_machine(machine)
+        branch, sources = (), (str(machine), None)
+    for name, value in (("--dynamic-factor", dynamic_factor), ("--step", step_m)):
+        if isinstance(value, bool) or not isinstance(value, Real):
+            raise InputError("command line", name, f"expected a number, found {value!r:.40}")
+    try:
+        chart = load_chart(
+            plant, params, branch, step_m=float(step_m), dynamic_factor=float(dynamic_factor)
+        )
+    except ChartError as err:
+        source = "command line" if err.field.startswith("--") else sources[0]
+        raise InputError(source, err.field, err.problem) from None
+    except DomainError as err:  # ik.branch naming no independent joint
+        raise InputError.from_domain(sources[1] or sources[0], err) from None
+    return dataclasses.replace(
+        chart, machine_source=sources[0], task_source=sources[1], inputs=tuple(inputs)
     )
 
 
@@ -394,7 +520,10 @@ def write_proposed_machine(
     written = case_from_specs(spec, task_spec, str(target), task_name, target.resolve().parent)
     if case.task.profile != written.task.profile:
         written = written.with_profile(case.task.profile)
-    if not check(written, sizing.duration_s, shortest=False).verdict.feasible:
+    from hydrotraj.sizing import over_target
+
+    checked = check(written, sizing.duration_s, shortest=False)
+    if not checked.verdict.feasible or over_target(checked, sizing.margin):
         raise InputError(
             str(target), "--write-machine", "the written machine did not pass its check"
         )

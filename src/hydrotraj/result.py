@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from functools import cached_property
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -17,6 +18,7 @@ from hydrotraj.motion.trajectory import Trajectory
 from hydrotraj.physics.actuators import ActuatorDemand
 from hydrotraj.physics.circuits import Circuit, PumpDemand
 from hydrotraj.physics.dynamics import DynamicsResult
+from hydrotraj.physics.energy import CycleEnergy, PowerFlow, cycle_energy, power_flow
 from hydrotraj.physics.state import PlantState
 from hydrotraj.plant.params import Params
 from hydrotraj.plant.plant import Layout
@@ -25,6 +27,8 @@ from hydrotraj.verdict import Verdict
 if TYPE_CHECKING:
     import pandas
     from matplotlib.figure import Figure
+
+    from hydrotraj.achieved import Achieved
 
 
 @dataclass(frozen=True, eq=False)
@@ -46,6 +50,9 @@ class Result:
         dynamics: tau, tau_static (N, nv), drive, drive_static (N, n_ind), wrenches if asked.
         actuators, pumps: demand per actuator and per pump, by name (pressure, flow (N,), ...).
         params: the parameters evaluated (SI).
+        achieved: where a load-sensing pump cannot deliver the commanded flow, the motion
+            that results (:mod:`hydrotraj.achieved`; filled in by a check, None otherwise).
+        energy: the energy of the motion and where it goes (:mod:`hydrotraj.physics.energy`).
         load_position: (N, 3) the load point in the base frame (m): the load's centre of
             mass, or the load link's origin for the bare machine.
         load_velocity, load_speed: (N, 3) its velocity and (N,) its speed (m/s).
@@ -55,6 +62,7 @@ class Result:
     limits: tuple[Limit, ...]
     verdict: Verdict
     layout: Layout
+    achieved: Achieved | None = None
 
     def __repr__(self) -> str:
         """One line (the arrays behind it would fill a screen; Jupyter shows the summary)."""
@@ -117,6 +125,15 @@ class Result:
             f"no pump named {pump!r}; expected one of {[p.name for p in self.layout.pumps]}"
         )
 
+    @cached_property
+    def energy(self) -> CycleEnergy:
+        """The energy of the motion and where it goes (J; computed when first asked for)."""
+        return cycle_energy(self.state)
+
+    def power_flow(self) -> PowerFlow:
+        """Where the power goes at every sample (W): the terms :attr:`energy` integrates."""
+        return power_flow(self.state)
+
     @property
     def load_position(self) -> np.ndarray:
         """(N, 3) the load point in the base frame (m): the load's centre of mass, or the load
@@ -148,6 +165,13 @@ class Result:
     def columns(self) -> dict[str, np.ndarray]:
         """Time series by column name, SI units (the columns of ``timeseries.csv``)."""
         return timeseries_columns(self)
+
+    def column_kinds(self) -> dict[str, str]:
+        """What each time-series column is (its unit follows), by column name: ``time``,
+        ``length``, ``speed``, ``angle``, ``angular_speed``, ``angular_acceleration``,
+        ``acceleration``, ``force``, ``torque``, ``pressure``, ``flow``, ``power``,
+        ``lever`` (m/rad) or ``dimensionless``."""
+        return timeseries_kinds(self)
 
     def to_pandas(self) -> pandas.DataFrame:
         """The time series as a DataFrame, one row per sample (pandas is imported here)."""
@@ -231,3 +255,46 @@ def timeseries_columns(result: Result) -> dict[str, np.ndarray]:
         cols[f"pressure.{p.name}"] = p.pressure
         cols[f"power.{p.name}"] = p.power
     return cols
+
+
+_JOINT_KINDS = {
+    # prefix: (revolute kind, prismatic kind)
+    "q": ("angle", "length"),
+    "qd": ("angular_speed", "speed"),
+    "qdd": ("angular_acceleration", "acceleration"),
+    "tau": ("torque", "force"),
+    "tau_static": ("torque", "force"),
+    "drive": ("torque", "force"),
+    "drive_static": ("torque", "force"),
+}
+
+
+def timeseries_kinds(result: Result) -> dict[str, str]:
+    """The kind of every column of :func:`timeseries_columns`, in the same order (see
+    :meth:`Result.column_kinds`)."""
+    layout = result.layout
+    kinds = dict(zip(layout.joint_names, layout.joint_kinds, strict=True))
+    found: dict[str, str] = {}
+    for column in timeseries_columns(result):
+        prefix, _, rest = column.partition(".")
+        if column == "t":
+            found[column] = "time"
+        elif prefix == "load":
+            found[column] = "speed" if rest == "speed" else "length"
+        elif prefix in _JOINT_KINDS:
+            revolute, prismatic = _JOINT_KINDS[prefix]
+            found[column] = prismatic if kinds.get(rest) == "prismatic" else revolute
+        elif prefix == "wrench":
+            found[column] = "force" if rest.endswith((".fx", ".fy", ".fz")) else "torque"
+        elif prefix == "lever":
+            joint = next(a.joint for a in layout.actuators if a.name == rest)
+            found[column] = "dimensionless" if kinds[joint] == "prismatic" else "lever"
+        elif prefix in ("force", "force_static"):
+            found[column] = "force"
+        elif prefix in ("pressure", "pressure_static", "flow", "power"):
+            found[column] = prefix.removesuffix("_static")
+        elif prefix == "length":
+            found[column] = "length"
+        else:  # ratio
+            found[column] = "dimensionless"
+    return found

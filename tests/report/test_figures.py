@@ -20,8 +20,10 @@ TALL_SIZE_PX = {
     "machine_side": (880, 605),
     "machine_top": (880, 605),
     "load_point_motion": (880, 605),
+    "machine_energy": (880, 528),
 }
-"""8 x 5.5 in: the machine's views and the load's two panels."""
+"""8 x 5.5 in: the machine's views and the load's two panels; 8 x 4.8 in: the energy's
+bars."""
 JOINT_MOTION_PX = (880, 770)
 """8 x 7 in: a joint's three panels."""
 
@@ -41,18 +43,17 @@ def _png_size(data: bytes) -> tuple[int, int]:
 
 def _expected_names(run: Result) -> set[str]:
     layout = run.layout
-    prefix = f"T{run.duration_s:g}s"
-    names = {f"{prefix}_{what}.png" for what in TALL_SIZE_PX}
-    names |= {f"{prefix}_joint_{joint}_motion.png" for joint in layout.independent_names}
+    names = {f"{what}.png" for what in TALL_SIZE_PX}
+    names |= {f"joint_{joint}_motion.png" for joint in layout.independent_names}
     for act in layout.actuators:
-        names |= {f"{prefix}_{act.name}_drive_time.png", f"{prefix}_{act.name}_drive_angle.png"}
+        names |= {f"{act.name}_drive_time.png", f"{act.name}_drive_angle.png"}
     for pump in layout.pumps:
-        names |= {f"{prefix}_{pump.name}_{what}.png" for what in ("flow", "pressure", "power")}
+        names |= {f"{pump.name}_{what}.png" for what in ("flow", "pressure", "power")}
     return names
 
 
 def _expected_size(run: Result, name: str) -> tuple[int, int]:
-    what = name.removeprefix(f"T{run.duration_s:g}s_").removesuffix(".png")
+    what = name.removesuffix(".png")
     if what in TALL_SIZE_PX:
         return TALL_SIZE_PX[what]
     if what.removeprefix("joint_").removesuffix("_motion") in run.layout.independent_names:
@@ -65,7 +66,8 @@ def test_every_figure_is_a_png(runs: dict[float, Result], tmp_path: Path, durati
     run = runs[duration]
     written = render_figures(run, tmp_path)
     layout = run.layout
-    figures = 3 + len(layout.independent_names) + 2 * len(layout.actuators) + 3 * len(layout.pumps)
+    # With pumps, the energy of the cycle.
+    figures = 4 + len(layout.independent_names) + 2 * len(layout.actuators) + 3 * len(layout.pumps)
     assert len(written) == figures
     assert {name for _, name in written} == _expected_names(run)
     assert {p.name for p in tmp_path.iterdir()} == _expected_names(run)
@@ -81,11 +83,11 @@ def test_titles_say_exceeded_where_the_verdict_does(
     runs: dict[float, Result], tmp_path: Path
 ) -> None:
     titles = dict((name, title) for title, name in render_figures(runs[6.0], tmp_path))
-    assert "EXCEEDED" in titles["T6s_lift_cylinder_drive_time.png"]
-    assert "EXCEEDED" in titles["T6s_main_pump_flow.png"]
-    assert "EXCEEDED" in titles["T6s_main_pump_power.png"]
-    assert "OK" in titles["T6s_jib_cylinder_drive_time.png"]
-    assert "OK" in titles["T6s_slew_pump_flow.png"]
+    assert "EXCEEDED" in titles["lift_cylinder_drive_time.png"]
+    assert "EXCEEDED" in titles["main_pump_flow.png"]
+    assert "EXCEEDED" in titles["main_pump_power.png"]
+    assert "OK" in titles["jib_cylinder_drive_time.png"]
+    assert "OK" in titles["slew_pump_flow.png"]
     feasible = render_figures(runs[10.0], tmp_path / "10s")
     assert all("EXCEEDED" not in title for title, _ in feasible)
 
@@ -105,7 +107,7 @@ def test_figures_whose_names_meet_keep_their_own_files(runs: dict[float, Result]
     from hydrotraj.report.figures import Drawn, _unique_name
 
     figure = runs[6.0].plot("machine_top")
-    taken = {"T6s_a_b_flow.png", "T6s_a_b_flow_2.png"}
-    drawn = _unique_name(Drawn(figure, "a b: flow", "T6s_a_b_flow.png"), taken)
-    assert drawn.file_name == "T6s_a_b_flow_3.png" and drawn.title == "a b: flow"
+    taken = {"a_b_flow.png", "a_b_flow_2.png"}
+    drawn = _unique_name(Drawn(figure, "a b: flow", "a_b_flow.png"), taken)
+    assert drawn.file_name == "a_b_flow_3.png" and drawn.title == "a b: flow"
     assert _unique_name(drawn, set()).file_name == drawn.file_name

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from hydrotraj.case import Case
+from hydrotraj.case import Case, Project
 from hydrotraj.errors import DomainError, InputError
 from hydrotraj.files import examples
 from hydrotraj.files.provenance import InputFile, example_input, in_order
@@ -156,13 +156,15 @@ def _with_linkages(
     return with_brackets(chain, brackets), coupling.with_passive(len(brackets)), tuple(linkages)
 
 
-def build_params(spec: MachineSpec, task: TaskSpec) -> Params:
-    """The numbers of the machine's actuators and pumps and the task's load (SI)."""
+def build_params(spec: MachineSpec, task: TaskSpec | None) -> Params:
+    """The numbers of the machine's actuators and pumps and the task's load (SI); without a
+    task (None), no load."""
+    load = None if task is None or task.load is None else task.load.as_load(task.load.name)
     return Params(
         actuators=tuple(a.as_params() for a in spec.actuators),
         pumps=tuple(p.as_params() for p in spec.pumps),
-        load=None if task.load is None else task.load.as_load(task.load.name),
-        obstacles=tuple(_obstacle(o) for o in task.obstacles),
+        load=load,
+        obstacles=() if task is None else tuple(_obstacle(o) for o in task.obstacles),
     )
 
 
@@ -269,7 +271,8 @@ def case_from_specs(
         raise InputError(source, field, err.problem) from None
     built = build_task(task, plant, task_source)
     read = in_order([*inputs, *urdf])
-    return Case(plant, params, built, machine_source, task_source, read)
+    project = Project(task.project.title, task.project.author, task.project.date)
+    return Case(plant, params, built, machine_source, task_source, read, project=project)
 
 
 def load_machine_spec(path: str | Path) -> MachineSpec:
@@ -369,6 +372,71 @@ def _top_mapping(data: object, source: str) -> dict[str, Any]:
     data = dict(data)
     check_size(data, source)
     return data
+
+
+def load_machine(machine_path: str | Path) -> tuple[Plant, Params, tuple[InputFile, ...]]:
+    """A machine file alone: its plant, its parameters without a load, and the files read
+    (the machine and its URDF), for what needs no task (a load chart).
+
+    Raises:
+        InputError: naming the file and the field of anything wrong.
+    """
+    source = str(machine_path)
+    spec, read = _read_machine(machine_path)
+    urdf: list[InputFile] = []
+    plant = build_plant(spec, source, Path(machine_path).parent, urdf)
+    params = build_params(spec, None)
+    try:
+        plant.check(params)
+    except ParameterError as err:
+        raise InputError(source, file_field(plant, err.field, source, "")[1], err.problem) from None
+    return plant, params, in_order([read, *urdf])
+
+
+def _example_folder(crane: str) -> str:
+    if crane not in examples.CRANES:
+        expected = ", ".join(examples.CRANES)
+        raise InputError("crane", "", f"unknown example '{crane}'; expected one of: {expected}")
+    return examples.CRANES[crane][0]
+
+
+def example_dicts(crane: str = "loader") -> tuple[dict[str, Any], dict[str, Any]]:
+    """A built-in example's machine.yaml and task.yaml as dicts (what
+    :func:`case_from_dicts` takes): ``"loader"`` (the example the commands run without
+    files), ``"extension"`` (the same crane with a telescopic stage) or ``"forestry"`` (a
+    four-bar tilt linkage).
+
+    Raises:
+        InputError: an unknown crane.
+    """
+    folder = _example_folder(crane)
+    machine = parse_yaml(examples.example_text("machine.yaml", folder), "machine.yaml")
+    task = parse_yaml(examples.example_text("task.yaml", folder), "task.yaml")
+    return machine, task
+
+
+def example_case(crane: str = "loader") -> Case:
+    """A built-in example as a case, read like its files (their provenance the example's):
+    ``example_case()`` is ``load_case(None, None)``; ``"extension"`` and ``"forestry"`` the
+    other cranes of ``hydrotraj example --crane``.
+
+    Raises:
+        InputError: an unknown crane.
+    """
+    folder = _example_folder(crane)
+    if folder == examples.EXAMPLE:
+        return load_case(None, None)
+    specs, reads = [], []
+    for role, name in (("machine", "machine.yaml"), ("task", "task.yaml")):
+        text = examples.example_text(name, folder)
+        source = f"example {crane} {name}"
+        parse = machine_from_dict if role == "machine" else task_from_dict
+        specs.append(parse(parse_yaml(text, source), source))
+        reads.append(example_input(role, f"{crane}/{name}", text))
+    machine, task = specs
+    return case_from_specs(
+        machine, task, f"example {crane} machine.yaml", f"example {crane} task.yaml", None, reads
+    )
 
 
 def load_case(machine_path: str | Path | None, task_path: str | Path | None) -> Case:
@@ -542,7 +610,21 @@ def _pump_layouts(spec: MachineSpec, source: str) -> tuple[PumpLayout, ...]:
                 f"actuator '{act.name}' is fed by no pump and has no relief_pressure of its "
                 "own; list it in a pump's 'feeds' or give its relief_pressure",
             )
+    _counterbalances_on_cylinders(spec, source)
     return tuple(PumpLayout(p.name, tuple(p.feeds)) for p in spec.pumps)
+
+
+def _counterbalances_on_cylinders(spec: MachineSpec, source: str) -> None:
+    """A counterbalance valve holds one side of a cylinder: a section of a motor has none."""
+    motors = {a.name for a in spec.actuators if isinstance(a, MotorSpec)}
+    for i, pump in enumerate(spec.pumps):
+        for name, section in getattr(pump, "sections", {}).items():
+            if section.counterbalance is not None and name in motors:
+                raise InputError(
+                    source,
+                    f"pumps[{i}].sections.{name}.counterbalance",
+                    f"a counterbalance valve sits on a cylinder's side; '{name}' is a motor",
+                )
 
 
 def _check_one_drive_per_joint(

@@ -13,13 +13,15 @@ from hydrotraj.files.atomic import write_text_atomically
 EXAMPLE = "loader_crane"
 MACHINE_SOURCE = "example machine.yaml"
 TASK_SOURCE = "example task.yaml"
+LOAD_SENSING = "machine_load_sensing.yaml"
+"""The loader crane with load-sensing circuits, written beside the others."""
 CRANES = {
-    "loader": (EXAMPLE, "study.yaml"),
-    "extension": ("extension_crane", None),
-    "forestry": ("forestry_crane", None),
+    "loader": (EXAMPLE, ("study.yaml", LOAD_SENSING)),
+    "extension": ("extension_crane", ()),
+    "forestry": ("forestry_crane", ()),
 }
-"""The examples ``hydrotraj example --write DIR --crane NAME`` writes: folder, and the study
-file it has beside its machine and task (None: none)."""
+"""The examples ``hydrotraj example --write DIR --crane NAME`` writes: folder, and the files
+it has beside its machine and task."""
 
 
 def example_text(name: str, example: str = EXAMPLE) -> str:
@@ -29,9 +31,10 @@ def example_text(name: str, example: str = EXAMPLE) -> str:
 
 
 def write_example(folder: Path, force: bool = False, crane: str = "loader") -> list[Path]:
-    """Write an example's ``machine.yaml``, ``task.yaml`` and (the loader crane's)
-    ``study.yaml`` (a small sweep of load mass × duration) into ``folder``; returns their
-    paths in that order.
+    """Write an example's ``machine.yaml``, ``task.yaml`` and its extras into ``folder``: the
+    loader crane's ``study.yaml`` (a small sweep of load mass × duration) and
+    :data:`LOAD_SENSING` (the same crane with load-sensing circuits); returns the paths of
+    the machine, the task and, where there is one, the study, in that order.
 
     Each file is written at once (:func:`~hydrotraj.files.atomic.write_text_atomically`).
     Existing files are replaced only with ``force``.
@@ -44,8 +47,8 @@ def write_example(folder: Path, force: bool = False, crane: str = "loader") -> l
         raise InputError(
             "--crane", "", f"unknown example '{crane}'; expected one of: {', '.join(CRANES)}"
         )
-    example, study = CRANES[crane]
-    names = ["machine.yaml", "task.yaml"] + ([study] if study else [])
+    example, extras = CRANES[crane]
+    names = ["machine.yaml", "task.yaml", *extras]
     targets = [folder / name for name in names]
     existing = [str(p) for p in targets if p.exists() or p.is_symlink()]
     if existing and not force:
@@ -62,4 +65,4 @@ def write_example(folder: Path, force: bool = False, crane: str = "loader") -> l
         raise InputError(
             str(folder), "--write", f"cannot write there ({err.strerror or err})"
         ) from None
-    return targets
+    return [path for path in targets if path.name != LOAD_SENSING][:3]

@@ -8,8 +8,8 @@ from typing import ClassVar
 
 import numpy as np
 
-from hydrotraj.limits.base import Limit, ScaleBound, drive_split, force_scale_bound
-from hydrotraj.limits.needs import Need, need, smallest_bore, within_pressure
+from hydrotraj.limits.base import Limit, ScaleBound, band_load, drive_split, force_scale_bound
+from hydrotraj.limits.needs import Need, OwnPressure, need, smallest_bore, within_pressure
 from hydrotraj.limits.path import AlongPath, PathConstraints
 from hydrotraj.physics.actuators import ActuatorDemand, ActuatorModel, CylinderModel, MotorModel
 from hydrotraj.physics.state import PlantState
@@ -54,8 +54,7 @@ class ActuatorPressure(Limit):
             self.demand.drive_min,
             self.demand.drive_max,
         )
-        drive = "torque" if self.model.layout.kind == "motor" else "force"
-        return bound if bound.reason else ScaleBound(bound.k, f"{self.component} {drive}")
+        return bound if bound.reason else ScaleBound(bound.k, f"{self.component} {self.title}")
 
     @classmethod
     def path_constraints(cls, along: AlongPath) -> PathConstraints:
@@ -65,27 +64,43 @@ class ActuatorPressure(Limit):
         }
         return PathConstraints(bands)
 
-    def needs(self, params: Params) -> list[Need]:
+    def needs(self, params: Params, margin: float = 0.0) -> list[Need]:
         model, name = self.model, self.component
         pressure = float(np.max(self.demand.pressure))
+        cap = model.p_relief_pa * (1.0 - margin)
         path = f"actuators.{name}"
+        relief = pressure / (1.0 - margin)
         found = [
-            need(params, name, self.kind, f"{path}.relief_pressure", model.p_relief_pa, pressure)
+            need(params, name, self.kind, f"{path}.relief_pressure", model.p_relief_pa, relief)
         ]
         if isinstance(model, MotorModel):
-            displacement = model.size.displacement_m3 * pressure / model.p_relief_pa
+            displacement = model.size.displacement_m3 * pressure / cap
             now = model.size.displacement_m3
             found.append(need(params, name, self.kind, f"{path}.displacement", now, displacement))
         elif isinstance(model, CylinderModel) and self.demand.force is not None:
-            bore = smallest_bore(model, self.demand.force, model.p_relief_pa)
+            bore = smallest_bore(model, OwnPressure(self.demand), cap)
             if bore is not None:
                 method = "exact (bisection on the pressure formula)"
                 now = model.size.bore_m
                 found.append(need(params, name, self.kind, f"{path}.bore", now, bore, method))
         return found
 
-    def held(self, plant: Plant, params: Params) -> list[Need]:
-        return within_pressure(params, self.model, self.demand, self.model.p_relief_pa, self.kind)
+    def held(
+        self,
+        plant: Plant,
+        params: Params,
+        margin: float = 0.0,
+        both_ways: frozenset[str] = frozenset(),
+    ) -> list[Need]:
+        cap = self.model.p_relief_pa * (1.0 - margin)
+        two_way = self.component in both_ways
+        pressure = OwnPressure(self.demand)
+        return within_pressure(params, self.model, pressure, cap, self.kind, two_way)
+
+    def static_load(self, per_kg: np.ndarray, mass_kg: float) -> np.ndarray:
+        j = self.model.layout.column
+        no_load = self.state.dynamics.drive_static[:, j] - mass_kg * per_kg[:, j]
+        return band_load(no_load, per_kg[:, j], self.demand.drive_min, self.demand.drive_max)
 
     def demand_text(self, sample: int) -> str:
         return display("pressure", float(self.demand.pressure[sample]))

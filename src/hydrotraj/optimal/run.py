@@ -1,7 +1,7 @@
 """The time-optimal run of a path: its confirmed motion, what sets its pace, the comparison.
 
 :func:`optimize_path` is what ``hydrotraj optimize`` computes for one path: the time-optimal
-profile (toppra, :mod:`hydrotraj.optimal.solve`), its dense re-check through the normal
+profile (TOPP-RA, :mod:`hydrotraj.optimal.solve`), its dense re-check through the normal
 verdict, the active limits along it, and, to compare, the shortest duration of the task's
 own profile under uniform time scaling.
 """
@@ -10,16 +10,27 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from hydrotraj.motion.path import JointPath
 from hydrotraj.optimal.active import ActiveSpan, active_spans
-from hydrotraj.optimal.solve import Optimal, Profile, confirmed, time_optimal_profile
+from hydrotraj.optimal.solve import (
+    SOLVER_METHODS,
+    Optimal,
+    Profile,
+    Solver,
+    confirmed,
+    time_optimal_profile,
+)
 from hydrotraj.plant.params import Params
 from hydrotraj.plant.plant import Plant
 from hydrotraj.result import Result
 from hydrotraj.shortest import scale_factor
+
+if TYPE_CHECKING:
+    import pandas
 
 GRID_INTERVALS = 1000
 """Uniform grid steps of the time-optimal solve (plus the refinement at the ends): within
@@ -51,6 +62,18 @@ class OptimalRun:
         """One line (the arrays behind it would fill a screen)."""
         found = "none" if self.duration_s is None else f"{self.duration_s:.3f} s"
         return f"<OptimalRun {found}: {'FEASIBLE' if self.feasible else self.reason}>"
+
+    def to_pandas(self) -> pandas.DataFrame:
+        """The time-optimal motion's time series (as :meth:`Result.to_pandas`, its dense
+        re-check's samples) with the path parameter ``s`` and its rate ``s_dot`` (1/s) in
+        front; the task's profile's where no time-optimal motion passed."""
+        frame = self.result.to_pandas()
+        law = self.optimal.law
+        if self.optimal.result is not None and law is not None:
+            s, speed, _ = law.at(self.result.t)
+            frame.insert(1, "s", s)
+            frame.insert(2, "s_dot", speed)
+        return frame
 
     @property
     def duration_s(self) -> float | None:
@@ -88,7 +111,7 @@ class OptimalRun:
                 "shortest_reason": uniform.shortest_reason,
             },
             "method": {
-                "solver": "toppra (TOPP-RA, interpolation discretisation, seidel LP)",
+                "solver": SOLVER_METHODS[self.profile.solver],
                 "grid_points": len(self.profile.grid),
                 "power_linearisations": self.profile.power_rounds,
                 "recheck_samples": len(self.result.t) if self.optimal.result is not None else 0,
@@ -100,6 +123,7 @@ class OptimalRun:
             verdict.pop("shortest_duration_s")
             verdict.pop("shortest_reason")
             doc["verdict"] = verdict
+            doc["energy"] = self.optimal.result.energy.to_dict()
         return doc
 
     def _repr_html_(self) -> str:
@@ -117,10 +141,12 @@ def optimize_path(
     sample_rate_hz: float,
     intervals: int = GRID_INTERVALS,
     limit_curve: bool = False,
+    solver: Solver = "topp_ra",
 ) -> OptimalRun:
     """The time-optimal traversal of ``path``, confirmed, with ``uniform`` (the task's own
     timing, its shortest duration filled in) to compare with. ``limit_curve``: also compute
-    the limit curve (for the path-speed figure).
+    the limit curve (for the path-speed figure); ``solver``: whose TOPP-RA (toppra's: the
+    cross-check).
 
     Where no speed makes the path feasible (a stroke, a joint limit, a load the machine
     cannot hold), the run says so without solving; so it does where no limit depends on the
@@ -129,11 +155,13 @@ def optimize_path(
     k, why = scale_factor(uniform.limits)
     if math.isinf(k) or k == 0.0:
         reason = f"infeasible at any speed: {why}" if math.isinf(k) else why
-        profile = Profile(np.array([0.0, 1.0]), None, reason)
+        profile = Profile(np.array([0.0, 1.0]), None, reason, solver=solver)
         return OptimalRun(Optimal(None, None, profile, reason=reason), uniform, ())
     unit = uniform.verdict.shortest_duration_s or k * uniform.verdict.duration_s
     for _ in range(REFINEMENTS + 1):
-        profile = time_optimal_profile(plant, params, path, unit, intervals, limit_curve)
+        profile = time_optimal_profile(
+            plant, params, path, unit, intervals, limit_curve, solver=solver
+        )
         optimal = confirmed(plant, params, path, profile, sample_rate_hz)
         if optimal.law is None or optimal.stretch <= REFINE_ABOVE:
             break

@@ -72,9 +72,7 @@ class LimitStatus:
 def limit_status(run: Result, limit: str, component: str) -> LimitStatus | None:
     """The verdict's spans and worst point for one limit of one component; None if unchecked."""
     verdict = run.verdict
-    margin = next(
-        (m for m in verdict.margins if (m.limit, m.component) == (limit, component)), None
-    )
+    margin = next((m for m in verdict.limits if (m.limit, m.component) == (limit, component)), None)
     if margin is None:
         return None
     violation = next(
@@ -96,7 +94,8 @@ class Drawn:
 def figure_kinds(run: Result) -> list[tuple[str, str | None]]:
     """Every figure of a run as (kind, component), in the report's order: the machine at the
     path points (side, top), the load's motion, per independent joint its motion, per actuator
-    drive vs time and vs joint angle, per pump flow, pressure and power."""
+    drive vs time and vs joint angle, per pump flow, pressure and power; with pumps the
+    energy of the cycle, and where a load-sensing pump saturates the motion achieved."""
     kinds: list[tuple[str, str | None]] = [("machine_side", None), ("machine_top", None)]
     kinds.append(("load_motion", None))
     kinds += [("joint_motion", name) for name in run.layout.independent_names]
@@ -104,6 +103,10 @@ def figure_kinds(run: Result) -> list[tuple[str, str | None]]:
         kinds += [("drive_vs_time", act.name), ("drive_vs_angle", act.name)]
     for pump in run.layout.pumps:
         kinds += [("pump_flow", pump.name), ("pump_pressure", pump.name), ("pump_power", pump.name)]
+    if run.layout.pumps:
+        kinds.append(("energy", None))
+    if run.achieved is not None:
+        kinds.append(("achieved", None))
     return kinds
 
 
@@ -138,6 +141,12 @@ def draw(run: Result, kind: str, component: str | None = None) -> Drawn:
             return motion_figures.joint_motion(run, component)
         if kind == "load_motion":
             return motion_figures.load_motion(run)
+        if kind in ("energy", "achieved"):
+            from hydrotraj.report import energy_figures
+
+            if kind == "energy":
+                return energy_figures.energy_breakdown(run)
+            return energy_figures.achieved_motion(run)
         return motion_figures.machine_view(run, "side" if kind == "machine_side" else "top")
 
 
@@ -151,6 +160,8 @@ FIGURE_KINDS = (
     "pump_flow",
     "pump_pressure",
     "pump_power",
+    "energy",
+    "achieved",
 )
 """What :func:`draw` (and ``Result.plot``) can draw."""
 
@@ -185,7 +196,8 @@ def render_comparison(case: Case, runs: list[Result], out_dir: Path) -> tuple[st
     from hydrotraj import api
 
     durations = [r.duration_s for r in runs]
-    drawn = limits_vs_duration(api.scan_durations(case, durations, checked=runs[0].verdict))
+    scan = api.scan_durations(case, durations, around=True, checked=runs[0].verdict)
+    drawn = limits_vs_duration(scan)
     save_png(drawn, out_dir)
     return drawn.title, drawn.file_name
 
@@ -483,9 +495,11 @@ def _finite(values: np.ndarray) -> np.ndarray:
 
 
 def figure_file_name(run: Result, component: str, what: str) -> str:
-    """``T6s_lift_cylinder_drive_time.png``: safe for any component name."""
+    """``lift_cylinder_drive_time.png``: what the figure shows, safe for any component name.
+    A run's figures are in its own folder (``6s/``, ``time-optimal/``), which says the
+    duration."""
     slug = re.sub(r"[^A-Za-z0-9_-]+", "_", component).strip("_") or "component"
-    return f"T{run.duration_s:.10g}s_{slug}_{what}.png"
+    return f"{slug}_{what}.png"
 
 
 # --- several durations -----------------------------------------------------------------------
@@ -499,7 +513,7 @@ def limits_vs_duration(scan: DurationScan) -> Drawn:
     feasible duration marked, the durations asked for dotted; the limits most utilised at
     the shortest duration of the scan, at most :data:`COMPARED_LIMITS`. A ratio beyond the
     scale (an infinite one: a dead point, an overload at rest) is drawn at its top edge."""
-    from hydrotraj.limits import title_of
+    from hydrotraj.limits import limit_name
 
     fig, ax = _new_axes()
     d = scan.durations_s
@@ -510,7 +524,7 @@ def limits_vs_duration(scan: DurationScan) -> Drawn:
     top = min(max(float(finite.max()) * 1.05, 110.0), 400.0) if finite.size else 150.0
     for n, j in enumerate(order):
         kind, component = scan.limits[j]
-        label = f"{title_of(kind)}: {component}"
+        label = limit_name(kind, component)
         if np.any(ratio[:, j] > top):
             label += " (beyond the scale)"
         # Limits fed by one pump often overlap: a second line style tells them apart.

@@ -17,6 +17,8 @@ from collections.abc import Collection, Iterable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from hydrotraj.limits import title_of
 from hydrotraj.report.common import demand_and_capacity, end_stop_text, shortest_display
 from hydrotraj.text import html_text
@@ -24,6 +26,7 @@ from hydrotraj.units import DISPLAY
 
 if TYPE_CHECKING:
     from hydrotraj.case import Case
+    from hydrotraj.loadchart import LoadChart
     from hydrotraj.optimal.run import OptimalRun
     from hydrotraj.plan.run import PlanRun
     from hydrotraj.result import Result
@@ -75,6 +78,18 @@ img.figure { max-width: 100%; height: auto; border: 1px solid var(--line); }
 .scroll { margin: 0.5rem 0 1rem; }
 figure.viewer canvas { display: block; width: 100%; height: 26rem; border: 1px solid var(--line);
                        touch-action: none; cursor: grab; }
+figure.viewer .scene { position: relative; overflow: hidden; margin: 0; }
+figure.viewer .labels { position: absolute; inset: 0; pointer-events: none; overflow: hidden; }
+figure.viewer .tag { position: absolute; transform: translate(6px, -120%); font-size: 0.78rem;
+                     background: rgba(255, 255, 255, 0.8); padding: 0 0.2rem; white-space: nowrap; }
+figure.viewer .tag.worst { color: var(--bad); font-weight: 700; }
+figure.viewer .tag.axis { color: var(--muted); }
+.player { position: relative; display: flex; flex-wrap: wrap; align-items: center;
+          gap: 0.4rem 0.8rem; margin: 0.4rem 0; }
+.player .track { position: relative; display: flex; flex: 1 1 12rem; min-width: 0; }
+.player .track input { width: 100%; margin: 0; }
+.player .worst-mark { position: absolute; bottom: -0.4rem; width: 3px; height: 0.55rem;
+                      margin-left: -1px; background: var(--bad); }
 @media (max-width: 640px) {
   body { padding: 0.8rem 0.7rem 3rem; }
   h1 { font-size: 1.3rem; }
@@ -84,6 +99,51 @@ figure.viewer canvas { display: block; width: 100%; height: 26rem; border: 1px s
   figure.viewer canvas { height: 18rem; }
 }
 ul.notes { background: var(--warn-bg); border-left: 4px solid #f9a825; padding: 0.4rem 1.8rem; }
+header.front h1 { margin-top: 0.2rem; }
+dl.fields { display: grid; grid-template-columns: max-content minmax(0, 1fr); gap: 0.1rem 0.8rem;
+            margin: 0.2rem 0 0.8rem; font-size: 0.9rem; }
+dl.fields dt { color: var(--muted); font-weight: 600; }
+dl.fields dd { margin: 0; overflow-wrap: anywhere; }
+.front-grid { display: grid; grid-template-columns: minmax(0, 1.1fr) minmax(0, 1fr);
+              grid-template-areas: "verdicts picture" "numbers picture"; gap: 0 1.2rem;
+              align-items: start; }
+.front-verdicts { grid-area: verdicts; }
+.front-numbers { grid-area: numbers; }
+figure.picture { grid-area: picture; }
+.front-grid p { margin: 0.35rem 0; }
+table.verdicts { margin-top: 0; }
+.badge { font-weight: 700; padding: 0.05rem 0.45rem; border-radius: 4px; white-space: nowrap; }
+.badge.feasible { color: var(--good); background: var(--good-bg); border: 1px solid var(--good); }
+.badge.infeasible { color: var(--bad); background: var(--bad-bg); border: 1px solid var(--bad); }
+table.key td.over { color: var(--bad); font-weight: 700; }
+figure.picture { margin: 0; }
+img.picture { width: 100%; height: auto; border: 1px solid var(--line); }
+details.figures { border: 1px solid var(--line); border-radius: 6px; margin: 0.6rem 0;
+                  padding: 0.3rem 0.8rem; }
+details.figures > summary { cursor: pointer; font-weight: 600; }
+details.inputs > summary { cursor: pointer; font-size: 1.35rem; font-weight: 600; }
+@media (max-width: 760px) {
+  .front-grid { grid-template-columns: minmax(0, 1fr);
+                grid-template-areas: "verdicts" "picture" "numbers"; }
+}
+@page { size: A4; margin: 14mm 12mm 16mm; }
+@media print {
+  body { max-width: none; padding: 0; font-size: 9.5pt; line-height: 1.3; }
+  nav, figure.viewer { display: none; }
+  h2 { break-before: page; margin-top: 0; }
+  header.front + nav + section h2, #model h2 { break-before: auto; }
+  h2, h3, summary { break-after: avoid; }
+  figure, table, tr, .front-grid, ul.notes { break-inside: avoid; }
+  .scroll { overflow: visible; }
+  table { font-size: 7.5pt; }
+  td.num { white-space: normal; }
+  img.figure { max-height: 21cm; width: auto; max-width: 100%; }
+  img.picture { max-height: 9cm; width: auto; max-width: 100%; }
+  details::details-content { content-visibility: visible; display: block; }
+  details > summary { list-style: none; }
+  details.figures { border: none; padding: 0; }
+  a { color: inherit; text-decoration: none; }
+}
 """
 
 BAR_FULL_SCALE = 1.5
@@ -99,27 +159,61 @@ def render_html(
     *,
     comparison: tuple[str, Path] | None = None,
     created: str | None = None,
+    optimal: OptimalRun | None = None,
 ) -> str:
     """The report page for ``runs`` of ``case``; ``figures`` maps a duration (s) to
     [(title, PNG path)]; ``comparison`` is the figure of the limits against the duration
-    (with several runs); ``created`` the report's date (ISO 8601; None: now)."""
+    (with several runs); ``created`` the report's date (ISO 8601; None: now); ``optimal``
+    the time-optimal run of the same path (its duration on the first screen), if made.
+
+    A document: the first screen (:func:`~hydrotraj.report.html_front.front_html`), the
+    model's assumptions, the durations compared, the machine in 3D, each run with its
+    figures in collapsed groups, the inputs; it prints as A4 (figures and tables whole)."""
     from hydrotraj.files.provenance import now_utc
+    from hydrotraj.report.html_front import assumptions_html, front_html
     from hydrotraj.report.html_inputs import inputs_html
 
-    title = _page_title(case)
+    created = created or now_utc()
+    title = case.project.title or _page_title(case)
+    picture = _picture(figures, _drawn_run(runs)) if runs else None
     parts = [
-        _page_head(title),
-        _intro(case, runs),
-        _summary_table(runs),
+        _document_head(title),
+        front_html(case, runs, picture, created, optimal, _data_uri),
+        _nav(runs),
+        assumptions_html(case, runs),
     ]
     if comparison is not None:
-        parts.append(_figures_html([comparison]))
+        parts.append('<section id="durations"><h2>The durations compared</h2>')
+        parts += [_figures_html([comparison]), "</section>"]
     if runs:
         parts.append(_machine_section(_drawn_run(runs)))
     parts += [_run_section(run, _figures_for(figures, run.duration_s)) for run in runs]
-    parts.append(inputs_html(case, created or now_utc(), [r.duration_s for r in runs]))
+    parts.append(inputs_html(case, created, [r.duration_s for r in runs]))
     parts.append("</body></html>")
     return "\n".join(parts)
+
+
+def _document_head(title: str) -> str:
+    """The page's head and style (its title heading is the first screen's)."""
+    return (
+        '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">\n'
+        '<meta name="viewport" content="width=device-width, initial-scale=1">\n'
+        f"<title>{html_text(title)}</title>\n<style>{CSS}</style></head><body>"
+    )
+
+
+def _nav(runs: Sequence[Result]) -> str:
+    links = [("#model", "the model"), *((f"#run-{_key(r.duration_s)}", f"T = {r.duration_s:g} s")
+             for r in runs), ("#machine", "3D view"), ("#inputs", "inputs")]  # fmt: skip
+    return "<nav>" + " ".join(f'<a href="{h}">{html_text(t)}</a>' for h, t in links) + "</nav>"
+
+
+def _picture(figures: dict[float, list[tuple[str, Path]]], run: Result) -> Path | None:
+    """The side view of the run the 3D view shows (None: figures were not drawn)."""
+    from hydrotraj.report.html_front import PICTURE
+
+    found = [Path(p) for _, p in _figures_for(figures, run.duration_s) if Path(p).name == PICTURE]
+    return found[0] if found else None
 
 
 def _drawn_run(runs: Sequence[Result]) -> Result:
@@ -131,14 +225,15 @@ def _drawn_run(runs: Sequence[Result]) -> Result:
 
 def _machine_section(run: Result) -> str:
     """The machine in 3D at the path points (and the worst instant) of one run."""
-    from hydrotraj.report.machine_drawing import machine_drawing
+    from hydrotraj.report.machine_drawing import animation, machine_drawing
     from hydrotraj.report.viewer3d import viewer_html
 
     drawing = machine_drawing(run)
     worst = next((p.label for p in drawing.poses if p.worst), "no limit exceeded")
     caption = f"The machine in 3D, T = {run.duration_s:g} s: {worst}"
     notes = _notes_html(drawing.notes)
-    view = viewer_html(drawing, caption)
+    load = run.params.load
+    view = viewer_html(drawing, caption, animation(run), None if load is None else load.box_m)
     return f'<section id="machine"><h2>The machine</h2>{view}{notes}</section>'
 
 
@@ -181,6 +276,8 @@ def _summary_table(runs: Sequence[Result]) -> str:
 
 def _run_section(run: Result, figures: Sequence[tuple[str, Path]]) -> str:
     """Verdict, shortest duration, violations, margins and figures of one run."""
+    from hydrotraj.report.html_front import figure_groups
+
     v = run.verdict
     key = _key(run.duration_s)
     css = "feasible" if v.feasible else "infeasible"
@@ -192,14 +289,78 @@ def _run_section(run: Result, figures: Sequence[tuple[str, Path]]) -> str:
             f"<p><strong>Shortest feasible duration</strong> (uniform time scaling of this path): "
             f"{html_text(shortest_text(v))}</p>",
             _notes_html(v.notes),
+            _achieved_html(run),
             "<h3>Violations</h3>",
             _violations_table(run, kinds),
             "<h3>Margins</h3>",
             _margins_table(run),
+            _energy_html(run),
             "<h3>Figures</h3>",
-            _figures_html(figures),
+            figure_groups(run, figures, _data_uri),
             "</section>",
         ]
+    )
+
+
+_ENERGY_ROWS = (
+    ("work on the load", "work"),
+    ("compensators", "compensator"),
+    ("metering edges", "metering"),
+    ("counterbalance valves", "counterbalance"),
+    ("return lines", "return"),
+    ("actuators (leakage, friction)", "actuators"),
+    ("pumps (1/η − 1)", "pump"),
+)
+
+
+def energy_rows(run: Result) -> list[str]:
+    """The rows of the energy table: the shaft energy, where it goes, the potential energy."""
+    energy = run.energy
+    shaft = energy.shaft_j
+    rows = [table_row(["pump shaft", f"{shaft / 1e3:.1f}", "100 %"], css="total", numeric=(1, 2))]
+    for title, kind in _ENERGY_ROWS:
+        value = energy.kinds[kind]
+        share = f"{value / shaft:.1%}" if shaft > 0 else ""
+        rows.append(table_row([title, f"{value / 1e3:.1f}", share], numeric=(1, 2)))
+    rows.append(
+        table_row(
+            [
+                "potential energy: load, machine",
+                f"{energy.potential_load_j / 1e3:.1f}, {energy.potential_machine_j / 1e3:.1f}",
+                "",
+            ],
+            numeric=(1,),
+        )
+    )
+    return rows
+
+
+def _energy_html(run: Result) -> str:
+    """The energy of the cycle and where it goes (kJ); nothing without pumps."""
+    if not run.layout.pumps:
+        return ""
+    table = table_html(["energy per cycle", "kJ", "share"], energy_rows(run))
+    return f"<h3>Energy per cycle</h3>{table}"
+
+
+def _achieved_html(run: Result) -> str:
+    """What a saturated load-sensing pump makes of the motion: the achieved cycle time."""
+    achieved = run.achieved
+    if achieved is None:
+        return ""
+    late = ", ".join(f"{html_text(n)} {d:.2f} s" for n, d in achieved.point_delays.items())
+    pumps = html_text(", ".join(achieved.pumps))
+    if achieved.mode == "flow sharing":
+        what = "the same path"
+    else:
+        what = (
+            "the most loaded section lags and the load leaves its path by up to "
+            f"{1e3 * achieved.max_deviation_m:.0f} mm"
+        )
+    return (
+        f'<p class="achieved"><strong>Achieved</strong> ({html_text(achieved.mode)}, {pumps} '
+        f"saturated): {what}, in {achieved.duration_s:.2f} s instead of "
+        f"{achieved.commanded_s:g} s (late at {late}).</p>"
     )
 
 
@@ -263,7 +424,7 @@ def _violations_table(run: Result, kinds: dict[str, str]) -> str:
 
 
 def _margins_table(run: Result) -> str:
-    margins = run.verdict.margins
+    margins = run.verdict.limits
     if not margins:
         return "<p>No limit checked.</p>"
     rows = [
@@ -293,9 +454,10 @@ def _margins_table(run: Result) -> str:
 def _figures_html(figures: Sequence[tuple[str, Path]]) -> str:
     if not figures:
         return "<p>No figures.</p>"
+    # Each title once: it is drawn in the figure, and the alt text says it.
     return "\n".join(
-        f'<figure><figcaption>{html_text(title)}</figcaption><img class="figure" '
-        f'alt="{html_text(title)}" src="{_data_uri(Path(path))}"></figure>'
+        f'<figure><img class="figure" alt="{html_text(title)}" src="{_data_uri(Path(path))}">'
+        "</figure>"
         for title, path in figures
     )
 
@@ -325,7 +487,7 @@ def _key(duration_s: float) -> str:
 
 
 def percent_text(ratio: float) -> str:
-    return f"{ratio * 100:.1f} %" if math.isfinite(ratio) else "∞"
+    return f"{ratio * 100:.1f}\u00a0%" if math.isfinite(ratio) else "∞"
 
 
 def _ratio_css(ratio: float) -> str:
@@ -391,6 +553,7 @@ def render_optimal_html(
     uniformly scaled, where which limit sets the pace, its verdict, the machine in 3D, its
     figures and the inputs (dated ``created``, ISO 8601; None: now)."""
     from hydrotraj.files.provenance import now_utc
+    from hydrotraj.report.html_front import assumptions_html, figure_groups
     from hydrotraj.report.html_inputs import inputs_html
 
     title = f"hydrotraj time-optimal report: {case.plant.name}, task {case.task.name}"
@@ -405,7 +568,7 @@ def render_optimal_html(
     rows = [
         table_row(
             [
-                "time-optimal (toppra, re-checked)",
+                "time-optimal (TOPP-RA, re-checked)",
                 "none" if run.duration_s is None else shortest_display(run.duration_s),
                 "FEASIBLE" if run.feasible else run.reason,
             ],
@@ -447,7 +610,8 @@ def render_optimal_html(
             _margins_table(result),
             _machine_section(result),
             "<h2>Figures</h2>",
-            _figures_html(figures),
+            figure_groups(result, figures, _data_uri),
+            assumptions_html(case, [result]),
         ]
     shown = None if run.duration_s is None else [run.duration_s]
     parts += [inputs_html(case, created or now_utc(), shown), "</body></html>"]
@@ -554,7 +718,7 @@ def render_study_html(
     from hydrotraj.report.html_inputs import inputs_html
 
     title = f"hydrotraj sweep: {study.case.plant.name}, task {study.case.task.name}"
-    axes = [table_row([a.path, f"{len(a.values):,}", _axis_range(a)]) for a in study.axes]
+    axes = [table_row([a.path, f"{len(a.values):,}", _axis_range(study, a)]) for a in study.axes]
     feasible = int(frame["feasible"].sum()) if len(frame) else 0
     parts = [
         _page_head(title),
@@ -569,9 +733,118 @@ def render_study_html(
     return "\n".join(parts)
 
 
-def _axis_range(axis) -> str:
-    """``200 … 1600 (SI)``, or per coordinate for a grid of positions."""
-    if axis.target is None:
-        return f"{min(axis.values):g} … {max(axis.values):g} (SI)"
-    spans = zip(*axis.values, strict=True)
-    return ", ".join(f"{c} {min(v):g} … {max(v):g} m" for c, v in zip("xyz", spans, strict=True))
+def _axis_range(study, axis) -> str:
+    """``60 … 160 L/min``, ``6 … 10 s``: an axis's values in the unit engineers read (a
+    parameter's as in the inputs tables), or per coordinate for a grid of positions (m)."""
+    from hydrotraj.report.inputs import field_unit, number
+
+    if axis.target is not None:
+        spans = zip(*axis.values, strict=True)
+        return ", ".join(
+            f"{c} {_span(min(v), max(v), number)} m" for c, v in zip("xyz", spans, strict=True)
+        )
+    if axis.parameter is None:
+        unit, factor = "s", 1.0
+    else:
+        field = study.case.params.field(axis.parameter)
+        unit, factor = field_unit(field, axis.parameter.split(".")[0])
+    low, high = min(axis.values) * factor, max(axis.values) * factor
+    return f"{_span(low, high, number)} {unit}".strip()
+
+
+def _span(low: float, high: float, number) -> str:
+    return number(low) if low == high else f"{number(low)} … {number(high)}"
+
+
+def render_loadchart_html(
+    chart: LoadChart, figures: Sequence[tuple[str, Path]], *, created: str | None = None
+) -> str:
+    """The report page of a load chart: the rated lifting moment of each extension state,
+    the largest load against outreach, the figures, what the chart assumes, and the inputs
+    (dated ``created``, ISO 8601; None: now)."""
+    from hydrotraj.files.provenance import now_utc
+    from hydrotraj.report.html_inputs import chart_inputs_html
+
+    load = (
+        f"the load of {chart.task_source} ({chart.load_name}), its centre of mass at each position"
+        if chart.task_source is not None
+        else "a point load at the load link's origin (no task given)"
+    )
+    parts = [
+        _page_head(f"hydrotraj load chart: {chart.machine}"),
+        f'<p class="sub">Machine: {html_text(chart.machine_source)}. For {html_text(load)}. '
+        f"Dynamic factor {chart.dynamic_factor:.2f}.</p>",
+        _rated_table(chart),
+        _chart_assumptions(chart),
+    ]
+    for s, state in enumerate(chart.states):
+        heading = f"Largest load at outreach{', ' + state.name if state.name else ''}"
+        parts += [f"<h2>{html_text(heading)}</h2>", _outreach_table(chart, s)]
+    parts += ["<h2>Figures</h2>", _figures_html(figures)]
+    parts += [chart_inputs_html(chart, created or now_utc()), "</body></html>"]
+    return "\n".join(parts)
+
+
+def _rated_table(chart: LoadChart) -> str:
+    rows = []
+    for s, state in enumerate(chart.states):
+        rated = chart.rated_by_state[s]
+        if rated is None:
+            rows.append(table_row([state.name or "—", "nothing held", "", "", "", ""]))
+            continue
+        rows.append(
+            table_row(
+                [
+                    state.name or "—",
+                    f"{rated.tonne_metres:.2f}",
+                    f"{rated.moment_nm / 1e3:.1f}",
+                    f"{rated.load_kg:,.0f}",
+                    f"{rated.outreach_m:g}",
+                    f"{rated.height_m:g}",
+                ],
+                numeric={1, 2, 3, 4, 5},
+            )
+        )
+    head = ["extension", "rated moment (t·m)", "(kN·m)", "load (kg)", "outreach (m)",
+            "height (m)"]  # fmt: skip
+    return table_html(head, rows)
+
+
+def _chart_assumptions(chart: LoadChart) -> str:
+    items = [
+        "The machine at rest at each position (no dynamics): the largest load with every "
+        "actuator within its relief pressure and within its share of its pump's relief, every "
+        "stroke and joint range kept; the load's position is its centre of mass.",
+        f"Every capacity is the static one divided by the dynamic factor {chart.dynamic_factor:g}.",
+        "Outreach is the horizontal distance from the "
+        + ("slew axis" if chart.slewing else "base")
+        + "; height is above the base frame's origin. A position no pose reaches within the "
+        "limits is out of reach (blank), not zero.",
+    ]
+    return _notes_html(items)
+
+
+def _outreach_table(chart: LoadChart, state: int) -> str:
+    low, high = chart.at_outreach(state)
+    capacity = chart.capacity_kg[state]
+    rows = []
+    for r, outreach in enumerate(chart.outreach_m):
+        if not math.isfinite(low[r]):
+            continue
+        column = np.where(np.isfinite(capacity[:, r]), capacity[:, r], np.inf)
+        h_low = int(np.argmin(column))
+        h_high = int(np.nanargmax(np.where(np.isfinite(capacity[:, r]), capacity[:, r], -1)))
+        rows.append(
+            table_row(
+                [
+                    f"{outreach:g}",
+                    f"{low[r]:,.0f}",
+                    str(chart.limiting[state, h_low, r]),
+                    f"{high[r]:,.0f}",
+                    f"{chart.height_m[h_high]:g}",
+                ],
+                numeric={0, 1, 3, 4},
+            )
+        )
+    head = ["outreach (m)", "at every height (kg)", "limited by", "best (kg)", "at height (m)"]
+    return table_html(head, rows)

@@ -22,7 +22,7 @@ from rich.table import Table
 from rich.text import Text
 
 from hydrotraj.case import Case
-from hydrotraj.limits import title_of
+from hydrotraj.limits import limit_name, title_of
 from hydrotraj.plant.plant import Layout
 from hydrotraj.report.common import demand_and_capacity, end_stop_text, shortest_display
 from hydrotraj.result import Result
@@ -31,6 +31,8 @@ from hydrotraj.units import joint_value
 from hydrotraj.verdict import Margin, Violation
 
 if TYPE_CHECKING:
+    from hydrotraj.loadchart import LoadChart
+    from hydrotraj.optimal.energy import LeastEnergy
     from hydrotraj.optimal.free_timing import FreeTiming
     from hydrotraj.optimal.run import OptimalRun
     from hydrotraj.plan.run import PlanRun
@@ -218,7 +220,7 @@ def worst_instants(run: Result) -> Group:
     for v in run.verdict.violations:
         stop = end_stop_text(run, v.limit, v.component, v.sample)
         where = f"{stop}; {_where_text(run.layout, v)}" if stop else _where_text(run.layout, v)
-        text = f"  {v.component} {title_of(v.limit)} at {v.t_worst:.2f} s: {where}"
+        text = f"  {limit_name(v.limit, v.component)} at {v.t_worst:.2f} s: {where}"
         lines.append(Wrapped(text, style="dim", indent="    "))
     return Group(*lines)
 
@@ -241,7 +243,7 @@ def _margins_wide(run: Result) -> Table:
         table.add_column(name, justify="right", no_wrap=True)
     table.add_column("end stop", no_wrap=True)
     table.add_column("at", justify="right", no_wrap=True)
-    for m in run.verdict.margins:
+    for m in run.verdict.limits:
         demand, capacity = demand_and_capacity(run, m.limit, m.component, m.sample)
         table.add_row(
             title_of(m.limit),
@@ -260,11 +262,11 @@ def _margins_compact(run: Result) -> Table:
     table.add_column("limit", overflow="fold")
     for name in ("worst", "demand", "capacity"):
         table.add_column(name, justify="right", no_wrap=True)
-    stops = [end_stop_text(run, m.limit, m.component, m.sample) for m in run.verdict.margins]
+    stops = [end_stop_text(run, m.limit, m.component, m.sample) for m in run.verdict.limits]
     # Wide enough for the longer of an end stop's two lines, so neither breaks again.
     lines = [line for stop in stops for line in _stop_lines(stop).split(" ") if stop]
     table.add_column("end stop", overflow="fold", min_width=max(map(len, lines), default=None))
-    for m in run.verdict.margins:
+    for m in run.verdict.limits:
         demand, capacity = demand_and_capacity(run, m.limit, m.component, m.sample)
         table.add_row(*_compact_margin_cells(run, m, demand, capacity))
     return table
@@ -318,13 +320,76 @@ def _notes(notes: tuple[str, ...]) -> list[RenderableType]:
     return [Wrapped(f"Note: {printable(note)}.", style="yellow") for note in notes]
 
 
+_ENERGY_ROWS = (
+    ("actuator work", "work"),
+    ("compensators", "compensator"),
+    ("metering edges", "metering"),
+    ("counterbalance valves", "counterbalance"),
+    ("return lines", "return"),
+    ("actuators (leakage, friction)", "actuators"),
+    ("pumps (1/η − 1)", "pump"),
+)
+
+
+def energy_table(run: Result) -> Table:
+    """Where the pumps' shaft energy of the motion goes, in kJ and as a share of it; the
+    change of potential energy beside it."""
+    energy = run.energy
+    table = _table("Energy per cycle", "bold")
+    table.add_column("", no_wrap=True)
+    table.add_column("kJ", justify="right", no_wrap=True)
+    table.add_column("share", justify="right", no_wrap=True)
+    shaft = energy.shaft_j
+    table.add_row(Text("pump shaft", style="bold"), f"{shaft / 1e3:.1f}", "100%")
+    for title, kind in _ENERGY_ROWS:
+        value = energy.kinds[kind]
+        share = f"{value / shaft:.0%}" if shaft > 0 else ""
+        table.add_row(f"  {title}", f"{value / 1e3:.1f}", share)
+    table.add_row(
+        "potential energy: load, machine",
+        f"{energy.potential_load_j / 1e3:.1f}, {energy.potential_machine_j / 1e3:.1f}",
+        "",
+    )
+    return table
+
+
+def achieved_text(run: Result) -> Wrapped | None:
+    """What the machine does where a load-sensing pump cannot deliver the commanded flow."""
+    achieved = run.achieved
+    if achieved is None:
+        return None
+    pumps = ", ".join(achieved.pumps)
+    late = ", ".join(f"{name} {delay:.2f} s" for name, delay in achieved.point_delays.items())
+    if achieved.mode == "flow sharing":
+        return Wrapped(
+            f"Achieved with flow sharing ({pumps} saturated): the same path in "
+            f"{achieved.duration_s:.2f} s instead of {achieved.commanded_s:g} s "
+            f"(late at {late}).",
+            style="yellow",
+        )
+    worst = achieved.to_dict()
+    return Wrapped(
+        f"Achieved with pre-compensated sections ({pumps} saturated): the most loaded section "
+        f"lags, the motion takes {achieved.duration_s:.2f} s instead of "
+        f"{achieved.commanded_s:g} s and the load leaves its path by up to "
+        f"{1e3 * achieved.max_deviation_m:.0f} mm (at {worst['t_max_path_deviation']:.2f} s; "
+        f"late at {late}).",
+        style="yellow",
+    )
+
+
 def run_view(case: Case, run: Result) -> Group:
     """The whole terminal view of one run of a case."""
     about = f"{printable(case.task.name)} · {run.trajectory.label} · {len(run.t)} samples"
     parts = [Headline(verdict_headline(run), about), shortest_text(run), *_notes(run.verdict.notes)]
+    achieved = achieved_text(run)
+    if achieved is not None:
+        parts.append(achieved)
     if run.verdict.violations:
         parts += [violations_table(run), worst_instants(run)]
     parts.append(margins_table(run))
+    if run.layout.pumps:
+        parts.append(energy_table(run))
     return Group(*parts)
 
 
@@ -372,12 +437,48 @@ def optimal_view(case: Case, run: OptimalRun) -> Group:
         ("FEASIBLE", "bold green"),
         (f" (re-checked at {samples:,} samples)", "dim"),
     )
-    return Group(
+    parts: list[RenderableType] = [
         Headline(head, about),
         comparison_text(run),
         *_notes(run.result.verdict.notes),
         active_table(run),
         margins_table(run.result),
+    ]
+    if run.result.layout.pumps:
+        parts.append(energy_table(run.result))
+    return Group(*parts)
+
+
+def least_energy_view(case: Case, run: LeastEnergy) -> Group:
+    """The terminal view of ``optimize --objective energy``."""
+    about = f"{printable(case.task.name)} · least energy along the task's path"
+    target = f"{run.target_s:g} s"
+    if run.duration_s is None or run.optimal.result is None:
+        head = Text.assemble((f"Least energy in {target}: ", "bold"), ("NONE", "bold red"))
+        why = run.reason or run.optimal.reason
+        return Group(Headline(head, about), Wrapped(f"{printable(why)}.", style="red"))
+    energy = run.energy_j or 0.0
+    head = Text.assemble(
+        (f"Least energy in {target}: ", "bold"),
+        (f"{energy / 1e3:.1f} kJ ", "bold"),
+        ("FEASIBLE", "bold green"),
+        (f" ({shortest_display(run.duration_s)}, re-checked)", "dim"),
+    )
+    lines = []
+    for name, value in (
+        ("the time-optimal motion", run.comparison.get("time_optimal")),
+        (f"the task's profile in {target}", run.comparison.get("task_profile")),
+    ):
+        if value is None:
+            lines.append(f"{name}: not feasible")
+        else:
+            lines.append(f"{name}: {value / 1e3:.1f} kJ ({value / energy - 1:+.1%})")
+    result = run.optimal.result
+    return Group(
+        Headline(head, about),
+        Wrapped("Beside it, " + "; ".join(lines) + "."),
+        *_notes(result.verdict.notes),
+        energy_table(result),
     )
 
 
@@ -515,7 +616,7 @@ def needs_table(sizing: Sizing) -> Table:
     for need in sizing.needs:
         row = need.to_dict()
         table.add_row(
-            f"{need.component} {title_of(need.limit)}",
+            limit_name(need.limit, need.component),
             _PARAMETER_NAMES.get(need.parameter.rsplit(".", 1)[-1], need.parameter),
             row["now"],
             row["needed"],
@@ -543,9 +644,16 @@ def sizing_view(case: Case, sizing: Sizing) -> Group:
     """The terminal view of ``hydrotraj size``."""
     target = f"{sizing.duration_s:g} s"
     about = f"{printable(case.task.name)} · {sizing.result.trajectory.label}"
-    if sizing.result.verdict.feasible:
+    if sizing.result.verdict.feasible and sizing.proposal is None:
         head = Text.assemble((f"{target}: ", "bold"), ("FEASIBLE as it is", "bold green"))
         parts: list[RenderableType] = [Headline(head, about), Wrapped("Nothing to change.")]
+    elif sizing.result.verdict.feasible:
+        head = Text.assemble(
+            (f"{target}: ", "bold"),
+            ("FEASIBLE as it is", "bold green"),
+            (f", above the {sizing.margin:.0%} margin", "bold"),
+        )
+        parts = [Headline(head, about), needs_table(sizing)]
     else:
         head = Text.assemble((f"{target}: ", "bold"), ("NOT FEASIBLE as it is", "bold red"))
         parts = [Headline(head, about), needs_table(sizing)]
@@ -558,16 +666,20 @@ def sizing_view(case: Case, sizing: Sizing) -> Group:
                     style="red",
                 )
             )
-        if sizing.proposal is not None:
-            worst = max(m.worst_ratio for m in sizing.proposal.result.verdict.margins)
-            parts += [
-                proposal_table(sizing),
-                Wrapped(
-                    f"Checked: FEASIBLE at {target} with the proposal "
-                    f"(worst utilisation {worst:.1%}).",
-                    style="green",
-                ),
-            ]
+    if sizing.proposal is not None:
+        worst = max(m.worst_ratio for m in sizing.proposal.result.verdict.limits)
+        how = [f"for at most {1 - sizing.margin:.0%} utilisation"] if sizing.margin else []
+        how += ["only growing"] if not sizing.both_ways else []
+        how += ["ISO 3320 bores"] if sizing.iso_bores else []
+        parts += [
+            proposal_table(sizing),
+            Wrapped(
+                f"Checked: FEASIBLE at {target} with the proposal"
+                + (f" ({', '.join(how)})" if how else "")
+                + f"; worst utilisation {worst:.1%}.",
+                style="green",
+            ),
+        ]
     parts.append(_as_it_is_text(sizing))
     return Group(*parts)
 
@@ -625,3 +737,53 @@ def sweep_summary(study, frame, summary, folder) -> Group:
             )
     where = Wrapped(f"results: {printable(str(folder))}/cases (Parquet, one row per case)")
     return Group(table, where)
+
+
+def loadchart_view(chart: LoadChart) -> Group:
+    """The terminal view of ``hydrotraj loadchart``: the rated lifting moment, then per
+    extension state the largest load against outreach (at every height reached, and at the
+    best height)."""
+    import numpy as np
+
+    head = Text.assemble(
+        ("Load chart", "bold"), (f", dynamic factor {chart.dynamic_factor:.2f}", "")
+    )
+    about = printable(chart.machine)
+    parts: list[RenderableType] = [Headline(head, about)]
+    rated = chart.rated
+    if rated is None:
+        parts.append(Wrapped("It holds no load at any position of its reach.", style="red"))
+    else:
+        state = chart.states[rated.state].name
+        parts.append(
+            Wrapped(
+                f"Rated lifting moment {rated.tonne_metres:.2f} t·m "
+                f"({rated.moment_nm / 1e3:.1f} kN·m): {rated.load_kg:,.0f} kg at "
+                f"{rated.outreach_m:g} m outreach, {rated.height_m:g} m height"
+                + (f" ({printable(state)})" if state else "")
+                + "."
+            )
+        )
+    for s, state in enumerate(chart.states):
+        title = "Largest load at outreach" + (f", {printable(state.name)}" if state.name else "")
+        table = _table(title, "bold")
+        for name in ("outreach", "at every height", "limited by", "best", "at height"):
+            right = name != "limited by"
+            table.add_column(name, justify="right" if right else "left", no_wrap=right)
+        low, high = chart.at_outreach(s)
+        capacity = chart.capacity_kg[s]
+        for r, outreach in enumerate(chart.outreach_m):
+            if not math.isfinite(low[r]):
+                continue
+            column = capacity[:, r]
+            h_low = int(np.argmin(np.where(np.isfinite(column), column, np.inf)))
+            h_high = int(np.argmax(np.where(np.isfinite(column), column, -1.0)))
+            table.add_row(
+                f"{outreach:g} m",
+                f"{low[r]:,.0f} kg",
+                printable(str(chart.limiting[s, h_low, r])),
+                f"{high[r]:,.0f} kg",
+                f"{chart.height_m[h_high]:g} m",
+            )
+        parts.append(table)
+    return Group(*parts)
