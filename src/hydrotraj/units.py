@@ -45,6 +45,7 @@ KINDS: dict[str, tuple[Dims, str]] = {
     "volume": ((3, 0, 0, 0), "80 cm3"),
     "speed": ((1, 0, -1, 0), "0.2 m/s"),
     "angular_speed": ((0, 0, -1, 1), "30 deg/s"),
+    "angular_acceleration": ((0, 0, -2, 1), "20 deg/s^2"),
 }
 
 EXAMPLES: dict[str, str] = {
@@ -69,6 +70,7 @@ SI_UNITS: dict[str, str] = {
     "volume": "m3",
     "speed": "m/s",
     "angular_speed": "rad/s",
+    "angular_acceleration": "rad/s^2",
     "angle": "rad",
     "displacement": "m3/rev",
     "turn_rate": "rev/s",
@@ -90,6 +92,8 @@ DISPLAY: dict[str, tuple[str, float]] = {
     "power": ("kW", 1e-3),
     "angle": ("deg", 180.0 / math.pi),
     "angular_speed": ("deg/s", 180.0 / math.pi),
+    "angular_acceleration": ("deg/s²", 180.0 / math.pi),
+    "acceleration": ("m/s²", 1.0),
     "speed": ("m/s", 1.0),
     "length": ("m", 1.0),
     "time": ("s", 1.0),

@@ -64,6 +64,9 @@ CASES: dict[str, Callable[[Case], Case]] = {
     ),
     "joint_limit": lambda c: _with_machine_edit(c, lambda d: _boom_limit(d, "80 deg")),
     "joint_speed": lambda c: _with_machine_edit(c, lambda d: _max_speed(d, 0, "10 deg/s")),
+    "joint_acceleration": lambda c: _with_machine_edit(
+        c, lambda d: d["dh"]["joints"][1].update(max_acceleration="15 deg/s^2")
+    ),
     # A stack beside the path the pallet passes through between S and M.
     "obstacle": lambda c: dataclasses.replace(
         c,
@@ -81,6 +84,7 @@ COMPONENT = {
     "table_range": "lift_cylinder",
     "joint_limit": "boom",
     "joint_speed": "slew",
+    "joint_acceleration": "boom",
     "obstacle": "stack/pallet",
 }
 
@@ -187,6 +191,27 @@ def test_joint_speed_bounds_the_uniform_duration_in_closed_form(example_case: Ca
     expected = DURATION * peak / math.radians(10.0)
     assert result.verdict.shortest_duration_s == pytest.approx(expected, rel=1e-4)
     assert result.verdict.shortest_reason == "slew speed"
+
+
+def test_joint_acceleration_bounds_the_uniform_duration_in_closed_form(
+    example_case: Case,
+) -> None:
+    """Accelerations scale as 1/k²: the shortest duration is √(max|q''(s)| / max
+    acceleration) whatever T (the uniform law: q̈ = q''(s)/T²), q'' from second differences
+    of the joint path; the time-optimal motion and the plan keep it at every sample."""
+    case = CASES["joint_acceleration"](example_case)
+    result = api.check(case, DURATION)
+    s = np.linspace(0.0, 1.0, 200_001)
+    q, _, _ = case.path().evaluate(s)
+    column = case.plant.independent_names.index("boom")
+    curvature = np.abs(np.diff(q[:, column], 2)) / (s[1] - s[0]) ** 2
+    expected = math.sqrt(float(curvature.max()) / math.radians(15.0))
+    assert result.verdict.shortest_duration_s == pytest.approx(expected, rel=1e-4)
+    assert result.verdict.shortest_reason == "boom acceleration"
+    fastest = api.optimize(case)
+    assert fastest.feasible and fastest.duration_s < expected
+    boom = fastest.result.trajectory.qdd[:, column]
+    assert np.max(np.abs(boom)) <= math.radians(15.0) * (1 + 1e-6)
 
 
 def test_a_joint_moving_backwards_is_held_to_its_speed_limit(example_case: Case) -> None:

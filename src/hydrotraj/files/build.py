@@ -495,6 +495,7 @@ def _dh_rows(spec: MachineSpec) -> list[DHRow]:
             body=_body(row.body, row.body.name),
             max_speed=row.max_speed,
             axis=row.axis,
+            max_acceleration=row.max_acceleration,
         )
         for row in spec.dh.joints
     ]

@@ -95,6 +95,10 @@ ANGULAR_SPEED = Bounds(1e-4, 100.0, "deg/s", "angular_speed")
 """Joint speed limits of revolute joints (0.0057 deg/s to 5 730 deg/s)."""
 SPEED = Bounds(1e-5, 100.0, "m/s", "speed")
 """Joint speed limits of prismatic joints."""
+ANGULAR_ACCELERATION = Bounds(1e-4, 1000.0, "deg/s^2", "angular_acceleration")
+"""Joint acceleration limits of revolute joints (0.0057 deg/s² to 57 300 deg/s²)."""
+LINEAR_ACCELERATION = Bounds(1e-5, 1000.0, "m/s^2", "acceleration")
+"""Joint acceleration limits of prismatic joints (0.01 mm/s² to 1 000 m/s²)."""
 
 MAX_JOINTS = 16
 """Joints of a chain, coupled ones included (independent ones: MAX_INDEPENDENT_JOINTS)."""
@@ -119,6 +123,10 @@ Fraction = Annotated[float, _quantity("dimensionless", FRACTION)]
 TableLength = Annotated[float, _quantity("length", TABLE_LENGTH)]
 JointValue = Annotated[Any, "a joint variable: an angle, or a length for a prismatic joint"]
 JointSpeed = Annotated[Any, "a joint speed: an angular speed, or a speed for a prismatic joint"]
+"""Checked where the joint's type is known (its model, or the build)."""
+JointAcceleration = Annotated[
+    Any, "a joint acceleration: an angular acceleration, or an acceleration for a prismatic joint"
+]
 """Checked where the joint's type is known (its model, or the build)."""
 Name = Annotated[str, Field(min_length=1, max_length=64, pattern=r"^[A-Za-z_][A-Za-z0-9_\-]*$")]
 Title = Annotated[str, Field(max_length=200)]
@@ -279,6 +287,10 @@ class DHJointSpec(Strict):
     max_speed: JointSpeed | None = None
     """Largest joint speed, either way (``30 deg/s``, or ``0.2 m/s`` for a prismatic joint): a
     limit of the verdict and of the time-optimal motion; none: unlimited."""
+    max_acceleration: JointAcceleration | None = None
+    """Largest joint acceleration, either way (``20 deg/s^2``, or ``0.5 m/s^2`` for a
+    prismatic joint), so that a valve can follow the motion: a limit of the verdict, of
+    uniform time scaling, of the time-optimal motion and of the plan; none: unlimited."""
     body: BodySpec
     """The link's rigid body, in this joint's frame."""
     collision: CollisionSpec | None = None
@@ -314,6 +326,14 @@ class DHJointSpec(Strict):
             object.__setattr__(
                 self, "max_speed", _si_at("max_speed", speed_kind, speed_bounds, self.max_speed)
             )
+        if self.max_acceleration is not None:
+            rate_kind, rate_bounds = (
+                ("angular_acceleration", ANGULAR_ACCELERATION)
+                if kind == "angle"
+                else ("acceleration", LINEAR_ACCELERATION)
+            )
+            value = _si_at("max_acceleration", rate_kind, rate_bounds, self.max_acceleration)
+            object.__setattr__(self, "max_acceleration", value)
         object.__setattr__(self, "offset", offset)
         object.__setattr__(self, "limits", limits)
         return self

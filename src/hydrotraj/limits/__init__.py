@@ -11,6 +11,7 @@ import numpy as np
 
 from hydrotraj.limits.actuator_pressure import ActuatorPressure
 from hydrotraj.limits.base import Limit, ScaleBound
+from hydrotraj.limits.joint_acceleration import JointAcceleration
 from hydrotraj.limits.joint_range import JointRange
 from hydrotraj.limits.joint_speed import JointSpeed
 from hydrotraj.limits.needs import Need, SizingError
@@ -34,6 +35,7 @@ LIMIT_KINDS: tuple[type[Limit], ...] = (
     PumpPower,
     JointRange,
     JointSpeed,
+    JointAcceleration,
     ObstacleClearance,
 )
 """In the order their limits are listed when they are equally used."""
@@ -102,6 +104,7 @@ __all__ = [
     "NO_BOUND",
     "ActuatorPressure",
     "AlongPath",
+    "JointAcceleration",
     "JointRange",
     "JointSpeed",
     "Limit",

@@ -48,7 +48,8 @@ class DHRow:
     part (a, alpha, theta, d) reaches: a telescopic stage that slides along the link it
     extends.
     ``limits`` (lower, upper) in the joint variable; None: unlimited. ``max_speed``: the
-    largest |q̇| (rad/s or m/s); None: unlimited.
+    largest |q̇| (rad/s or m/s), ``max_acceleration`` the largest |q̈| (rad/s² or m/s²);
+    None: unlimited.
     """
 
     name: str
@@ -62,6 +63,7 @@ class DHRow:
     body: Body
     max_speed: float | None = None
     axis: str = "z"
+    max_acceleration: float | None = None
 
 
 @dataclass(frozen=True)
@@ -86,6 +88,7 @@ class Chain:
         links: link name (body or joint name) -> :class:`LinkFrame`.
         default_load_link: the link a load is fixed to unless the machine says otherwise.
         max_speeds: (nq,) largest |q̇| in rad/s or m/s; inf where unlimited (None: all).
+        max_accelerations: (nq,) largest |q̈| in rad/s² or m/s²; inf where unlimited.
         dh: the DH convention and rows it was built from (None: read from a URDF), for the
             report of the inputs.
     """
@@ -99,10 +102,15 @@ class Chain:
     default_load_link: str
     max_speeds: np.ndarray | None = None
     dh: tuple[str, tuple[DHRow, ...]] | None = None
+    max_accelerations: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         if self.max_speeds is None:
             object.__setattr__(self, "max_speeds", np.full(len(self.joint_names), math.inf))
+        if self.max_accelerations is None:
+            unlimited = np.full(len(self.joint_names), math.inf)
+            object.__setattr__(self, "max_accelerations", unlimited)
+        self.max_accelerations.setflags(write=False)  # type: ignore[union-attr]
         # Shared by every thread and memo: the arrays must not change under them.
         self.axes.setflags(write=False)
         self.limits.setflags(write=False)
@@ -193,6 +201,9 @@ def chain_from_dh(rows: list[DHRow], convention: str, gravity: np.ndarray) -> Ch
         default_load_link=rows[-1].body.name,
         max_speeds=np.array([math.inf if r.max_speed is None else r.max_speed for r in rows]),
         dh=(convention, tuple(rows)),
+        max_accelerations=np.array(
+            [math.inf if r.max_acceleration is None else r.max_acceleration for r in rows]
+        ),
     )
 
 
@@ -298,6 +309,7 @@ def with_brackets(chain: Chain, brackets: list[BracketJoint]) -> Chain:
         default_load_link=chain.default_load_link,
         max_speeds=np.concatenate([chain.max_speeds, np.full(count, math.inf)]),
         dh=chain.dh,
+        max_accelerations=np.concatenate([chain.max_accelerations, np.full(count, math.inf)]),
     )
 
 

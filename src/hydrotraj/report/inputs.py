@@ -119,13 +119,14 @@ def _field_cell(field: ParamField, section: str, value: object) -> str:
     return number(float(value) * factor)  # type: ignore[arg-type]
 
 
-def joint_quantity(kind: str, value: float, rate: bool = False) -> str:
-    """A joint position (or speed, with ``rate``) with its unit: ``85 deg``, ``250 mm``,
-    ``30 deg/s``; ``none`` where unlimited."""
+def joint_quantity(kind: str, value: float, rate: bool = False, accel: bool = False) -> str:
+    """A joint position (or speed, with ``rate``; acceleration, with ``accel``) with its unit:
+    ``85 deg``, ``250 mm``, ``30 deg/s``, ``20 deg/s²``; ``none`` where unlimited."""
     if not math.isfinite(value):
         return NONE_TEXT
     unit, factor = ("deg", _DEG) if kind == "revolute" else ("mm", _MM)
-    return f"{number(value * factor)} {unit}{'/s' if rate else ''}"
+    per = "/s²" if accel else "/s" if rate else ""
+    return f"{number(value * factor)} {unit}{per}"
 
 
 # --- the machine ------------------------------------------------------------------------------
@@ -201,7 +202,11 @@ def _coupling_text(plant: Plant, k: int) -> str:
 
 def _joints_table(plant: Plant) -> InputTable:
     chain = plant.chain
-    speeds = chain.max_speeds if chain.max_speeds is not None else np.full(chain.nq, math.inf)
+    unlimited = np.full(chain.nq, math.inf)
+    speeds = chain.max_speeds if chain.max_speeds is not None else unlimited
+    accels = chain.max_accelerations if chain.max_accelerations is not None else unlimited
+    # The acceleration column only where a joint has a limit: most machines give none.
+    with_accel = bool(np.isfinite(accels).any())
     rows = tuple(
         (
             name,
@@ -209,13 +214,15 @@ def _joints_table(plant: Plant) -> InputTable:
             joint_quantity(kind, float(chain.limits[k, 0])),
             joint_quantity(kind, float(chain.limits[k, 1])),
             joint_quantity(kind, float(speeds[k]), rate=True),
+            *((joint_quantity(kind, float(accels[k]), accel=True),) if with_accel else ()),
             _joint_role(plant, k),
         )
         for k, (name, kind) in enumerate(zip(chain.joint_names, chain.joint_kinds, strict=True))
     )
+    head = ("joint", "kind", "lower limit", "upper limit", "max speed")
     return InputTable(
         "Joints",
-        ("joint", "kind", "lower limit", "upper limit", "max speed", "moved by"),
+        (*head, *(("max acceleration",) if with_accel else ()), "moved by"),
         rows,
         "Revolute joints in deg, prismatic ones in mm; none: unlimited.",
     )

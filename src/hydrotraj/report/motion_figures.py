@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from matplotlib.axes import Axes
 
-from hydrotraj.limits import JointRange, JointSpeed
+from hydrotraj.limits import JointAcceleration, JointRange, JointSpeed
 from hydrotraj.report.figures import (
     DEMAND_COLOR,
     LIMIT_COLOR,
@@ -189,7 +189,7 @@ def load_motion(run: Result) -> Drawn:
 
 def joint_motion(run: Result, joint: str) -> Drawn:
     """Position, velocity and acceleration of an independent joint against time, with its
-    range and speed limit (dashed red) and the spans where they are exceeded."""
+    range, speed and acceleration limits (dashed red) and the spans where they are exceeded."""
     names = run.layout.joint_names
     k = names.index(joint)
     prismatic = run.layout.joint_kinds[k] == "prismatic"
@@ -209,29 +209,42 @@ def joint_motion(run: Result, joint: str) -> Drawn:
     for bound in (low, high):
         if math.isfinite(bound):
             axes[0].axhline(bound * scale, color=LIMIT_COLOR, ls="--", lw=1.2)
-    range_status = limit_status(run, JointRange.kind, joint)
-    speed_status = limit_status(run, JointSpeed.kind, joint)
+    statuses = tuple(
+        limit_status(run, kind, joint)
+        for kind in (JointRange.kind, JointSpeed.kind, JointAcceleration.kind)
+    )
     speed_limit = run.limit(JointSpeed.kind, joint)
     if isinstance(speed_limit, JointSpeed):
         for sign in (-1.0, 1.0):
             axes[1].axhline(
                 sign * speed_limit.max_speed * scale, color=LIMIT_COLOR, ls="--", lw=1.2
             )
-    for ax, status in ((axes[0], range_status), (axes[1], speed_status)):
+    accel_limit = run.limit(JointAcceleration.kind, joint)
+    if isinstance(accel_limit, JointAcceleration):
+        for sign in (-1.0, 1.0):
+            axes[2].axhline(
+                sign * accel_limit.max_acceleration * scale, color=LIMIT_COLOR, ls="--", lw=1.2
+            )
+    for ax, status in zip(axes, statuses, strict=True):
         if status is not None:
             shade_spans(ax, status.spans)
     axes[-1].set_xlabel("time (s)")
-    title = f"{joint}: motion, T = {run.duration_s:g} s{_limits_text(range_status, speed_status)}"
-    exceeded = any(s is not None and s.exceeded for s in (range_status, speed_status))
+    title = f"{joint}: motion, T = {run.duration_s:g} s{_limits_text(*statuses)}"
+    exceeded = any(s is not None and s.exceeded for s in statuses)
     axes[0].set_title(title, fontsize=10, loc="left", color=LIMIT_COLOR if exceeded else "black")
     return Drawn(fig, title, figure_file_name(run, f"joint_{joint}", "motion"))
 
 
-def _limits_text(range_status: LimitStatus | None, speed_status: LimitStatus | None) -> str:
+def _limits_text(
+    range_status: LimitStatus | None,
+    speed_status: LimitStatus | None,
+    accel_status: LimitStatus | None = None,
+) -> str:
     """``": range OK (worst 85 %), speed EXCEEDED (112 %)"``; empty for an unlimited joint."""
+    pairs = (("range", range_status), ("speed", speed_status), ("acceleration", accel_status))
     parts = [
         f"{what} {'EXCEEDED' if s.exceeded else 'OK'} ({s.worst_ratio * 100:.0f} %)"
-        for what, s in (("range", range_status), ("speed", speed_status))
+        for what, s in pairs
         if s is not None
     ]
     return f": {', '.join(parts)}" if parts else ": no range or speed limit"
