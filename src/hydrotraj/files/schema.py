@@ -84,6 +84,8 @@ PITCH = Bounds(-math.pi / 2, math.pi / 2, "deg", "angle")
 DURATION = Bounds(1e-3, 1e5, "s", "time")
 TIME = Bounds(0.0, 1e5, "s", "time")
 SAMPLE_RATE = Bounds(1.0, 1e5, "Hz", "frequency")
+CLEARANCE = Bounds(0.0, 100.0, "m", "length")
+"""The distance to keep from an obstacle."""
 GRAVITY = Bounds(-100.0, 100.0, "m/s^2", "acceleration")
 FACTOR = Bounds(-100.0, 100.0)
 """Coupling factors."""
@@ -93,6 +95,10 @@ ANGULAR_SPEED = Bounds(1e-4, 100.0, "deg/s", "angular_speed")
 """Joint speed limits of revolute joints (0.0057 deg/s to 5 730 deg/s)."""
 SPEED = Bounds(1e-5, 100.0, "m/s", "speed")
 """Joint speed limits of prismatic joints."""
+ANGULAR_ACCELERATION = Bounds(1e-4, 1000.0, "deg/s^2", "angular_acceleration")
+"""Joint acceleration limits of revolute joints (0.0057 deg/s² to 57 300 deg/s²)."""
+LINEAR_ACCELERATION = Bounds(1e-5, 1000.0, "m/s^2", "acceleration")
+"""Joint acceleration limits of prismatic joints (0.01 mm/s² to 1 000 m/s²)."""
 
 MAX_JOINTS = 16
 """Joints of a chain, coupled ones included (independent ones: MAX_INDEPENDENT_JOINTS)."""
@@ -104,6 +110,7 @@ MAX_COMPONENTS = 16
 
 Length = Annotated[float, _quantity("length", LENGTH)]
 PositiveLength = Annotated[float, _quantity("length", BOX_EDGE)]
+Clearance = Annotated[float, _quantity("length", CLEARANCE)]
 Angle = Annotated[float, _quantity("angle", ANGLE)]
 Pitch = Annotated[float, _quantity("angle", PITCH)]
 Duration = Annotated[float, _quantity("time", DURATION)]
@@ -116,6 +123,10 @@ Fraction = Annotated[float, _quantity("dimensionless", FRACTION)]
 TableLength = Annotated[float, _quantity("length", TABLE_LENGTH)]
 JointValue = Annotated[Any, "a joint variable: an angle, or a length for a prismatic joint"]
 JointSpeed = Annotated[Any, "a joint speed: an angular speed, or a speed for a prismatic joint"]
+"""Checked where the joint's type is known (its model, or the build)."""
+JointAcceleration = Annotated[
+    Any, "a joint acceleration: an angular acceleration, or an acceleration for a prismatic joint"
+]
 """Checked where the joint's type is known (its model, or the build)."""
 Name = Annotated[str, Field(min_length=1, max_length=64, pattern=r"^[A-Za-z_][A-Za-z0-9_\-]*$")]
 Title = Annotated[str, Field(max_length=200)]
@@ -154,6 +165,10 @@ def _first_problem(problems: Any) -> None:
 
 
 Vector3 = tuple[Length, Length, Length]
+PLANE_POINT = "[x, y], each length, e.g. `1.2 m`, between -1 000 m and 1 000 m"
+"""How the file-format reference names a pair of lengths that is a horizontal point."""
+MAX_OBSTACLES = 100
+"""Obstacles one task may have (each costs a distance per body and sample)."""
 Box = tuple[PositiveLength, PositiveLength, PositiveLength]
 
 
@@ -232,6 +247,13 @@ class BodySpec(MassSpec):
     """The body's name (for cylinder attachments and reports)."""
 
 
+class CollisionSpec(Strict):
+    """A link's collision shape: a capsule along it (see ``collision`` of a joint)."""
+
+    radius: PositiveLength
+    """The capsule's radius: the link's half thickness and anything it carries."""
+
+
 class DHJointSpec(Strict):
     """One row of a Denavit-Hartenberg table.
 
@@ -265,8 +287,16 @@ class DHJointSpec(Strict):
     max_speed: JointSpeed | None = None
     """Largest joint speed, either way (``30 deg/s``, or ``0.2 m/s`` for a prismatic joint): a
     limit of the verdict and of the time-optimal motion; none: unlimited."""
+    max_acceleration: JointAcceleration | None = None
+    """Largest joint acceleration, either way (``20 deg/s^2``, or ``0.5 m/s^2`` for a
+    prismatic joint), so that a valve can follow the motion: a limit of the verdict, of
+    uniform time scaling, of the time-optimal motion and of the plan; none: unlimited."""
     body: BodySpec
     """The link's rigid body, in this joint's frame."""
+    collision: CollisionSpec | None = None
+    """For obstacles (a task's ``obstacles``): the link as a capsule of this radius around
+    the segment from this joint's origin to the next joint's (the last joint's: to the
+    load's centre of mass), kept outside every obstacle by the verdict and the plan."""
 
     @model_validator(mode="after")
     def _joint_variable_units(self) -> DHJointSpec:
@@ -296,6 +326,14 @@ class DHJointSpec(Strict):
             object.__setattr__(
                 self, "max_speed", _si_at("max_speed", speed_kind, speed_bounds, self.max_speed)
             )
+        if self.max_acceleration is not None:
+            rate_kind, rate_bounds = (
+                ("angular_acceleration", ANGULAR_ACCELERATION)
+                if kind == "angle"
+                else ("acceleration", LINEAR_ACCELERATION)
+            )
+            value = _si_at("max_acceleration", rate_kind, rate_bounds, self.max_acceleration)
+            object.__setattr__(self, "max_acceleration", value)
         object.__setattr__(self, "offset", offset)
         object.__setattr__(self, "limits", limits)
         return self
@@ -685,9 +723,17 @@ class PathPointSpec(Strict):
     """Angle (or length, for a sliding joint) of independent joints: every one alone
     (``{boom: 20 deg, ...}``), or beside a position, yaw or pitch those they leave free (a
     telescopic extension: ``{extension: 0.8 m}``)."""
+    within: PositiveLength | None = None
+    """For ``hydrotraj plan`` only, on a via point with a ``position``: the load may pass
+    anywhere within this distance of it (``within: 0.3 m``); its yaw, pitch and joints stay
+    as given. ``check`` and ``optimize`` pass the position itself."""
 
     @model_validator(mode="after")
     def _one_form(self) -> PathPointSpec:
+        if self.within is not None and self.position is None:
+            raise _FieldProblemError(
+                "within", "needs the point's position: it is a distance from it"
+            )
         if self.position is None and self.joints is None and self.yaw is self.pitch is None:
             raise ValueError(
                 "give either 'position' (and beside it any of 'yaw', 'pitch', 'joints'), or "
@@ -783,6 +829,74 @@ class IKSpec(Strict):
     position and yaw then fix the other joints of a crane with a telescopic extension."""
 
 
+class BoxObstacleSpec(Strict):
+    """An axis-aligned box in the base frame."""
+
+    min: Vector3
+    """Its lowest corner [x, y, z]."""
+    max: Vector3
+    """Its highest corner [x, y, z]."""
+
+    @model_validator(mode="after")
+    def _ordered(self) -> BoxObstacleSpec:
+        if not all(lo < hi for lo, hi in zip(self.min, self.max, strict=True)):
+            raise _FieldProblemError("max", "each coordinate must be above the min's")
+        return self
+
+
+class CylinderObstacleSpec(Strict):
+    """A vertical cylinder in the base frame."""
+
+    center: Annotated[tuple[Length, Length], PLANE_POINT]
+    """Its axis [x, y]."""
+    radius: PositiveLength
+    """Its radius."""
+    z: tuple[Length, Length]
+    """Its bottom and top heights [low, high]."""
+
+    @model_validator(mode="after")
+    def _ordered(self) -> CylinderObstacleSpec:
+        if not self.z[0] < self.z[1]:
+            raise _FieldProblemError("z", "the top must be above the bottom")
+        return self
+
+
+class GroundObstacleSpec(Strict):
+    """Everything below a height."""
+
+    z: Length
+    """The ground's height in the base frame."""
+
+
+class ObstacleSpec(Strict):
+    """A named obstacle: exactly one of ``box``, ``cylinder``, ``ground``. The load (its
+    ``box`` where the task's load has one, else its centre of mass) and every link with a
+    ``collision`` radius are kept outside it, at least ``clearance`` away: the verdict of
+    ``check`` and ``optimize`` reports a motion that comes nearer (kind ``obstacle``), and
+    ``plan`` plans around it."""
+
+    name: Name
+    """The obstacle's name (the truck's cab, a stack of logs)."""
+    box: BoxObstacleSpec | None = None
+    """An axis-aligned box: ``{min: [x, y, z], max: [x, y, z]}``."""
+    cylinder: CylinderObstacleSpec | None = None
+    """A vertical cylinder: ``{center: [x, y], radius: r, z: [low, high]}``."""
+    ground: GroundObstacleSpec | None = None
+    """The ground: ``{z: height}``."""
+    clearance: Clearance = 0.0
+    """The distance the load and the links must keep from it."""
+
+    @model_validator(mode="after")
+    def _one_shape(self) -> ObstacleSpec:
+        shapes = [k for k in ("box", "cylinder", "ground") if getattr(self, k) is not None]
+        if len(shapes) != 1:
+            raise ValueError(
+                "give exactly one of 'box', 'cylinder' and 'ground'"
+                + (f", found {', '.join(shapes)}" if shapes else "")
+            )
+        return self
+
+
 class ProjectSpec(Strict):
     """What the report's first lines say about the work (each optional; the command line's
     ``--title`` and ``--author`` take precedence)."""
@@ -812,6 +926,8 @@ class TaskSpec(Strict):
     """How the motion between them is built."""
     ik: IKSpec = IKSpec()
     """Inverse kinematics choices."""
+    obstacles: Annotated[list[ObstacleSpec], Field(max_length=MAX_OBSTACLES)] = []
+    """Obstacles in the base frame (see ``ObstacleSpec``)."""
 
 
 def _check_task(task: TaskSpec, source: str) -> TaskSpec:
@@ -824,6 +940,14 @@ def _check_task(task: TaskSpec, source: str) -> TaskSpec:
     for i, name in enumerate(names):
         if name in names[:i]:
             raise InputError(source, f"path[{i}].name", f"path point name '{name}' is used twice")
+    for i in (0, len(task.path) - 1):
+        if task.path[i].within is not None:
+            raise InputError(
+                source,
+                f"path[{i}].within",
+                "the motion starts and ends at the first and the last point: 'within' is for "
+                "via points",
+            )
     return task
 
 
@@ -835,6 +959,7 @@ _SCHEMAS: tuple[type[BaseModel], ...] = (
     LoadSensingPumpSpec, SectionSpec, CounterbalanceSpec,
     BracketSpec, RodEndSpec, LinkageSpec, FourBarCylinderSpec,
     LoadSpec, PathPointSpec, TimingSpec, TrajectorySpec, IKSpec, ProjectSpec, TaskSpec,
+    CollisionSpec, BoxObstacleSpec, CylinderObstacleSpec, GroundObstacleSpec, ObstacleSpec,
 )  # fmt: skip
 _KNOWN_FIELDS = sorted({name for schema in _SCHEMAS for name in schema.model_fields})
 _TAGS = {"cylinder", "cylinder_table", "cylinder_fourbar", "motor", "ideal", "load_sensing"}
