@@ -57,7 +57,7 @@ ProfileOption = Annotated[
     typer.Option(
         "--profile",
         metavar="NAME",
-        help="Trajectory profile: cubic-via, quintic or trapezoidal. Default: the task's.",
+        help="Trajectory profile: cubic-via, quintic, trapezoidal or s-curve. Default: the task's.",
     ),
 ]
 UnitsOption = Annotated[

@@ -19,7 +19,13 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from hydrotraj.motion.path import JointPath
-from hydrotraj.motion.profiles import Trapezoid, cubic_via, quintic
+from hydrotraj.motion.profiles import (
+    Trapezoid,
+    cubic_via,
+    quintic,
+    s_curve,
+    trapezoidal_corners,
+)
 from hydrotraj.motion.task import PROFILES
 from hydrotraj.motion.timelaw import UniformTimeLaw
 from hydrotraj.motion.trajectory import (
@@ -201,7 +207,11 @@ def test_a_path_in_s_sampled_uniformly_is_the_profile_built_in_time(
     if profile == "trapezoidal":
         q, qd, qdd = Trapezoid(knots, waypoints, blend)(t)
     else:
-        shape = (cubic_via if profile == "cubic-via" else quintic)(knots, waypoints)
+        shape = (
+            s_curve(knots, waypoints, blend)
+            if profile == "s-curve"
+            else (cubic_via if profile == "cubic-via" else quintic)(knots, waypoints)
+        )
         q, qd, qdd = shape(t), shape(t, 1), shape(t, 2)
     assert np.max(np.abs(traj.q - q)) <= 1e-9 * _scale(q)
     assert np.max(np.abs(traj.qd - qd)) <= 1e-9 * _scale(qd)
@@ -348,3 +358,49 @@ def test_shapes_are_two_dimensional(profile: str) -> None:
     two_joints, _, _ = at(np.hstack([waypoints, -waypoints]), knots, profile, np.array([1.0]))
     assert two_joints.shape == (1, 2)
     assert two_joints[0] == pytest.approx([1.0, -1.0])
+
+
+def test_s_curve_single_segment_by_hand() -> None:
+    """Blends of T/3 from and to rest rise v·b/2 whatever their shape: v = 1.5 Δq / T as for
+    the trapezoid; the curvature is a triangle with its peak 2v/b in the blend's middle, 0 at
+    its ends, so the acceleration starts and ends at 0 (what a valve can follow)."""
+    dq, T = 2.0, 6.0
+    cruise = 1.5 * dq / T
+    peak = 2 * cruise / (T / 3)
+    t = np.array([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0])
+    traj = plan(np.array([[0.0], [dq]]), np.array([0.0, T]), "s-curve", t=t, blend_fraction=1 / 3)
+    assert traj.qdd[:, 0] == pytest.approx([0, peak, 0, 0, 0, -peak, 0], abs=1e-12)
+    assert traj.qd[:, 0] == pytest.approx([0, cruise / 2, cruise, cruise, cruise, cruise / 2, 0])
+    # q at the end of the first blend: ∫ v = v·b/2; at the middle by symmetry Δq/2.
+    assert traj.q[[2, 3, 4], 0] == pytest.approx([cruise, dq / 2, dq - cruise], abs=1e-12)
+
+
+@settings(max_examples=40, deadline=None)
+@given(data=path(), fraction=st.floats(0.05, 0.5))
+def test_s_curve_acceleration_is_continuous_and_its_jerk_bounded(
+    data: tuple[np.ndarray, ...], fraction: float
+) -> None:
+    """Differentiated numerically from its own positions (not from its coefficients): the
+    slope and curvature agree with the profile's, the curvature has no jump anywhere (the
+    trapezoid's jumps at every blend end) and is 0 at both ends, and the jerk is at most
+    4Δv/b² of its blends (Δv: the change of slope across a blend of width b)."""
+    waypoints, knots = data
+    s_knots = knots / knots[-1]
+    path = JointPath(s_knots, waypoints, "s-curve", fraction)
+    corners = trapezoidal_corners(s_knots, fraction)
+    widths = corners[1::2] - corners[0::2]
+    cruise = path.evaluate(0.5 * (corners[1:-1:2] + corners[2::2]))[1]
+    zero = np.zeros((1, waypoints.shape[1]))
+    changes = np.abs(np.diff(np.vstack([zero, cruise, zero]), axis=0))
+    top_jerk = float(np.max(4 * changes / widths[:, None] ** 2))
+    s = np.linspace(0.0, 1.0, 20_001)
+    h = s[1] - s[0]
+    q, dq, ddq = path.evaluate(s)
+    np.testing.assert_allclose(
+        np.gradient(q, h, axis=0)[1:-1], dq[1:-1], rtol=0, atol=h**2 * top_jerk + 1e-9
+    )
+    np.testing.assert_allclose(
+        np.gradient(dq, h, axis=0)[1:-1], ddq[1:-1], rtol=0, atol=2 * h * top_jerk + 1e-9
+    )
+    assert np.max(np.abs(ddq[[0, -1]])) <= 1e-9 * max(1.0, top_jerk)
+    assert np.max(np.abs(np.diff(ddq, axis=0))) <= h * top_jerk * (1 + 1e-9) + 1e-12

@@ -814,7 +814,8 @@ class TrajectorySpec(Strict):
     sample_rate: Frequency = 200.0
     """Samples per second of the checked trajectory."""
     blend_fraction: Annotated[float, Field(gt=0, le=0.5)] = 1.0 / 3.0
-    """Trapezoidal only: blend duration as a fraction of the adjacent segment's duration."""
+    """Trapezoidal and s-curve only: blend duration as a fraction of the adjacent segment's
+    duration."""
 
 
 class IKSpec(Strict):

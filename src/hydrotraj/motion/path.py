@@ -23,7 +23,7 @@ from hydrotraj.motion.ik import (
     held_columns,
     solve_path_with_notes,
 )
-from hydrotraj.motion.profiles import Trapezoid, cubic_via, quintic
+from hydrotraj.motion.profiles import Trapezoid, cubic_via, quintic, s_curve
 from hydrotraj.motion.task import PROFILES, Task
 from hydrotraj.plant.params import LoadParams, load_point
 from hydrotraj.plant.plant import Plant
@@ -38,7 +38,7 @@ class JointPath:
         fractions: (P,) values of s at the path points, 0 first and 1 last.
         waypoints: (P, n_ind) independent joint positions there (rad or m).
         profile: the shape between them (:data:`~hydrotraj.motion.task.PROFILES`).
-        blend_fraction: trapezoidal only.
+        blend_fraction: trapezoidal and s-curve only.
         point_names: (P,) names of the path points.
         load_com_m: the load's centre of mass the IK was solved for (m, in the load link's
             frame); None for waypoints given from elsewhere.
@@ -74,6 +74,8 @@ class JointPath:
             shape = quintic(fractions, waypoints)
         elif self.profile == "trapezoidal":
             shape = Trapezoid(fractions, waypoints, self.blend_fraction)
+        elif self.profile == "s-curve":
+            shape = s_curve(fractions, waypoints, self.blend_fraction)
         else:
             raise ValueError(f"unknown profile {self.profile!r}; expected one of {PROFILES}")
         object.__setattr__(self, "fractions", fractions)

@@ -10,6 +10,9 @@ parameter s (a time normalised by the duration: s = t / T for uniform timing).
 - ``trapezoidal``: linear segments with parabolic blends, passing through every path point.
   Blends of width f·Δ (f = ``blend_fraction``) are centred on the via points and start/end
   the motion; the segment slopes solve a tridiagonal system so the path points are hit.
+- ``s-curve``: the same segments and blends, each blend jerk-limited (its curvature a
+  triangle), so the acceleration is continuous and starts and ends at 0: what a
+  proportional valve can follow.
 
 Every profile is invariant under an affine change of its parameter, so a profile in s
 sampled at s = t / T is exactly the same profile built in time over the knots f·T.
@@ -55,14 +58,29 @@ def _blend_widths(knots: np.ndarray, fraction: float) -> np.ndarray:
     return blends
 
 
-def _segment_slopes(knots: np.ndarray, waypoints: np.ndarray, blends: np.ndarray) -> np.ndarray:
+PARABOLIC = (3.0 / 8.0, 1.0 / 8.0)
+"""A parabolic blend's half beside segment j rises b (near·v_j + far·v_other)."""
+S_SHAPED = (5.0 / 12.0, 1.0 / 12.0)
+"""The same for a blend whose curvature is a triangle (jerk ±4Δv/b²): its slope is
+v_a + Δv·2u² on the first half (u = τ/b), so the half beside v_a rises b (5 v_a + v_b)/12."""
+
+
+def _segment_slopes(
+    knots: np.ndarray,
+    waypoints: np.ndarray,
+    blends: np.ndarray,
+    halves: tuple[float, float] = PARABOLIC,
+) -> np.ndarray:
     """(P-1, n) cruise slopes so that the blended profile passes through every waypoint.
 
-    Rise over segment j (knot j to j+1), with b the blend widths:
-    left part  v0·b0/2 (j = 0) or b_j (v_{j-1} + 3 v_j)/8,
+    Rise over segment j (knot j to j+1), with b the blend widths and (near, far) the blend
+    shape's ``halves`` (parabolic: 3/8, 1/8):
+    left part  v0·b0/2 (j = 0) or b_j (far·v_{j-1} + near·v_j),
     cruise     v_j (Δ_j − left width − right width),
-    right part v_j·b_end/2 (last) or b_{j+1} (3 v_j + v_{j+1})/8.
+    right part v_j·b_end/2 (last) or b_{j+1} (near·v_j + far·v_{j+1}).
+    The end blends from and to rest rise v·b/2 whatever their shape (it is symmetric).
     """
+    near, far = halves
     span = np.diff(knots)
     m = len(span)
     lower, diagonal, upper = np.zeros(m), np.zeros(m), np.zeros(m)
@@ -71,12 +89,12 @@ def _segment_slopes(knots: np.ndarray, waypoints: np.ndarray, blends: np.ndarray
         left_width = blends[0] if first else blends[j] / 2
         right_width = blends[-1] if last else blends[j + 1] / 2
         diagonal[j] = span[j] - left_width - right_width
-        diagonal[j] += blends[0] / 2 if first else 3 * blends[j] / 8
-        diagonal[j] += blends[-1] / 2 if last else 3 * blends[j + 1] / 8
+        diagonal[j] += blends[0] / 2 if first else near * blends[j]
+        diagonal[j] += blends[-1] / 2 if last else near * blends[j + 1]
         if not first:
-            lower[j] = blends[j] / 8
+            lower[j] = far * blends[j]
         if not last:
-            upper[j] = blends[j + 1] / 8
+            upper[j] = far * blends[j + 1]
     return solve_tridiagonal(lower, diagonal, upper, np.diff(waypoints, axis=0))
 
 
@@ -152,3 +170,48 @@ class Trapezoid:
         slope = self._slope_at[piece] + curvature * ds
         value = self._value_at[piece] + self._slope_at[piece] * ds + 0.5 * curvature * ds**2
         return value, slope, curvature
+
+
+def s_curve(
+    knots: np.ndarray, waypoints: np.ndarray, blend_fraction: float = 1.0 / 3.0
+) -> PiecewisePolynomial:
+    """Linear segments with jerk-limited blends through every waypoint, at rest at both ends.
+
+    The blends sit where the trapezoidal profile's do (:func:`trapezoidal_corners`); in each,
+    the curvature rises linearly from 0 to 2Δv/b at its middle and falls back to 0 (a
+    triangle: jerk ±4Δv/b², Δv the change of slope, b the blend's width), so the curvature
+    is continuous everywhere, 0 at both ends, and the jerk piecewise constant. The cruise
+    slopes solve the trapezoidal profile's tridiagonal system with this blend's halves
+    (:data:`S_SHAPED`). A cubic piecewise polynomial in s, (P,) knots, (P, n) waypoints.
+    """
+    knots = np.asarray(knots, dtype=float)
+    waypoints = np.asarray(waypoints, dtype=float)
+    blends = _blend_widths(knots, blend_fraction)
+    slopes = _segment_slopes(knots, waypoints, blends, S_SHAPED)
+    n = waypoints.shape[1]
+    zero = np.zeros(n)
+    # (start, end, slope before, slope after) of every blend, in order.
+    ends = [(knots[0], knots[0] + blends[0], zero, slopes[0])]
+    for j in range(1, len(knots) - 1):
+        half = blends[j] / 2
+        ends.append((knots[j] - half, knots[j] + half, slopes[j - 1], slopes[j]))
+    ends.append((knots[-1] - blends[-1], knots[-1], slopes[-1], zero))
+    # Pieces (start, width, slope, curvature, jerk) at their start: each blend's two halves
+    # and the cruise between blends (left out where the blends meet).
+    pieces: list[tuple[float, float, np.ndarray, np.ndarray, np.ndarray]] = []
+    for k, (start, end, before, after) in enumerate(ends):
+        width = end - start
+        jerk = 4.0 * (after - before) / width**2
+        peak = 2.0 * (after - before) / width
+        middle = 0.5 * (before + after)
+        pieces.append((start, width / 2, before, zero, jerk))
+        pieces.append((start + width / 2, width / 2, middle, peak, -jerk))
+        if k + 1 < len(ends) and ends[k + 1][0] - end > 0.0:
+            pieces.append((end, ends[k + 1][0] - end, after, zero, zero))
+    breaks = np.array([p[0] for p in pieces] + [knots[-1]])
+    coeffs = np.empty((len(pieces), 4, n))
+    value = waypoints[0].copy()
+    for i, (_, width, slope, curvature, jerk) in enumerate(pieces):
+        coeffs[i] = np.stack([value, slope, curvature / 2, jerk / 6])
+        value = value + slope * width + curvature * width**2 / 2 + jerk * width**3 / 6
+    return PiecewisePolynomial(breaks, coeffs)

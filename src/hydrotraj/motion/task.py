@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 from hydrotraj.errors import DomainError
 
-PROFILES = ("cubic-via", "quintic", "trapezoidal")
+PROFILES = ("cubic-via", "quintic", "trapezoidal", "s-curve")
 
 
 class TaskError(DomainError):
@@ -98,7 +98,7 @@ class Task:
         durations_s: the total durations to study (s).
         profile: the joint profile through the path points (one of :data:`PROFILES`).
         sample_rate_hz: samples per second of a trajectory (at least 50 per segment).
-        blend_fraction: trapezoidal only: blend duration / adjacent segment duration.
+        blend_fraction: trapezoidal and s-curve only: blend duration / adjacent segment duration.
         branch: (joint, "positive" | "negative") pairs choosing between IK solutions.
         redundancy: (joint, rule) pairs: a rule of :data:`REDUNDANCY_RULES` for an
             independent joint wherever a path point does not give it.

@@ -407,7 +407,7 @@ def _timing_table(case: Case, durations_s: Sequence[float]) -> InputTable:
         ("profile", task.profile),
         ("sample rate (Hz)", number(task.sample_rate_hz)),
     ]
-    if task.profile == "trapezoidal":
+    if task.profile in ("trapezoidal", "s-curve"):
         rows.append(("blend fraction", number(task.blend_fraction)))
     rows.append(("IK branch", _branch_text(task.branch)))
     if task.redundancy:
