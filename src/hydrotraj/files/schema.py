@@ -160,7 +160,10 @@ Box = tuple[PositiveLength, PositiveLength, PositiveLength]
 class Strict(BaseModel):
     """Unknown fields are errors: a misspelt field must not be silently ignored."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # defer_build: a model's validator is built when it is first used, not at import; the
+    # two file roots build their nested models' schemas once (their own validators, never
+    # used alone, are not built at all).
+    model_config = ConfigDict(extra="forbid", frozen=True, defer_build=True)
 
 
 class InertiaSpec(Strict):
