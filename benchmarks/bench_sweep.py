@@ -4,7 +4,8 @@ A study of the example (load mass × duration, each case a full ``check`` with i
 duration, as ``hydrotraj sweep`` runs it): the same 2 000 cases computed by a plain loop in
 this process, then by ``run_sweep`` on a local cluster of one and of two worker processes
 (cluster start-up included, results written to Parquet as in a real sweep), and with
-one worker on a cluster started beforehand (Dask's per-task overhead alone). Then the
+one worker on a cluster started beforehand (Dask's per-task overhead alone): the cluster
+``hydrotraj sweep`` starts, and for comparison a ``LocalCluster`` with Dask's defaults. Then the
 10 000-case payload × duration map of the example with two workers.
 
 Run: ``.venv/bin/python benchmarks/bench_sweep.py [--json out.json]``.
@@ -12,6 +13,7 @@ Run: ``.venv/bin/python benchmarks/bench_sweep.py [--json out.json]``.
 
 from __future__ import annotations
 
+import contextlib
 import sys
 import tempfile
 import time
@@ -52,16 +54,25 @@ def _sweep(study, folder: Path, workers: int) -> float:
     return time.perf_counter() - start
 
 
-def _sweep_started(study, folder: Path, workers: int) -> float:
-    """The same on a cluster started beforehand: Dask's overhead without its start-up."""
+def _sweep_started(study, folder: Path, workers: int, dask_defaults: bool = False) -> float:
+    """The same on a cluster started beforehand: Dask's overhead without its start-up. The
+    cluster is the one ``hydrotraj sweep`` starts (``local_client``: TLS on loopback, its
+    workers with glibc's malloc defaults and no profiler), or with ``dask_defaults`` a
+    ``LocalCluster`` as Dask configures it."""
     from distributed import Client, LocalCluster
 
-    with (
-        LocalCluster(
-            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
-        ) as cluster,
-        Client(cluster) as client,
-    ):
+    from hydrotraj.study.cluster import local_client
+
+    with contextlib.ExitStack() as stack:
+        if dask_defaults:
+            cluster = stack.enter_context(
+                LocalCluster(
+                    n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+                )
+            )
+            client = stack.enter_context(Client(cluster))
+        else:
+            client = stack.enter_context(local_client(workers))
         store = Store(folder, study)
         start = time.perf_counter()
         run_sweep(study, store, client=client)
@@ -81,6 +92,7 @@ def main() -> None:
         one = _sweep(study, folder / "one", 1)
         two = _sweep(study, folder / "two", 2)
         one_started = _sweep_started(study, folder / "one-started", 1)
+        one_dask = _sweep_started(study, folder / "one-dask", 1, dask_defaults=True)
         big = _study(folder, 100, 100)
         ten_thousand = _sweep(big, folder / "big", 2)
     rate = {name: study.count / t for name, t in (("loop", loop), ("one", one), ("two", two))}
@@ -92,6 +104,11 @@ def main() -> None:
         "run_sweep, 1 worker, cluster started before",
         f"{one_started:.1f} s",
         f"{study.count / one_started:.0f}",
+    )
+    table.add_row(
+        "the same on Dask's default LocalCluster (MALLOC_TRIM_THRESHOLD_=65536, profiler)",
+        f"{one_dask:.1f} s",
+        f"{study.count / one_dask:.0f}",
     )
     table.add_row(
         "10 000 cases, 2 workers", f"{ten_thousand:.1f} s", f"{10_000 / ten_thousand:.0f}"
@@ -110,7 +127,8 @@ def main() -> None:
             f"{one_started / loop - 1:+.0%}",
             "within 15 %",
             one_started <= loop * 1.15,
-            f"{one_started:.1f} s vs {loop:.1f} s; with its start-up {one / loop - 1:+.0%}",
+            f"{one_started:.1f} s vs {loop:.1f} s; with its start-up {one / loop - 1:+.0%}; "
+            f"on Dask's default LocalCluster {one_dask / loop - 1:+.0%}",
         ),
         Goal(
             "10 000-case payload × duration map, 2 workers",

@@ -37,6 +37,19 @@ QUIET = logging.CRITICAL + 10
 DASK_LOGGERS = ("distributed", "bokeh", "tornado", "asyncio")
 SCHEMES = ("tcp", "tls")
 """The protocols a given scheduler may speak."""
+LOCAL_WORKER_CONFIG = {
+    # Dask starts its workers with MALLOC_TRIM_THRESHOLD_=65536, so that glibc hands freed
+    # memory back at once. A case allocates and frees thousands of numpy arrays of 10-100 kB
+    # in the worker's task thread (a malloc arena of its own): with that setting each one is
+    # pages given back and faulted in again, twice the page faults and 7-10 % more CPU a case
+    # than the same batch in a plain process (benchmarks/bench_sweep.py). A sweep's worker
+    # holds no data that would need trimming: glibc's defaults, as in a plain process.
+    "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+    # The statistical profiler samples the task thread's stack every 10 ms (taking the GIL)
+    # for the dashboard, which the local cluster does not have.
+    "distributed.worker.profile.enabled": False,
+}
+"""Dask settings of the local cluster's workers (see :func:`local_client`)."""
 SOURCE = "command line"
 FIELD = "--scheduler"
 
@@ -71,21 +84,25 @@ def quiet_dask(verbose: bool = False) -> Iterator[None]:
 def local_client(workers: int, verbose: bool = False) -> Iterator:
     """A ``distributed.Client`` of a local cluster of ``workers`` processes (one thread
     each), started here and stopped when the body ends."""
+    import dask
     from distributed import Client, LocalCluster
     from distributed.security import Security
 
     security = Security.temporary()
-    cluster = LocalCluster(
-        n_workers=workers,
-        threads_per_worker=1,
-        processes=True,
-        host="127.0.0.1",
-        protocol="tls://",
-        security=security,
-        dashboard_address=None,
-        scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
-        silence_logs=False if verbose else QUIET,
-    )
+    # The workers take their configuration (and environment) from it when they are
+    # spawned, in the constructor.
+    with dask.config.set(LOCAL_WORKER_CONFIG):
+        cluster = LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            protocol="tls://",
+            security=security,
+            dashboard_address=None,
+            scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
+            silence_logs=False if verbose else QUIET,
+        )
     with cluster, Client(cluster, security=security, set_as_default=False) as client:
         yield client
 
