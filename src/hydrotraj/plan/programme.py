@@ -9,8 +9,8 @@ a grid in s (solver units, as :mod:`hydrotraj.limits.path`), the motion must mee
   (:mod:`hydrotraj.optimal.rows`: at both ends of every stage, the speed bound at each
   stage's midpoint, the margin near the rest-to-rest ends, unit normals). On stage i the
   path acceleration is u_i = (x_{i+1} − x_i)/(2 Δ_i) and each row reads a u_i + b x_i + c ≤ 0.
-  For a fixed θ these are TOPP-RA's discretised problem, so the toppra profile on the same
-  grid is its optimum;
+  For a fixed θ these are TOPP-RA's discretised problem, so the time-optimal solver's profile on
+  the same grid is its optimum;
 - **the speed bounds** x_i ≤ x_max,i(θ) of the kinds (pump flows, joint speeds), written
   x_i / x_max,i ≤ 1 so that they stay smooth where a bound is infinite;
 - **the geometric kinds** (strokes, length tables, joint ranges, obstacles: any kind the
