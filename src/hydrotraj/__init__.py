@@ -47,6 +47,7 @@ _API = {
     "load_case": "hydrotraj.files.build",
     "loadchart": "hydrotraj.api",
     "optimize": "hydrotraj.api",
+    "plan": "hydrotraj.api",
     "sample": "hydrotraj.motion.trajectory",
     "scan_durations": "hydrotraj.api",
     "shortest_duration": "hydrotraj.shortest",

@@ -40,6 +40,7 @@ from hydrotraj.plant.linkage import LinkageError
 from hydrotraj.plant.params import ParameterError
 from hydrotraj.result import Result
 from hydrotraj.shortest import check_path
+from hydrotraj.text import shown
 
 if TYPE_CHECKING:
     from hydrotraj.durations import DurationScan
@@ -47,6 +48,7 @@ if TYPE_CHECKING:
     from hydrotraj.optimal.energy import LeastEnergy
     from hydrotraj.optimal.free_timing import FreeTiming
     from hydrotraj.optimal.run import OptimalRun
+    from hydrotraj.plan.run import PlanRun
     from hydrotraj.sizing import Sizing
     from hydrotraj.verdict import Verdict
 
@@ -63,6 +65,7 @@ __all__ = [
     "load_motion",
     "loadchart",
     "optimize",
+    "plan",
     "scan_durations",
     "size",
     "write_found_task",
@@ -582,3 +585,47 @@ def check_motion(
             found = shortest_of_given(case.plant, case.params, motion, result.limits)
             verdict = verdict.with_shortest(found.duration_s, found.reason)
     return result.with_verdict(verdict)
+
+
+def plan(case: Case, objective: str = "time", duration_s: float | None = None) -> PlanRun:
+    """The best motion from the task's first point to its last through its via points, with
+    the joint path's shape free as well as its timing (see :mod:`hydrotraj.plan.run`), under
+    every limit, confirmed by the verdict on a dense re-check.
+
+    Args:
+        objective: ``"time"``, the shortest motion (never longer than :func:`optimize` on the
+            task's own path, which it falls back to, saying so); or ``"energy"``, the least
+            pump input energy in exactly ``duration_s`` (never more than the task's own
+            profile at that duration where that is feasible, which it falls back to).
+        duration_s: the duration of an energy plan (s).
+
+    Raises:
+        InputError: as :func:`check`; an unknown objective, a duration with ``time`` or none
+            with ``energy``.
+    """
+    from hydrotraj.plan.run import OBJECTIVES, plan_motion
+
+    if objective not in OBJECTIVES:
+        raise InputError(
+            "plan", "objective", f"{shown(str(objective))}: expected one of {', '.join(OBJECTIVES)}"
+        )
+    if objective == "time" and duration_s is not None:
+        raise InputError(
+            "plan", "duration", "a shortest motion has no given duration (--objective energy)"
+        )
+    if objective == "energy":
+        if duration_s is None:
+            raise InputError("plan", "duration", "an energy plan needs a duration, e.g. '10 s'")
+        duration_s = check_duration(duration_s, "duration")
+    fixed = optimize(case)
+    with input_errors(case):
+        return plan_motion(
+            case.plant,
+            case.params,
+            case.path(),
+            fixed,
+            case.task.sample_rate_hz,
+            objective=objective,
+            duration_s=duration_s,
+            task=case.task,
+        )

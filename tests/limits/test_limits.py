@@ -6,6 +6,7 @@ must name the limit, its component and its span, and nothing else may be exceede
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 
@@ -19,6 +20,7 @@ from hydrotraj.files import build, examples
 from hydrotraj.files.reading import parse_yaml
 from hydrotraj.files.schema import machine_from_dict
 from hydrotraj.limits import LIMIT_KINDS, Limit
+from hydrotraj.plant.obstacles import Box
 from hydrotraj.result import Result
 
 DURATION = 10.0
@@ -62,6 +64,16 @@ CASES: dict[str, Callable[[Case], Case]] = {
     ),
     "joint_limit": lambda c: _with_machine_edit(c, lambda d: _boom_limit(d, "80 deg")),
     "joint_speed": lambda c: _with_machine_edit(c, lambda d: _max_speed(d, 0, "10 deg/s")),
+    "joint_acceleration": lambda c: _with_machine_edit(
+        c, lambda d: d["dh"]["joints"][1].update(max_acceleration="15 deg/s^2")
+    ),
+    # A stack beside the path the pallet passes through between S and M.
+    "obstacle": lambda c: dataclasses.replace(
+        c,
+        params=dataclasses.replace(
+            c.params, obstacles=(Box("stack", (4.3, -1.5, 0.5), (5.3, -0.6, 1.2)),)
+        ),
+    ),
 }
 COMPONENT = {
     "actuator_pressure": "lift_cylinder",
@@ -72,6 +84,8 @@ COMPONENT = {
     "table_range": "lift_cylinder",
     "joint_limit": "boom",
     "joint_speed": "slew",
+    "joint_acceleration": "boom",
+    "obstacle": "stack/pallet",
 }
 
 
@@ -148,7 +162,7 @@ def test_joint_limit_span_is_where_the_boom_passes_80_degrees(example_case: Case
     assert result.verdict.shortest_duration_s is None
 
 
-@pytest.mark.parametrize("kind", ["stroke", "table_range", "joint_limit"])
+@pytest.mark.parametrize("kind", ["stroke", "table_range", "joint_limit", "obstacle"])
 def test_geometric_limits_allow_no_duration(example_case: Case, kind: str) -> None:
     result = api.check(CASES[kind](example_case), DURATION)
     assert result.verdict.shortest_duration_s is None
@@ -177,6 +191,27 @@ def test_joint_speed_bounds_the_uniform_duration_in_closed_form(example_case: Ca
     expected = DURATION * peak / math.radians(10.0)
     assert result.verdict.shortest_duration_s == pytest.approx(expected, rel=1e-4)
     assert result.verdict.shortest_reason == "slew speed"
+
+
+def test_joint_acceleration_bounds_the_uniform_duration_in_closed_form(
+    example_case: Case,
+) -> None:
+    """Accelerations scale as 1/k²: the shortest duration is √(max|q''(s)| / max
+    acceleration) whatever T (the uniform law: q̈ = q''(s)/T²), q'' from second differences
+    of the joint path; the time-optimal motion and the plan keep it at every sample."""
+    case = CASES["joint_acceleration"](example_case)
+    result = api.check(case, DURATION)
+    s = np.linspace(0.0, 1.0, 200_001)
+    q, _, _ = case.path().evaluate(s)
+    column = case.plant.independent_names.index("boom")
+    curvature = np.abs(np.diff(q[:, column], 2)) / (s[1] - s[0]) ** 2
+    expected = math.sqrt(float(curvature.max()) / math.radians(15.0))
+    assert result.verdict.shortest_duration_s == pytest.approx(expected, rel=1e-4)
+    assert result.verdict.shortest_reason == "boom acceleration"
+    fastest = api.optimize(case)
+    assert fastest.feasible and fastest.duration_s < expected
+    boom = fastest.result.trajectory.qdd[:, column]
+    assert np.max(np.abs(boom)) <= math.radians(15.0) * (1 + 1e-6)
 
 
 def test_a_joint_moving_backwards_is_held_to_its_speed_limit(example_case: Case) -> None:

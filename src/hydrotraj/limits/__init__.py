@@ -11,9 +11,11 @@ import numpy as np
 
 from hydrotraj.limits.actuator_pressure import ActuatorPressure
 from hydrotraj.limits.base import Limit, ScaleBound
+from hydrotraj.limits.joint_acceleration import JointAcceleration
 from hydrotraj.limits.joint_range import JointRange
 from hydrotraj.limits.joint_speed import JointSpeed
 from hydrotraj.limits.needs import Need, SizingError
+from hydrotraj.limits.obstacle import ObstacleClearance
 from hydrotraj.limits.path import NO_BOUND, AlongPath, PathConstraints, Rows
 from hydrotraj.limits.pump_flow import PumpFlow
 from hydrotraj.limits.pump_power import PumpPower
@@ -33,6 +35,8 @@ LIMIT_KINDS: tuple[type[Limit], ...] = (
     PumpPower,
     JointRange,
     JointSpeed,
+    JointAcceleration,
+    ObstacleClearance,
 )
 """In the order their limits are listed when they are equally used."""
 
@@ -100,10 +104,12 @@ __all__ = [
     "NO_BOUND",
     "ActuatorPressure",
     "AlongPath",
+    "JointAcceleration",
     "JointRange",
     "JointSpeed",
     "Limit",
     "Need",
+    "ObstacleClearance",
     "PathConstraints",
     "PumpFlow",
     "PumpPower",

@@ -193,8 +193,9 @@ def _problem(
     intervals: int,
     end_ratio: float,
     solver: Solver,
+    grid: np.ndarray | None = None,
 ) -> _Problem:
-    grid = path_grid(path, intervals, end_ratio)
+    grid = path_grid(path, intervals, end_ratio) if grid is None else grid
     points, right, left = _with_sides(grid, path.jumps)
     q, dq, ddq = path.evaluate(points)
     pd = path_dynamics(plant, params, points, q, dq, ddq)
@@ -237,6 +238,7 @@ def time_optimal_profile(
     limit_curve: bool = False,
     end_ratio: float = END_RATIO,
     solver: Solver = "topp_ra",
+    grid: np.ndarray | None = None,
 ) -> Profile:
     """The time-optimal rest-to-rest ṡ² along ``path`` under every speed-dependent limit.
 
@@ -249,8 +251,11 @@ def time_optimal_profile(
         end_ratio: growth of the grid's steps away from the ends (coarser: faster, less
             accurate near the ends).
         solver: hydrotraj's TOPP-RA, or toppra's (the cross-check).
+        grid: (G,) the grid itself, from 0 to 1 (with the path points in it), instead of
+            ``intervals`` and ``end_ratio``: the planner's, so that its start is the optimum
+            of its own discretisation.
     """
-    problem = _problem(plant, params, path, unit_s, intervals, end_ratio, solver)
+    problem = _problem(plant, params, path, unit_s, intervals, end_ratio, solver, grid)
     grid = problem.grid
     power = limits.linearised(plant, params)
     solved = problem.solve(problem.base, limit_curve and not power)

@@ -26,6 +26,7 @@ from hydrotraj.result import Result
 if TYPE_CHECKING:
     from hydrotraj.loadchart import LoadChart
     from hydrotraj.optimal.run import OptimalRun
+    from hydrotraj.plan.run import PlanRun
 
 
 def check_producer(case: Case) -> Producer:
@@ -36,6 +37,10 @@ def check_producer(case: Case) -> Producer:
 
 def optimal_producer(case: Case) -> Producer:
     return Producer.of("optimize", case.inputs, case.changes)
+
+
+def plan_producer(case: Case) -> Producer:
+    return Producer.of("plan", case.inputs, case.changes)
 
 
 def loadchart_producer(chart: LoadChart) -> Producer:
@@ -293,28 +298,106 @@ def write_optimal_outputs(
     """Write the time-optimal run's folder (timeseries.csv in ``units`` and its units,
     verdict.json, figures) and report.html, published like :func:`write_outputs`, dated
     alike."""
+    return write_single_run(
+        out_dir,
+        OPTIMAL_FOLDER,
+        optimal_producer(case),
+        run.optimal.result,
+        lambda created: optimal_document(case, run, created),
+        None if render_figures is None else lambda folder: render_figures(run, folder),
+        None
+        if render_html is None
+        else lambda figures, created: render_html(case, run, figures, created=created),
+        progress,
+        units,
+        force,
+    )
+
+
+def write_single_run(
+    out_dir: Path,
+    name: str,
+    producer: Producer,
+    result: Result | None,
+    document: Callable[[str], dict],
+    render_figures: Callable[[Path], list[tuple[str, str]]] | None,
+    render_html: Callable[[list[tuple[str, Path]], str], str] | None,
+    progress: Callable[[str], None] = lambda message: None,
+    units: str = "si",
+    force: bool = False,
+) -> list[Path]:
+    """Write one run's folder ``name`` (timeseries.csv of ``result`` in ``units`` where there
+    is one, verdict.json from ``document(created)``, figures drawn into the folder) and
+    report.html, published like :func:`write_outputs` for ``producer``, every document dated
+    alike."""
     created = now_utc()
     written = []
-    with publishing(out_dir, optimal_producer(case), force) as staging:
-        folder = staging / OPTIMAL_FOLDER
+    with publishing(out_dir, producer, force) as staging:
+        folder = staging / name
         folder.mkdir()
         figures: list[tuple[str, Path]] = []
-        if run.optimal.result is not None:
-            progress(f"{OPTIMAL_FOLDER}: time series and verdict")
-            write_timeseries_csv(run.result, folder / "timeseries.csv", units)
-        (folder / "verdict.json").write_text(
-            to_json(optimal_document(case, run, created)) + "\n", encoding="utf-8"
-        )
-        if render_figures is not None and run.optimal.result is not None:
-            progress(f"{OPTIMAL_FOLDER}: figures")
-            figures = [(title, folder / file) for title, file in render_figures(run, folder)]
-        written.append(out_dir / OPTIMAL_FOLDER)
+        if result is not None:
+            progress(f"{name}: time series and verdict")
+            write_timeseries_csv(result, folder / "timeseries.csv", units)
+        (folder / "verdict.json").write_text(to_json(document(created)) + "\n", encoding="utf-8")
+        if render_figures is not None and result is not None:
+            progress(f"{name}: figures")
+            figures = [(title, folder / file) for title, file in render_figures(folder)]
+        written.append(out_dir / name)
         if render_html is not None:
             progress("report.html")
-            page = render_html(case, run, figures, created=created)
-            (staging / "report.html").write_text(page, encoding="utf-8")
+            (staging / "report.html").write_text(render_html(figures, created), encoding="utf-8")
             written.append(out_dir / "report.html")
     return written
+
+
+PLAN_FOLDER = "planned"
+"""The run folder of ``hydrotraj plan --out``."""
+
+
+def planned_plan_files() -> list[str]:
+    """What :func:`write_plan_outputs` writes whatever the plan gives (its figures aside),
+    relative to --out."""
+    return [f"{PLAN_FOLDER}/{name}" for name in RUN_FILES] + ["report.html"]
+
+
+def plan_document(case: Case, run: PlanRun, created: str | None = None) -> dict:
+    """The JSON document of a plan (``plan --json``, its verdict.json), with its provenance
+    (dated ``created`` or now)."""
+    doc = run.to_dict()
+    if doc.get("verdict") is not None and run.result is not None:
+        with_end_stops(doc["verdict"], run.result)
+    doc.update({"machine": case.plant.name, "task": case.task.name})
+    doc["provenance"] = provenance_document(case, created)
+    return doc
+
+
+def write_plan_outputs(
+    case: Case,
+    run: PlanRun,
+    out_dir: Path,
+    render_figures: Callable[[PlanRun, Path], list[tuple[str, str]]] | None = None,
+    render_html: Callable[..., str] | None = None,
+    progress: Callable[[str], None] = lambda message: None,
+    units: str = "si",
+    force: bool = False,
+) -> list[Path]:
+    """Write the plan's folder (timeseries.csv in ``units``, verdict.json, figures) and
+    report.html, published like :func:`write_outputs`."""
+    return write_single_run(
+        out_dir,
+        PLAN_FOLDER,
+        plan_producer(case),
+        run.result if run.feasible else None,
+        lambda created: plan_document(case, run, created),
+        None if render_figures is None else lambda folder: render_figures(run, folder),
+        None
+        if render_html is None
+        else lambda figures, created: render_html(case, run, figures, created=created),
+        progress,
+        units,
+        force,
+    )
 
 
 LOADCHART_FILES = ("loadchart.csv", "loadchart.json", "report.html")
