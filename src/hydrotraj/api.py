@@ -587,6 +587,10 @@ def check_motion(
     return result.with_verdict(verdict)
 
 
+MAX_PLAN_POINTS = 40
+"""Path points a plan takes at most (30 via points: ~0.5 GB and 8 s on the example)."""
+
+
 def plan(case: Case, objective: str = "time", duration_s: float | None = None) -> PlanRun:
     """The best motion from the task's first point to its last through its via points, with
     the joint path's shape free as well as its timing (see :mod:`hydrotraj.plan.run`), under
@@ -601,7 +605,7 @@ def plan(case: Case, objective: str = "time", duration_s: float | None = None) -
 
     Raises:
         InputError: as :func:`check`; an unknown objective, a duration with ``time`` or none
-            with ``energy``.
+            with ``energy``; more than :data:`MAX_PLAN_POINTS` path points.
     """
     from hydrotraj.plan.run import OBJECTIVES, plan_motion
 
@@ -617,6 +621,15 @@ def plan(case: Case, objective: str = "time", duration_s: float | None = None) -
         if duration_s is None:
             raise InputError("plan", "duration", "an energy plan needs a duration, e.g. '10 s'")
         duration_s = check_duration(duration_s, "duration")
+    points = len(case.task.targets)
+    if points > MAX_PLAN_POINTS:
+        # The programme's rows and unknowns both grow with the points: 100 took 1.7 GB.
+        raise InputError(
+            case.task_source,
+            "path",
+            f"{points} path points; plan takes at most {MAX_PLAN_POINTS} (check and optimize "
+            "take more)",
+        )
     fixed = optimize(case)
     with input_errors(case):
         return plan_motion(

@@ -63,7 +63,7 @@ def evaluate(
     limits = collect_limits(plant, state)
     violations, margins = judge(trajectory.t, limits)
     violations = _with_poses(plant, params.load, state.q, violations)
-    notes = (*trajectory.notes, *_unchecked(plant))
+    notes = (*trajectory.notes, *_unchecked(plant), *_unguarded(plant, params))
     verdict = Verdict(trajectory.duration_s, tuple(violations), tuple(margins), notes=notes)
     return Result(state, limits, verdict, plant.layout)
 
@@ -76,6 +76,17 @@ def _unchecked(plant: Plant) -> list[str]:
     if unfed:
         return [f"fed by no pump, so their flow was not checked: {', '.join(unfed)}"]
     return []
+
+
+def _unguarded(plant: Plant, params: Params) -> list[str]:
+    """What the obstacles were not checked against: the links without a collision radius."""
+    if not params.obstacles or plant.collisions:
+        return []
+    body = "the load" if params.load is not None else "the load link's point"
+    return [
+        f"only {body} is kept clear of the obstacles: no link has a collision radius "
+        "(collision: {radius} in the machine file), so the links were not checked"
+    ]
 
 
 class NumericalError(DomainError):

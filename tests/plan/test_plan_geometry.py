@@ -240,3 +240,76 @@ def test_the_plan_around_is_feasible_at_instants_of_its_own(around) -> None:
     case, run = around
     trajectory = run.trajectory_at(case.task.sample_rate_hz)
     assert api.evaluate(case.plant, case.params, trajectory).verdict.feasible
+
+
+# --- a task without a load ------------------------------------------------------------------
+
+
+def test_without_a_load_the_load_link_point_is_kept_clear() -> None:
+    """The path points are then the load link's point's: a post where that point passes
+    between S and M is met by check, and the plan goes round it: every sample of its motion
+    outside the post by the test's own point-to-box distance (Pinocchio's positions)."""
+
+    def without_load(task: dict) -> None:
+        del task["load"]
+        # The same joint motion as with the pallet: its points 0.9 m higher (its centre of
+        # mass hangs 0.9 m below the rotator).
+        for point in task["path"]:
+            x, y, z = point["position"]
+            point["position"] = [x, y, f"{float(z.split()[0]) + 0.9:.3f} m"]
+
+    bare = _example(edit_task=without_load)
+    assert bare.params.load is None
+    passing = api.check(bare, 10.0).load_position
+    x, y, _ = passing[len(passing) // 5]  # at 2 s, half way from S to M
+    low, high = np.array([x - 0.2, y - 0.2, -5.0]), np.array([x + 0.2, y + 0.2, 6.0])
+
+    def with_post(task: dict) -> None:
+        without_load(task)
+        box = {"min": [f"{v:.4f} m" for v in low], "max": [f"{v:.4f} m" for v in high]}
+        task["obstacles"] = [{"name": "post", "box": box}]
+
+    case = _example(edit_task=with_post)
+    checked = api.check(case, 10.0)
+    assert {(v.limit, v.component) for v in checked.verdict.violations} == {
+        ("obstacle", "post/load point")
+    }
+    # The example's links have no collision radius: the verdict says what was not checked.
+    assert any("no link has a collision radius" in note for note in checked.verdict.notes)
+    guarded = _example(_with_collisions, _with_obstacles)
+    assert guarded.params.obstacles and guarded.plant.collisions
+    assert not any("collision radius" in n for n in api.check(guarded, 10.0).verdict.notes)
+    run = api.plan(case)
+    assert run.feasible, run.reason
+    origins = _load_link_points(case, run)
+    outside = np.linalg.norm(origins - np.clip(origins, low, high), axis=1)
+    assert np.min(outside) > 0.0
+
+
+def _load_link_points(case: Case, run: PlanRun) -> np.ndarray:
+    """(N, 3) the load link's point (the origin of the load frame without a load)."""
+    origins, _, _ = _poses(case, run)
+    return origins
+
+
+def test_a_plan_of_more_path_points_than_it_takes_is_refused() -> None:
+    import dataclasses
+
+    from hydrotraj.api import MAX_PLAN_POINTS
+    from hydrotraj.errors import InputError
+
+    case = _example()
+    count = MAX_PLAN_POINTS + 1
+    middle = case.task.targets[1]
+    targets = (
+        case.task.targets[0],
+        *(dataclasses.replace(middle, name=f"P{i}") for i in range(count - 2)),
+        case.task.targets[-1],
+    )
+    task = dataclasses.replace(
+        case.task, targets=targets, fractions=tuple(np.linspace(0.0, 1.0, count))
+    )
+    with pytest.raises(InputError) as caught:
+        api.plan(dataclasses.replace(case, task=task))
+    assert caught.value.field == "path"
+    assert f"{count} path points; plan takes at most {MAX_PLAN_POINTS}" in caught.value.problem

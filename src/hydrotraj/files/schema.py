@@ -944,6 +944,12 @@ def _check_task(task: TaskSpec, source: str) -> TaskSpec:
     for i, name in enumerate(names):
         if name in names[:i]:
             raise InputError(source, f"path[{i}].name", f"path point name '{name}' is used twice")
+    # Limits and their re-checks are named by obstacle: two of one name would be confused.
+    obstacles = [o.name for o in task.obstacles]
+    for i, name in enumerate(obstacles):
+        if name in obstacles[:i]:
+            problem = f"obstacle name '{name}' is used twice"
+            raise InputError(source, f"obstacles[{i}].name", problem)
     for i in (0, len(task.path) - 1):
         if task.path[i].within is not None:
             raise InputError(

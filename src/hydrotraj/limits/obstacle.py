@@ -9,6 +9,8 @@ the ratio is 1 − (d − clearance)/:data:`REACH`, at least 0: 100 % where the 
 its clearance, above where it comes nearer or into the obstacle, falling to 0 a metre away.
 Geometric: no duration changes it; a violation's demand is the distance (or how deep
 inside), its end stop how far from the clearance it is.
+
+Without a load the tracked point is the load link's point the path points are for.
 """
 
 from __future__ import annotations
@@ -87,22 +89,27 @@ class ObstacleClearance(GeometricLimit):
         return f"{stop_amount('prismatic', margin)} {where} {self.obstacle}"
 
 
+LOAD_POINT = "load point"
+"""The body tracked where the task has no load: the load link's point."""
+
+
 def _bodies(plant: Plant, state: PlantState):
-    """[(body name, obstacle -> (N,) signed distance)]: the load, then each capsule."""
+    """[(body name, obstacle -> (N,) signed distance)]: the load (or without one the load
+    link's point), then each capsule."""
     chain = plant.fixed_chain
     frames = placements(chain, state.q)
     load = state.params.load
     point = load_body_point(plant, load)
     load_position = frames.point(point.joint, point.local)
     found = []
-    if load is not None:
-        if load.box_m is not None:
-            link = plant.chain.links[plant.load_link]
-            rotation = frames.rotation[:, point.joint] @ np.asarray(link.placement.rotation)
-            half = 0.5 * np.asarray(load.box_m)
-            found.append((load.name, lambda o: o.box_distance(load_position, rotation, half)))
-        else:
-            found.append((load.name, lambda o: o.distance(load_position)))
+    if load is not None and load.box_m is not None:
+        link = plant.chain.links[plant.load_link]
+        rotation = frames.rotation[:, point.joint] @ np.asarray(link.placement.rotation)
+        half = 0.5 * np.asarray(load.box_m)
+        found.append((load.name, lambda o: o.box_distance(load_position, rotation, half)))
+    else:
+        name = LOAD_POINT if load is None else load.name
+        found.append((name, lambda o: o.distance(load_position)))
     names = plant.chain.joint_names
     for joint, radius in plant.collisions:
         k = names.index(joint)

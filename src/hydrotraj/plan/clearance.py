@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hydrotraj.limits.obstacle import ObstacleClearance
+from hydrotraj.limits.obstacle import LOAD_POINT, ObstacleClearance
 from hydrotraj.physics.state import load_body_point
 from hydrotraj.plant.kinematics import placements
 from hydrotraj.plant.obstacles import Box, Cylinder, Ground, Obstacle
@@ -91,14 +91,13 @@ def _bodies(plant: Plant, result: Result) -> dict:
     point = load_body_point(plant, load)
     centre = frames.point(point.joint, point.local)
     found = {}
-    if load is not None:
-        if load.box_m is not None:
-            link = plant.chain.links[plant.load_link]
-            rotation = frames.rotation[:, point.joint] @ np.asarray(link.placement.rotation)
-            half = 0.5 * np.asarray(load.box_m)
-            found[load.name] = lambda o, i: _box_body(o, centre[i], rotation[i], half)
-        else:
-            found[load.name] = lambda o, i: _point(o, centre[i])
+    if load is not None and load.box_m is not None:
+        link = plant.chain.links[plant.load_link]
+        rotation = frames.rotation[:, point.joint] @ np.asarray(link.placement.rotation)
+        half = 0.5 * np.asarray(load.box_m)
+        found[load.name] = lambda o, i: _box_body(o, centre[i], rotation[i], half)
+    else:
+        found[LOAD_POINT if load is None else load.name] = lambda o, i: _point(o, centre[i])
     names = plant.chain.joint_names
     for joint, radius in plant.collisions:
         k = names.index(joint)

@@ -70,6 +70,9 @@ SUB_PER_INTERVAL = 8
 CHECKED_FINER = 10
 """How much finer than the sub-grid the geometry of a found shape is checked."""
 """Points of the geometric limits' sub-grid per uniform grid step."""
+IMPROVED = 1e-4
+"""How much shorter than the task's own path a plan must be to be a new motion (0.01 %):
+below that the difference is the solvers' round-off, and the task's path is kept."""
 BACK_OFFS = 2
 """Times a margin is tightened where the confirmed motion fails between the programme's
 points."""
@@ -487,7 +490,7 @@ class _Planner:
             back_offs += 1
         method = self.method(programme, outcome, outcome.best.value * unit, back_offs)
         shorter = planned.duration_s is not None and (
-            fixed.duration_s is None or planned.duration_s < fixed.duration_s
+            fixed.duration_s is None or planned.duration_s < fixed.duration_s * (1 - IMPROVED)
         )
         if shorter:
             return PlanRun(
@@ -504,7 +507,7 @@ class _Planner:
                 targets=self.targets,
                 clearance=clearance,
             )
-        why = planned.reason or "the planned path was not shorter than the task's own"
+        why = planned.reason or "the planned path was not shorter than the task's own (by 0.01 %)"
         return self.kept(f"kept the task's path: {why}", method)
 
     def _missed(self, programme: Programme, theta: np.ndarray, margin: float) -> np.ndarray:

@@ -61,3 +61,4 @@ task_unknown_profile.yaml: {field: "trajectory.profile", contains: "cubic-via"}
 # The '[' closes but the '{' of point B does not: the parser stops at point C's '-'.
 task_broken_yaml_syntax.yaml: {field: "line 6, column 3", contains: "not valid YAML"}
 task_empty_file.yaml: {field: "", contains: mapping}
+task_obstacle_name_twice.yaml: {field: "obstacles[1].name", contains: "obstacle name 'post' is used twice"}
