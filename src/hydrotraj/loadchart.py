@@ -466,7 +466,7 @@ def _capacities(
     limiting = np.full(count, f"nothing below {MASS.show(MASS.high)}", dtype=object)
     within = np.ones(count, dtype=bool)
     beyond: list[tuple[np.ndarray, str]] = []
-    for limit in collect_limits(plant, first):
+    for limit in collect_limits(plant, first, pointwise_only=True):
         if limit.geometric:
             outside = ~(limit.ratio <= 1.0 + RATIO_TOLERANCE)
             beyond.append((outside & within, f"beyond the {limit.title} of {limit.component}"))

@@ -74,6 +74,19 @@ CASES: dict[str, Callable[[Case], Case]] = {
             c.params, obstacles=(Box("stack", (4.3, -1.5, 0.5), (5.3, -0.6, 1.2)),)
         ),
     ),
+    # A wall 0.2 mm thick across the way of the pallet's centre of mass (the pallet as a
+    # point: its box's inertia, no box) between the samples at 3.030 s and 3.035 s, where it
+    # moves 4.3 mm.
+    "obstacle_passage": lambda c: dataclasses.replace(
+        c,
+        params=dataclasses.replace(
+            c.params,
+            load=dataclasses.replace(
+                c.params.load, box_m=None, inertia_kgm2=(109.33, 162.67, 138.67, 0, 0, 0)
+            ),
+            obstacles=(Box("wall", (4.6470, -10.0, -10.0), (4.6472, 10.0, 10.0)),),
+        ),
+    ),
 }
 COMPONENT = {
     "actuator_pressure": "lift_cylinder",
@@ -86,6 +99,7 @@ COMPONENT = {
     "joint_speed": "slew",
     "joint_acceleration": "boom",
     "obstacle": "stack/pallet",
+    "obstacle_passage": "wall/pallet",
 }
 
 

@@ -16,6 +16,7 @@ from hydrotraj.limits.joint_range import JointRange
 from hydrotraj.limits.joint_speed import JointSpeed
 from hydrotraj.limits.needs import Need, SizingError
 from hydrotraj.limits.obstacle import ObstacleClearance
+from hydrotraj.limits.obstacle_passage import ObstaclePassage
 from hydrotraj.limits.path import NO_BOUND, AlongPath, PathConstraints, Rows
 from hydrotraj.limits.pump_flow import PumpFlow
 from hydrotraj.limits.pump_power import PumpPower
@@ -37,6 +38,7 @@ LIMIT_KINDS: tuple[type[Limit], ...] = (
     JointSpeed,
     JointAcceleration,
     ObstacleClearance,
+    ObstaclePassage,
 )
 """In the order their limits are listed when they are equally used."""
 
@@ -55,9 +57,17 @@ def limit_name(kind: str, component: str) -> str:
     return f"{component} {title_of(kind)}"
 
 
-def collect_limits(plant: Plant, state: PlantState) -> tuple[Limit, ...]:
-    """Every limit of every kind for a plant state."""
-    return tuple(limit for kind in LIMIT_KINDS for limit in kind.collect(plant, state))
+def collect_limits(
+    plant: Plant, state: PlantState, pointwise_only: bool = False
+) -> tuple[Limit, ...]:
+    """Every limit of every kind for a plant state; with ``pointwise_only`` those of the
+    :attr:`~hydrotraj.limits.base.Limit.pointwise` kinds (a state of unrelated positions)."""
+    return tuple(
+        limit
+        for kind in LIMIT_KINDS
+        if kind.pointwise or not pointwise_only
+        for limit in kind.collect(plant, state)
+    )
 
 
 def speed_limit(along: AlongPath) -> np.ndarray:
@@ -110,6 +120,7 @@ __all__ = [
     "Limit",
     "Need",
     "ObstacleClearance",
+    "ObstaclePassage",
     "PathConstraints",
     "PumpFlow",
     "PumpPower",

@@ -79,6 +79,10 @@ class Limit(ABC):
     supplies: ClassVar[bool] = False
     """True for a kind whose :meth:`held` change supplies what the actuators demand (a
     pump's flow, its power): the combined proposal settles the actuators' sizes first."""
+    pointwise: ClassVar[bool] = True
+    """True if a sample's ratio depends on that sample alone; False for a kind that looks at
+    a motion's neighbouring samples (an obstacle passed between them), which is not judged
+    at unrelated positions (the planner's sub-grid, a load chart's grid)."""
 
     component: str
     joint: str | None

@@ -294,7 +294,7 @@ class Programme:
         found = [
             limit
             for kind in limits.LIMIT_KINDS
-            if kind.geometric
+            if kind.geometric and kind.pointwise
             for limit in kind.collect(self.plant, state)
         ]
         names = tuple((limit.kind, limit.component) for limit in found)
