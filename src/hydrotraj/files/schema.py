@@ -874,10 +874,11 @@ class GroundObstacleSpec(Strict):
 
 class ObstacleSpec(Strict):
     """A named obstacle: exactly one of ``box``, ``cylinder``, ``ground``. The load (its
-    ``box`` where the task's load has one, else its centre of mass) and every link with a
-    ``collision`` radius are kept outside it, at least ``clearance`` away: the verdict of
-    ``check`` and ``optimize`` reports a motion that comes nearer (kind ``obstacle``), and
-    ``plan`` plans around it."""
+    ``box`` where the task's load has one, else its centre of mass; without a load the load
+    link's point) and every link with a ``collision`` radius are kept outside it, at least
+    ``clearance`` away: the verdict of ``check`` and ``optimize`` reports a motion that comes
+    nearer (kind ``obstacle``) or a point that crosses it between two samples (kind
+    ``obstacle_passage``), and ``plan`` plans around it. Names are unique."""
 
     name: Name
     """The obstacle's name (the truck's cab, a stack of logs)."""
