@@ -874,10 +874,11 @@ class GroundObstacleSpec(Strict):
 
 class ObstacleSpec(Strict):
     """A named obstacle: exactly one of ``box``, ``cylinder``, ``ground``. The load (its
-    ``box`` where the task's load has one, else its centre of mass) and every link with a
-    ``collision`` radius are kept outside it, at least ``clearance`` away: the verdict of
-    ``check`` and ``optimize`` reports a motion that comes nearer (kind ``obstacle``), and
-    ``plan`` plans around it."""
+    ``box`` where the task's load has one, else its centre of mass; without a load the load
+    link's point) and every link with a ``collision`` radius are kept outside it, at least
+    ``clearance`` away: the verdict of ``check`` and ``optimize`` reports a motion that comes
+    nearer (kind ``obstacle``) or a point that crosses it between two samples (kind
+    ``obstacle_passage``), and ``plan`` plans around it. Names are unique."""
 
     name: Name
     """The obstacle's name (the truck's cab, a stack of logs)."""
@@ -944,6 +945,12 @@ def _check_task(task: TaskSpec, source: str) -> TaskSpec:
     for i, name in enumerate(names):
         if name in names[:i]:
             raise InputError(source, f"path[{i}].name", f"path point name '{name}' is used twice")
+    # Limits and their re-checks are named by obstacle: two of one name would be confused.
+    obstacles = [o.name for o in task.obstacles]
+    for i, name in enumerate(obstacles):
+        if name in obstacles[:i]:
+            problem = f"obstacle name '{name}' is used twice"
+            raise InputError(source, f"obstacles[{i}].name", problem)
     for i in (0, len(task.path) - 1):
         if task.path[i].within is not None:
             raise InputError(

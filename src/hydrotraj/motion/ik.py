@@ -18,20 +18,30 @@ inside the joint limits, on the branch the task asks for.
 - An unreachable point is solved once more with the joints held inside their limits: the error
   gives the true distance from the reachable workspace and the joints that block it; where
   the point fixes joints itself, also the values of those joints that would reach it.
+- Where the machine is a slewing crane with a planar boom and jib
+  (:mod:`hydrotraj.motion.ik_closed`), a point of the forms it solves has every solution in
+  closed form; they are filtered and chosen among as the search's are. A point without one
+  inside the limits, and every other machine or form, is left to the search (and its errors);
+  :func:`numerical_only` forces the search (the cross-check, the benchmark).
 
 Never a silent least-squares answer: :class:`UnreachableError` (field ``path[i]``) says why.
 """
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import math
+from collections.abc import Iterator
+from contextvars import ContextVar
 from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
 
 from hydrotraj.errors import DomainError
+from hydrotraj.motion import ik_closed
+from hydrotraj.motion.ik_closed import crane_of
 from hydrotraj.motion.task import Target
 from hydrotraj.plant.chain import LoadedModel
 from hydrotraj.plant.plant import Plant
@@ -43,6 +53,20 @@ SEEDS = 24
 DISTINCT = 1e-4
 """Solutions closer than this (rad or m, every joint) are one solution: at a singular pose
 (an arm at full stretch) the residual tolerance leaves the joints free by ~√(1e-9 m / 1 m)."""
+
+
+_CLOSED_FORM: ContextVar[bool] = ContextVar("closed_form", default=True)
+
+
+@contextlib.contextmanager
+def numerical_only() -> Iterator[None]:
+    """Within this block (this thread or task), every point is solved by the numerical
+    search, also where the closed form would answer (the cross-check, the benchmark)."""
+    token = _CLOSED_FORM.set(False)
+    try:
+        yield
+    finally:
+        _CLOSED_FORM.reset(token)
 
 
 class PathPointError(DomainError):
@@ -378,6 +402,10 @@ def _turnable(plant: Plant) -> np.ndarray:
     A turn of an independent revolute joint turns each coupled joint by k turns (k its factor
     in G): the pose stays the same only if every such k is a whole number.
     """
+    return plant.scratch.memo(("turnable",), lambda: _turnable_of(plant))
+
+
+def _turnable_of(plant: Plant) -> np.ndarray:
     chain, coupling = plant.chain, plant.coupling
     revolute_rows = np.array([kind == "revolute" for kind in chain.joint_kinds])
     G = coupling.G
@@ -433,9 +461,12 @@ def _violation(space: _Space, x: np.ndarray, branch_sign: np.ndarray) -> tuple[s
 
 
 def _show(value: float, kind: str) -> str:
+    """``"30.00 deg"``, ``"0.8000 m"``; never ``"-0.00"`` (a round-off's sign is no news)."""
     if not math.isfinite(value):
         return f"{value}"
-    return f"{math.degrees(value):.2f} deg" if kind == "revolute" else f"{value:.4f} m"
+    if kind == "revolute":
+        return f"{round(math.degrees(value), 2) + 0.0:.2f} deg"
+    return f"{round(value, 4) + 0.0:.4f} m"
 
 
 def _file_value(value: float, kind: str) -> str:
@@ -584,6 +615,9 @@ def _solve_in(
     """IK of a target's position and angles in a space's free coordinates: (n,) ``q_ind``
     of the solution (``branch_sign`` and ``previous`` are (n,) too); ``quick``: the first
     round of seeds alone (see :func:`solve_point_with_note`)."""
+    closed = _closed_form(space, loaded, index, target, branch_sign, previous)
+    if closed is not None:
+        return closed
     ranks = _Ranks.of(space, loaded, target)
     if ranks.given < ranks.n:
         raise PathPointError(index, target.name, _underdetermined(space, target, ranks))
@@ -623,6 +657,140 @@ def _solve_in(
         if search.reasons:
             raise UnreachableError(index, target.name, search.reasons[0][1])
     raise UnreachableError(index, target.name, approach.text(space, ranks))
+
+
+def _closed_form(
+    space: _Space,
+    loaded: LoadedModel,
+    index: int,
+    target: Target,
+    branch_sign: np.ndarray,
+    previous: np.ndarray | None,
+) -> PointSolution | None:
+    """The point's solution from the closed form, chosen as the search chooses; None where
+    the closed form does not apply or leaves no solution inside the limits and on the branch
+    (the search then says why).
+
+    The search's solutions are those its seeds reach: inside the independent joints' limits
+    (its iterates are held there), each turnable angle moved by whole turns towards the
+    reference (:func:`_into_limits`), then kept unless a coupled joint's limit or the branch
+    refuses it (:class:`_Search`). The closed form's exact solutions go the same way.
+    """
+    if not _CLOSED_FORM.get():
+        return None
+    found = closed_solutions(space, loaded, target, branch_sign, previous)
+    if not found:
+        return None
+    solutions, reference = found
+    return _chosen(space, index, target, solutions, previous, reference, branch_sign)
+
+
+def closed_solutions(
+    space: _Space,
+    loaded: LoadedModel,
+    target: Target,
+    branch_sign: np.ndarray,
+    previous: np.ndarray | None,
+) -> tuple[list[np.ndarray], np.ndarray] | None:
+    """The closed form's (n,) solutions inside the limits and on the branch, as the search
+    would keep them, and the (n,) reference they are chosen by; None where the closed form
+    does not apply, leaves none, or has one the search could answer differently."""
+    if space.fixed:
+        return None
+    crane = crane_of(space.plant, loaded)
+    if crane is None or not crane.solves(target):
+        return None
+    exact = crane.solutions(target)
+    if not exact:
+        return None
+    problem = _Problem(space, loaded, target, _components(target))
+    G, q0 = space.G, space.q0
+    if not np.all(_residual(loaded, problem, q0 + np.array(exact) @ G.T) < ik_closed.VERIFY):
+        return None  # the structure misread: the search answers instead
+    limits = space.limits
+    box = _seed_box(limits, branch_sign)
+    reference = previous if previous is not None else 0.5 * (box[:, 0] + box[:, 1])
+    turnable = space.turnable
+    x = _into_limits_rows(np.array(exact), limits, turnable, reference)
+    q = q0 + x @ G.T
+    if _ambiguous(space, x, q, reference, branch_sign, turnable):
+        return None
+    # What _Search._keep keeps (inside every joint's limits, on the branch, distinct); the
+    # search never reaches a solution outside the independent joints' limits, and the
+    # refused ones' reasons are the search's to give.
+    chain_limits = space.plant.chain.limits
+    inside = np.all((chain_limits[:, 0] - 1e-12 <= q) & (q <= chain_limits[:, 1] + 1e-12), axis=1)
+    on_branch = np.all((branch_sign == 0) | (np.sign(x) == branch_sign) | (x == 0), axis=1)
+    solutions: list[np.ndarray] = []
+    for candidate in x[inside & on_branch]:
+        if all(np.max(np.abs(candidate - s)) > DISTINCT for s in solutions):
+            solutions.append(candidate)
+    return (solutions, reference) if solutions else None
+
+
+def _into_limits_rows(
+    x: np.ndarray, limits: np.ndarray, turnable: np.ndarray, reference: np.ndarray
+) -> np.ndarray:
+    """:func:`_into_limits` of each of the (S, n) rows at once (the same arithmetic)."""
+    x = x.copy()
+    cols = np.flatnonzero(turnable)
+    lo, hi = limits[cols, 0], limits[cols, 1]
+    base = reference[cols] + wrap_angle(x[:, cols] - reference[cols])
+    turn = 2 * math.pi
+    with np.errstate(invalid="ignore"):
+        low = np.where(np.isfinite(lo), np.ceil((lo - 1e-12 - base) / turn), -1.0)
+        high = np.where(np.isfinite(hi), np.floor((hi + 1e-12 - base) / turn), 1.0)
+    side = np.where(low > 0, low, high)
+    moved = np.where(low <= high, base + turn * side, x[:, cols])
+    x[:, cols] = np.where((low <= 0) & (high >= 0), base, moved)
+    return x
+
+
+AMBIGUOUS = 1e-8
+"""A closed-form solution this close (rad or m) to a joint limit, to the branch's zero or to
+a tie between two whole turns leaves the point to the search: within its residual the search
+may take or refuse such a solution, or find it at both turns."""
+SINGULAR = 2 * BASIN
+"""Closed-form solutions this close (rad or m, every joint) are ones the search may take for
+one (a seed that passes within BASIN of a solution found stops), and near a singular pose
+(the arm at full stretch) its residual leaves the joints loose: the search answers."""
+
+
+def _ambiguous(
+    space: _Space,
+    x: np.ndarray,
+    q: np.ndarray,
+    reference: np.ndarray,
+    branch_sign: np.ndarray,
+    turnable: np.ndarray,
+) -> bool:
+    """Whether any of the (S, n) solutions ``x`` (all joints ``q`` (S, nq)) is one the search
+    could answer differently within its residual (see :data:`AMBIGUOUS`, :data:`SINGULAR`)."""
+    limits = space.plant.chain.limits
+    with np.errstate(invalid="ignore"):
+        near_limit = np.abs(q[:, :, None] - limits[None, :, :]) < AMBIGUOUS
+    near_zero = (branch_sign != 0) & (np.abs(x) < AMBIGUOUS)
+    tie = turnable & (np.abs(np.abs(wrap_angle(x - reference)) - math.pi) < AMBIGUOUS)
+    if near_limit.any() or near_zero.any() or tie.any():
+        return True
+    d = x[:, None, :] - x[None, :, :]
+    d = np.abs(np.where(turnable, wrap_angle(d), d)).max(axis=2)
+    np.fill_diagonal(d, math.inf)  # each solution beside itself
+    return bool(np.any(d < SINGULAR))
+
+
+def _residual(loaded: LoadedModel, problem: _Problem, q: np.ndarray) -> np.ndarray:
+    """(S,) the largest residual (m, rad) of the target's components at (S, nq) joints, by
+    forward kinematics alone (no Jacobian: a check, not a step)."""
+    position, angles = load_poses(loaded, q)
+    worst = np.zeros(len(q))
+    if problem.has_position:
+        worst = np.max(np.abs(position - problem.position), axis=1)
+    for component, value in problem.angles.items():
+        column = 0 if component == "yaw" else 1
+        off = np.abs(wrap_angle(angles[:, column] - value))
+        worst = np.maximum(worst, off)
+    return worst
 
 
 def _freed(
@@ -730,7 +898,11 @@ def _chosen(
         return PointSolution(solutions[0])
     solutions.sort(key=lambda q: float(np.linalg.norm(q - reference)))
     taken, other = solutions[0], solutions[1]
-    j = int(np.argmax(np.abs(taken - other)))
+    # The joint where they differ most; a tie (the slew and a rotator both half a turn apart)
+    # goes to the first, not to the search's round-off (up to ~1e-9; 1e-6 rad is invisible in
+    # the note's 0.01 deg).
+    gap = np.abs(taken - other)
+    j = int(np.flatnonzero(gap >= gap.max() - 1e-6)[0])
     name, kind = space.names[j], space.kinds[j]
     against = "the previous point's" if previous is not None else "the middle of the ranges"
     note = (
