@@ -211,3 +211,15 @@ def test_on_one_joint_the_plan_equals_optimize() -> None:
     assert run.feasible
     assert run.duration_s == pytest.approx(run.fixed_path_duration_s, rel=1e-3)
     assert run.duration_s <= run.fixed_path_duration_s
+
+
+def test_an_energy_plan_just_above_the_shortest_is_the_shortest_plan_slowed() -> None:
+    """At 3.9 s (the shortest plan takes 3.81 s, the task's own profile is infeasible) the
+    programme cannot start within its grid's limits: the plan is the shortest one slowed
+    uniformly to 3.9 s, judged feasible again at instants of its own."""
+    case = api.load_case(None, None)
+    run = api.plan(case, "energy", 3.9)
+    assert run.feasible, run.reason
+    assert run.duration_s == pytest.approx(3.9, rel=1e-9)
+    assert "slowed" in run.reason
+    assert _independently_feasible(case, run)

@@ -343,6 +343,9 @@ class _Planner:
         self.layout = ShapeLayout.around(path, knots_per_segment, loose)
         self.loose = tuple(self._loose(task, i) for i in loose)
         self.started = time.process_time()
+        # The shortest plan slowed to an energy plan's duration, where its start came from
+        # that (path, law): the fallback where the programme finds nothing that passes.
+        self._slowed: tuple[JointPath, GridTimeLaw] | None = None
 
     def _loose(self, task: Task, index: int) -> LoosePoint:
         """A via point the plan may pass near, on the task's IK rules."""
@@ -655,6 +658,7 @@ class _Planner:
             layout.from_path(self.path) if not shortest.improved else self._theta_of(shortest.path)
         )
         law = shortest.law.scaled(duration_s / shortest.duration_s)
+        self._slowed = (shortest.path, law)
 
         def x_on(grid: np.ndarray) -> np.ndarray:
             # The slowed law's ṡ² at the grid points, in units of 1/duration².
@@ -681,9 +685,31 @@ class _Planner:
     def _energy_kept(
         self, reference: Result, reference_j: float, why: str, method: Method | None
     ) -> PlanRun:
-        """The task's own profile at the duration as the plan, where it is feasible; else
-        no plan."""
+        """The task's own profile at the duration as the plan, where it is feasible; else the
+        shortest plan slowed uniformly to the duration where that passes the dense re-check
+        and the collision re-check (a motion in the duration, if not the least energy's);
+        else no plan."""
         feasible = reference.verdict.feasible
+        if not feasible and self._slowed is not None:
+            path, law = self._slowed
+            result = self._dense_check(path, law)
+            clearance = None if result is None else recheck(self.plant, result)
+            if result is not None and clearance is not None and clearance.clear:
+                return PlanRun(
+                    "energy",
+                    path,
+                    law,
+                    result,
+                    self.fixed,
+                    True,
+                    method,
+                    f"the shortest plan slowed to the duration ({why})",
+                    pump_energy(result),
+                    reference,
+                    reference_j,
+                    targets=self.targets,
+                    clearance=clearance,
+                )
         clearance = recheck(self.plant, reference) if feasible else None
         if clearance is not None and not clearance.clear:
             feasible, why = False, f"{why}; the task's own profile fails the collision re-check"
