@@ -511,7 +511,9 @@ class _Planner:
                 clearance=clearance,
             )
         why = planned.reason or "the planned path was not shorter than the task's own (by 0.01 %)"
-        return self.kept(f"kept the task's path: {why}", method)
+        if fixed.duration_s is None:
+            return self.kept(f"no confirmed motion: the planned path's: {why}", method)
+        return self.kept(f"kept the task's path; the planned path's: {why}", method)
 
     def _missed(self, programme: Programme, theta: np.ndarray, margin: float) -> np.ndarray:
         """(K,) values of s, on a grid :data:`CHECKED_FINER` times the sub-grid's, where a
