@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -283,3 +284,24 @@ def test_a_path_point_error_with_duration_given_names_the_task_not_duration(
     )
     _assert_clean_error(result, ["task.yaml", "path[1]", "out of reach"])
     assert "--duration" not in result.stderr
+
+
+COMMANDS = (
+    "check", "demo", "optimize", "plan", "size", "loadchart", "sweep", "example", "file-format",
+)  # fmt: skip
+
+
+@pytest.mark.parametrize("command", (None, *COMMANDS))
+def test_help_shows_no_value_placeholder_for_flags(command: str | None) -> None:
+    """Flags (--json, --force, --help itself) take no value: their help says none."""
+    args = ("--help",) if command is None else (command, "--help")
+    done = subprocess.run(
+        [*HYDROTRAJ, *args],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env={**os.environ, "COLUMNS": "200"},
+    )
+    assert done.returncode == 0, done.stderr
+    assert "--help" in done.stdout
+    assert "<bool>" not in done.stdout

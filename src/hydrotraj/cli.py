@@ -19,7 +19,30 @@ import typer
 from hydrotraj.errors import InputError
 from hydrotraj.text import printable, shown
 
+
+def _placeholder_free(option):  # type: ignore[no-untyped-def]
+    """typer's own --help shows ``<bool>`` beside it, as if it took a value: not so here."""
+    if option is not None:
+        option.metavar = ""
+    return option
+
+
+class _Command(typer.core.TyperCommand):
+    """A command whose --help shows no value placeholder."""
+
+    def get_help_option(self, ctx):  # type: ignore[no-untyped-def]
+        return _placeholder_free(super().get_help_option(ctx))
+
+
+class _Group(typer.core.TyperGroup):
+    """The app: its own --help without a value placeholder too."""
+
+    def get_help_option(self, ctx):  # type: ignore[no-untyped-def]
+        return _placeholder_free(super().get_help_option(ctx))
+
+
 app = typer.Typer(
+    cls=_Group,
     add_completion=False,
     no_args_is_help=True,
     help="Can this hydraulic manipulator carry this load along this path in this time?",
@@ -387,7 +410,7 @@ def _show(case, runs, as_json: bool) -> None:
         console.print(run_view(case, run))
 
 
-@app.command()
+@app.command(cls=_Command)
 def check(
     machine: Annotated[Path, typer.Argument(help="Machine file (YAML).")],
     task: Annotated[Path, typer.Argument(help="Task file (YAML).")],
@@ -417,7 +440,7 @@ def check(
          (title, author))  # fmt: skip
 
 
-@app.command()
+@app.command(cls=_Command)
 def demo(
     duration: DurationOption = None,
     out: OutOption = None,
@@ -434,7 +457,7 @@ def demo(
          project=(title, author))  # fmt: skip
 
 
-@app.command()
+@app.command(cls=_Command)
 def optimize(
     machine: Annotated[Path, typer.Argument(help="Machine file (YAML).")],
     task: Annotated[Path, typer.Argument(help="Task file (YAML).")],
@@ -603,7 +626,7 @@ def _write_optimal(
     )
 
 
-@app.command()
+@app.command(cls=_Command)
 def plan(
     machine: Annotated[Path, typer.Argument(help="Machine file (YAML).")],
     task: Annotated[Path, typer.Argument(help="Task file (YAML).")],
@@ -790,7 +813,7 @@ def _write_plan(case, run, out: Path, figures: bool, quiet: bool, units: str, fo
     )
 
 
-@app.command()
+@app.command(cls=_Command)
 def size(
     machine: Annotated[Path, typer.Argument(help="Machine file (YAML).")],
     task: Annotated[Path, typer.Argument(help="Task file (YAML).")],
@@ -882,7 +905,7 @@ def size(
     Console().print(sizing_view(case, found))
 
 
-@app.command()
+@app.command(cls=_Command)
 def loadchart(
     machine: Annotated[Path, typer.Argument(help="Machine file (YAML).")],
     task: Annotated[
@@ -980,7 +1003,7 @@ def _write_loadchart(chart, out: Path, figures: bool, quiet: bool, force: bool =
     )
 
 
-@app.command()
+@app.command(cls=_Command)
 def sweep(
     study: Annotated[Path, typer.Argument(help="Study file (YAML): base files and axes.")],
     out: Annotated[
@@ -996,10 +1019,17 @@ def sweep(
     ] = None,
     optimal: Annotated[
         bool,
-        typer.Option("--optimal", help="Also the time-optimal duration of every case (slower)."),
+        typer.Option(
+            "--optimal",
+            metavar="",
+            help="Also the time-optimal duration of every case (slower).",
+        ),
     ] = False,
     verbose: Annotated[
-        bool, typer.Option("--verbose", help="Show Dask's own log lines (silenced otherwise).")
+        bool,
+        typer.Option(
+            "--verbose", metavar="", help="Show Dask's own log lines (silenced otherwise)."
+        ),
     ] = False,
 ) -> None:
     """Run every case of a study on Dask (a local cluster, or --scheduler), writing each
@@ -1107,7 +1137,7 @@ def _with_progress(work):
         return work(progress)
 
 
-@app.command()
+@app.command(cls=_Command)
 def example(
     write: Annotated[
         Path,
@@ -1154,7 +1184,7 @@ def example(
         _say(f"wrote {machine} and {task}; run: hydrotraj check {machine} {task}")
 
 
-@app.command("file-format")
+@app.command("file-format", cls=_Command)
 def file_format() -> None:
     """Print the reference of the machine and task files (Markdown): every field, its type,
     unit kind, bounds, default and meaning."""
