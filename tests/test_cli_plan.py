@@ -161,3 +161,16 @@ def test_bad_input_is_refused_before_any_file_is_read(
     assert "Traceback" not in result.stderr
     assert (tmp_path / "taken.csv").read_text() == "mine\n"
     assert not (tmp_path / "m.csv").exists()
+
+
+@pytest.mark.parametrize("command", ["plan", "optimize"])
+def test_an_energy_duration_too_long_for_the_task_s_rate_is_said_of_duration(
+    files, command: str
+) -> None:
+    machine, task = files
+    args = ["--objective", "energy", "--duration", "1e6 s"]
+    result = run(command, str(machine), str(task), *args)
+    assert result.returncode == 2, result.stderr
+    assert result.stderr.startswith("error: command line: --duration: 1e+06 s at 200 Hz")
+    assert "(with trajectory.sample_rate of" in result.stderr
+    assert "Traceback" not in result.stderr

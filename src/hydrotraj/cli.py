@@ -278,6 +278,18 @@ def _check_all(api, case, seconds: list[float] | None, wrenches: bool) -> list:
     return runs
 
 
+def _duration_named(compute, seconds: float | None):  # type: ignore[no-untyped-def]
+    """``compute()``, an error the command line's --duration causes said of --duration (the
+    samples of a duration and the task's rate)."""
+    try:
+        return compute()
+    except InputError as err:
+        if seconds is None or not _about_the_duration(err):
+            raise
+        problem = f"{err.problem} (with {err.field} of {err.source})"
+        raise InputError("command line", "--duration", problem) from None
+
+
 def _run(
     machine: Path | None,
     task: Path | None,
@@ -586,7 +598,7 @@ def _least_energy(
         case = api.load_case(machine, task)
         if profile is not None:
             case = case.with_profile(profile)
-        run = api.least_energy(case, seconds)
+        run = _duration_named(lambda: api.least_energy(case, seconds), seconds)
     except InputError as err:
         raise _fail(err) from None
     if folder is not None and run.optimal.result is not None:
@@ -703,7 +715,7 @@ def plan(
             from hydrotraj.report.files import plan_producer, planned_plan_files
 
             _check_out_entries(folder, planned_plan_files(), plan_producer(case), force)
-        run = api.plan(case, objective, seconds)
+        run = _duration_named(lambda: api.plan(case, objective, seconds), seconds)
         motion = None
         if write_trajectory is not None:
             motion = _planned_motion(case, run, rate_hz or case.task.sample_rate_hz)

@@ -442,3 +442,23 @@ def test_a_quoted_number_is_a_bare_number_too(quoted: str) -> None:
         schema.machine_from_dict(data, "machine.yaml")
     assert caught.value.field == "actuators[1].bore"
     assert caught.value.problem.startswith(f"'{quoted.strip()}' has no unit"), str(caught.value)
+
+
+@pytest.mark.parametrize(
+    ("key", "hint"),
+    [
+        ("sphere", ""),  # not 'speed', a joint's field: none of an obstacle's is near
+        ("colour", ""),  # not 'coupler', a four-bar's
+        ("boxx", "; did you mean 'box'?"),
+        ("clearence", "; did you mean 'clearance'?"),
+    ],
+)
+def test_an_unknown_field_is_matched_against_the_fields_of_its_own_mapping(
+    key: str, hint: str
+) -> None:
+    task = yaml.safe_load(example_text("task.yaml"))
+    task["obstacles"] = [{"name": "a", "ground": {"z": "0 m"}, key: "1 m"}]
+    with pytest.raises(InputError) as caught:
+        schema.task_from_dict(task, "task.yaml")
+    assert caught.value.field == f"obstacles[0].{key}"
+    assert caught.value.problem.startswith(f"unknown field '{key}'{hint}")

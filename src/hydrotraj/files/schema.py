@@ -15,7 +15,7 @@ import difflib
 import itertools
 import math
 from functools import partial
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, get_args
 
 import numpy as np
 from pydantic import (
@@ -996,7 +996,34 @@ def _expected(name: str) -> str:
     return ""
 
 
-def _describe(error: dict[str, Any]) -> tuple[str, str]:
+def _models_in(annotation: Any) -> list[type[BaseModel]]:
+    """The file models an annotation can hold (through optionals, lists, unions, Annotated)."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return [annotation]
+    return [model for arg in get_args(annotation) for model in _models_in(arg)]
+
+
+def _fields_at(schema: type[BaseModel] | None, loc: list[Any]) -> list[str]:
+    """The fields a mapping at ``loc`` of ``schema`` may have (every branch of a union), or
+    [] where the location cannot be followed."""
+    if schema is None:
+        return []
+    models = [schema]
+    for part in loc:
+        if isinstance(part, int):
+            continue
+        models = [
+            inner
+            for model in models
+            if part in model.model_fields
+            for inner in _models_in(model.model_fields[part].annotation)
+        ]
+        if not models:
+            return []
+    return sorted({name for model in models for name in model.model_fields})
+
+
+def _describe(error: dict[str, Any], schema: type[BaseModel] | None = None) -> tuple[str, str]:
     loc = [p for i, p in enumerate(error["loc"]) if not (i > 0 and p in _TAGS)]
     loc = [p for p in loc if not (isinstance(p, str) and "function-" in p)]
     field = format_location(loc)
@@ -1014,7 +1041,10 @@ def _describe(error: dict[str, Any]) -> tuple[str, str]:
         if loc and field_name(loc[-1]) is None:  # perhaps a line of a file that is not YAML
             return format_location(loc[:-1]), "an unknown field whose key is not a name"
         name = str(loc[-1]) if loc else "?"
-        close = difflib.get_close_matches(name, [f for f in _KNOWN_FIELDS if f != name], n=1)
+        # The fields that mapping may have, where the location leads to them: an obstacle's
+        # 'sphere' is not a misspelt joint's 'speed'.
+        candidates = _fields_at(schema, loc[:-1]) or _KNOWN_FIELDS
+        close = difflib.get_close_matches(name, [f for f in candidates if f != name], n=1)
         if name in _KNOWN_FIELDS:
             hint = " here"
         else:
@@ -1056,12 +1086,14 @@ def _most_specific(errors: list[dict[str, Any]]) -> list[dict[str, Any]]:
     return kept or errors
 
 
-def _input_error(source: str, err: ValidationError) -> InputError:
+def _input_error(
+    source: str, err: ValidationError, schema: type[BaseModel] | None = None
+) -> InputError:
     errors = _most_specific(err.errors(include_url=False))
-    field, problem = _describe(errors[0])
+    field, problem = _describe(errors[0], schema)
     if len(errors) > 1:
         more = "; ".join(
-            f"{f or '(top level)'}: {p}" for f, p in (_describe(e) for e in errors[1:4])
+            f"{f or '(top level)'}: {p}" for f, p in (_describe(e, schema) for e in errors[1:4])
         )
         extra = f" (and {len(errors) - 4} more)" if len(errors) > 4 else ""
         problem += f". Also: {more}{extra}"
@@ -1073,7 +1105,7 @@ def _validate(schema: type[BaseModel], data: dict[str, Any], source: str, kind: 
     try:
         return schema.model_validate(data)
     except ValidationError as err:
-        raise _input_error(source, err) from None
+        raise _input_error(source, err, schema) from None
     except (RecursionError, OverflowError, MemoryError) as err:
         raise InputError(source, "", f"could not be read as a file of this kind ({err})") from None
 
