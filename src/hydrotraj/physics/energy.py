@@ -84,12 +84,17 @@ def power_flow(state: PlantState) -> PowerFlow:
     return PowerFlow(state.t, shaft, pump_loss, split, static_work)
 
 
-def integrate(t: np.ndarray, power: np.ndarray) -> float:
-    """∫ power dt (J) by the trapezoid rule over (N,) samples; a repeated instant adds
-    nothing, so a jump there is taken exactly."""
+def trapezoid_weights(t: np.ndarray) -> np.ndarray:
+    """(N,) w with ∫ p dt ≈ w · p by the trapezoid rule: half of each neighbouring step. A
+    repeated instant's step is 0, so a jump there is taken exactly. One set of weights
+    serves every series of a motion."""
+    weights = np.zeros(len(t))
     if len(t) < 2:
-        return 0.0
-    return float(np.sum(0.5 * (power[1:] + power[:-1]) * np.diff(t)))
+        return weights
+    half = 0.5 * np.diff(t)
+    weights[:-1] += half
+    weights[1:] += half
+    return weights
 
 
 @dataclass(frozen=True)
@@ -152,15 +157,19 @@ class CycleEnergy:
 def cycle_energy(state: PlantState) -> CycleEnergy:
     """The energy of the motion of ``state`` and where it goes."""
     flow = power_flow(state)
-    t = flow.t
+    weights = trapezoid_weights(flow.t)
+
+    def energy(power: np.ndarray) -> float:
+        return float(weights @ power)
+
     pumps = {
-        name: {"shaft": integrate(t, flow.shaft[name]), "pump_loss": integrate(t, loss)}
+        name: {"shaft": energy(flow.shaft[name]), "pump_loss": energy(loss)}
         for name, loss in flow.pump_loss.items()
     }
     sections = {}
     for name, terms in flow.sections.items():
-        sections[name] = {term: integrate(t, terms[term]) for term in POWER_TERMS}
-        sections[name]["overrun"] = integrate(t, np.maximum(-terms["work"], 0.0))
+        sections[name] = {term: energy(terms[term]) for term in POWER_TERMS}
+        sections[name]["overrun"] = energy(np.maximum(-terms["work"], 0.0))
     kinds = {kind: 0.0 for kind in ("work", *LOSS_KINDS)}
     for terms in sections.values():
         kinds["work"] += terms["work"]
@@ -177,5 +186,5 @@ def cycle_energy(state: PlantState) -> CycleEnergy:
         kinds=kinds,
         potential_load_j=load,
         potential_machine_j=(end_total - start_total) - load,
-        static_work_j=integrate(t, flow.static_work),
+        static_work_j=energy(flow.static_work),
     )
