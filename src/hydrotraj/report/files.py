@@ -277,9 +277,14 @@ def planned_optimal_files() -> list[str]:
 def optimal_document(case: Case, run: OptimalRun, created: str | None = None) -> dict:
     """The JSON document of a time-optimal run (``optimize --json``, its verdict.json), with
     its provenance (dated ``created`` or now)."""
-    doc = run.to_dict()
-    if "verdict" in doc:
-        with_end_stops(doc["verdict"], run.result)
+    return _run_document(case, run.to_dict(), run.result, created)
+
+
+def _run_document(case: Case, doc: dict, result: Result | None, created: str | None) -> dict:
+    """A run's JSON document with its verdict's end stops, the machine and task named and
+    the provenance (dated ``created`` or now)."""
+    if doc.get("verdict") is not None and result is not None:
+        with_end_stops(doc["verdict"], result)
     doc.update({"machine": case.plant.name, "task": case.task.name})
     doc["provenance"] = provenance_document(case, created)
     return doc
@@ -364,12 +369,7 @@ def planned_plan_files() -> list[str]:
 def plan_document(case: Case, run: PlanRun, created: str | None = None) -> dict:
     """The JSON document of a plan (``plan --json``, its verdict.json), with its provenance
     (dated ``created`` or now)."""
-    doc = run.to_dict()
-    if doc.get("verdict") is not None and run.result is not None:
-        with_end_stops(doc["verdict"], run.result)
-    doc.update({"machine": case.plant.name, "task": case.task.name})
-    doc["provenance"] = provenance_document(case, created)
-    return doc
+    return _run_document(case, run.to_dict(), run.result, created)
 
 
 def write_plan_outputs(
