@@ -223,3 +223,23 @@ def test_extension_crane_has_one_chart_per_extension_state(tmp_path):
     reach = [chart.outreach_m[np.any(chart.reachable[s], axis=0)].max() for s in range(2)]
     assert reach[1] >= reach[0] + 1.5
     assert chart.rated_by_state[0] is not None and chart.rated_by_state[1] is not None
+
+
+def test_a_chart_of_unrelated_positions_leaves_out_the_passage_between_samples() -> None:
+    """The chart's grid positions are no motion: a thin wall between two of them is crossed
+    by no chord, so the chart with it is the chart without it (the passage kind is not
+    pointwise and is left out; the clearance kind, pointwise, finds no position in it)."""
+    import dataclasses
+
+    from hydrotraj.plant.obstacles import Box
+
+    case = api.load_case(None, None)
+    inertia = (109.33, 162.67, 138.67, 0.0, 0.0, 0.0)
+    point_load = dataclasses.replace(case.params.load, box_m=None, inertia_kgm2=inertia)
+    bare = dataclasses.replace(case, params=dataclasses.replace(case.params, load=point_load))
+    wall = Box("wall", (3.03, -10.0, -10.0), (3.0301, 10.0, 10.0))
+    walled = dataclasses.replace(bare, params=dataclasses.replace(bare.params, obstacles=(wall,)))
+    without, with_wall = api.loadchart(bare), api.loadchart(walled)
+    assert without.reachable.any()
+    np.testing.assert_array_equal(with_wall.reachable, without.reachable)
+    np.testing.assert_array_equal(with_wall.capacity_kg, without.capacity_kg)

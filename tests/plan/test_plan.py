@@ -211,6 +211,8 @@ def test_on_one_joint_the_plan_equals_optimize() -> None:
     assert run.feasible
     assert run.duration_s == pytest.approx(run.fixed_path_duration_s, rel=1e-3)
     assert run.duration_s <= run.fixed_path_duration_s
+    # A few parts per million shorter is the solvers' round-off, not a new motion.
+    assert not run.improved and "0.01 %" in run.reason
 
 
 def test_an_energy_plan_just_above_the_shortest_is_the_shortest_plan_slowed() -> None:
